@@ -44,7 +44,7 @@ fn diagnostics_sound(loaded: &Loaded) -> Result<(), String> {
             return Err(format!("unpositioned error {}: {}", d.code.as_str(), d.message));
         }
         let _ = render::human(d, &loaded.sources);
-        let _ = render::json(d, &loaded.sources);
+        let _ = crate::output::diagnostics::line(d, &loaded.sources);
     }
     if loaded.model.is_some() == loaded.diagnostics.iter().any(|d| d.is_error()) {
         return Err("a model was built despite errors, or none without one".to_string());

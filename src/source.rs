@@ -1,9 +1,8 @@
 //! Source files and byte spans.
 //!
 //! Every file of a profile is held in one [`SourceMap`]; a [`Span`] is a byte
-//! range in one of them. Spans compare equal whatever their position so that
-//! syntax trees can be compared structurally in tests; line and column are
-//! computed only when a diagnostic is rendered.
+//! range in one of them; line and column are computed only when a
+//! diagnostic is rendered.
 
 use std::fmt;
 use std::path::Path;
@@ -15,7 +14,7 @@ use crate::diag::{Code, Diagnostic};
 pub struct FileId(pub u32);
 
 /// A byte range `start..end` in one file.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy, Default, PartialEq, Eq, Hash)]
 pub struct Span {
     /// The file the range is in.
     pub file: FileId,
@@ -43,14 +42,6 @@ impl Span {
             start: self.start.min(other.start),
             end: self.end.max(other.end),
         }
-    }
-}
-
-/// Spans take no part in equality: two trees that differ only in where they
-/// were written are the same tree.
-impl PartialEq for Span {
-    fn eq(&self, _: &Span) -> bool {
-        true
     }
 }
 
@@ -141,6 +132,17 @@ impl SourceMap {
     /// The text a span covers.
     pub fn slice(&self, span: Span) -> &str {
         self.get(span.file).map_or("", |f| f.slice(span))
+    }
+
+    /// `path:line:col` of a span's start.
+    pub fn locate(&self, span: Span) -> String {
+        match self.get(span.file) {
+            Some(f) => {
+                let p = f.line_col(span.start as usize);
+                format!("{}:{}:{}", f.path, p.line, p.column)
+            }
+            None => "an unknown place".to_string(),
+        }
     }
 }
 

@@ -49,7 +49,7 @@ fn misspelt_looking_is_positioned_with_a_hint() {
     let out = appraise(&["check", "--profile", dir.to_str().unwrap()], root());
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("--> motives/interact.motive:7:17"), "{err}");
+    assert!(err.contains("motives/interact.motive:7:17"), "{err}");
     assert!(err.contains("did you mean `looking`?"), "{err}");
     assert!(err.contains("^^^^^^^"), "{err}");
 
@@ -60,8 +60,17 @@ fn misspelt_looking_is_positioned_with_a_hint() {
     assert_eq!(out.status.code(), Some(1));
     let line = text(&out.stdout);
     let v: serde_json::Value = serde_json::from_str(line.lines().next().unwrap()).unwrap();
-    assert_eq!(v["file"], "motives/interact.motive");
+    // The path opens from the current directory.
+    assert_eq!(v["file"], path.to_str().unwrap());
+    assert!(std::path::Path::new(v["file"].as_str().unwrap()).is_file());
     assert_eq!((v["line"].as_u64(), v["column"].as_u64()), (Some(7), Some(17)));
+    // The did-you-mean as a machine-applicable replacement.
+    let fix = &v["fixes"][0];
+    assert_eq!(fix["text"], "looking");
+    assert_eq!(
+        (fix["line"].as_u64(), fix["column"].as_u64(), fix["end_column"].as_u64()),
+        (Some(7), Some(17), Some(24))
+    );
     assert_eq!((v["end_line"].as_u64(), v["end_column"].as_u64()), (Some(7), Some(24)));
     assert_eq!(v["severity"], "error");
     assert_eq!(v["code"], "E0100");

@@ -10,10 +10,17 @@ use appraise::syntax;
 fn parse(name: &str, text: &str) -> String {
     let mut sources = SourceMap::default();
     let id = sources.add(SourceFile::new(name, text));
-    match syntax::parse(id, text) {
-        Ok(file) => syntax::show_file(&file),
-        Err(d) => render::human(&d, &sources),
+    let (file, errors, _) = syntax::parse(id, text);
+    let mut out: String = errors.iter().map(|d| render::human(d, &sources)).collect();
+    match (file, errors.is_empty()) {
+        (Some(file), true) => out.push_str(&syntax::show_file(&file)),
+        (Some(file), false) => {
+            out.push_str("--- what was recovered\n");
+            out.push_str(&syntax::show_file(&file));
+        }
+        (None, _) => {}
     }
+    out
 }
 
 #[test]

@@ -3,7 +3,6 @@
 use std::io::Write as _;
 
 use super::{ProfileArg, Status, io_status, load_profile, print_human};
-use crate::diag::render;
 use crate::profile::Loaded;
 
 /// Arguments of `check`.
@@ -38,7 +37,7 @@ pub fn run(args: &Args) -> Status {
         Format::Json => {
             let mut out = std::io::stdout().lock();
             for d in &loaded.diagnostics {
-                let _ = writeln!(out, "{}", render::json(d, &loaded.sources));
+                let _ = writeln!(out, "{}", crate::output::diagnostics::line(d, &loaded.sources));
             }
         }
     }

@@ -9,7 +9,6 @@ use super::{ProfileArg, Status, load_model};
 use crate::diag::render;
 use crate::model::Model;
 use crate::profile::Origin;
-use crate::resolve::locate;
 use crate::scenario::{self, golden};
 use crate::source::SourceMap;
 
@@ -116,7 +115,7 @@ fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> bool {
         ok = false;
     }
     for f in &outcome.failures {
-        report.push(format!("  expectation at {}: {}", locate(&sources, f.span), f.message));
+        report.push(format!("  expectation at {}: {}", sources.locate(f.span), f.message));
         ok = false;
     }
     let golden_path = golden::path_for(path);

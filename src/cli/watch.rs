@@ -16,7 +16,7 @@ use notify::{RecursiveMode, Watcher};
 
 use super::print_human;
 use crate::model::Model;
-use crate::profile::{self, FOLDERS, ProfileSource};
+use crate::profile::{self, ProfileFolder, ProfileSource};
 
 /// How long a burst of file events may take before the profile is rebuilt.
 const SETTLE: Duration = Duration::from_millis(100);
@@ -32,7 +32,7 @@ impl Watch {
     pub fn start(root: &Path) -> notify::Result<Watch> {
         let (events_tx, events) = channel();
         let mut watcher = notify::recommended_watcher(events_tx)?;
-        for (folder, _) in FOLDERS {
+        for folder in ProfileFolder::ALL.map(ProfileFolder::name) {
             watcher.watch(&root.join(folder), RecursiveMode::NonRecursive)?;
         }
         let (models_tx, models) = channel();

@@ -28,13 +28,13 @@ macro_rules! codes {
 }
 
 codes! {
-    /// A file could not be read.
+    /// A file or a profile folder could not be read.
     Io = "E0001",
     /// A `.motive` file does not parse.
     Syntax = "E0002",
     /// A TOML file does not parse or does not fit the table's schema.
     Toml = "E0003",
-    /// A profile folder is missing or empty.
+    /// A profile folder has no files.
     MissingFolder = "E0004",
     /// A name does not refer to anything declared.
     UnknownName = "E0100",
@@ -50,6 +50,8 @@ codes! {
     Hierarchy = "E0105",
     /// A required property is missing.
     MissingProperty = "E0106",
+    /// A name that is not valid for what it names.
+    InvalidName = "E0107",
     /// Thresholds in the wrong order (min >= max).
     ThresholdOrder = "E0110",
     /// A value outside its allowed range.
@@ -62,6 +64,8 @@ codes! {
     UnitMismatch = "E0121",
     /// An own-state atom (`satisfied`, `abandoned`) outside `release`.
     StateAtom = "E0122",
+    /// A number whose unit is unknown, spaced off or missing.
+    UnitSyntax = "E0123",
     /// A step with a sign that works against its name.
     StepSign = "W0113",
     /// An intensity outside [0, 1].
@@ -78,6 +82,8 @@ codes! {
     Behaviour = "E0300",
     /// An emotion that no behaviour covers.
     NoBehaviour = "W0301",
+    /// Emotion words outside Russell's 28 without a declared vocabulary.
+    Vocabulary = "W0302",
     /// A percept frame that cannot be used.
     Frame = "E0400",
     /// A scenario that cannot be used.
@@ -94,5 +100,16 @@ impl Code {
         } else {
             Severity::Error
         }
+    }
+
+    /// Whether the problem stops a file from being read or parsed at all:
+    /// such problems are listed first, before what they may cause.
+    pub fn is_root_cause(self) -> bool {
+        matches!(self, Code::Io | Code::Syntax | Code::Toml | Code::MissingFolder)
+    }
+
+    /// The code written as in output (`E0100`), case-insensitively.
+    pub fn parse(s: &str) -> Option<Code> {
+        Code::ALL.iter().copied().find(|c| c.as_str().eq_ignore_ascii_case(s))
     }
 }

@@ -14,7 +14,7 @@ pub mod suggest;
 
 pub use code::Code;
 
-use crate::source::Span;
+use crate::source::{SourceMap, Span};
 
 /// How bad a problem is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -35,6 +35,34 @@ impl Severity {
     }
 }
 
+/// A machine-applicable fix: replace `from` inside `span` with `to` (the
+/// span of a TOML string covers its quotes; [`Fix::range`] narrows it to the
+/// name itself).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Fix {
+    /// The token the fix applies to.
+    pub span: Span,
+    /// The text written there (the misspelt name).
+    pub from: String,
+    /// What to write instead.
+    pub to: String,
+}
+
+impl Fix {
+    /// The exact byte range to replace: `from` within the span's text, or
+    /// the whole span if it is not found there.
+    pub fn range(&self, sources: &SourceMap) -> Span {
+        let text = sources.slice(self.span);
+        match text.find(self.from.as_str()) {
+            Some(i) if !self.from.is_empty() => {
+                let start = self.span.start as usize + i;
+                Span::new(self.span.file, start, start + self.from.len())
+            }
+            _ => self.span,
+        }
+    }
+}
+
 /// One problem, tied to the place in the source that causes it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostic {
@@ -50,6 +78,11 @@ pub struct Diagnostic {
     pub label: Option<String>,
     /// How to fix it.
     pub help: Option<String>,
+    /// Other places that take part, each with its label (the first
+    /// definition of a duplicate, say).
+    pub secondary: Vec<(Span, String)>,
+    /// Replacements a tool may apply (every "did you mean" has one).
+    pub fixes: Vec<Fix>,
 }
 
 impl Diagnostic {
@@ -62,6 +95,8 @@ impl Diagnostic {
             span: None,
             label: None,
             help: None,
+            secondary: Vec::new(),
+            fixes: Vec::new(),
         }
     }
 
@@ -91,10 +126,44 @@ impl Diagnostic {
         self
     }
 
+    /// Attach help unless some is attached already.
+    pub fn or_help(mut self, help: impl Into<String>) -> Self {
+        if self.help.is_none() {
+            self.help = Some(help.into());
+        }
+        self
+    }
+
+    /// Point at another place that takes part, with a label.
+    pub fn also(mut self, span: Span, label: impl Into<String>) -> Self {
+        self.secondary.push((span, label.into()));
+        self
+    }
+
+    /// "did you mean `x`?" when a candidate is close to `name` (written at
+    /// `span`), with the replacement as a machine-applicable fix.
+    pub fn did_you_mean<'a>(mut self, span: Span, name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Self {
+        if let Some(c) = suggest::closest(name, candidates) {
+            self.help = Some(format!("did you mean `{c}`?"));
+            self.fixes.push(Fix {
+                span,
+                from: name.to_string(),
+                to: c.to_string(),
+            });
+        }
+        self
+    }
+
     /// Whether this is an error (not a warning).
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
     }
+}
+
+/// Number of errors and of warnings in a list.
+pub fn counts(list: &[Diagnostic]) -> (usize, usize) {
+    let errors = list.iter().filter(|d| d.is_error()).count();
+    (errors, list.len() - errors)
 }
 
 /// A growing list of diagnostics; loaders push into one and keep going.
@@ -116,14 +185,20 @@ impl Diagnostics {
 
     /// Number of errors and of warnings.
     pub fn counts(&self) -> (usize, usize) {
-        let errors = self.list.iter().filter(|d| d.is_error()).count();
-        (errors, self.list.len() - errors)
+        counts(&self.list)
     }
 
-    /// All diagnostics, sorted by file and position, errors and warnings mixed.
+    /// All diagnostics, root causes first (files that cannot be read or
+    /// parsed), then by file and position, errors and warnings mixed.
     pub fn into_sorted(mut self) -> Vec<Diagnostic> {
-        self.list.sort_by_key(|d| d.span.map(|s| (s.file, s.start, s.end)));
         self.list
+            .sort_by_key(|d| (!d.code.is_root_cause(), d.span.map(|s| (s.file, s.start, s.end))));
+        self.list
+    }
+
+    /// Whether any diagnostic has this code.
+    pub fn any(&self, code: Code) -> bool {
+        self.list.iter().any(|d| d.code == code)
     }
 
     /// The diagnostics in the order they were recorded.

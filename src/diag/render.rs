@@ -1,9 +1,10 @@
-//! Rendering diagnostics for people (rustc style) and for tools (JSON).
+//! Rendering diagnostics for people, rustc style. (The JSON form, a wire
+//! format, is `output::diagnostics`.)
 
 use std::fmt::Write as _;
 
 use super::Diagnostic;
-use crate::source::{SourceFile, SourceMap};
+use crate::source::{SourceFile, SourceMap, Span};
 
 /// Render one diagnostic the way rustc does:
 ///
@@ -16,27 +17,46 @@ use crate::source::{SourceFile, SourceMap};
 ///    |
 ///    = help: did you mean `looking`?
 /// ```
+///
+/// Secondary places follow the primary one, each under its own `:::`
+/// header and underlined with `-`.
 pub fn human(d: &Diagnostic, sources: &SourceMap) -> String {
     let mut out = format!("{}[{}]: {}\n", d.severity.as_str(), d.code.as_str(), d.message);
-    let located = d.span.and_then(|s| sources.get(s.file).map(|f| (s, f)));
-    let gutter = match located {
-        Some((span, file)) => snippet(&mut out, file, span.start as usize, span.end as usize, d),
-        None => String::from(" "),
-    };
+    let located = |s: Span| sources.get(s.file).map(|f| (s, f));
+    let mut places: Vec<(Span, &SourceFile, char, Option<&str>)> = Vec::new();
+    if let Some((span, file)) = d.span.and_then(located) {
+        places.push((span, file, '^', d.label.as_deref()));
+    }
+    for (span, label) in &d.secondary {
+        if let Some((span, file)) = located(*span) {
+            places.push((span, file, '-', Some(label.as_str())));
+        }
+    }
+    let width = places
+        .iter()
+        .map(|(s, f, ..)| f.line_col(s.start as usize).line.to_string().len())
+        .max()
+        .unwrap_or(1);
+    let pad = " ".repeat(width);
+    for (i, (span, file, mark, label)) in places.iter().enumerate() {
+        let arrow = if i == 0 { "-->" } else { ":::" };
+        snippet(&mut out, file, *span, *mark, *label, &pad, arrow);
+    }
     if let Some(help) = &d.help {
-        let _ = writeln!(out, "{gutter} = help: {help}");
+        if !places.is_empty() {
+            let _ = writeln!(out, "{pad} |");
+        }
+        let _ = writeln!(out, "{pad} = help: {help}");
     }
     out
 }
 
-/// Write the `--> path:line:col` header and the underlined source line;
-/// return the gutter padding for what follows.
-fn snippet(out: &mut String, file: &SourceFile, start: usize, end: usize, d: &Diagnostic) -> String {
-    let from = file.line_col(start);
-    let to = file.line_col(end);
-    let number = from.line.to_string();
-    let pad = " ".repeat(number.len());
-    let _ = writeln!(out, "{pad}--> {}:{}:{}", file.path, from.line, from.column);
+/// Write the `--> path:line:col` header and the underlined source line.
+fn snippet(out: &mut String, file: &SourceFile, span: Span, mark: char, label: Option<&str>, pad: &str, arrow: &str) {
+    let from = file.line_col(span.start as usize);
+    let to = file.line_col(span.end as usize);
+    let number = format!("{:>w$}", from.line, w = pad.len());
+    let _ = writeln!(out, "{pad}{arrow} {}:{}:{}", file.path, from.line, from.column);
     let line = file.line_text(from.line);
     let _ = writeln!(out, "{pad} |");
     let _ = writeln!(out, "{number} | {}", line.replace('\t', " "));
@@ -46,36 +66,7 @@ fn snippet(out: &mut String, file: &SourceFile, start: usize, end: usize, d: &Di
         0
     };
     let max = line.chars().count().saturating_sub(from.column - 1).max(1);
-    let carets = "^".repeat(width.clamp(1, max));
-    let label = d.label.as_deref().map(|l| format!(" {l}")).unwrap_or_default();
-    let _ = writeln!(out, "{pad} | {}{carets}{label}", " ".repeat(from.column - 1));
-    if d.help.is_some() {
-        let _ = writeln!(out, "{pad} |");
-    }
-    pad
-}
-
-/// One JSON object for one diagnostic: file, line, column, end_line,
-/// end_column (1-based, end exclusive), severity, code, message, label, help.
-pub fn json(d: &Diagnostic, sources: &SourceMap) -> serde_json::Value {
-    let located = d.span.and_then(|s| sources.get(s.file).map(|f| (s, f)));
-    let (file, from, to) = match located {
-        Some((s, f)) => {
-            let (a, b) = (f.line_col(s.start as usize), f.line_col(s.end as usize));
-            (Some(f.path.as_str()), Some(a), Some(b))
-        }
-        None => (None, None, None),
-    };
-    serde_json::json!({
-        "file": file,
-        "line": from.map(|p| p.line),
-        "column": from.map(|p| p.column),
-        "end_line": to.map(|p| p.line),
-        "end_column": to.map(|p| p.column),
-        "severity": d.severity.as_str(),
-        "code": d.code.as_str(),
-        "message": d.message,
-        "label": d.label,
-        "help": d.help,
-    })
+    let marks = mark.to_string().repeat(width.clamp(1, max));
+    let label = label.map(|l| format!(" {l}")).unwrap_or_default();
+    let _ = writeln!(out, "{pad} | {}{marks}{label}", " ".repeat(from.column - 1));
 }

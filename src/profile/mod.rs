@@ -13,11 +13,10 @@ use std::sync::Arc;
 
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::model::Model;
-use crate::resolve;
+use crate::resolve::{self, Folder};
 use crate::source::{SourceFile, SourceMap, read_text};
 
-/// The three folders of a profile and the extension of their files.
-pub const FOLDERS: [(&str, &str); 3] = [("motives", "motive"), ("emotions", "toml"), ("behaviours", "toml")];
+pub use crate::resolve::Folder as ProfileFolder;
 
 /// Where a profile came from.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -46,6 +45,8 @@ pub struct ProfileSource {
     pub files: Vec<(String, String)>,
     /// Problems met while reading (missing folders, unreadable files).
     pub problems: Vec<Diagnostic>,
+    /// Folders that could not be read: nothing in them is reported missing.
+    pub unreadable: Vec<Folder>,
 }
 
 impl ProfileSource {
@@ -59,6 +60,7 @@ impl ProfileSource {
             origin: Origin::Embedded,
             files,
             problems: Vec::new(),
+            unreadable: Vec::new(),
         }
     }
 
@@ -69,12 +71,7 @@ impl ProfileSource {
             Some((_, t)) => *t = text.to_string(),
             None => {
                 self.files.push((path.to_string(), text.to_string()));
-                let rank = |p: &str| {
-                    FOLDERS
-                        .iter()
-                        .position(|(f, _)| p.starts_with(f))
-                        .unwrap_or(FOLDERS.len())
-                };
+                let rank = |p: &str| Folder::of(p).map_or(Folder::ALL.len(), |f| f as usize);
                 self.files.sort_by(|a, b| (rank(&a.0), &a.0).cmp(&(rank(&b.0), &b.0)));
             }
         }
@@ -86,21 +83,22 @@ impl ProfileSource {
     pub fn from_dir(root: &Path) -> Self {
         let mut files = Vec::new();
         let mut problems = Vec::new();
-        for (folder, ext) in FOLDERS {
+        let mut unreadable = Vec::new();
+        for f in Folder::ALL {
+            let (folder, ext) = (f.name(), f.ext());
             let dir = root.join(folder);
             let entries = match std::fs::read_dir(&dir) {
                 Ok(e) => e,
                 Err(e) => {
                     problems.push(
-                        Diagnostic::new(
-                            Code::MissingFolder,
-                            format!("cannot read folder `{folder}/` of the profile: {e}"),
-                        )
-                        .help(format!(
-                            "a profile needs `motives/`, `emotions/` and `behaviours/`; `{}` has no usable `{folder}/`",
-                            root.display()
-                        )),
+                        Diagnostic::new(Code::Io, format!("cannot read folder `{}`: {e}", dir.display())).help(
+                            format!(
+                                "a profile needs `motives/`, `emotions/` and `behaviours/`; `{}` has no usable `{folder}/`",
+                                root.display()
+                            ),
+                        ),
                     );
+                    unreadable.push(f);
                     continue;
                 }
             };
@@ -113,8 +111,10 @@ impl ProfileSource {
             if paths.is_empty() {
                 problems.push(Diagnostic::new(
                     Code::MissingFolder,
-                    format!("folder `{folder}/` has no `.{ext}` files"),
+                    format!("folder `{}` has no `.{ext}` files", dir.display()),
                 ));
+                // Everything it should declare is missing: one report is enough.
+                unreadable.push(f);
             }
             if paths.len() > MAX_FILES_PER_FOLDER {
                 problems.push(
@@ -144,10 +144,11 @@ impl ProfileSource {
             origin: Origin::Dir(root.to_path_buf()),
             files,
             problems,
+            unreadable,
         }
     }
 
-    /// Resolve as SPEC §2 says: the given directory; else the current
+    /// Choose the profile: the given directory; else the current
     /// directory if it has `motives/`; else the embedded default.
     pub fn resolve(dir: Option<&Path>) -> Self {
         match dir {
@@ -178,8 +179,7 @@ pub struct Loaded {
 impl Loaded {
     /// Number of errors and warnings.
     pub fn counts(&self) -> (usize, usize) {
-        let errors = self.diagnostics.iter().filter(|d| d.is_error()).count();
-        (errors, self.diagnostics.len() - errors)
+        crate::diag::counts(&self.diagnostics)
     }
 }
 
@@ -190,12 +190,23 @@ pub fn load(source: ProfileSource) -> Loaded {
     for p in source.problems {
         diags.push(p);
     }
+    // Paths as the user can open them from the current directory.
+    let root = match &source.origin {
+        Origin::Dir(d) if d != Path::new(".") => Some(d.clone()),
+        _ => None,
+    };
     let files: Vec<_> = source
         .files
         .into_iter()
-        .map(|(path, text)| sources.add(SourceFile::new(path, text)))
+        .filter_map(|(path, text)| {
+            let folder = Folder::of(&path)?;
+            let shown = root
+                .as_ref()
+                .map_or(path.clone(), |r| r.join(&path).display().to_string());
+            Some((sources.add(SourceFile::new(shown, text)), folder))
+        })
         .collect();
-    let model = resolve::profile(&sources, &files, &mut diags);
+    let model = resolve::profile(&sources, &files, &source.unreadable, &mut diags);
     let model = if diags.has_errors() { None } else { model.map(Arc::new) };
     Loaded {
         origin: source.origin,

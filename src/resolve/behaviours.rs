@@ -3,14 +3,16 @@
 
 use std::ops::Range;
 
+use super::emotions::Tables;
 use super::hierarchy::Order;
 use super::names::Names;
-use super::tables::Tables;
 use super::{Cx, Needed, Parsed, single};
 use crate::diag::{Code, Diagnostic};
-use crate::model::{Behaviours, Candidate, EmotionId, Face, FaceId, Gesture, GestureId, Motive};
+use crate::model::{Behaviours, Candidate, EmotionId, EmotionSpace, Face, FaceId, Gesture, GestureId};
 use crate::source::FileId;
-use crate::tables::{self, BehaviourTable, BehavioursFile, CandidateTable, Spanned};
+use crate::tables::{
+    self, BehaviourTable, BehavioursFile, Broken, CandidateTable, FaceTable, GestureTable, Spanned, SpannedMap,
+};
 
 /// Largest number of candidates in a profile.
 pub const MAX_CANDIDATES: usize = 10_000;
@@ -21,14 +23,10 @@ pub const MAX_SPEECH: usize = 2_000;
 /// BML gesture modes.
 const MODES: [&str; 3] = ["LEFT_HAND", "RIGHT_HAND", "BOTH_HANDS"];
 
-/// Resolve every behaviours file together.
-pub fn resolve(
-    cx: &mut Cx<'_>,
-    parsed: &Parsed<BehavioursFile>,
-    t: &Tables,
-    motives: &[Motive],
-    order: &Order<'_>,
-) -> Option<Behaviours> {
+/// Resolve every behaviours file together, against the emotion space and
+/// the motive names as far as they resolved: every entry and every
+/// candidate is checked whatever else failed.
+pub fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<BehavioursFile>, t: &Tables, order: &Order<'_>) -> Option<Behaviours> {
     let character = single(
         cx,
         parsed,
@@ -45,8 +43,8 @@ pub fn resolve(
         |f| f.timing.as_ref(),
         Needed::Optional,
     );
-    let (gestures, gesture_names) = gestures(cx, parsed);
-    let (faces, face_names) = faces(cx, parsed);
+    let (gestures, gesture_names) = vocabulary(cx, parsed, "gestures", |f| f.gestures.as_ref(), gesture);
+    let (faces, face_names) = vocabulary(cx, parsed, "faces", |f| f.faces.as_ref(), face);
     let mut b = Behaviours {
         character_id: character
             .map(|(_, c)| c.get_ref().id.get_ref().clone())
@@ -63,15 +61,23 @@ pub fn resolve(
     let vocab = Vocab {
         gestures: &gesture_names,
         faces: &face_names,
+        broken: &parsed.broken,
     };
-    candidates(cx, parsed, t, motives, order, &vocab, &mut b);
-    warn_uncovered(cx, t, motives.len(), &b, parsed.complete);
-    character.map(|_| b)
+    let space = t.space.as_ref();
+    candidates(cx, parsed, t, order, &vocab, &mut b);
+    if let Some(space) = space {
+        if !parsed.broken.section("behaviour") {
+            warn_uncovered(cx, t, space, order.motives.len(), &b);
+        }
+    }
+    (character.is_some() && space.is_some()).then_some(b)
 }
 
+/// The gesture and face names, and what of `behaviours/` could not be read.
 struct Vocab<'a> {
     gestures: &'a Names,
     faces: &'a Names,
+    broken: &'a Broken,
 }
 
 fn timing_values(cx: &mut Cx<'_>, file: FileId, t: &tables::TimingTable, b: &mut Behaviours) {
@@ -104,72 +110,67 @@ fn timing_values(cx: &mut Cx<'_>, file: FileId, t: &tables::TimingTable, b: &mut
     }
 }
 
-fn gestures(cx: &mut Cx<'_>, parsed: &Parsed<BehavioursFile>) -> (Vec<Gesture>, Names) {
+/// One vocabulary table (`[gestures]` or `[faces]`) of every file, in
+/// the order written: its entries made by `make`, and their names.
+fn vocabulary<'p, T: 'p, V>(
+    cx: &mut Cx<'_>,
+    parsed: &'p Parsed<BehavioursFile>,
+    what: &str,
+    table: impl Fn(&'p BehavioursFile) -> Option<&'p SpannedMap<T>>,
+    make: impl Fn(&mut Cx<'_>, FileId, &str, &T) -> V,
+) -> (Vec<V>, Names) {
     let mut names = Names::default();
     let mut out = Vec::new();
+    let singular = what.trim_end_matches('s');
     for (file, f) in &parsed.files {
-        for (name, g) in f.gestures.iter().flatten() {
+        let mut entries: Vec<_> = table(f).into_iter().flatten().collect();
+        entries.sort_by_key(|(name, _)| name.span().start);
+        for (name, v) in entries {
             if out.len() == MAX_VOCABULARY {
                 cx.report(
-                    Diagnostic::new(Code::Limit, format!("more than {MAX_VOCABULARY} gestures"))
+                    Diagnostic::new(Code::Limit, format!("more than {MAX_VOCABULARY} {what}"))
                         .at(tables::span_of(*file, name)),
                 );
                 break;
             }
-            let g = g.get_ref();
-            if let Some(mode) = &g.mode {
-                if !MODES.contains(&mode.get_ref().as_str()) {
-                    cx.report(
-                        Diagnostic::new(Code::Behaviour, format!("unknown gesture mode `{}`", mode.get_ref()))
-                            .at(tables::span_of(*file, mode))
-                            .maybe_help(
-                                crate::diag::suggest::did_you_mean(mode.get_ref(), MODES)
-                                    .or_else(|| Some(format!("BML modes are {}", MODES.join(", ")))),
-                            ),
-                    );
-                }
-            }
-            nonempty(cx, *file, &g.lexeme, "lexeme");
+            let made = make(cx, *file, name.get_ref(), v.get_ref());
             if names
-                .define(cx, "gesture", name.get_ref(), tables::span_of(*file, name))
+                .define(cx, singular, name.get_ref(), tables::span_of(*file, name))
                 .is_some()
             {
-                out.push(Gesture {
-                    name: name.get_ref().clone(),
-                    lexeme: g.lexeme.get_ref().clone(),
-                    mode: g.mode.as_ref().map(|m| m.get_ref().clone()),
-                });
+                out.push(made);
             }
         }
     }
     (out, names)
 }
 
-fn faces(cx: &mut Cx<'_>, parsed: &Parsed<BehavioursFile>) -> (Vec<Face>, Names) {
-    let mut names = Names::default();
-    let mut out = Vec::new();
-    for (file, f) in &parsed.files {
-        for (name, face) in f.faces.iter().flatten() {
-            if out.len() == MAX_VOCABULARY {
-                cx.report(
-                    Diagnostic::new(Code::Limit, format!("more than {MAX_VOCABULARY} faces"))
-                        .at(tables::span_of(*file, name)),
-                );
-                break;
-            }
-            nonempty(cx, *file, &face.get_ref().lexeme, "lexeme");
-            if names
-                .define(cx, "face", name.get_ref(), tables::span_of(*file, name))
-                .is_some()
-            {
-                out.push(Face {
-                    name: name.get_ref().clone(),
-                    lexeme: face.get_ref().lexeme.get_ref().clone(),
-                });
-            }
+fn gesture(cx: &mut Cx<'_>, file: FileId, name: &str, g: &GestureTable) -> Gesture {
+    if let Some(mode) = &g.mode {
+        if !MODES.contains(&mode.get_ref().as_str()) {
+            let span = tables::span_of(file, mode);
+            cx.report(
+                Diagnostic::new(Code::Behaviour, format!("unknown gesture mode `{}`", mode.get_ref()))
+                    .at(span)
+                    .did_you_mean(span, mode.get_ref(), MODES)
+                    .or_help(format!("BML modes are {}", MODES.join(", "))),
+            );
         }
     }
-    (out, names)
+    nonempty(cx, file, &g.lexeme, "lexeme");
+    Gesture {
+        name: name.to_string(),
+        lexeme: g.lexeme.get_ref().clone(),
+        mode: g.mode.as_ref().map(|m| m.get_ref().clone()),
+    }
+}
+
+fn face(cx: &mut Cx<'_>, file: FileId, name: &str, f: &FaceTable) -> Face {
+    nonempty(cx, file, &f.lexeme, "lexeme");
+    Face {
+        name: name.to_string(),
+        lexeme: f.lexeme.get_ref().clone(),
+    }
 }
 
 fn nonempty(cx: &mut Cx<'_>, file: FileId, v: &Spanned<String>, what: &str) {
@@ -187,46 +188,34 @@ fn candidates(
     cx: &mut Cx<'_>,
     parsed: &Parsed<BehavioursFile>,
     t: &Tables,
-    motives: &[Motive],
     order: &Order<'_>,
     vocab: &Vocab<'_>,
     b: &mut Behaviours,
 ) {
-    let n_emotions = t.space.len();
-    let n_motives = motives.len();
+    let n_emotions = t.space.as_ref().map_or(0, |s| s.len());
+    let n_motives = order.motives.len();
     // Group the candidates by (emotion, motive) into ranges of one vector.
     let mut groups: Vec<(usize, Vec<Candidate>)> = Vec::new();
     let mut seen = Names::default();
     for (file, f) in &parsed.files {
         for entry in f.behaviour.iter().flatten() {
-            let Some((slot, key)) = entry_slot(cx, *file, entry.get_ref(), t, motives, parsed.complete, order) else {
-                continue;
-            };
-            if seen
-                .define(
-                    cx,
-                    "behaviour for",
-                    &key,
-                    tables::span_of(*file, &entry.get_ref().emotion),
-                )
-                .is_none()
-            {
-                continue;
-            }
-            let list: Vec<Candidate> = entry
-                .get_ref()
-                .candidates
-                .iter()
-                .filter_map(|c| candidate(cx, *file, c, vocab))
-                .collect();
-            if entry.get_ref().candidates.is_empty() {
+            let e = entry.get_ref();
+            let slot = entry_slot(cx, *file, e, t, order);
+            // Every candidate is checked, whether or not the entry's emotion
+            // and motive resolved, and even for a duplicate entry.
+            let list: Vec<Option<Candidate>> = e.candidates.iter().map(|c| candidate(cx, *file, c, vocab)).collect();
+            if e.candidates.is_empty() {
                 cx.report(
-                    Diagnostic::new(Code::Behaviour, format!("behaviour for `{key}` has no candidates"))
-                        .at(tables::span_of(*file, entry))
+                    Diagnostic::new(Code::Behaviour, "a behaviour with no candidates")
+                        .at(tables::span_of(*file, &e.emotion))
                         .help("give at least one candidate in `candidates = [ ... ]`"),
                 );
             }
-            groups.push((slot, list));
+            let Some((slot, key)) = slot else { continue };
+            let first = seen.define(cx, "behaviour for", &key, tables::span_of(*file, &e.emotion));
+            if let (Some(_), Some(list)) = (first, list.into_iter().collect::<Option<Vec<_>>>()) {
+                groups.push((slot, list));
+            }
         }
     }
     b.general = vec![0..0; n_emotions];
@@ -255,56 +244,61 @@ fn candidates(
 
 /// The table slot of an entry: `emotion` for general ones,
 /// `n_emotions + emotion * n_motives + motive` for specific ones; and a key
-/// naming the pair.
+/// naming the pair. The emotion and the motive are both checked; `None` if
+/// either did not resolve.
 fn entry_slot(
     cx: &mut Cx<'_>,
     file: FileId,
     e: &BehaviourTable,
     t: &Tables,
-    motives: &[Motive],
-    complete: bool,
     order: &Order<'_>,
 ) -> Option<(usize, String)> {
     let name = e.emotion.get_ref();
-    let emotion =
-        match t.space.id(name) {
-            Some(id) => id,
-            None => {
-                if complete {
-                    cx.report(
-                        Diagnostic::new(Code::UnknownName, format!("unknown emotion `{name}`"))
-                            .at(tables::span_of(file, &e.emotion))
-                            .label("not in the emotion space")
-                            .maybe_help(crate::diag::suggest::did_you_mean(name, t.space.names()).or_else(|| {
-                                Some("emotions are declared under `[emotions]` in `emotions/`".to_string())
-                            })),
-                    );
-                }
-                return None;
+    let emotion = match &t.space {
+        Some(space) => {
+            let id = space.id(name);
+            let declared = t.emotions_written.iter().any(|w| w == name) || t.broken.entry("emotions", name);
+            if id.is_none() && !declared {
+                let span = tables::span_of(file, &e.emotion);
+                cx.report(
+                    Diagnostic::new(Code::UnknownName, format!("unknown emotion `{name}`"))
+                        .at(span)
+                        .label("not in the emotion space")
+                        .did_you_mean(span, name, space.names())
+                        .or_help("emotions are declared under `[emotions]` in `emotions/`"),
+                );
             }
-        };
-    let Some(m) = &e.motive else {
-        return Some((emotion.index(), name.clone()));
-    };
-    match motives.iter().position(|x| x.name == *m.get_ref()) {
-        Some(i) => Some((
-            t.space.len() + emotion.index() * motives.len() + i,
-            format!("{name} under {}", m.get_ref()),
-        )),
-        None if !order.complete || order.defined.get(m.get_ref()).is_some() => None,
-        None => {
-            cx.report(
-                Diagnostic::new(Code::UnknownName, format!("unknown motive `{}`", m.get_ref()))
-                    .at(tables::span_of(file, m))
-                    .label("not a defined motive")
-                    .maybe_help(crate::diag::suggest::did_you_mean(
-                        m.get_ref(),
-                        motives.iter().map(|x| x.name.as_str()),
-                    )),
-            );
-            None
+            id
         }
-    }
+        // No space to check against: the words may all be fine.
+        None => None,
+    };
+    let motive = match &e.motive {
+        None => Some(None),
+        Some(m) => match order.names.get(m.get_ref()) {
+            Some(i) => Some(Some(i)),
+            None if !order.complete || order.defined.get(m.get_ref()).is_some() => None,
+            None => {
+                let span = tables::span_of(file, m);
+                cx.report(
+                    Diagnostic::new(Code::UnknownName, format!("unknown motive `{}`", m.get_ref()))
+                        .at(span)
+                        .label("not a defined motive")
+                        .did_you_mean(span, m.get_ref(), order.names.iter()),
+                );
+                None
+            }
+        },
+    };
+    let (emotion, motive) = (emotion?, motive?);
+    let n_emotions = t.space.as_ref().map_or(0, |s| s.len());
+    Some(match (motive, &e.motive) {
+        (Some(i), Some(m)) => (
+            n_emotions + emotion.index() * order.motives.len() + i,
+            format!("{name} under {}", m.get_ref()),
+        ),
+        _ => (emotion.index(), name.clone()),
+    })
 }
 
 fn candidate(cx: &mut Cx<'_>, file: FileId, c: &Spanned<CandidateTable>, vocab: &Vocab<'_>) -> Option<Candidate> {
@@ -320,16 +314,14 @@ fn candidate(cx: &mut Cx<'_>, file: FileId, c: &Spanned<CandidateTable>, vocab: 
     }
     let lookup = |cx: &mut Cx<'_>, v: &Spanned<String>, names: &Names, what: &str| -> Option<usize> {
         let found = names.get(v.get_ref());
-        if found.is_none() {
+        if found.is_none() && !vocab.broken.entry(&format!("{what}s"), v.get_ref()) {
+            let span = tables::span_of(file, v);
             cx.report(
                 Diagnostic::new(Code::UnknownName, format!("unknown {what} `{}`", v.get_ref()))
-                    .at(tables::span_of(file, v))
+                    .at(span)
                     .label(format!("not in `[{what}s]`"))
-                    .maybe_help(
-                        names
-                            .suggest(v.get_ref())
-                            .or_else(|| Some(format!("declare it under `[{what}s]` in `behaviours/`"))),
-                    ),
+                    .did_you_mean(span, v.get_ref(), names.iter())
+                    .or_help(format!("declare it under `[{what}s]` in `behaviours/`")),
             );
         }
         found
@@ -398,17 +390,14 @@ fn speech(cx: &mut Cx<'_>, file: FileId, s: &Spanned<String>) -> Option<String> 
     Some(text.clone())
 }
 
-fn warn_uncovered(cx: &mut Cx<'_>, t: &Tables, n_motives: usize, b: &Behaviours, complete: bool) {
-    if !complete {
-        return;
-    }
-    for i in 0..t.space.len() {
+fn warn_uncovered(cx: &mut Cx<'_>, t: &Tables, space: &EmotionSpace, n_motives: usize, b: &Behaviours) {
+    for i in 0..space.len() {
         let general = b.general.get(i).is_some_and(|r| !r.is_empty());
         let specific = (0..n_motives).any(|m| b.specific.get(i * n_motives + m).is_some_and(|r| !r.is_empty()));
         if general || specific {
             continue;
         }
-        let name = t.space.name(EmotionId(i as u16));
+        let name = space.name(EmotionId(i as u16));
         let mut d = Diagnostic::new(Code::NoBehaviour, format!("emotion `{name}` has no behaviour"))
             .help(format!("add a `[[behaviour]]` with `emotion = \"{name}\"` to `behaviours/`; until then the robot falls back to `neutral`"));
         if let Some((_, span)) = t.emotion_spans.iter().find(|(n, _)| n == name) {

@@ -2,9 +2,9 @@
 //! and type checks.
 
 use super::Cx;
+use super::emotions::Tables;
 use super::hierarchy::Order;
-use super::tables::Tables;
-use crate::diag::{Code, Diagnostic, suggest};
+use crate::diag::{Code, Diagnostic};
 use crate::model::cond::MAX_STACK;
 use crate::model::{ChannelId, ChannelKind, HoldId, MotiveId, Op, ZoneId};
 use crate::syntax::ast::{CmpOp, Expr, ExprKind, Ident, Operand, Quantity, Unit};
@@ -20,8 +20,6 @@ pub struct Scope<'a> {
     pub order: &'a Order<'a>,
     /// Whether `satisfied` / `abandoned` may be used (only in `release`).
     pub own_state: bool,
-    /// Whether every emotions file parsed (else unknown names may be false alarms).
-    pub complete: bool,
 }
 
 /// The compiler: appends ops and counts hold timers.
@@ -119,6 +117,21 @@ impl Compiler {
 }
 
 fn duration(cx: &mut Cx<'_>, q: &Quantity) -> Option<f64> {
+    if q.bad_unit {
+        return None;
+    }
+    if q.unit.is_none() {
+        cx.report(
+            Diagnostic::new(Code::UnitSyntax, format!("the hold time `{}` has no unit", q.value))
+                .at(q.span)
+                .label("seconds? milliseconds?")
+                .help(format!(
+                    "write `{}s` for seconds or `{}ms` for milliseconds",
+                    q.value, q.value
+                )),
+        );
+        return None;
+    }
     match q.seconds() {
         Some(s) if s >= 0.0 => Some(s),
         Some(s) => {
@@ -151,17 +164,20 @@ fn all_names<'a>(scope: &'a Scope<'_>) -> impl Iterator<Item = &'a str> {
         .chain(["zone", "satisfied", "abandoned"])
 }
 
+/// Report an unknown name, unless a broken file may have declared it: a
+/// channel entry that did not parse, or (for a bare name, which may be a
+/// motive) a motive file that did not.
 fn unknown(cx: &mut Cx<'_>, scope: &Scope<'_>, id: &Ident, what: &str, label: &str) {
-    if !scope.complete {
+    let may_be_motive = what == "name";
+    if scope.tables.broken.entry("channels", &id.name) || (may_be_motive && !scope.order.complete) {
         return;
     }
     cx.report(
         Diagnostic::new(Code::UnknownName, format!("unknown {what} `{}`", id.name))
             .at(id.span)
             .label(label)
-            .maybe_help(suggest::did_you_mean(&id.name, all_names(scope)).or_else(|| {
-                Some("conditions use the channels of `emotions/percepts.toml`, `zone` and the motives".to_string())
-            })),
+            .did_you_mean(id.span, &id.name, all_names(scope))
+            .or_help("conditions use the channels of `emotions/percepts.toml`, `zone` and the motives"),
     );
 }
 
@@ -280,8 +296,9 @@ fn compare(
             );
         }
         (Lhs::Channel(c, ChannelKind::Number { unit, .. }), Operand::Quantity(q)) => {
-            check_unit(cx, *unit, q)?;
-            ops.push(Op::Number(c, op, q.value));
+            let name = scope.tables.channels.get(c.index()).map_or("", |ch| ch.name.as_str());
+            let value = in_channel_unit(cx, name, *unit, q)?;
+            ops.push(Op::Number(c, op, value));
         }
         (Lhs::Channel(_, ChannelKind::Number { .. }), Operand::Symbol(s)) => {
             return mismatch(
@@ -342,22 +359,22 @@ fn compare(
     Some(())
 }
 
-fn check_unit(cx: &mut Cx<'_>, unit: Option<Unit>, q: &Quantity) -> Option<()> {
-    let ok = match (unit, q.unit) {
-        (_, None) | (None, _) => true,
-        (Some(Unit::Second), Some(Unit::Millisecond)) => true,
-        (Some(a), Some(b)) => a == b,
-    };
-    if ok {
-        return Some(());
+/// The number of a comparison in the channel's own unit (milliseconds
+/// against a channel in seconds are converted), or a unit mismatch.
+fn in_channel_unit(cx: &mut Cx<'_>, channel: &str, unit: Option<Unit>, q: &Quantity) -> Option<f64> {
+    match (unit, q.unit) {
+        _ if q.bad_unit => return None,
+        (_, None) | (None, _) => return Some(q.value),
+        (Some(Unit::Second), Some(Unit::Millisecond)) => return Some(q.value / 1000.0),
+        (Some(a), Some(b)) if a == b => return Some(q.value),
+        _ => {}
     }
     let want = unit.map_or("", Unit::as_str);
     cx.report(
         Diagnostic::new(
             Code::UnitMismatch,
             format!(
-                "`{}` is in {want}, but the number is in {}",
-                q.value,
+                "`{channel}` is in {want}, but the number is in {}",
                 q.unit.map_or("", Unit::as_str)
             ),
         )
@@ -371,16 +388,16 @@ fn check_unit(cx: &mut Cx<'_>, unit: Option<Unit>, q: &Quantity) -> Option<()> {
 fn zone_id(cx: &mut Cx<'_>, scope: &Scope<'_>, z: &Ident) -> Option<ZoneId> {
     match scope.tables.zone_names.get(&z.name) {
         Some(i) => Some(ZoneId(i as u8)),
+        // The zones come from `[arousal]`: if it is broken, say nothing.
+        None if !scope.tables.zones_known => None,
         None => {
             let names: Vec<&str> = scope.tables.zone_names.iter().collect();
             cx.report(
                 Diagnostic::new(Code::UnknownName, format!("unknown zone `{}`", z.name))
                     .at(z.span)
                     .label("not a zone of `[arousal]`")
-                    .maybe_help(
-                        suggest::did_you_mean(&z.name, names.iter().copied())
-                            .or_else(|| Some(format!("zones are {}", names.join(", ")))),
-                    ),
+                    .did_you_mean(z.span, &z.name, names.iter().copied())
+                    .or_help(format!("zones are {}", names.join(", "))),
             );
             None
         }
@@ -399,10 +416,8 @@ fn symbol_bit(cx: &mut Cx<'_>, scope: &Scope<'_>, c: ChannelId, values: &[String
         )
         .at(s.span)
         .label(format!("not a value of `{channel}`"))
-        .maybe_help(
-            suggest::did_you_mean(&s.name, values.iter().map(String::as_str))
-                .or_else(|| Some(format!("`{channel}` takes {}", values.join(", ")))),
-        ),
+        .did_you_mean(s.span, &s.name, values.iter().map(String::as_str))
+        .or_help(format!("`{channel}` takes {}", values.join(", "))),
     );
     None
 }

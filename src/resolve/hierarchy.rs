@@ -5,6 +5,7 @@ use super::{Cx, Parsed, duplicate};
 use crate::diag::{Code, Diagnostic};
 use crate::model::{Group, MotiveId};
 use crate::syntax::ast::{Entry, MotiveDecl, MotiveFile};
+use crate::tables::Broken;
 
 /// Largest number of motives (the engine keeps their activity in 64 bits).
 pub const MAX_MOTIVES: usize = 64;
@@ -19,15 +20,28 @@ pub struct Order<'a> {
     pub groups: Vec<Group>,
     /// The innermost group of each motive.
     pub group_of: Vec<Option<usize>>,
-    /// Whether every motive file parsed (else unknown motives may be false alarms).
+    /// Whether every motive name was read (else unknown motives may be
+    /// false alarms: a broken file may have defined them).
     pub complete: bool,
     /// Every defined motive, placed or not: a name defined but not placed is
     /// reported once, as not placed, and not again wherever it is used.
     pub defined: Names,
+    /// Motives defined but not in the order (all of them if there is no
+    /// hierarchy): still checked, never run.
+    pub unplaced: Vec<&'a MotiveDecl>,
+    /// Whether exactly one hierarchy placed the motives.
+    pub placed: bool,
+    /// What of the motive files could not be parsed (`["motive", NAME]`: a
+    /// motive whose body is broken, so its missing properties are not
+    /// reported).
+    pub broken: Broken,
 }
 
-/// Check definitions against the hierarchy and order the motives.
-pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Option<Order<'a>> {
+/// Check definitions against the hierarchy and order the motives. With no
+/// hierarchy (or several) the order is empty or the first one's, and the
+/// motives are still all checked.
+pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a> {
+    let complete = !parsed.broken.whole();
     let mut defined = Names::default();
     let mut decls: Vec<&MotiveDecl> = Vec::new();
     for (_, file) in &parsed.files {
@@ -37,34 +51,49 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Option<Or
             }
         }
     }
-    let mut hierarchies = parsed.files.iter().flat_map(|(_, f)| &f.hierarchies);
-    let Some(first) = hierarchies.next() else {
-        if parsed.complete {
-            cx.report(Diagnostic::new(Code::Hierarchy, "the profile has no `hierarchy`").help(
-                "add `motives/hierarchy.motive` with `hierarchy { ... }` listing every motive, highest priority first",
-            ));
-        }
-        return None;
-    };
-    for again in hierarchies {
-        let d = duplicate(cx, "block", "hierarchy", again.span, first.span);
-        cx.report(d);
-    }
     let mut walk = Walk {
         order: Order {
             motives: Vec::new(),
             names: Names::default(),
             groups: Vec::new(),
             group_of: Vec::new(),
-            complete: parsed.complete,
+            complete,
             defined: Names::default(),
+            unplaced: Vec::new(),
+            placed: false,
+            broken: parsed.broken.clone(),
         },
         taken: Names::default(),
-        complete: parsed.complete,
+        complete,
     };
+    let mut hierarchies = parsed.files.iter().flat_map(|(_, f)| &f.hierarchies);
+    let Some(first) = hierarchies.next() else {
+        if complete {
+            cx.report(Diagnostic::new(Code::Hierarchy, "the profile has no `hierarchy`").help(
+                "add `motives/hierarchy.motive` with `hierarchy { ... }` listing every motive, highest priority first",
+            ));
+        }
+        walk.order.unplaced = decls;
+        walk.order.defined = defined;
+        return walk.order;
+    };
+    let mut several = false;
+    for again in hierarchies {
+        let d = duplicate("block", "hierarchy", again.span, first.span)
+            .help("a profile has one `hierarchy`; merge the two blocks into one");
+        cx.report(d);
+        several = true;
+    }
     walk.entries(cx, &first.entries, None, &defined, &decls);
     for m in &decls {
-        if walk.order.names.get(&m.name.name).is_none() && walk.taken.get(&m.name.name).is_none() {
+        let placed = walk.order.names.get(&m.name.name).is_some() || walk.taken.get(&m.name.name).is_some();
+        if placed {
+            continue;
+        }
+        walk.order.unplaced.push(m);
+        // With two hierarchies, a motive missing from the first may be in
+        // the other: only the duplicate is reported.
+        if !several {
             cx.report(
                 Diagnostic::new(
                     Code::NotPlaced,
@@ -82,9 +111,10 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Option<Or
     walk.order.defined = defined;
     if walk.order.motives.len() > MAX_MOTIVES {
         cx.report(Diagnostic::new(Code::Limit, format!("more than {MAX_MOTIVES} motives")).at(first.span));
-        return None;
+        return walk.order;
     }
-    Some(walk.order)
+    walk.order.placed = !several;
+    walk.order
 }
 
 struct Walk<'a> {
@@ -106,35 +136,32 @@ impl<'a> Walk<'a> {
     ) {
         for e in entries {
             match e {
-                Entry::Motive(id) => {
-                    match defined.get(&id.name) {
-                        Some(i) => {
-                            if self
-                                .order
-                                .names
-                                .define(cx, "hierarchy entry", &id.name, id.span)
-                                .is_some()
-                            {
-                                if let Some(d) = decls.get(i) {
-                                    self.order.motives.push(d);
-                                    self.order.group_of.push(group);
-                                }
+                Entry::Motive(id) => match defined.get(&id.name) {
+                    Some(i) => {
+                        if self
+                            .order
+                            .names
+                            .define(cx, "hierarchy entry", &id.name, id.span)
+                            .is_some()
+                        {
+                            if let Some(d) = decls.get(i) {
+                                self.order.motives.push(d);
+                                self.order.group_of.push(group);
                             }
                         }
-                        None if !self.complete => {}
-                        None => cx.report(
-                            Diagnostic::new(
-                                Code::NotDefined,
-                                format!("motive `{}` is in the hierarchy but not defined", id.name),
-                            )
-                            .at(id.span)
-                            .label("no such motive")
-                            .maybe_help(defined.suggest(&id.name).or_else(|| {
-                                Some(format!("define it in `motives/`, e.g. `motive {} {{ ... }}`", id.name))
-                            })),
-                        ),
                     }
-                }
+                    None if !self.complete => {}
+                    None => cx.report(
+                        Diagnostic::new(
+                            Code::NotDefined,
+                            format!("motive `{}` is in the hierarchy but not defined", id.name),
+                        )
+                        .at(id.span)
+                        .label("no such motive")
+                        .did_you_mean(id.span, &id.name, defined.iter())
+                        .or_help(format!("define it in `motives/`, e.g. `motive {} {{ ... }}`", id.name)),
+                    ),
+                },
                 Entry::Group(id, inner) => {
                     if defined.get(&id.name).is_some() {
                         cx.report(

@@ -8,19 +8,18 @@
 //! not reported as unknown, so one mistake does not cascade.
 
 mod behaviours;
+mod channels;
 mod conditions;
+mod emotions;
 mod hierarchy;
 mod motives;
 mod names;
-mod tables;
 
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::model::Model;
 use crate::source::{FileId, SourceMap, Span};
 use crate::syntax::{self, ast};
-use crate::tables::{BehavioursFile, EmotionsFile, Spanned, span_of};
-
-pub use names::locate;
+use crate::tables::{BehavioursFile, Broken, EmotionsFile, Spanned, span_of};
 
 /// Shared state of one resolution: the sources (to point at earlier
 /// definitions) and the diagnostics sink.
@@ -38,98 +37,140 @@ impl Cx<'_> {
     }
 }
 
-/// Parsed inputs of one folder, and whether every file of it parsed.
+/// The three folders of a profile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Folder {
+    /// `motives/*.motive`.
+    Motives,
+    /// `emotions/*.toml`.
+    Emotions,
+    /// `behaviours/*.toml`.
+    Behaviours,
+}
+
+impl Folder {
+    /// All three, in load order.
+    pub const ALL: [Folder; 3] = [Folder::Motives, Folder::Emotions, Folder::Behaviours];
+
+    /// The folder's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Folder::Motives => "motives",
+            Folder::Emotions => "emotions",
+            Folder::Behaviours => "behaviours",
+        }
+    }
+
+    /// The extension of its files.
+    pub fn ext(self) -> &'static str {
+        match self {
+            Folder::Motives => "motive",
+            Folder::Emotions | Folder::Behaviours => "toml",
+        }
+    }
+
+    /// The folder a profile-relative path (`motives/x.motive`) is in.
+    pub fn of(path: &str) -> Option<Folder> {
+        Folder::ALL
+            .into_iter()
+            .find(|f| path.strip_prefix(f.name()).is_some_and(|r| r.starts_with('/')))
+    }
+}
+
+/// Parsed inputs of one folder, and what in them could not be read.
 pub struct Parsed<T> {
-    /// `(file, contents)` of the files that parsed.
+    /// `(file, contents)` of the files that parsed, in whole or in part.
     pub files: Vec<(FileId, T)>,
-    /// False if any file failed: its names may be missing.
-    pub complete: bool,
+    /// What failed to parse: names it declares may be missing, so they are
+    /// not reported as unknown.
+    pub broken: Broken,
 }
 
 impl<T> Default for Parsed<T> {
     fn default() -> Self {
         Parsed {
             files: Vec::new(),
-            complete: true,
+            broken: Broken::default(),
         }
     }
 }
 
-/// Resolve a whole profile. Returns a model only if every part resolved;
-/// the caller still checks `diags` for errors.
-pub fn profile(sources: &SourceMap, files: &[FileId], diags: &mut Diagnostics) -> Option<Model> {
+/// Resolve a whole profile: every part is checked whatever happened to the
+/// others (each works with what did resolve), and a model comes out only if
+/// every part resolved; the caller still checks `diags` for errors.
+/// `unreadable` folders count as broken, so nothing they might have
+/// declared is reported missing.
+pub fn profile(
+    sources: &SourceMap,
+    files: &[(FileId, Folder)],
+    unreadable: &[Folder],
+    diags: &mut Diagnostics,
+) -> Option<Model> {
     let mut motive_files: Parsed<ast::MotiveFile> = Parsed::default();
     let mut emotion_files: Parsed<EmotionsFile> = Parsed::default();
     let mut behaviour_files: Parsed<BehavioursFile> = Parsed::default();
-    for &id in files {
+    for folder in unreadable {
+        match folder {
+            Folder::Motives => motive_files.broken = Broken::all(),
+            Folder::Emotions => emotion_files.broken = Broken::all(),
+            Folder::Behaviours => behaviour_files.broken = Broken::all(),
+        }
+    }
+    for &(id, folder) in files {
         let Some(file) = sources.get(id) else {
             continue;
         };
-        let at_start = |d: Diagnostic| {
-            if d.span.is_some() { d } else { d.at(Span::new(id, 0, 0)) }
-        };
-        if file.path.starts_with("motives/") {
-            match syntax::parse(id, &file.text) {
-                Ok(ast) => motive_files.files.push((id, ast)),
-                Err(d) => {
-                    diags.push(at_start(d));
-                    motive_files.complete = false;
-                }
+        match folder {
+            Folder::Motives => {
+                let parse = syntax::parse(id, &file.text);
+                collect(id, parse, &mut motive_files, diags);
             }
-        } else if file.path.starts_with("emotions/") {
-            collect_table(id, &file.text, &mut emotion_files, diags, at_start);
-        } else {
-            collect_table(id, &file.text, &mut behaviour_files, diags, at_start);
+            Folder::Emotions => collect(id, crate::tables::read(id, &file.text), &mut emotion_files, diags),
+            Folder::Behaviours => collect(id, crate::tables::read(id, &file.text), &mut behaviour_files, diags),
         }
     }
     let mut cx = Cx { sources, diags };
-    let tables = tables::resolve(&mut cx, &emotion_files);
+    let tables = emotions::resolve(&mut cx, &emotion_files);
     let order = hierarchy::resolve(&mut cx, &motive_files);
-    let (motives, program, holds) = match (&tables, &order) {
-        (Some(t), Some(o)) => motives::resolve(&mut cx, t, o, emotion_files.complete)?,
-        _ => return None,
-    };
-    let tables = tables?;
-    let order = order?;
-    let behaviours = behaviours::resolve(&mut cx, &behaviour_files, &tables, &motives, &order)?;
+    let motives = motives::resolve(&mut cx, &tables, &order);
+    let behaviours = behaviours::resolve(&mut cx, &behaviour_files, &tables, &order);
+    let (motives, program, holds) = motives?;
     Some(Model {
         channels: tables.channels,
         motives,
         groups: order.groups,
         program,
         holds,
-        space: tables.space,
-        arousal: tables.arousal,
-        valence: tables.valence,
-        behaviours,
+        space: tables.space?,
+        arousal: tables.arousal?,
+        valence: tables.valence?,
+        behaviours: behaviours?,
     })
 }
 
-fn collect_table<T: serde::de::DeserializeOwned>(
+/// Keep what a file yielded, report its problems, note what it lost.
+fn collect<T>(
     id: FileId,
-    text: &str,
+    (value, problems, broken): (Option<T>, Vec<Diagnostic>, Broken),
     into: &mut Parsed<T>,
     diags: &mut Diagnostics,
-    at_start: impl Fn(Diagnostic) -> Diagnostic,
 ) {
-    match crate::tables::parse::<T>(id, text) {
-        Ok(t) => into.files.push((id, t)),
-        Err(d) => {
-            diags.push(at_start(d));
-            into.complete = false;
-        }
+    for d in problems {
+        diags.push(if d.span.is_some() { d } else { d.at(Span::new(id, 0, 0)) });
     }
+    if let Some(v) = value {
+        into.files.push((id, v));
+    }
+    into.broken.extend(broken);
 }
 
 /// A "defined twice" diagnostic pointing at the first definition.
-pub fn duplicate(cx: &Cx<'_>, what: &str, name: &str, again: Span, first: Span) -> Diagnostic {
+pub fn duplicate(what: &str, name: &str, again: Span, first: Span) -> Diagnostic {
     Diagnostic::new(Code::Duplicate, format!("{what} `{name}` is defined twice"))
         .at(again)
         .label("defined again here")
-        .help(format!(
-            "the first definition is at {}; remove or rename one of them",
-            locate(cx.sources, first)
-        ))
+        .also(first, "first defined here")
+        .help("remove or rename one of them")
 }
 
 /// What a table missing from every file of its folder is.
@@ -156,7 +197,6 @@ pub fn single<'p, F, T>(
         match found {
             Some((first_file, first)) => {
                 let d = duplicate(
-                    cx,
                     "table",
                     &format!("[{name}]"),
                     span_of(*file, t),
@@ -167,7 +207,7 @@ pub fn single<'p, F, T>(
             None => found = Some((*file, t)),
         }
     }
-    if let (None, Needed::Required(help), true) = (found, needed, parsed.complete) {
+    if let (None, Needed::Required(help), false) = (found, needed, parsed.broken.section(name)) {
         cx.report(Diagnostic::new(Code::MissingProperty, format!("no `[{name}]` table in `{folder}/`")).help(help));
     }
     found

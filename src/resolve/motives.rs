@@ -2,9 +2,9 @@
 
 use super::Cx;
 use super::conditions::{Compiler, Scope};
+use super::emotions::Tables;
 use super::hierarchy::Order;
 use super::names::Names;
-use super::tables::Tables;
 use crate::diag::{Code, Diagnostic, suggest};
 use crate::model::{Change, ChannelId, ChannelKind, Cond, Motive, MotiveKind, Program};
 use crate::source::Span;
@@ -30,24 +30,21 @@ pub const KEYS: [&str; 15] = [
 ];
 
 /// Resolve every motive in priority order; returns the motives, the shared
-/// condition program and the number of hold timers.
-pub fn resolve(
-    cx: &mut Cx<'_>,
-    tables: &Tables,
-    order: &Order<'_>,
-    complete: bool,
-) -> Option<(Vec<Motive>, Program, usize)> {
+/// condition program and the number of hold timers, if all of them resolved
+/// and the hierarchy placed them. Motives outside the order are checked too,
+/// on a scratch program, so that their problems are reported at once.
+pub fn resolve(cx: &mut Cx<'_>, tables: &Tables, order: &Order<'_>) -> Option<(Vec<Motive>, Program, usize)> {
     let mut program = Program::default();
     let mut compiler = Compiler {
         ops: Vec::new(),
         holds: 0,
     };
     let mut out = Vec::new();
-    let mut ok = true;
+    let mut ok = order.placed;
     for (i, decl) in order.motives.iter().enumerate() {
         let group = order.group_of.get(i).copied().flatten();
         let first_hold = compiler.holds as u16;
-        match motive(cx, tables, order, complete, decl, &mut compiler, &mut program) {
+        match motive(cx, tables, order, decl, &mut compiler, &mut program) {
             Some(mut m) => {
                 m.group = group;
                 m.holds = first_hold..compiler.holds as u16;
@@ -56,12 +53,26 @@ pub fn resolve(
             None => ok = false,
         }
     }
+    let (mut scratch, mut scratch_program) = (
+        Compiler {
+            ops: Vec::new(),
+            holds: 0,
+        },
+        Program::default(),
+    );
+    for decl in &order.unplaced {
+        let _ = motive(cx, tables, order, decl, &mut scratch, &mut scratch_program);
+        ok = false;
+    }
     ok.then_some((out, program, compiler.holds))
 }
 
 /// A motive's properties by key, duplicates reported.
 struct Props<'a> {
     by_key: Vec<(&'a str, &'a Property)>,
+    /// Keys that unknown properties look like misspellings of: their
+    /// absence is a consequence, already reported.
+    meant: Vec<&'static str>,
 }
 
 impl<'a> Props<'a> {
@@ -85,9 +96,11 @@ impl<'a> Props<'a> {
 fn props<'a>(cx: &mut Cx<'_>, decl: &'a MotiveDecl) -> Props<'a> {
     let mut seen = Names::default();
     let mut by_key = Vec::new();
+    let mut meant = Vec::new();
     for p in &decl.properties {
         let key = p.key.name.as_str();
-        if p.value == Value::Unknown || !KEYS.contains(&key) {
+        if matches!(p.value, Value::Unknown) || !KEYS.contains(&key) {
+            meant.extend(suggest::closest(key, KEYS));
             cx.report(
                 Diagnostic::new(
                     Code::UnknownProperty,
@@ -95,10 +108,8 @@ fn props<'a>(cx: &mut Cx<'_>, decl: &'a MotiveDecl) -> Props<'a> {
                 )
                 .at(p.key.span)
                 .label("not a motive property")
-                .maybe_help(
-                    suggest::did_you_mean(key, KEYS)
-                        .or_else(|| Some(format!("motive properties are {}", KEYS.join(", ")))),
-                ),
+                .did_you_mean(p.key.span, key, KEYS)
+                .or_help(format!("motive properties are {}", KEYS.join(", "))),
             );
             continue;
         }
@@ -106,21 +117,22 @@ fn props<'a>(cx: &mut Cx<'_>, decl: &'a MotiveDecl) -> Props<'a> {
             by_key.push((key, p));
         }
     }
-    Props { by_key }
+    Props { by_key, meant }
 }
 
 fn motive(
     cx: &mut Cx<'_>,
     tables: &Tables,
     order: &Order<'_>,
-    complete: bool,
     decl: &MotiveDecl,
     compiler: &mut Compiler,
     program: &mut Program,
 ) -> Option<Motive> {
     let props = props(cx, decl);
     let name = &decl.name.name;
-    let mut ok = true;
+    // A body with a syntax error lost properties: do not report them missing.
+    let body_broken = order.broken.entry("motive", name);
+    let mut ok = !body_broken;
     let kind = match props.get("type").map(|p| &p.value) {
         Some(Value::Type(t)) if t.name == "event" => MotiveKind::Event,
         Some(Value::Type(t)) if t.name == "time" => MotiveKind::Time,
@@ -128,10 +140,8 @@ fn motive(
             cx.report(
                 Diagnostic::new(Code::UnknownName, format!("unknown motive type `{}`", t.name))
                     .at(t.span)
-                    .maybe_help(
-                        suggest::did_you_mean(&t.name, ["event", "time"])
-                            .or_else(|| Some("the types are `event` and `time`".to_string())),
-                    ),
+                    .did_you_mean(t.span, &t.name, ["event", "time"])
+                    .or_help("the types are `event` and `time`"),
             );
             ok = false;
             MotiveKind::Event
@@ -143,10 +153,10 @@ fn motive(
             tables,
             order,
             own_state,
-            complete,
         };
         match props.condition(key) {
             Some(e) => compiler.condition(cx, &scope, e).map(|ops| Some(program.push(&ops))),
+            None if required && (body_broken || props.meant.contains(&key)) => None,
             None if required => {
                 cx.report(
                     Diagnostic::new(
@@ -185,7 +195,7 @@ fn motive(
     let on_satisfy = change(cx, &props, kind, "pos_step", "pos_rate", "on_satisfy", 1.0);
     let on_dissatisfy = change(cx, &props, kind, "neg_step", "neg_rate", "on_dissatisfy", -1.0);
     let once_per = match props.get("once").map(|p| &p.value) {
-        Some(Value::OncePer(id)) => once_channel(cx, tables, id, complete),
+        Some(Value::OncePer(id)) => once_channel(cx, tables, id),
         _ => Some(None),
     };
     if !ok {
@@ -257,8 +267,7 @@ fn change(
             Diagnostic::new(Code::Conflict, format!("a `time` motive cannot use `{step}`"))
                 .at(span)
                 .help(format!(
-                    "time motives change with elapsed time: write `{rate} {}/s`",
-                    x.abs()
+                    "time motives change with elapsed time: write `{rate} {x}/s` (per second, not per tick)"
                 )),
         );
         return None;
@@ -278,10 +287,19 @@ fn change(
         let d = Diagnostic::new(Code::StepSign, format!("`{key}` {x} moves S the other way"))
             .at(span)
             .label(if sign > 0.0 { "negative" } else { "positive" })
-            .help(if sign > 0.0 {
-                "pos_step and pos_rate raise S when the satisfying event holds; use a positive number"
-            } else {
-                "neg_step and neg_rate lower S; use a negative number, as in Table I (`neg_step -0.02`)"
+            .help({
+                let per = if key == rate { "/s" } else { "" };
+                if sign > 0.0 {
+                    format!(
+                        "`{key}` raises S while the satisfying event holds; write `{key} {}{per}`",
+                        x.abs()
+                    )
+                } else {
+                    format!(
+                        "`{key}` lowers S; write a negative number, `{key} -{}{per}`, as in Table I",
+                        x.abs()
+                    )
+                }
             });
         cx.report(d);
     }
@@ -299,12 +317,7 @@ fn change(
     Some(if key == rate { Change::Rate(x) } else { Change::Step(x) })
 }
 
-fn once_channel(
-    cx: &mut Cx<'_>,
-    tables: &Tables,
-    id: &crate::syntax::ast::Ident,
-    complete: bool,
-) -> Option<Option<ChannelId>> {
+fn once_channel(cx: &mut Cx<'_>, tables: &Tables, id: &crate::syntax::ast::Ident) -> Option<Option<ChannelId>> {
     match tables.channel_names.get(&id.name) {
         Some(i) if tables.channels.get(i).is_some_and(|c| c.kind == ChannelKind::Id) => Some(Some(ChannelId(i as u16))),
         Some(_) => {
@@ -319,12 +332,12 @@ fn once_channel(
             None
         }
         None => {
-            if complete {
+            if !tables.broken.entry("channels", &id.name) {
                 cx.report(
                     Diagnostic::new(Code::UnknownName, format!("unknown channel `{}`", id.name))
                         .at(id.span)
                         .label("not a declared channel")
-                        .maybe_help(tables.channel_names.suggest(&id.name)),
+                        .did_you_mean(id.span, &id.name, tables.channel_names.iter()),
                 );
             }
             None

@@ -3,8 +3,7 @@
 use std::collections::HashMap;
 
 use super::{Cx, duplicate};
-use crate::diag::suggest;
-use crate::source::{SourceMap, Span};
+use crate::source::Span;
 
 /// Names defined so far, in definition order, with their spans.
 #[derive(Debug, Default)]
@@ -18,7 +17,7 @@ impl Names {
     pub fn define(&mut self, cx: &mut Cx<'_>, what: &str, name: &str, span: Span) -> Option<usize> {
         if let Some(&i) = self.index.get(name) {
             let first = self.spans.get(i).map_or(span, |s| s.1);
-            cx.report(duplicate(cx, what, name, span, first));
+            cx.report(duplicate(what, name, span, first));
             return None;
         }
         let i = self.spans.len();
@@ -35,22 +34,6 @@ impl Names {
     /// All names in definition order.
     pub fn iter(&self) -> impl Iterator<Item = &str> {
         self.spans.iter().map(|s| s.0.as_str())
-    }
-
-    /// "did you mean" among these names.
-    pub fn suggest(&self, name: &str) -> Option<String> {
-        suggest::did_you_mean(name, self.iter())
-    }
-}
-
-/// `path:line:col` of a span's start.
-pub fn locate(sources: &SourceMap, span: Span) -> String {
-    match sources.get(span.file) {
-        Some(f) => {
-            let p = f.line_col(span.start as usize);
-            format!("{}:{}:{}", f.path, p.line, p.column)
-        }
-        None => "an unknown place".to_string(),
     }
 }
 

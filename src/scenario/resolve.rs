@@ -75,11 +75,10 @@ pub fn load_text(
 ) -> Result<Scenario, Vec<Diagnostic>> {
     let file = sources.add(SourceFile::new(path.display().to_string(), text));
     let text = sources.get(file).map_or("", |f| f.text.as_str());
-    let parsed: ScenarioFile = tables::parse(file, text).map_err(|d| vec![d])?;
-    let mut cx = Cx {
-        file,
-        model,
-        diags: Vec::new(),
+    let (parsed, diags, _) = tables::read::<ScenarioFile>(file, text);
+    let mut cx = Cx { file, model, diags };
+    let Some(parsed) = parsed else {
+        return Err(cx.diags);
     };
     let rate = parsed.rate.as_ref().map_or(10.0, |r| cx.positive(r, "rate"));
     let seed = parsed.seed.as_ref().map_or(0, |s| {

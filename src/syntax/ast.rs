@@ -154,6 +154,9 @@ pub struct Quantity {
     pub value: f64,
     /// The unit, if any.
     pub unit: Option<Unit>,
+    /// Whether a unit was written wrongly (unknown, or apart from the
+    /// number); already reported, so checks of the unit keep quiet.
+    pub bad_unit: bool,
     /// Where it was written.
     pub span: Span,
 }

@@ -14,24 +14,32 @@ type Result<T> = std::result::Result<T, Diagnostic>;
 
 struct Lower {
     file: FileId,
+    /// Problems that do not stop lowering (a unit written wrongly): the
+    /// tree is still built, and these are reported with it.
+    problems: std::cell::RefCell<Vec<Diagnostic>>,
 }
 
-/// Lower the `file` pair.
-pub fn file(file: FileId, root: Pair<'_, Rule>) -> Result<MotiveFile> {
-    let cx = Lower { file };
+/// Lower the `file` pair; also returns the problems that did not stop it.
+pub fn file(file: FileId, root: Pair<'_, Rule>) -> Result<(MotiveFile, Vec<Diagnostic>)> {
+    let cx = Lower {
+        file,
+        problems: std::cell::RefCell::new(Vec::new()),
+    };
     let mut out = MotiveFile::default();
     for item in root.into_inner() {
         match item.as_rule() {
             Rule::motive => out.motives.push(cx.motive(item)?),
             Rule::hierarchy => {
-                let span = cx.span(&item);
+                let block = cx.span(&item);
+                // The keyword is silent in the grammar: it is the block's first word.
+                let span = Span::new(cx.file, block.start as usize, block.start as usize + "hierarchy".len());
                 let entries = cx.entries(item.into_inner())?;
                 out.hierarchies.push(HierarchyDecl { entries, span });
             }
             _ => {}
         }
     }
-    Ok(out)
+    Ok((out, cx.problems.into_inner()))
 }
 
 impl Lower {
@@ -91,8 +99,23 @@ impl Lower {
             Rule::rate_property => {
                 let rate = self.next(&mut parts, span, "rate")?;
                 let rate_span = self.span(&rate);
-                let n = self.next(&mut rate.into_inner(), rate_span, "number")?;
-                Value::Rate(self.number(&n)?, rate_span)
+                let mut inner = rate.into_inner();
+                let n = self.next(&mut inner, rate_span, "number")?;
+                let value = self.number(&n)?;
+                if inner.next().is_none() {
+                    self.problem(
+                        Diagnostic::new(Code::UnitSyntax, format!("the rate `{}` has no `/s`", key.name))
+                            .at(rate_span)
+                            .label("per second?")
+                            .help(format!(
+                                "rates are per second: write `{} {}/s` (or use `{}` for a change per tick)",
+                                key.name,
+                                n.as_str(),
+                                key.name.replace("rate", "step")
+                            )),
+                    );
+                }
+                Value::Rate(value, rate_span)
             }
             Rule::set_property => {
                 let n = self.next(&mut parts, span, "number")?;
@@ -228,15 +251,50 @@ impl Lower {
         }
     }
 
+    fn problem(&self, d: Diagnostic) {
+        self.problems.borrow_mut().push(d);
+    }
+
     fn quantity(&self, pair: Pair<'_, Rule>) -> Result<Quantity> {
         let span = self.span(&pair);
         let mut inner = pair.into_inner();
-        let value = self.number(&self.next(&mut inner, span, "number")?)?;
-        let unit = inner.next().map(|u| match u.as_str() {
+        let number = self.next(&mut inner, span, "number")?;
+        let value = self.number(&number)?;
+        let unit_of = |s: &str| match s {
             "m" => Unit::Metre,
             "ms" => Unit::Millisecond,
             _ => Unit::Second,
-        });
-        Ok(Quantity { value, unit, span })
+        };
+        let (unit, bad_unit) = match inner.next() {
+            None => (None, false),
+            Some(u) if u.as_rule() == Rule::unit => (Some(unit_of(u.as_str())), false),
+            Some(u) if u.as_rule() == Rule::spaced_unit => {
+                let written = u.as_str().trim_start();
+                self.problem(
+                    Diagnostic::new(Code::UnitSyntax, "no space between a number and its unit")
+                        .at(self.span(&u))
+                        .label("unit written apart")
+                        .help(format!("write `{}{written}`", number.as_str())),
+                );
+                (Some(unit_of(written)), true)
+            }
+            Some(u) => {
+                self.problem(
+                    Diagnostic::new(Code::UnitSyntax, format!("unknown unit `{}`", u.as_str()))
+                        .at(self.span(&u))
+                        .label("not a unit")
+                        .help(
+                            "the units are `m` (metres), `s` (seconds) and `ms` (milliseconds): `0.45m`, `2s`, `500ms`",
+                        ),
+                );
+                (None, true)
+            }
+        };
+        Ok(Quantity {
+            value,
+            unit,
+            bad_unit,
+            span,
+        })
     }
 }

@@ -8,6 +8,7 @@ pub mod ast;
 mod display;
 mod limits;
 mod lower;
+mod recover;
 
 pub use display::show_file;
 pub use limits::MAX_NESTING;
@@ -17,6 +18,7 @@ use pest::error::{ErrorVariant, InputLocation};
 
 use crate::diag::{Code, Diagnostic};
 use crate::source::{FileId, Span};
+use crate::tables::Broken;
 
 mod grammar {
     //! The parser pest derives from `grammar/motive.pest`.
@@ -29,9 +31,47 @@ mod grammar {
 
 use grammar::{MotiveParser, Rule};
 
-/// Parse one `.motive` file.
-pub fn parse(file: FileId, text: &str) -> Result<ast::MotiveFile, Diagnostic> {
-    limits::check(file, text)?;
+/// Parse one `.motive` file as far as it goes: the tree (absent only if
+/// nothing could be recovered), every problem, and what was lost.
+///
+/// pest stops at the first syntax error, so recovery is done here: the
+/// property (or, outside a block, everything up to the next `motive` or
+/// `hierarchy`) that holds the error is blanked out, offsets kept, and the
+/// file is parsed again, up to [`MAX_RECOVERIES`] times. The motives whose
+/// bodies lost a property are named in the returned [`Broken`] so that the
+/// checker does not report the property missing.
+pub fn parse(file: FileId, text: &str) -> (Option<ast::MotiveFile>, Vec<Diagnostic>, Broken) {
+    if let Err(d) = limits::check(file, text) {
+        return (None, vec![d], Broken::all());
+    }
+    let mut work = std::borrow::Cow::Borrowed(text);
+    let mut errors = Vec::new();
+    let mut broken = Broken::default();
+    for _ in 0..MAX_RECOVERIES {
+        let d = match parse_strict(file, &work) {
+            Ok((tree, problems)) => {
+                errors.extend(problems);
+                return (Some(tree), errors, broken);
+            }
+            Err(d) => d,
+        };
+        let at = d.span.map_or(0, |s| s.start as usize);
+        errors.push(d);
+        let Some((range, lost)) = recover::region(&work, at) else {
+            return (None, errors, Broken::all());
+        };
+        broken.push(lost);
+        work = std::borrow::Cow::Owned(recover::blank(&work, range));
+    }
+    (None, errors, Broken::all())
+}
+
+/// Most syntax errors recovered from in one file.
+pub const MAX_RECOVERIES: usize = 32;
+
+/// Parse one `.motive` file; the first syntax error stops it. Also returns
+/// the problems that did not stop it (units written wrongly).
+pub fn parse_strict(file: FileId, text: &str) -> Result<(ast::MotiveFile, Vec<Diagnostic>), Diagnostic> {
     // Detailed errors (the real position, the expected tokens) cost time on
     // every parse; the common, clean parse goes without, and a failed one is
     // parsed again with them. The switch is global to pest: detailed parses
@@ -93,10 +133,43 @@ fn syntax_error(file: FileId, text: &str, e: &pest::error::Error<Rule>) -> Diagn
         [one] => format!("expected {one}, found {found}"),
         many => format!("expected one of {}, found {found}", many.join(", ")),
     };
+    let (found_len, help) = match habit(rest) {
+        Some((len, help)) => (len, help),
+        None => (
+            found_len,
+            "see the language reference in README.md (\"The motive language\")",
+        ),
+    };
     Diagnostic::new(Code::Syntax, message)
         .at(Span::new(file, pos, pos + found_len))
         .label("unexpected here")
-        .help("see the language reference in README.md (\"The motive language\")")
+        .help(help)
+}
+
+/// Habits from other languages, recognised where the parse stopped: the
+/// length of the token and a one-line help.
+fn habit(rest: &str) -> Option<(usize, &'static str)> {
+    let table: [(&str, &str); 9] = [
+        ("&&", "write `and`: conditions use words, `human_present and face`"),
+        ("||", "write `or`: conditions use words, `face or skeleton`"),
+        ("!=", "`!=` compares a channel with a value: `looking != forward`"),
+        ("!", "write `not`: `not human_present`"),
+        ("==", "`==` compares a channel with a value: `looking == forward`"),
+        ("=", "compare with `==`: `looking == forward`"),
+        ("#", "comments start with `//`"),
+        (
+            "[",
+            "sets are written with braces: `hand_gesture in {wave_one_hand, wave_both_hands}`",
+        ),
+        ("\"", "symbols are written without quotes: `looking == forward`"),
+    ];
+    if rest.starts_with('\'') {
+        return Some((1, "symbols are written without quotes: `looking == forward`"));
+    }
+    table
+        .iter()
+        .find(|(token, _)| rest.starts_with(token))
+        .map(|(token, help)| (token.len(), *help))
 }
 
 /// Length in bytes of the token starting `rest`: a word, or one character.

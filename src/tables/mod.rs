@@ -11,8 +11,11 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 pub use toml::Spanned;
 
-use crate::diag::{Code, Diagnostic};
 use crate::source::{FileId, Span};
+
+mod lenient;
+
+pub use lenient::{Broken, read};
 
 /// A map whose keys keep their spans.
 pub type SpannedMap<T> = BTreeMap<Spanned<String>, Spanned<T>>;
@@ -238,30 +241,8 @@ pub struct CandidateTable {
     pub speech: Option<Spanned<String>>,
 }
 
-/// Parse one TOML file into `T`, turning any error into a positioned
-/// diagnostic.
-pub fn parse<T: serde::de::DeserializeOwned>(file: FileId, text: &str) -> Result<T, Diagnostic> {
-    crate::source::check_size(text)?;
-    toml::from_str(text).map_err(|e| {
-        let message = e.message().trim().replace('\n', " ");
-        let d = Diagnostic::new(Code::Toml, lowercase_first(&message));
-        match e.span() {
-            Some(r) => d.at(Span::new(file, r.start, r.end)).label("here"),
-            None => d,
-        }
-    })
-}
-
 /// Span of a spanned value in `file`.
 pub fn span_of<T>(file: FileId, v: &Spanned<T>) -> Span {
     let r = v.span();
     Span::new(file, r.start, r.end)
-}
-
-fn lowercase_first(s: &str) -> String {
-    let mut c = s.chars();
-    match c.next() {
-        Some(f) => f.to_lowercase().chain(c).collect(),
-        None => String::new(),
-    }
 }
