@@ -160,6 +160,12 @@ impl Diagnostic {
     }
 }
 
+/// Sort diagnostics for showing: root causes first (files that cannot be
+/// read or parsed), then by file and position.
+pub fn sort(list: &mut [Diagnostic]) {
+    list.sort_by_key(|d| (!d.code.is_root_cause(), d.span.map(|s| (s.file, s.start, s.end))));
+}
+
 /// Number of errors and of warnings in a list.
 pub fn counts(list: &[Diagnostic]) -> (usize, usize) {
     let errors = list.iter().filter(|d| d.is_error()).count();
@@ -191,8 +197,7 @@ impl Diagnostics {
     /// All diagnostics, root causes first (files that cannot be read or
     /// parsed), then by file and position, errors and warnings mixed.
     pub fn into_sorted(mut self) -> Vec<Diagnostic> {
-        self.list
-            .sort_by_key(|d| (!d.code.is_root_cause(), d.span.map(|s| (s.file, s.start, s.end))));
+        sort(&mut self.list);
         self.list
     }
 

@@ -65,6 +65,7 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a>
         },
         taken: Names::default(),
         complete,
+        misspelt: Vec::new(),
     };
     let mut hierarchies = parsed.files.iter().flat_map(|(_, f)| &f.hierarchies);
     let Some(first) = hierarchies.next() else {
@@ -92,8 +93,9 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a>
         }
         walk.order.unplaced.push(m);
         // With two hierarchies, a motive missing from the first may be in
-        // the other: only the duplicate is reported.
-        if !several {
+        // the other: only the duplicate is reported. A motive that a
+        // misspelt entry was meant to place is that entry's consequence.
+        if !several && !walk.misspelt.iter().any(|n| *n == m.name.name) {
             cx.report(
                 Diagnostic::new(
                     Code::NotPlaced,
@@ -123,6 +125,8 @@ struct Walk<'a> {
     taken: Names,
     /// Whether every motive file parsed.
     complete: bool,
+    /// Motives that entries naming no motive look like misspellings of.
+    misspelt: Vec<String>,
 }
 
 impl<'a> Walk<'a> {
@@ -151,16 +155,20 @@ impl<'a> Walk<'a> {
                         }
                     }
                     None if !self.complete => {}
-                    None => cx.report(
-                        Diagnostic::new(
-                            Code::NotDefined,
-                            format!("motive `{}` is in the hierarchy but not defined", id.name),
-                        )
-                        .at(id.span)
-                        .label("no such motive")
-                        .did_you_mean(id.span, &id.name, defined.iter())
-                        .or_help(format!("define it in `motives/`, e.g. `motive {} {{ ... }}`", id.name)),
-                    ),
+                    None => {
+                        let meant = crate::diag::suggest::closest(&id.name, defined.iter());
+                        self.misspelt.extend(meant.map(str::to_string));
+                        cx.report(
+                            Diagnostic::new(
+                                Code::NotDefined,
+                                format!("motive `{}` is in the hierarchy but not defined", id.name),
+                            )
+                            .at(id.span)
+                            .label("no such motive")
+                            .did_you_mean(id.span, &id.name, defined.iter())
+                            .or_help(format!("define it in `motives/`, e.g. `motive {} {{ ... }}`", id.name)),
+                        );
+                    }
                 },
                 Entry::Group(id, inner) => {
                     if defined.get(&id.name).is_some() {

@@ -104,7 +104,7 @@ pub fn load_text(
     };
     let expects: Vec<Expect> = parsed.expect.iter().filter_map(|e| cx.expect(e)).collect();
     if !cx.diags.is_empty() {
-        cx.diags.sort_by_key(|d| d.span.map(|s| (s.start, s.end)));
+        crate::diag::sort(&mut cx.diags);
         return Err(cx.diags);
     }
     let name = path

@@ -102,7 +102,16 @@ impl Lower {
                 let mut inner = rate.into_inner();
                 let n = self.next(&mut inner, rate_span, "number")?;
                 let value = self.number(&n)?;
-                if inner.next().is_none() {
+                let per = inner.next();
+                if let Some(p) = per.as_ref().filter(|p| p.as_str() != "/s") {
+                    self.problem(
+                        Diagnostic::new(Code::UnitSyntax, format!("a rate is per second, not `{}`", p.as_str()))
+                            .at(self.span(p))
+                            .label("not `/s`")
+                            .help(format!("write the change per second: `{} {}/s`", key.name, n.as_str())),
+                    );
+                }
+                if per.is_none() {
                     self.problem(
                         Diagnostic::new(Code::UnitSyntax, format!("the rate `{}` has no `/s`", key.name))
                             .at(rate_span)

@@ -122,8 +122,21 @@ fn syntax_error(file: FileId, text: &str, e: &pest::error::Error<Rule>) -> Diagn
     }
     expected.sort_unstable();
     expected.dedup();
+    // `x in [a, b]`: pest stops at `in`; the mistake is the bracket.
+    let pos = match text.get(pos..) {
+        Some(r) if r.starts_with("in") && r.get(2..).is_some_and(|r| r.trim_start().starts_with('[')) => {
+            pos + 2 + r.get(2..).map_or(0, |r| r.len() - r.trim_start().len())
+        }
+        _ => pos,
+    };
     let rest = text.get(pos..).unwrap_or("");
-    let found_len = token_len(rest);
+    let (found_len, help) = match habit(rest) {
+        Some((len, help)) => (len, help),
+        None => (
+            token_len(rest),
+            "see the language reference in README.md (\"The motive language\")",
+        ),
+    };
     let found = match rest.get(..found_len) {
         Some("") | None => "end of file".to_string(),
         Some(t) => format!("`{t}`"),
@@ -132,13 +145,6 @@ fn syntax_error(file: FileId, text: &str, e: &pest::error::Error<Rule>) -> Diagn
         [] => format!("unexpected {found}"),
         [one] => format!("expected {one}, found {found}"),
         many => format!("expected one of {}, found {found}", many.join(", ")),
-    };
-    let (found_len, help) = match habit(rest) {
-        Some((len, help)) => (len, help),
-        None => (
-            found_len,
-            "see the language reference in README.md (\"The motive language\")",
-        ),
     };
     Diagnostic::new(Code::Syntax, message)
         .at(Span::new(file, pos, pos + found_len))

@@ -54,13 +54,21 @@ pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
     } else {
         // Back to the line that starts the property (an error at a closing
         // brace belongs to the property before it).
-        let mut from = error_line;
+        // An error at the very start of a line that opens a property (or
+        // closes the block) is the previous property cut short.
+        let line_start = lines.get(error_line).copied().unwrap_or(0);
+        let at_first_word = text.get(line_start..at).is_some_and(|s| s.trim().is_empty());
+        let opens = {
+            let line = first_word(error_line);
+            starts_with_word(&line, &STARTS) || line.starts_with('}')
+        };
+        let mut from = if at_first_word && opens { error_line.saturating_sub(1) } else { error_line };
         while from > 0 {
             let line = first_word(from);
             if starts_with_word(&line, &STARTS) && !line.starts_with('}') {
                 break;
             }
-            if line.contains('{') && !starts_with_word(&line, &STARTS) && from != error_line {
+            if line.contains('{') && !starts_with_word(&line, &STARTS) {
                 // The block's own header: the property starts after it.
                 from += 1;
                 break;
@@ -71,7 +79,7 @@ pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
             Some(name) => vec!["motive".to_string(), name],
             None => Vec::new(),
         };
-        (from.min(error_line), lost)
+        (from, lost)
     };
     let stops: &[&str] = if depth == 0 { &["motive", "hierarchy"] } else { &STARTS };
     let mut to = from + 1;

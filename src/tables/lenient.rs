@@ -87,9 +87,10 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
     let span = doc.span();
     let mut root = Spanned::new(span, DeValue::Table(doc.into_inner()));
     let mut broken = Broken::default();
-    // Tables that lost an unknown key: a "missing field" there is most
-    // likely that key misspelt, already reported.
-    let mut lost_a_key: Vec<std::ops::Range<usize>> = Vec::new();
+    // Keys removed from each table (`*` for an unknown one): a "missing
+    // field" there is that key, misspelt or with a bad value, and was
+    // reported already.
+    let mut removed_keys: Vec<(std::ops::Range<usize>, String)> = Vec::new();
     for _ in 0..MAX_REMOVALS {
         let attempt = T::deserialize(root.clone().into_deserializer());
         let e = match attempt {
@@ -104,12 +105,18 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
             diags.push(diagnostic(file, &e));
             return (None, diags, Broken::all());
         };
-        let missing = e.message().starts_with("missing field");
-        if !(missing && lost_a_key.contains(&removed.span)) {
+        let missing = e.message().strip_prefix("missing field `").and_then(|r| r.split('`').next());
+        let follow_on = missing.is_some_and(|field| {
+            removed_keys
+                .iter()
+                .any(|(table, key)| *table == removed.span && (key == field || key == "*"))
+        });
+        if !follow_on {
             diags.push(diagnostic(file, &e));
         }
-        if e.message().starts_with("unknown field") {
-            lost_a_key.push(removed.parent.clone());
+        if let Some(key) = &removed.key {
+            let key = if e.message().starts_with("unknown field") { "*" } else { key.as_str() };
+            removed_keys.push((removed.parent.clone(), key.to_string()));
         }
         broken.paths.push(removed.path);
     }
@@ -124,6 +131,8 @@ struct Removed {
     span: std::ops::Range<usize>,
     /// The span of the table or array it was in.
     parent: std::ops::Range<usize>,
+    /// Its key, if it was a key and value.
+    key: Option<String>,
 }
 
 /// Remove the deepest entry whose key or value span contains `at`.
@@ -216,10 +225,15 @@ fn take(root: &mut Spanned<DeValue<'_>>, steps: &[Step]) -> Option<Removed> {
             Step::Index(_) => None,
         })
         .collect();
+    let key = match last {
+        Step::Key(k) => Some(k.clone()),
+        Step::Index(_) => None,
+    };
     Some(Removed {
         path,
         span,
         parent: parent_span,
+        key,
     })
 }
 
