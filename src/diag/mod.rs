@@ -118,14 +118,6 @@ impl Diagnostic {
         self
     }
 
-    /// Attach help only if there is some.
-    pub fn maybe_help(mut self, help: Option<String>) -> Self {
-        if help.is_some() {
-            self.help = help;
-        }
-        self
-    }
-
     /// Attach help unless some is attached already.
     pub fn or_help(mut self, help: impl Into<String>) -> Self {
         if self.help.is_none() {

@@ -8,6 +8,7 @@
 //! the outcome.
 
 pub mod expect;
+mod expectations;
 pub mod golden;
 mod resolve;
 pub mod run;

@@ -4,12 +4,12 @@
 
 use std::path::{Path, PathBuf};
 
-use super::expect::{ActionCheck, Check, Expect};
-use super::table::{ActionTable, ExpectTable, OneOrMany, ScenarioFile, SegmentTable};
-use crate::diag::{Code, Diagnostic, suggest};
+use super::expect::Expect;
+use super::table::{ScenarioFile, SegmentTable};
+use crate::diag::{Code, Diagnostic};
 use crate::engine::{Frame, Slot};
 use crate::input::frames::fnv1a;
-use crate::model::{ChannelKind, EmotionId, Model, MotiveId};
+use crate::model::{ChannelKind, Model};
 use crate::source::{FileId, SourceFile, SourceMap, Span};
 use crate::tables::{self, Spanned};
 
@@ -123,10 +123,11 @@ pub fn load_text(
     })
 }
 
-struct Cx<'m> {
-    file: FileId,
-    model: &'m Model,
-    diags: Vec<Diagnostic>,
+/// What resolving one scenario file needs.
+pub(super) struct Cx<'m> {
+    pub(super) file: FileId,
+    pub(super) model: &'m Model,
+    pub(super) diags: Vec<Diagnostic>,
 }
 
 /// What a segment sets a channel to.
@@ -139,7 +140,7 @@ enum Spec {
 }
 
 impl Cx<'_> {
-    fn span<T>(&self, v: &Spanned<T>) -> Span {
+    pub(super) fn span<T>(&self, v: &Spanned<T>) -> Span {
         tables::span_of(self.file, v)
     }
 
@@ -198,17 +199,30 @@ impl Cx<'_> {
         let mut t0 = 0.0;
         for seg in segments {
             let s = seg.get_ref();
-            let duration = *s.duration.get_ref();
-            if !(duration.is_finite() && duration >= 0.0) {
-                self.diags.push(
-                    Diagnostic::new(
-                        Code::Scenario,
-                        format!("duration {duration} is not a number of seconds >= 0"),
-                    )
-                    .at(self.span(&s.duration)),
-                );
-                continue;
-            }
+            // A bad or missing duration still lets the segment's percepts be
+            // checked (as a segment of no frames).
+            let duration_span = s.duration.as_ref().map_or(self.span(seg), |d| self.span(d));
+            let duration = match &s.duration {
+                Some(d) if d.get_ref().is_finite() && *d.get_ref() >= 0.0 => *d.get_ref(),
+                Some(d) => {
+                    self.diags.push(
+                        Diagnostic::new(
+                            Code::Scenario,
+                            format!("duration {} is not a number of seconds >= 0", d.get_ref()),
+                        )
+                        .at(duration_span),
+                    );
+                    0.0
+                }
+                None => {
+                    self.diags.push(
+                        Diagnostic::new(Code::Scenario, "a segment needs a `duration`")
+                            .at(duration_span)
+                            .help("add `duration = SECONDS` to the segment"),
+                    );
+                    0.0
+                }
+            };
             let rate = s.rate.as_ref().map_or(rate, |r| self.positive(r, "rate"));
             if s.clear {
                 specs.iter_mut().for_each(|x| *x = Spec::Absent);
@@ -261,7 +275,7 @@ impl Cx<'_> {
             if want > MAX_FRAMES.saturating_sub(frames.len()) as f64 {
                 self.diags.push(
                     Diagnostic::new(Code::Limit, format!("the timeline has more than {MAX_FRAMES} frames"))
-                        .at(self.span(&s.duration)),
+                        .at(duration_span),
                 );
                 return frames;
             }
@@ -299,10 +313,11 @@ impl Cx<'_> {
                 Diagnostic::new(Code::UnknownName, format!("unknown channel `{}`", name.get_ref()))
                     .at(self.span(name))
                     .label("not a channel of the profile")
-                    .maybe_help(suggest::did_you_mean(
+                    .did_you_mean(
+                        self.span(name),
                         name.get_ref(),
                         self.model.channels.iter().map(|c| c.name.as_str()),
-                    )),
+                    ),
             );
         }
         found
@@ -348,10 +363,8 @@ impl Cx<'_> {
                             format!("unknown symbol `{s}` for channel `{}`", ch.name),
                         )
                         .at(span)
-                        .maybe_help(
-                            suggest::did_you_mean(s, values.iter().map(String::as_str))
-                                .or_else(|| Some(format!("`{}` takes {}", ch.name, values.join(", ")))),
-                        ),
+                        .did_you_mean(span, s, values.iter().map(String::as_str))
+                        .or_help(format!("`{}` takes {}", ch.name, values.join(", "))),
                     );
                     return None;
                 }
@@ -373,165 +386,5 @@ impl Cx<'_> {
             );
         }
         spec
-    }
-
-    fn motive(&mut self, name: &Spanned<String>) -> Option<Option<MotiveId>> {
-        if name.get_ref() == "none" {
-            return Some(None);
-        }
-        let found = self.model.motive_by_name(name.get_ref());
-        if found.is_none() {
-            self.diags.push(
-                Diagnostic::new(Code::UnknownName, format!("unknown motive `{}`", name.get_ref()))
-                    .at(self.span(name))
-                    .maybe_help(suggest::did_you_mean(
-                        name.get_ref(),
-                        self.model.motives.iter().map(|m| m.name.as_str()),
-                    )),
-            );
-            return None;
-        }
-        Some(found)
-    }
-
-    fn emotion(&mut self, name: &str, span: Span) -> Option<EmotionId> {
-        let found = self.model.space.id(name);
-        if found.is_none() {
-            self.diags.push(
-                Diagnostic::new(Code::UnknownName, format!("unknown emotion `{name}`"))
-                    .at(span)
-                    .maybe_help(suggest::did_you_mean(name, self.model.space.names())),
-            );
-        }
-        found
-    }
-
-    fn expect(&mut self, e: &Spanned<ExpectTable>) -> Option<Expect> {
-        let span = self.span(e);
-        let t = e.get_ref();
-        let window = match (&t.at, &t.from, &t.to) {
-            (Some(at), None, None) => (*at.get_ref(), None),
-            (None, Some(a), Some(b)) if a.get_ref() <= b.get_ref() => (*a.get_ref(), Some(*b.get_ref())),
-            _ => {
-                self.diags.push(
-                    Diagnostic::new(
-                        Code::Scenario,
-                        "an expectation needs `at`, or `from` and `to` with from <= to",
-                    )
-                    .at(span)
-                    .help("e.g. `at = 3.0` or `from = 2.0` and `to = 5.0` (seconds)"),
-                );
-                return None;
-            }
-        };
-        let mut checks = Vec::new();
-        if let Some(w) = &t.winner {
-            checks.push(Check::Winner(self.motive(w)?));
-        }
-        if let Some(em) = &t.emotion {
-            let s = self.span(em);
-            let names: Vec<&str> = match em.get_ref() {
-                OneOrMany::One(n) => vec![n.as_str()],
-                OneOrMany::Many(ns) => ns.iter().map(String::as_str).collect(),
-            };
-            let ids: Option<Vec<EmotionId>> = names.iter().map(|n| self.emotion(n, s)).collect();
-            checks.push(Check::Emotion(ids?));
-        }
-        if let Some(m) = &t.motive {
-            let id = self.motive(m)?.or_else(|| {
-                self.diags
-                    .push(Diagnostic::new(Code::Scenario, "`motive` needs a motive name").at(self.span(m)));
-                None
-            })?;
-            let engaged = match t.state.as_ref().map(|s| (s.get_ref().as_str(), s)) {
-                None => None,
-                Some(("engaged", _)) => Some(true),
-                Some(("idle", _)) => Some(false),
-                Some((_, s)) => {
-                    self.diags
-                        .push(Diagnostic::new(Code::Scenario, "`state` is `idle` or `engaged`").at(self.span(s)));
-                    return None;
-                }
-            };
-            let satisfaction = match &t.satisfaction {
-                Some(r) => match r.get_ref().as_slice() {
-                    [lo, hi] if lo <= hi => Some((*lo, *hi)),
-                    _ => {
-                        self.diags.push(
-                            Diagnostic::new(Code::Scenario, "`satisfaction` is a range `[lo, hi]`").at(self.span(r)),
-                        );
-                        return None;
-                    }
-                },
-                None => None,
-            };
-            checks.push(Check::Motive {
-                id,
-                engaged,
-                active: t.active,
-                satisfaction,
-            });
-        } else if t.state.is_some() || t.active.is_some() || t.satisfaction.is_some() {
-            self.diags
-                .push(Diagnostic::new(Code::Scenario, "`state`, `active` and `satisfaction` need a `motive`").at(span));
-            return None;
-        }
-        if let Some(a) = &t.action {
-            checks.push(Check::Action(self.action(a.get_ref())?));
-        }
-        if checks.is_empty() {
-            self.diags.push(
-                Diagnostic::new(Code::Scenario, "an expectation that checks nothing")
-                    .at(span)
-                    .help("give `winner`, `emotion`, `motive` (with `state`, `active` or `satisfaction`) or `action`"),
-            );
-            return None;
-        }
-        Some(Expect {
-            span,
-            from: window.0,
-            to: window.1,
-            checks,
-        })
-    }
-
-    fn action(&mut self, a: &ActionTable) -> Option<ActionCheck> {
-        let emotion = match &a.emotion {
-            Some(e) => Some(self.emotion(e.get_ref(), self.span(e))?),
-            None => None,
-        };
-        let motive = match &a.motive {
-            Some(m) => Some(self.motive(m)?),
-            None => None,
-        };
-        let gesture = match &a.gesture {
-            Some(g) => match self
-                .model
-                .behaviours
-                .gestures
-                .iter()
-                .position(|x| x.name == *g.get_ref())
-            {
-                Some(i) => Some(i),
-                None => {
-                    self.diags.push(
-                        Diagnostic::new(Code::UnknownName, format!("unknown gesture `{}`", g.get_ref()))
-                            .at(self.span(g))
-                            .maybe_help(suggest::did_you_mean(
-                                g.get_ref(),
-                                self.model.behaviours.gestures.iter().map(|x| x.name.as_str()),
-                            )),
-                    );
-                    return None;
-                }
-            },
-            None => None,
-        };
-        Some(ActionCheck {
-            emotion,
-            motive,
-            speech: a.speech.clone(),
-            gesture,
-        })
     }
 }

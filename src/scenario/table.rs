@@ -30,8 +30,9 @@ pub struct ScenarioFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentTable {
-    /// Seconds.
-    pub duration: Spanned<f64>,
+    /// Seconds (required; checked by the resolver so that a misspelt key
+    /// does not hide the rest of the segment).
+    pub duration: Option<Spanned<f64>>,
     /// Frames per second in this segment.
     pub rate: Option<Spanned<f64>>,
     /// Start from nothing perceived.

@@ -62,7 +62,11 @@ pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
             let line = first_word(error_line);
             starts_with_word(&line, &STARTS) || line.starts_with('}')
         };
-        let mut from = if at_first_word && opens { error_line.saturating_sub(1) } else { error_line };
+        let mut from = if at_first_word && opens {
+            error_line.saturating_sub(1)
+        } else {
+            error_line
+        };
         while from > 0 {
             let line = first_word(from);
             if starts_with_word(&line, &STARTS) && !line.starts_with('}') {

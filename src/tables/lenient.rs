@@ -105,7 +105,10 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
             diags.push(diagnostic(file, &e));
             return (None, diags, Broken::all());
         };
-        let missing = e.message().strip_prefix("missing field `").and_then(|r| r.split('`').next());
+        let missing = e
+            .message()
+            .strip_prefix("missing field `")
+            .and_then(|r| r.split('`').next());
         let follow_on = missing.is_some_and(|field| {
             removed_keys
                 .iter()
@@ -115,7 +118,11 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
             diags.push(diagnostic(file, &e));
         }
         if let Some(key) = &removed.key {
-            let key = if e.message().starts_with("unknown field") { "*" } else { key.as_str() };
+            let key = if e.message().starts_with("unknown field") {
+                "*"
+            } else {
+                key.as_str()
+            };
             removed_keys.push((removed.parent.clone(), key.to_string()));
         }
         broken.paths.push(removed.path);
