@@ -95,7 +95,7 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a>
         // With two hierarchies, a motive missing from the first may be in
         // the other: only the duplicate is reported. A motive that a
         // misspelt entry was meant to place is that entry's consequence.
-        if !several && !walk.misspelt.iter().any(|n| *n == m.name.name) {
+        if !several && !walk.misspelt.contains(&m.name.name) {
             cx.report(
                 Diagnostic::new(
                     Code::NotPlaced,
