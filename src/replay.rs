@@ -22,6 +22,8 @@ pub struct Session {
     frame: Frame,
     report: Tick,
     rate: f64,
+    /// Whether a frame has carried `t`.
+    timed: bool,
 }
 
 impl Session {
@@ -40,6 +42,7 @@ impl Session {
             } else {
                 DEFAULT_RATE_HZ
             },
+            timed: false,
         }
     }
 
@@ -67,7 +70,16 @@ impl Session {
             return Ok(None);
         }
         let t = self.decoder.decode(line, &mut self.frame)?;
-        let t = t.unwrap_or(self.agent.ticks as f64 / self.rate);
+        // Without `t`: tick / rate while no frame had one; after a timed
+        // frame, the previous time plus one frame period.
+        let t = match (t, self.agent.last_t) {
+            (Some(t), _) => {
+                self.timed = true;
+                t
+            }
+            (None, Some(last)) if self.timed => last + 1.0 / self.rate,
+            (None, _) => self.agent.ticks as f64 / self.rate,
+        };
         if let Some(last) = self.agent.last_t {
             if t < last {
                 return Err(FrameError {

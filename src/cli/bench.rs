@@ -3,6 +3,7 @@
 use super::{ProfileArg, Status, load_model, print_human};
 use crate::bench;
 use crate::diag::render;
+use crate::output::report;
 
 /// Arguments of `bench`.
 #[derive(Debug, clap::Args)]
@@ -10,14 +11,14 @@ pub struct Args {
     #[command(flatten)]
     profile: ProfileArg,
     /// Independent agents (each with its own state, one shared profile).
-    #[arg(long, default_value_t = 10_000)]
-    agents: usize,
+    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    agents: u64,
     /// Ticks per agent.
-    #[arg(long, default_value_t = 1_000)]
+    #[arg(long, default_value_t = 1_000, value_parser = clap::value_parser!(u64).range(1..))]
     ticks: u64,
     /// Worker threads (agents are split between them).
-    #[arg(long, default_value_t = 1)]
-    threads: usize,
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    threads: u64,
     /// Base seed of the agents' behaviour choices.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -46,20 +47,10 @@ pub fn run(args: &Args) -> Status {
             return Status::Failure;
         }
     };
-    let r = bench::run(model, &frames, args.agents, args.ticks, args.threads, args.seed);
+    let (agents, threads) = (args.agents as usize, args.threads as usize);
+    let r = bench::run(model, &frames, agents, args.ticks, threads, args.seed);
     if args.json {
-        let v = serde_json::json!({
-            "agents": r.agents,
-            "ticks": r.ticks,
-            "threads": r.threads,
-            "agent_ticks": r.agent_ticks(),
-            "seconds": r.seconds,
-            "agent_ticks_per_s": r.agent_ticks_per_s(),
-            "ns_per_agent_tick": r.ns_per_agent_tick(),
-            "bytes_per_agent": r.bytes_per_agent,
-            "actions": r.actions,
-        });
-        println!("{v}");
+        println!("{}", report::bench(&r));
     } else {
         println!(
             "{} agents x {} ticks = {:.3e} agent-ticks in {:.3} s on {} thread{}",

@@ -3,6 +3,7 @@
 use std::io::Write as _;
 
 use super::{ProfileArg, Status, io_status, load_profile, print_human};
+use crate::diag::Code;
 use crate::profile::Loaded;
 
 /// Arguments of `check`.
@@ -17,6 +18,10 @@ pub struct Args {
     /// Fail on warnings too.
     #[arg(long)]
     deny_warnings: bool,
+    /// Print the page of a diagnostic code (what it means, an example, the
+    /// fix) instead of checking, e.g. `--explain E0100`.
+    #[arg(long, value_name = "CODE")]
+    explain: Option<String>,
 }
 
 /// Diagnostic output formats.
@@ -28,6 +33,9 @@ enum Format {
 
 /// Run `check`.
 pub fn run(args: &Args) -> Status {
+    if let Some(code) = &args.explain {
+        return explain(code);
+    }
     let loaded = match load_profile(args.profile.profile.as_deref()) {
         Ok(l) => l,
         Err(s) => return s,
@@ -80,4 +88,22 @@ fn summary(loaded: &Loaded) -> String {
         m.channels.len(),
         m.behaviours.candidates.len()
     )
+}
+
+/// `check --explain CODE`.
+fn explain(code: &str) -> Status {
+    match Code::parse(code) {
+        Some(c) => {
+            print!("{}", c.explanation());
+            Status::Ok
+        }
+        None => {
+            let all: Vec<&str> = Code::ALL.iter().map(|c| c.as_str()).collect();
+            eprintln!(
+                "error: `{code}` is not a diagnostic code; the codes are {}",
+                all.join(", ")
+            );
+            Status::Usage
+        }
+    }
 }

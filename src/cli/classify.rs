@@ -1,6 +1,7 @@
 //! `appraise classify V A`: where a point of the circumplex falls.
 
 use super::{ProfileArg, Status, load_model};
+use crate::output::report;
 
 /// Arguments of `classify`.
 #[derive(Debug, clap::Args)]
@@ -20,8 +21,12 @@ pub struct Args {
 
 /// Run `classify`.
 pub fn run(args: &Args) -> Status {
-    if !args.valence.is_finite() || !args.arousal.is_finite() {
-        eprintln!("error: valence and arousal must be finite numbers");
+    let in_range = |x: f64| (-1.0..=1.0).contains(&x);
+    if !in_range(args.valence) || !in_range(args.arousal) {
+        eprintln!(
+            "error: valence and arousal are in [-1, 1], not ({}, {})",
+            args.valence, args.arousal
+        );
         return Status::Usage;
     }
     let (_, model) = match load_model(args.profile.profile.as_deref()) {
@@ -33,16 +38,7 @@ pub fn run(args: &Args) -> Status {
     let c = space.classify(args.valence, args.arousal);
     let [(a, wa), (b, wb)] = c.blend;
     if args.json {
-        let v = serde_json::json!({
-            "valence": args.valence,
-            "arousal": args.arousal,
-            "emotion": space.name(c.emotion),
-            "sector": space.name(c.sector),
-            "angle_deg": c.angle_deg,
-            "radius": c.radius,
-            "blend": { space.name(a): wa, space.name(b): wb },
-        });
-        println!("{v}");
+        println!("{}", report::classification(space, args.valence, args.arousal, &c));
     } else {
         println!("emotion  {}", space.name(c.emotion));
         println!("angle    {:.2}°", c.angle_deg);

@@ -35,17 +35,33 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Validate a profile: every file, every problem, positioned.
+    #[command(
+        after_help = "Exit status: 0 the profile is clean (warnings are allowed unless --deny-warnings), 1 it has errors, 2 a usage error or a profile that cannot be read."
+    )]
     Check(check::Args),
     /// Replay percept frames (JSON Lines): actions on stdout, trace on request.
+    #[command(
+        after_help = "Exit status: 0 the stream was replayed (bad frames are reported on stderr and skipped), 1 a bad frame under --strict or a profile with errors, 2 a usage or I/O error."
+    )]
     Run(run::Args),
     /// Run scenarios: check expectations, compare with golden outcomes.
+    #[command(
+        after_help = "Exit status: 0 every scenario passed, 1 a scenario failed or did not load (or a profile with errors), 2 a usage or I/O error."
+    )]
     Test(test::Args),
     /// Plot a trace: the circumplex trajectory and time series (SVG or PNG).
+    #[command(
+        after_help = "Exit status: 0 the picture was written, 1 the trace does not fit the profile or a profile with errors, 2 a usage or I/O error."
+    )]
     Plot(plot::Args),
     /// Measure engine throughput: many agents, one shared profile.
+    #[command(after_help = "Exit status: 0 measured, 1 a profile with errors, 2 a usage error.")]
     Bench(bench::Args),
     /// Classify a point of the circumplex: emotion, angle, radius, blend.
-    #[command(allow_negative_numbers = true)]
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Exit status: 0 classified, 1 a profile with errors, 2 a usage error (such as a value outside [-1, 1])."
+    )]
     Classify(classify::Args),
 }
 

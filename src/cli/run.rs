@@ -10,8 +10,8 @@ use super::{ProfileArg, Status, load_model};
 use crate::engine::Tick;
 use crate::input::LineReader;
 use crate::model::Model;
-use crate::output::trace;
 use crate::output::xml::{self, Dialect};
+use crate::output::{report, trace};
 use crate::profile::Origin;
 use crate::replay::{DEFAULT_RATE_HZ, Session};
 
@@ -54,9 +54,23 @@ pub struct Args {
     /// good profile keeps running.
     #[arg(long)]
     watch: bool,
-    /// No end-of-run summary on stderr.
+    /// The end-of-run summary on stderr: `text` (ticks, time per winning
+    /// motive, emotions visited, bad frames) or `json` (the same as one
+    /// object on one line, the last line on stderr).
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text, value_name = "FORMAT")]
+    summary: SummaryFormat,
+    /// No end-of-run summary on stderr (the profile line is still printed).
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// `--summary` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SummaryFormat {
+    /// A few lines for people.
+    Text,
+    /// One JSON object.
+    Json,
 }
 
 /// `--dialect` values.
@@ -71,7 +85,7 @@ enum DialectArg {
 /// `--trace-format` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum TraceFormat {
-    /// JSON Lines, as SPEC §7 gives them.
+    /// JSON Lines: one object per tick (see README, "Trace").
     Json,
     /// The fixed-precision digest, for reading.
     Text,
@@ -126,7 +140,14 @@ pub fn run(args: &Args) -> Status {
         },
         // A terminal or a pipe is live: flush every frame. A redirected
         // regular file is buffered for throughput.
-        _ => (Box::new(io::stdin().lock()), stdin_live()),
+        _ => {
+            if io::stdin().is_terminal() {
+                eprintln!(
+                    "reading percept frames from standard input, one JSON object per line (Ctrl-D ends; see `appraise run --help`)"
+                );
+            }
+            (Box::new(io::stdin().lock()), stdin_live())
+        }
     };
     let to_stdout = args.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
     let trace: Option<Box<dyn Write>> = match args.trace.as_deref() {
@@ -176,7 +197,10 @@ pub fn run(args: &Args) -> Status {
         }
     }
     if !args.quiet {
-        eprint!("{}", summary.render());
+        match args.summary {
+            SummaryFormat::Text => eprint!("{}", summary.render()),
+            SummaryFormat::Json => eprintln!("{}", report::run_summary(&summary.report())),
+        }
     }
     status
 }
@@ -226,6 +250,7 @@ fn replay<R: BufRead>(
                 summary.skipped += 1;
                 eprintln!("line {number}: {message}");
                 if strict {
+                    summary.stopped = true;
                     return Status::Failure;
                 }
             }

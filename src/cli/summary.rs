@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 
 use crate::engine::Tick;
 use crate::model::Model;
+use crate::output::report::RunSummary;
 
 const UNSEEN: usize = usize::MAX;
 
@@ -18,6 +19,8 @@ pub struct Summary {
     pub skipped: u64,
     /// Profile reloads.
     pub reloads: u64,
+    /// Whether `--strict` stopped the run at a bad frame.
+    pub stopped: bool,
     first_t: Option<f64>,
     last_t: f64,
     /// (motive name, seconds as the winner); the first entry is "no winner".
@@ -39,6 +42,7 @@ impl Summary {
             ticks: 0,
             skipped: 0,
             reloads: 0,
+            stopped: false,
             first_t: None,
             last_t: 0.0,
             winners: vec![("(none)".to_string(), 0.0)],
@@ -101,25 +105,39 @@ impl Summary {
         }
     }
 
+    /// Seconds from the first tick to the last.
+    fn seconds(&self) -> f64 {
+        self.last_t - self.first_t.unwrap_or(self.last_t)
+    }
+
+    /// The summary as the JSON report's data.
+    pub fn report(&self) -> RunSummary<'_> {
+        RunSummary {
+            ticks: self.ticks,
+            seconds: self.seconds(),
+            bad_frames: self.skipped,
+            reloads: self.reloads,
+            winners: self
+                .winners
+                .iter()
+                .enumerate()
+                .map(|(i, (n, s))| ((i > 0).then_some(n.as_str()), *s))
+                .collect(),
+            emotions: self.emotions.iter().map(|(e, n)| (e.as_str(), *n)).collect(),
+        }
+    }
+
     /// A few lines of text.
     pub fn render(&self) -> String {
-        let span = self.last_t - self.first_t.unwrap_or(self.last_t);
-        let mut out = format!("{} ticks over {span:.2} s", self.ticks);
-        if self.skipped > 0 {
-            let _ = write!(
-                out,
-                ", {} bad frame{} skipped",
-                self.skipped,
-                if self.skipped == 1 { "" } else { "s" }
-            );
+        let span = self.seconds();
+        let mut out = format!("{} tick{} over {span:.2} s", self.ticks, plural(self.ticks));
+        if self.stopped {
+            out.push_str(", stopped at a bad frame");
+        } else if self.skipped > 0 {
+            let _ = write!(out, ", {} bad frame{} skipped", self.skipped, plural(self.skipped));
         }
         if self.reloads > 0 {
-            let _ = write!(
-                out,
-                ", {} profile reload{}",
-                self.reloads,
-                if self.reloads == 1 { "" } else { "s" }
-            );
+            let _ = write!(out, ", {} profile reload{}", self.reloads, plural(self.reloads));
         }
         out.push('\n');
         let winners: Vec<String> = self
@@ -137,4 +155,8 @@ impl Summary {
         }
         out
     }
+}
+
+fn plural(n: u64) -> &'static str {
+    if n == 1 { "" } else { "s" }
 }

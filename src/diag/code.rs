@@ -23,6 +23,13 @@ macro_rules! codes {
 
             /// Every code, for documentation and tests.
             pub const ALL: &'static [Code] = &[$(Code::$name,)*];
+
+            /// The page `check --explain` prints: what the code means, an
+            /// example and the fix. Every code has one (the build fails
+            /// without it): `src/diag/pages/CODE.md`.
+            pub fn explanation(self) -> &'static str {
+                match self { $(Code::$name => include_str!(concat!("pages/", $code, ".md")),)* }
+            }
         }
     };
 }
@@ -46,7 +53,7 @@ codes! {
     NotDefined = "E0103",
     /// A motive is defined but not placed in the hierarchy.
     NotPlaced = "E0104",
-    /// No hierarchy, or more than one.
+    /// The profile has no hierarchy (a second one is a duplicate, E0102).
     Hierarchy = "E0105",
     /// A required property is missing.
     MissingProperty = "E0106",

@@ -7,6 +7,9 @@ use std::io::{self, BufRead};
 /// Longest line accepted, in bytes.
 pub const MAX_LINE_BYTES: usize = 1 << 20;
 
+/// The UTF-8 byte-order mark, skipped at the start of a stream.
+const BOM: &[u8] = b"\xef\xbb\xbf";
+
 /// A line that could not be used as text.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum LineError {
@@ -93,6 +96,10 @@ impl<R: BufRead> LineReader<R> {
         }
         if self.buf.last() == Some(&b'\r') {
             self.buf.pop();
+        }
+        // Files saved by some Windows tools start with a byte-order mark.
+        if self.line == 1 && self.buf.starts_with(BOM) {
+            self.buf.drain(..BOM.len());
         }
         let line = self.line;
         Ok(Some((

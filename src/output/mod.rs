@@ -1,7 +1,9 @@
-//! Output formats: the JSON Lines trace, the fixed-precision digest used by
-//! snapshots. Only this module knows how ticks look on the wire.
+//! Output formats: the JSON Lines trace and the fixed-precision digest used
+//! by snapshots, the XML actions, JSON diagnostics and reports. Only this
+//! module knows how anything looks on the wire.
 
 pub mod diagnostics;
 pub mod json;
+pub mod report;
 pub mod trace;
 pub mod xml;

@@ -31,7 +31,7 @@ pub fn run(model: &Arc<Model>, scenario: &Scenario) -> Outcome {
     match &scenario.input {
         Input::Timeline(frames) => ticks.extend(frames.iter().map(|f| session.feed_frame(f).clone())),
         Input::Recording(text) => {
-            for (i, line) in text.lines().enumerate() {
+            for (i, line) in text.strip_prefix('\u{feff}').unwrap_or(text).lines().enumerate() {
                 match session.feed(line) {
                     Ok(Some(t)) => ticks.push(t.clone()),
                     Ok(None) => {}

@@ -1,0 +1,131 @@
+//! One-object JSON reports: `classify --json`, `bench --json` and
+//! `run --summary json`. Field names are part of the interface.
+
+use serde::Serialize;
+use serde::ser::SerializeMap;
+
+use crate::bench::Report;
+use crate::model::{Classification, EmotionSpace};
+
+/// The blend as an object `{word: weight, word: weight}`.
+struct Blend<'a>(&'a EmotionSpace, [(crate::model::EmotionId, f64); 2]);
+
+impl Serialize for Blend<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(2))?;
+        for (id, w) in self.1 {
+            m.serialize_entry(self.0.name(id), &w)?;
+        }
+        m.end()
+    }
+}
+
+/// `classify --json`.
+pub fn classification(space: &EmotionSpace, valence: f64, arousal: f64, c: &Classification) -> String {
+    #[derive(Serialize)]
+    struct Out<'a> {
+        valence: f64,
+        arousal: f64,
+        emotion: &'a str,
+        sector: &'a str,
+        angle_deg: f64,
+        radius: f64,
+        blend: Blend<'a>,
+    }
+    let out = Out {
+        valence,
+        arousal,
+        emotion: space.name(c.emotion),
+        sector: space.name(c.sector),
+        angle_deg: c.angle_deg,
+        radius: c.radius,
+        blend: Blend(space, c.blend),
+    };
+    serde_json::to_string(&out).unwrap_or_default()
+}
+
+/// `bench --json`.
+pub fn bench(r: &Report) -> String {
+    #[derive(Serialize)]
+    struct Out {
+        agents: usize,
+        ticks: u64,
+        threads: usize,
+        agent_ticks: f64,
+        seconds: f64,
+        agent_ticks_per_s: f64,
+        ns_per_agent_tick: f64,
+        bytes_per_agent: usize,
+        actions: u64,
+    }
+    let out = Out {
+        agents: r.agents,
+        ticks: r.ticks,
+        threads: r.threads,
+        agent_ticks: r.agent_ticks(),
+        seconds: r.seconds,
+        agent_ticks_per_s: r.agent_ticks_per_s(),
+        ns_per_agent_tick: r.ns_per_agent_tick(),
+        bytes_per_agent: r.bytes_per_agent,
+        actions: r.actions,
+    };
+    serde_json::to_string(&out).unwrap_or_default()
+}
+
+/// The end of a run, for `run --summary json`.
+#[derive(Debug, Serialize)]
+pub struct RunSummary<'a> {
+    /// Frames run as ticks.
+    pub ticks: u64,
+    /// From the first tick's `t` to the last's, in seconds.
+    pub seconds: f64,
+    /// Frames rejected as bad input.
+    pub bad_frames: u64,
+    /// Profile reloads under `--watch`.
+    pub reloads: u64,
+    /// Seconds each motive was the winner (`null`: no winner), in order of
+    /// the hierarchy.
+    pub winners: Vec<(Option<&'a str>, f64)>,
+    /// Ticks spent in each emotion, in order of first visit.
+    pub emotions: Vec<(&'a str, u64)>,
+}
+
+/// One JSON object, without the line break.
+pub fn run_summary(s: &RunSummary<'_>) -> String {
+    #[derive(Serialize)]
+    struct Winner<'a> {
+        motive: Option<&'a str>,
+        seconds: f64,
+    }
+    #[derive(Serialize)]
+    struct Emotion<'a> {
+        emotion: &'a str,
+        ticks: u64,
+    }
+    #[derive(Serialize)]
+    struct Out<'a> {
+        ticks: u64,
+        seconds: f64,
+        bad_frames: u64,
+        reloads: u64,
+        winners: Vec<Winner<'a>>,
+        emotions: Vec<Emotion<'a>>,
+    }
+    let out = Out {
+        ticks: s.ticks,
+        seconds: s.seconds,
+        bad_frames: s.bad_frames,
+        reloads: s.reloads,
+        winners: s
+            .winners
+            .iter()
+            .map(|&(motive, seconds)| Winner { motive, seconds })
+            .collect(),
+        emotions: s
+            .emotions
+            .iter()
+            .map(|&(emotion, ticks)| Emotion { emotion, ticks })
+            .collect(),
+    };
+    serde_json::to_string(&out).unwrap_or_default()
+}
