@@ -30,7 +30,11 @@ fn every_scenario_meets_its_expectations_and_golden() {
             committed == outcome.golden,
             "{}:\n{}",
             s.name,
-            golden::diff(&committed, &outcome.golden, &s.name, false)
+            golden::diff(&committed, &outcome.golden, &s.name)
+                .iter()
+                .map(|l| l.text.as_str())
+                .collect::<Vec<_>>()
+                .join("\n")
         );
         names.push(s.name);
     }

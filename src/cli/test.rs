@@ -4,10 +4,12 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::time::Instant;
 
 use super::{ProfileArg, Status, load_model};
 use crate::diag::render;
 use crate::model::Model;
+use crate::output::junit;
 use crate::profile::Origin;
 use crate::scenario::{self, golden};
 use crate::source::SourceMap;
@@ -15,14 +17,20 @@ use crate::source::SourceMap;
 /// Arguments of `test`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scenario files or folders (default: the profile's `tests/scenarios/`).
-    #[arg(value_name = "PATHS")]
+    /// Scenario files or folders (default: the profile's
+    /// `tests/scenarios/`); an argument that is not a file or folder is a
+    /// name filter: only scenarios whose name contains it run.
+    #[arg(value_name = "PATHS|NAMES")]
     paths: Vec<PathBuf>,
     #[command(flatten)]
     profile: ProfileArg,
-    /// Accept this run's outcomes: write them as the new golden files.
+    /// Accept this run's outcomes: write them as the new golden files, for
+    /// the scenarios whose expectations hold (a failing one is left alone).
     #[arg(long)]
     bless: bool,
+    /// Also write the results as JUnit XML to FILE (for CI dashboards).
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
 }
 
 /// Run `test`.
@@ -32,15 +40,15 @@ pub fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let model = &model;
-    let roots = if args.paths.is_empty() {
+    let (mut roots, filters): (Vec<PathBuf>, Vec<PathBuf>) = args.paths.iter().cloned().partition(|p| p.exists());
+    let filters: Vec<String> = filters.iter().map(|p| p.display().to_string()).collect();
+    if roots.is_empty() {
         let base = match &loaded.origin {
             Origin::Dir(d) => d.clone(),
             Origin::Embedded => PathBuf::from("."),
         };
-        vec![base.join("tests").join("scenarios")]
-    } else {
-        args.paths.clone()
-    };
+        roots.push(base.join("tests").join("scenarios"));
+    }
     let mut files = Vec::new();
     for root in &roots {
         if let Err(e) = collect(root, &mut files) {
@@ -48,28 +56,57 @@ pub fn run(args: &Args) -> Status {
             return Status::Usage;
         }
     }
+    let name_of = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    files.retain(|f| filters.is_empty() || filters.iter().any(|n| name_of(f).contains(n.as_str())));
     if files.is_empty() {
-        eprintln!(
-            "error: no scenarios (`*.toml`) in {}",
-            roots
-                .iter()
-                .map(|r| format!("`{}`", r.display()))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
+        let places: Vec<String> = roots.iter().map(|r| format!("`{}`", r.display())).collect();
+        let names = if filters.is_empty() {
+            String::new()
+        } else {
+            format!(" whose name contains {}", filters.join(" or "))
+        };
+        eprintln!("error: no scenarios (`*.toml`){names} in {}", places.join(", "));
         return Status::Usage;
     }
     let colour = std::io::stdout().is_terminal();
-    let (mut passed, mut failed) = (0usize, 0usize);
+    let mut cases = Vec::new();
+    let mut blessed = Vec::new();
     for file in &files {
-        if one(model, file, args.bless, colour) {
-            passed += 1;
-        } else {
-            failed += 1;
+        let started = Instant::now();
+        let result = one(model, file, args.bless, colour);
+        if let Some(b) = result.blessed {
+            blessed.push(b);
+        }
+        cases.push(junit::Case {
+            name: name_of(file),
+            file: file.display().to_string(),
+            seconds: started.elapsed().as_secs_f64(),
+            failures: result.failures,
+        });
+    }
+    let failed = cases.iter().filter(|c| !c.failures.is_empty()).count();
+    if args.bless {
+        match blessed.as_slice() {
+            [] => println!("blessed nothing: every golden file already matched"),
+            list => println!("blessed {} golden file{}: {}", list.len(), plural(list.len()), list.join(", ")),
+        }
+        if failed > 0 {
+            println!("{failed} failing scenario{} left unblessed", plural(failed));
         }
     }
-    println!("{passed} passed, {failed} failed");
+    if let Some(path) = &args.junit {
+        let written = junit::document("appraise", &cases).and_then(|doc| std::fs::write(path, doc));
+        if let Err(e) = written {
+            eprintln!("error: cannot write `{}`: {e}", path.display());
+            return Status::Usage;
+        }
+    }
+    println!("{} passed, {failed} failed", cases.len() - failed);
     if failed > 0 { Status::Failure } else { Status::Ok }
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
 }
 
 /// Scenario files under a path (a file, or a folder searched recursively),
@@ -94,61 +131,105 @@ fn collect(path: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Run one scenario and report; true if it passed.
-fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> bool {
+/// What became of one scenario.
+struct CaseResult {
+    /// Why it failed; empty if it passed.
+    failures: Vec<String>,
+    /// What `--bless` wrote, as `NAME.golden (-a +b lines)`.
+    blessed: Option<String>,
+}
+
+/// Run one scenario and report on stdout.
+fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> CaseResult {
     let mut sources = SourceMap::default();
     let scenario = match scenario::load(path, model, &mut sources) {
         Ok(s) => s,
         Err(diags) => {
             println!("FAIL {}: the scenario does not load", path.display());
-            for d in &diags {
-                println!("{}", render::human(d, &sources));
+            let rendered: Vec<String> = diags.iter().map(|d| render::human(d, &sources)).collect();
+            for r in &rendered {
+                println!("{r}");
             }
-            return false;
+            return CaseResult {
+                failures: rendered,
+                blessed: None,
+            };
         }
     };
     let outcome = scenario::run(model, &scenario);
-    let mut ok = true;
-    let mut report = Vec::new();
+    let mut failures = Vec::new();
     for (line, e) in &outcome.bad_lines {
-        report.push(format!("  recording line {line}: {e}"));
-        ok = false;
+        failures.push(format!("recording line {line}: {e}"));
     }
     for f in &outcome.failures {
-        report.push(format!("  expectation at {}: {}", sources.locate(f.span), f.message));
-        ok = false;
+        failures.push(format!("expectation at {}: {}", sources.locate(f.span), f.message));
     }
+    let mut report: Vec<String> = failures.iter().map(|f| format!("  {f}")).collect();
+    let mut blessed = None;
     let golden_path = golden::path_for(path);
     let committed = std::fs::read_to_string(&golden_path).ok();
-    let matches = committed.as_deref() == Some(outcome.golden.as_str());
-    if bless && !matches {
-        match std::fs::write(&golden_path, &outcome.golden) {
-            Ok(()) => report.push(format!("  blessed: wrote {}", golden_path.display())),
-            Err(e) => {
-                report.push(format!("  cannot write {}: {e}", golden_path.display()));
-                ok = false;
-            }
-        }
-    } else if let Some(committed) = &committed {
-        if !matches {
+    let diff = committed
+        .as_deref()
+        .filter(|c| *c != outcome.golden)
+        .map(|c| golden::diff(c, &outcome.golden, &scenario.name));
+    let matches = committed.is_some() && diff.is_none();
+    match (bless, matches) {
+        (_, true) => {}
+        // The expectations are the independent check: a golden file is
+        // never written for an outcome they reject.
+        (true, false) if !failures.is_empty() => {
             report.push(format!(
-                "  the outcome differs from {} (accept it with --bless):",
+                "  not blessed: its expectations fail, so {} is left as it was",
                 golden_path.display()
             ));
-            report.push(golden::diff(committed, &outcome.golden, &scenario.name, colour));
-            ok = false;
         }
-    } else {
-        report.push(format!(
-            "  no golden file {}; run with --bless to write it",
-            golden_path.display()
-        ));
-        ok = false;
+        (true, false) => match std::fs::write(&golden_path, &outcome.golden) {
+            Ok(()) => {
+                let (removed, added) = diff.as_deref().map_or((0, outcome.golden.lines().count()), golden::counts);
+                let what = format!("{} (-{removed} +{added} lines)", golden_path.display());
+                report.push(format!("  blessed: wrote {what}"));
+                blessed = Some(what);
+            }
+            Err(e) => {
+                let problem = format!("cannot write {}: {e}", golden_path.display());
+                report.push(format!("  {problem}"));
+                failures.push(problem);
+            }
+        },
+        (false, false) => match &diff {
+            Some(diff) => {
+                let problem = format!("the outcome differs from {} (accept it with --bless)", golden_path.display());
+                report.push(format!("  {problem}:"));
+                report.extend(diff.iter().map(|l| paint(l, colour)));
+                failures.push(problem);
+            }
+            None => {
+                let problem = format!("no golden file {}; run with --bless to write it", golden_path.display());
+                report.push(format!("  {problem}"));
+                failures.push(problem);
+            }
+        },
     }
     let ticks = outcome.ticks.len();
+    let ok = failures.is_empty();
     println!("{} {} ({ticks} ticks)", if ok { "ok  " } else { "FAIL" }, scenario.name);
     for line in report {
         println!("{line}");
     }
-    ok
+    CaseResult { failures, blessed }
+}
+
+/// A diff line, coloured on a terminal.
+fn paint(line: &golden::Line, colour: bool) -> String {
+    let code = match line.kind {
+        golden::Kind::Removed => "31",
+        golden::Kind::Added => "32",
+        golden::Kind::Hunk => "36",
+        golden::Kind::File | golden::Kind::Same => "",
+    };
+    if colour && !code.is_empty() {
+        format!("\x1b[{code}m{}\x1b[0m", line.text)
+    } else {
+        line.text.clone()
+    }
 }

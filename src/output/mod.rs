@@ -4,6 +4,7 @@
 
 pub mod diagnostics;
 pub mod json;
+pub mod junit;
 pub mod report;
 pub mod trace;
 pub mod xml;

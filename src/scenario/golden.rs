@@ -1,4 +1,5 @@
 //! Golden files: where they live, and a readable diff when they differ.
+//! The diff is data (lines with their kind); `cli` decides how it looks.
 
 use std::path::{Path, PathBuf};
 
@@ -9,10 +10,38 @@ pub fn path_for(scenario: &Path) -> PathBuf {
     scenario.with_extension("golden")
 }
 
-/// A unified diff from `golden` to `actual`, coloured for a terminal if asked.
-pub fn diff(golden: &str, actual: &str, name: &str, colour: bool) -> String {
+/// What a line of a diff is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// `---` / `+++`: which texts are compared.
+    File,
+    /// `@@ -a,b +c,d @@`: where a hunk is.
+    Hunk,
+    /// A line only in the committed text.
+    Removed,
+    /// A line only in this run's text.
+    Added,
+    /// A line of context.
+    Same,
+}
+
+/// One line of a unified diff, without its line break.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Line {
+    /// What it is.
+    pub kind: Kind,
+    /// Its text, with the `-`, `+` or blank in front.
+    pub text: String,
+}
+
+/// A unified diff from `golden` to `actual` with three lines of context.
+pub fn diff(golden: &str, actual: &str, name: &str) -> Vec<Line> {
     let diff = TextDiff::from_lines(golden, actual);
-    let mut out = format!("--- {name}.golden (committed)\n+++ {name} (this run)\n");
+    let line = |kind, text: String| Line { kind, text };
+    let mut out = vec![
+        line(Kind::File, format!("--- {name}.golden (committed)")),
+        line(Kind::File, format!("+++ {name} (this run)")),
+    ];
     for group in diff.grouped_ops(3) {
         let (first, last) = match (group.first(), group.last()) {
             (Some(f), Some(l)) => (f, l),
@@ -22,43 +51,26 @@ pub fn diff(golden: &str, actual: &str, name: &str, colour: bool) -> String {
             first.old_range().start..last.old_range().end,
             first.new_range().start..last.new_range().end,
         );
-        out.push_str(&paint(
-            &format!(
-                "@@ -{},{} +{},{} @@\n",
-                old.start + 1,
-                old.len(),
-                new.start + 1,
-                new.len()
-            ),
-            "36",
-            colour,
+        out.push(line(
+            Kind::Hunk,
+            format!("@@ -{},{} +{},{} @@", old.start + 1, old.len(), new.start + 1, new.len()),
         ));
         for op in &group {
             for change in diff.iter_changes(op) {
-                let (sign, code) = match change.tag() {
-                    ChangeTag::Delete => ("-", "31"),
-                    ChangeTag::Insert => ("+", "32"),
-                    ChangeTag::Equal => (" ", ""),
+                let (sign, kind) = match change.tag() {
+                    ChangeTag::Delete => ("-", Kind::Removed),
+                    ChangeTag::Insert => ("+", Kind::Added),
+                    ChangeTag::Equal => (" ", Kind::Same),
                 };
-                let mut line = format!("{sign}{}", change.value());
-                if !line.ends_with('\n') {
-                    line.push('\n');
-                }
-                out.push_str(&if code.is_empty() {
-                    line
-                } else {
-                    paint(&line, code, colour)
-                });
+                out.push(line(kind, format!("{sign}{}", change.value().trim_end_matches('\n'))));
             }
         }
     }
     out
 }
 
-fn paint(s: &str, code: &str, colour: bool) -> String {
-    if colour {
-        format!("\x1b[{code}m{}\x1b[0m\n", s.trim_end_matches('\n'))
-    } else {
-        s.to_string()
-    }
+/// Lines removed and added.
+pub fn counts(diff: &[Line]) -> (usize, usize) {
+    let n = |k| diff.iter().filter(|l| l.kind == k).count();
+    (n(Kind::Removed), n(Kind::Added))
 }
