@@ -1,170 +1,187 @@
-//! The command line, tested through the binary.
+//! The command line, tested through the binary. Each test compares the
+//! whole run (exit status, stdout, stderr) with a snapshot, temporary paths
+//! replaced by labels; a few also look inside files the run wrote.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
 mod common;
 
-use common::{profile_copy, root};
-use std::path::Path;
-
-use std::process::{Command, Output};
-
-fn appraise(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+use common::{appraise, appraise_in, appraise_stdin, arg, edit, profile_copy, root, tempdir};
+use insta::assert_snapshot;
 
 #[test]
 fn check_on_the_repository_is_clean() {
-    let out = appraise(&["check"], root());
-    let err = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{err}");
-    assert!(err.contains("using profile ."), "{err}");
-    assert!(err.contains("ok: 6 motives, 28 emotions, 11 channels,"), "{err}");
+    assert_snapshot!(appraise(&["check"]).shown(&[]));
 }
 
 #[test]
 fn check_uses_the_embedded_profile_elsewhere() {
-    let out = appraise(&["check"], &std::env::temp_dir());
-    let err = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{err}");
-    assert!(err.contains("embedded default profile"), "{err}");
+    let dir = tempdir();
+    assert_snapshot!(appraise_in(dir.path(), &["check"], None).shown(&[(dir.path(), "[TMP]")]));
 }
 
 #[test]
-fn misspelt_looking_is_positioned_with_a_hint() {
-    let dir = profile_copy("misspelt");
-    let path = dir.join("motives/interact.motive");
-    let src = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("looking == forward", "lokking == forward");
-    std::fs::write(&path, src).unwrap();
-    let out = appraise(&["check", "--profile", dir.to_str().unwrap()], root());
-    let err = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("motives/interact.motive:7:17"), "{err}");
-    assert!(err.contains("did you mean `looking`?"), "{err}");
-    assert!(err.contains("^^^^^^^"), "{err}");
+fn misspelt_looking_is_positioned_with_a_hint_and_a_fix() {
+    let dir = profile_copy();
+    let path = dir.path().join("motives/interact.motive");
+    edit(&path, "looking == forward", "lokking == forward");
+    let d = arg(dir.path());
+    let human = appraise(&["check", "--profile", d]);
+    let json = appraise(&["check", "--profile", d, "--format", "json"]);
+    assert_snapshot!(format!(
+        "{}\n{}",
+        human.shown(&[(dir.path(), "[TMP]")]),
+        json.shown(&[(dir.path(), "[TMP]")])
+    ));
+    // The path opens from the current directory, and the fix is structured.
+    let v: serde_json::Value = serde_json::from_str(json.stdout.lines().next().unwrap()).unwrap();
+    assert!(root().join(v["file"].as_str().unwrap()).is_file());
+    assert_eq!(v["fixes"][0]["text"], "looking");
+}
 
-    let out = appraise(
-        &["check", "--profile", dir.to_str().unwrap(), "--format", "json"],
-        root(),
+/// The issue's acceptance case: one mistake in each of five files, all
+/// reported by one `check`, in both forms, with paths that open from the
+/// directory `check` runs in.
+#[test]
+fn five_broken_files_give_five_errors_at_once() {
+    let dir = tempdir();
+    let profile = dir.path().join("robot");
+    std::fs::create_dir(&profile).unwrap();
+    for folder in ["motives", "emotions", "behaviours"] {
+        std::fs::create_dir(profile.join(folder)).unwrap();
+        for e in std::fs::read_dir(root().join(folder)).unwrap() {
+            let p = e.unwrap().path();
+            std::fs::copy(&p, profile.join(folder).join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    edit(
+        &profile.join("motives/interact.motive"),
+        "max         0.9",
+        "max         1.5",
     );
-    assert_eq!(out.status.code(), Some(1));
-    let line = text(&out.stdout);
-    let v: serde_json::Value = serde_json::from_str(line.lines().next().unwrap()).unwrap();
-    // The path opens from the current directory.
-    assert_eq!(v["file"], path.to_str().unwrap());
-    assert!(std::path::Path::new(v["file"].as_str().unwrap()).is_file());
-    assert_eq!((v["line"].as_u64(), v["column"].as_u64()), (Some(7), Some(17)));
-    // The did-you-mean as a machine-applicable replacement.
-    let fix = &v["fixes"][0];
-    assert_eq!(fix["text"], "looking");
-    assert_eq!(
-        (fix["line"].as_u64(), fix["column"].as_u64(), fix["end_column"].as_u64()),
-        (Some(7), Some(17), Some(24))
+    edit(
+        &profile.join("motives/hierarchy.motive"),
+        "Greeting Interact",
+        "Greting Interact",
     );
-    assert_eq!((v["end_line"].as_u64(), v["end_column"].as_u64()), (Some(7), Some(24)));
-    assert_eq!(v["severity"], "error");
-    assert_eq!(v["code"], "E0100");
-    assert_eq!(v["help"], "did you mean `looking`?");
-    let _ = std::fs::remove_dir_all(dir);
+    edit(&profile.join("emotions/space.toml"), "sad = 207.5", "sad = 407.5");
+    edit(
+        &profile.join("emotions/percepts.toml"),
+        "type = \"bool\"",
+        "type = \"boolean\"",
+    );
+    edit(
+        &profile.join("behaviours/emotions.toml"),
+        "gesture = \"open_arms\"",
+        "gesture = \"open_armz\"",
+    );
+    let human = appraise_in(dir.path(), &["check", "--profile", "robot"], None);
+    let json = appraise_in(dir.path(), &["check", "--profile", "robot", "--format", "json"], None);
+    assert_eq!((human.code, json.code), (Some(1), Some(1)));
+    assert_snapshot!(format!("{}\n{}", human.shown(&[]), json.shown(&[])));
+    let files: std::collections::BTreeSet<String> = json
+        .stdout
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["file"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(files.len(), 5, "{files:?}");
+    for f in &files {
+        assert!(
+            dir.path().join(f).is_file(),
+            "{f} does not open from the current directory"
+        );
+    }
 }
 
 #[test]
 fn warnings_pass_unless_denied() {
-    let dir = profile_copy("warn");
-    let path = dir.join("motives/interact.motive");
-    let src = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("pos_step    0.003", "pos_step    -0.003");
-    std::fs::write(&path, src).unwrap();
-    let d = dir.to_str().unwrap();
-    let out = appraise(&["check", "--profile", d], root());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    assert!(text(&out.stderr).contains("warning[W0113]"));
-    let out = appraise(&["check", "--profile", d, "--deny-warnings"], root());
-    assert_eq!(out.status.code(), Some(1));
-    let _ = std::fs::remove_dir_all(dir);
+    let dir = profile_copy();
+    edit(
+        &dir.path().join("motives/interact.motive"),
+        "pos_step    0.003",
+        "pos_step    -0.003",
+    );
+    let d = arg(dir.path());
+    let allowed = appraise(&["check", "--profile", d]);
+    let denied = appraise(&["check", "--profile", d, "--deny-warnings"]);
+    let paths = [(dir.path(), "[TMP]")];
+    assert_snapshot!(format!("{}\n{}", allowed.shown(&paths), denied.shown(&paths)));
 }
 
 #[test]
 fn usage_and_io_errors_exit_2() {
-    let out = appraise(&["check", "--profile", "/nonexistent/profile"], root());
-    assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("is not a directory"));
-    let out = appraise(&["check", "--format", "xml"], root());
-    assert_eq!(out.status.code(), Some(2));
-    let out = appraise(&["frobnicate"], root());
-    assert_eq!(out.status.code(), Some(2));
+    let dir = tempdir();
+    let runs = [
+        appraise(&["check", "--profile", "/nonexistent/profile"]),
+        appraise(&["check", "--format", "xml"]),
+        appraise(&["frobnicate"]),
+        // A directory that is not a profile: one I/O error per folder.
+        appraise(&["check", "--profile", arg(dir.path())]),
+        appraise(&["run", "examples/nobody.jsonl", "--rate", "0"]),
+        appraise(&["bench", "--agents", "0"]),
+        appraise(&["bench", "--threads", "0"]),
+        appraise(&["classify", "2", "3"]),
+        appraise(&["check", "--explain", "E9999"]),
+    ];
+    let shown: Vec<String> = runs.iter().map(|r| r.shown(&[(dir.path(), "[TMP]")])).collect();
+    assert!(runs.iter().all(|r| r.code == Some(2)));
+    assert_snapshot!(shown.join("\n"));
 }
 
 #[test]
 fn classify_takes_negative_numbers() {
-    let out = appraise(&["classify", "-0.4", "0.6", "--json"], root());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let v: serde_json::Value = serde_json::from_str(&text(&out.stdout)).unwrap();
-    assert_eq!(v["emotion"], "annoyed");
-    let angle = v["angle_deg"].as_f64().unwrap();
-    assert!((angle - 123.69).abs() < 0.01, "{angle}");
-    let out = appraise(&["classify", "0.01", "0.02"], root());
-    assert!(text(&out.stdout).contains("emotion  neutral"));
+    let runs = [
+        appraise(&["classify", "-0.4", "0.6", "--json"]),
+        appraise(&["classify", "-0.4", "0.6"]),
+        appraise(&["classify", "0.01", "0.02"]),
+    ];
+    let shown: Vec<String> = runs.iter().map(|r| r.shown(&[])).collect();
+    assert_snapshot!(shown.join("\n"));
 }
 
-fn appraise_stdin(args: &[&str], input: &str) -> Output {
-    use std::io::Write;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args(args)
-        .current_dir(root())
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
-    child.wait_with_output().unwrap()
+#[test]
+fn explain_prints_a_page_per_code() {
+    assert_snapshot!(appraise(&["check", "--explain", "e0100"]).shown(&[]));
+}
+
+#[test]
+fn every_command_states_its_exit_statuses_and_cites_nothing_outside() {
+    for command in ["check", "run", "test", "plot", "bench", "classify"] {
+        let help = appraise(&[command, "--help"]);
+        assert_eq!(help.code, Some(0));
+        assert!(help.stdout.contains("Exit status: 0 "), "{command}: {}", help.stdout);
+        assert!(!help.stdout.contains("SPEC"), "{command}: {}", help.stdout);
+    }
 }
 
 #[test]
 fn run_prints_bml_actions_and_a_summary() {
-    let out = appraise(&["run", "examples/first_encounter.jsonl"], root());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let stdout = text(&out.stdout);
-    assert!(stdout.lines().count() >= 2);
-    assert!(
-        stdout
-            .lines()
-            .all(|l| l.starts_with("<bml xmlns=\"http://www.bml-initiative.org/bml/bml-1.0\"")),
-        "{stdout}"
-    );
-    let err = text(&out.stderr);
-    assert!(
-        err.contains("140 ticks over 13.90 s") && err.contains("emotions visited:"),
-        "{err}"
-    );
-    let robin = text(
-        &appraise(
-            &["run", "examples/first_encounter.jsonl", "--dialect", "robin", "-q"],
-            root(),
-        )
-        .stdout,
-    );
-    assert!(robin.lines().all(|l| l.starts_with("<behaviour id=\"a")), "{robin}");
+    let bml = appraise(&["run", "examples/first_encounter.jsonl"]);
+    let robin = appraise(&["run", "examples/first_encounter.jsonl", "--dialect", "robin", "-q"]);
+    assert_snapshot!(format!("{}\n{}", bml.shown(&[]), robin.shown(&[])));
+}
+
+#[test]
+fn run_summary_as_json() {
+    let out = appraise(&["run", "examples/engagement_lost.jsonl", "--summary", "json"]);
+    let last = out.stderr.lines().last().unwrap();
+    let v: serde_json::Value = serde_json::from_str(last).unwrap();
+    assert_eq!(v["ticks"], 140);
+    assert_eq!(v["bad_frames"], 0);
+    assert_eq!(v["winners"][0]["motive"], serde_json::Value::Null);
+    assert_snapshot!(last);
 }
 
 #[test]
 fn run_trace_to_stdout_is_one_json_object_per_tick() {
-    let out = appraise(&["run", "examples/nobody.jsonl", "--trace", "-", "-q"], root());
-    let stdout = text(&out.stdout);
-    assert_eq!(stdout.lines().count(), 200);
-    for line in stdout.lines() {
+    let out = appraise(&["run", "examples/nobody.jsonl", "--trace", "-", "-q"]);
+    assert_eq!(out.stdout.lines().count(), 200);
+    for line in out.stdout.lines() {
         let v: serde_json::Value = serde_json::from_str(line).unwrap();
         assert!(v["emotion"].is_string());
     }
@@ -172,204 +189,216 @@ fn run_trace_to_stdout_is_one_json_object_per_tick() {
 
 #[test]
 fn bad_frames_are_reported_and_skipped_or_stop_under_strict() {
-    let input = "{\"t\":0}\nnot json\n{\"t\":0.2,\"looking\":\"sideways\"}\n{\"t\":0.3}\n";
-    let out = appraise_stdin(&["run", "-", "--trace", "-"], input);
-    assert_eq!(out.status.code(), Some(0));
-    let err = text(&out.stderr);
-    assert!(err.contains("line 2: "), "{err}");
-    assert!(
-        err.contains("line 3: field `looking`: unknown symbol `sideways`"),
-        "{err}"
-    );
-    assert!(err.contains("2 bad frames skipped"), "{err}");
-    assert_eq!(text(&out.stdout).lines().count(), 2);
+    let input = b"{\"t\":0}\nnot json\n{\"t\":0.2,\"looking\":\"sideways\"}\n{\"t\":0.3}\n";
+    let lenient = appraise_stdin(&["run", "-", "--trace", "-", "--trace-format", "text"], input);
+    let strict = appraise_stdin(&["run", "--strict", "--trace", "-", "--trace-format", "text"], input);
+    assert_snapshot!(format!("{}\n{}", lenient.shown(&[]), strict.shown(&[])));
+}
 
-    let out = appraise_stdin(&["run", "--strict", "--trace", "-"], input);
-    assert_eq!(out.status.code(), Some(1));
-    // The good frame before the bad one was written out.
-    assert_eq!(text(&out.stdout).lines().count(), 1);
+#[test]
+fn a_byte_order_mark_is_skipped_and_untimed_frames_follow_timed_ones() {
+    let input = "\u{feff}{\"t\":5.0,\"human_present\":true}\n{\"human_present\":true}\n{\"human_present\":true}\n";
+    let out = appraise_stdin(
+        &["run", "-", "--trace", "-", "--trace-format", "text", "--rate", "4"],
+        input.as_bytes(),
+    );
+    assert_snapshot!(out.shown(&[]));
 }
 
 #[test]
 fn editing_a_copied_profile_changes_the_trace_without_a_rebuild() {
-    let dir = profile_copy("edit");
-    let d = dir.to_str().unwrap().to_string();
-    let trace = |d: &str| {
-        text(
-            &appraise(
-                &[
-                    "run",
-                    "examples/engagement_lost.jsonl",
-                    "--profile",
-                    d,
-                    "--trace",
-                    "-",
-                    "-q",
-                ],
-                root(),
-            )
-            .stdout,
-        )
+    let dir = profile_copy();
+    let d = arg(dir.path());
+    let trace = || {
+        appraise(&[
+            "run",
+            "examples/engagement_lost.jsonl",
+            "--profile",
+            d,
+            "--trace",
+            "-",
+            "-q",
+        ])
+        .stdout
     };
-    let before = trace(&d);
-    let path = dir.join("motives/interact.motive");
-    let src = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("neg_step    -0.02", "neg_step    -0.05");
-    std::fs::write(&path, src).unwrap();
-    let after = trace(&d);
+    let before = trace();
+    edit(
+        &dir.path().join("motives/interact.motive"),
+        "neg_step    -0.02",
+        "neg_step    -0.05",
+    );
+    let after = trace();
     assert_ne!(before, after);
     assert_eq!(before.lines().count(), after.lines().count());
-    let _ = std::fs::remove_dir_all(dir);
 }
 
-#[test]
-fn scenario_goldens_catch_a_changed_step_and_bless_accepts_it() {
-    let dir = profile_copy("scenarios");
-    let scen = dir.join("tests/scenarios");
+/// A copy of the profile with the shipped scenarios, their recordings
+/// pointed at the repository.
+fn profile_with_scenarios() -> tempfile::TempDir {
+    let dir = profile_copy();
+    let scen = dir.path().join("tests/scenarios");
     std::fs::create_dir_all(&scen).unwrap();
     for entry in std::fs::read_dir(root().join("tests/scenarios")).unwrap() {
         let p = entry.unwrap().path();
         std::fs::copy(&p, scen.join(p.file_name().unwrap())).unwrap();
     }
-    // The recording path is relative to the scenario: point it at the repository.
     let rec = scen.join("recorded_first_encounter.toml");
-    let src = std::fs::read_to_string(&rec)
-        .unwrap()
-        .replace("../../examples/", &format!("{}/examples/", root().display()));
-    std::fs::write(&rec, src).unwrap();
-    let d = dir.to_str().unwrap();
-    let out = appraise(&["test", "--profile", d], root());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stdout));
-    assert!(text(&out.stdout).ends_with("8 passed, 0 failed\n"));
+    edit(&rec, "../../examples/", &format!("{}/examples/", root().display()));
+    dir
+}
 
-    let path = dir.join("motives/interact.motive");
-    let src = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("pos_step    0.003", "pos_step    0.004");
-    std::fs::write(&path, src).unwrap();
-    let out = appraise(&["test", "--profile", d], root());
-    let stdout = text(&out.stdout);
-    assert_eq!(out.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains("FAIL first_encounter"), "{stdout}");
-    assert!(
-        stdout.contains("--- first_encounter.golden (committed)") && stdout.contains("\n@@ -"),
-        "{stdout}"
+#[test]
+fn scenario_goldens_catch_a_changed_step_and_bless_accepts_it() {
+    let dir = profile_with_scenarios();
+    let d = arg(dir.path());
+    let clean = appraise(&["test", "--profile", d]);
+    edit(
+        &dir.path().join("motives/interact.motive"),
+        "pos_step    0.003",
+        "pos_step    0.004",
     );
-    assert!(
-        stdout.contains("\n-   50 t=5.00") && stdout.contains("\n+   50 t=5.00"),
-        "{stdout}"
+    let changed = appraise(&["test", "--profile", d, "first_encounter"]);
+    let blessed = appraise(&["test", "--profile", d, "--bless"]);
+    let again = appraise(&["test", "--profile", d]);
+    assert_eq!(
+        (clean.code, changed.code, blessed.code, again.code),
+        (Some(0), Some(1), Some(0), Some(0))
     );
-    assert!(stdout.contains("(accept it with --bless)"));
+    let paths = [(dir.path(), "[TMP]")];
+    assert_snapshot!([clean, changed, blessed, again].map(|r| r.shown(&paths)).join("\n"));
+}
 
-    let out = appraise(&["test", "--profile", d, "--bless"], root());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stdout));
-    let out = appraise(&["test", "--profile", d], root());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stdout));
-    let _ = std::fs::remove_dir_all(dir);
+#[test]
+fn bless_leaves_the_golden_of_a_failing_scenario_untouched() {
+    let dir = profile_with_scenarios();
+    let d = arg(dir.path());
+    let golden = dir.path().join("tests/scenarios/too_close.golden");
+    let before = std::fs::read(&golden).unwrap();
+    // The outcome changes, and an expectation of the scenario now fails.
+    edit(
+        &dir.path().join("motives/self_preservation.motive"),
+        "pos_step    0.2",
+        "pos_step    0.3",
+    );
+    edit(
+        &dir.path().join("tests/scenarios/too_close.toml"),
+        "winner = \"SelfPreservation\"",
+        "winner = \"Interact\"",
+    );
+    let out = appraise(&["test", "--profile", d, "too_close", "--bless"]);
+    assert_eq!(out.code, Some(1));
+    assert_eq!(std::fs::read(&golden).unwrap(), before, "the golden file was rewritten");
+    assert_snapshot!(out.shown(&[(dir.path(), "[TMP]")]));
+}
+
+#[test]
+fn test_filters_by_name_and_writes_junit() {
+    let dir = profile_with_scenarios();
+    let d = arg(dir.path());
+    edit(
+        &dir.path().join("motives/interact.motive"),
+        "pos_step    0.003",
+        "pos_step    0.004",
+    );
+    let junit = dir.path().join("report.xml");
+    let out = appraise(&[
+        "test",
+        "--profile",
+        d,
+        "first_encounter",
+        "nobody",
+        "--junit",
+        arg(&junit),
+    ]);
+    assert_eq!(out.code, Some(1));
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    let doc = roxmltree_lite(&xml);
+    assert_eq!(
+        doc,
+        [
+            "testsuite appraise tests=3 failures=2",
+            "first_encounter FAIL",
+            "nobody ok",
+            "recorded_first_encounter FAIL"
+        ]
+    );
+    let none = appraise(&["test", "--profile", d, "no_such_scenario"]);
+    assert_eq!(none.code, Some(2));
+    assert_snapshot!(none.shown(&[(dir.path(), "[TMP]")]));
+}
+
+/// The suite and each case of a JUnit document, read with quick-xml.
+fn roxmltree_lite(xml: &str) -> Vec<String> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(xml);
+    let mut out = Vec::new();
+    let mut case: Option<(String, bool)> = None;
+    loop {
+        match reader.read_event().unwrap() {
+            Event::Eof => break,
+            Event::Start(e) | Event::Empty(e) => {
+                let attr = |k: &str| {
+                    e.attributes()
+                        .flatten()
+                        .find(|a| a.key.as_ref() == k.as_bytes())
+                        .map(|a| String::from_utf8_lossy(&a.value).into_owned())
+                        .unwrap_or_default()
+                };
+                match e.name().as_ref() {
+                    b"testsuite" => out.push(format!(
+                        "testsuite {} tests={} failures={}",
+                        attr("name"),
+                        attr("tests"),
+                        attr("failures")
+                    )),
+                    b"testcase" => {
+                        if let Some((n, failed)) = case.take() {
+                            out.push(format!("{n} {}", if failed { "FAIL" } else { "ok" }));
+                        }
+                        case = Some((attr("name"), false));
+                    }
+                    b"failure" => {
+                        if let Some(c) = case.as_mut() {
+                            c.1 = true;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+    }
+    if let Some((n, failed)) = case.take() {
+        out.push(format!("{n} {}", if failed { "FAIL" } else { "ok" }));
+    }
+    out
 }
 
 #[test]
 fn a_bad_scenario_gets_positioned_diagnostics() {
-    let dir = std::env::temp_dir().join(format!("appraise-bad-scenario-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("bad.toml");
-    std::fs::write(&file, "[[segment]]\nduration = 1\nset = { lookng = \"forward\", distance = \"far\" }\n[[expect]]\nat = 0.5\nwinner = \"Interactt\"\n").unwrap();
-    let out = appraise(&["test", file.to_str().unwrap()], root());
-    let stdout = text(&out.stdout);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(
-        stdout.contains("bad.toml:3:9") && stdout.contains("did you mean `looking`?"),
-        "{stdout}"
-    );
-    assert!(stdout.contains("channel `distance` takes a number"), "{stdout}");
-    assert!(stdout.contains("did you mean `Interact`?"), "{stdout}");
-    assert!(stdout.ends_with("0 passed, 1 failed\n"));
-    let _ = std::fs::remove_dir_all(dir);
-}
-
-#[test]
-fn plot_writes_svg_and_png_with_the_bundled_font() {
-    let dir = std::env::temp_dir().join(format!("appraise-plot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let trace = dir.join("trace.jsonl");
-    let out = appraise(
-        &[
-            "run",
-            "examples/too_close.jsonl",
-            "-q",
-            "--trace",
-            trace.to_str().unwrap(),
-        ],
-        root(),
-    );
-    assert_eq!(out.status.code(), Some(0));
-    let svg = dir.join("plot.svg");
-    let out = appraise(
-        &["plot", trace.to_str().unwrap(), "--out", svg.to_str().unwrap()],
-        root(),
-    );
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let doc = std::fs::read_to_string(&svg).unwrap();
-    assert!(doc.starts_with("<svg") && doc.trim_end().ends_with("</svg>"));
-    for word in [
-        "happy",
-        "annoyed",
-        "at ease",
-        "pleased",
-        "neutral",
-        "SelfPreservation",
-        "arousal",
-        "valence",
-    ] {
-        assert!(doc.contains(word), "{word} missing from the SVG");
-    }
-    let png = dir.join("plot.png");
-    let out = appraise(
-        &["plot", trace.to_str().unwrap(), "--out", png.to_str().unwrap()],
-        root(),
-    );
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let bytes = std::fs::read(&png).unwrap();
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-    assert!(bytes.len() > 10_000);
-    let out = appraise(
-        &[
-            "plot",
-            trace.to_str().unwrap(),
-            "--out",
-            dir.join("plot.gif").to_str().unwrap(),
-        ],
-        root(),
-    );
-    assert_eq!(out.status.code(), Some(2));
-    let _ = std::fs::remove_dir_all(dir);
-}
-
-#[test]
-fn a_bad_rate_is_a_usage_error() {
-    let out = appraise(&["run", "examples/nobody.jsonl", "--rate", "0"], root());
-    assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("--rate must be a positive number"));
+    let dir = tempdir();
+    let file = dir.path().join("bad.toml");
+    std::fs::write(
+        &file,
+        "[[segment]]\nduration = 1\nset = { lookng = \"forward\", distance = \"far\" }\n[[expect]]\nat = 0.5\nwinner = \"Interactt\"\n",
+    )
+    .unwrap();
+    assert_snapshot!(appraise(&["test", arg(&file)]).shown(&[(dir.path(), "[TMP]")]));
 }
 
 #[test]
 fn a_text_trace_for_people() {
-    let out = appraise(
-        &[
-            "run",
-            "examples/too_close.jsonl",
-            "--trace",
-            "-",
-            "--trace-format",
-            "text",
-            "-q",
-        ],
-        root(),
-    );
-    let stdout = text(&out.stdout);
-    assert_eq!(stdout.lines().count(), 120);
-    let line = stdout.lines().nth(30).unwrap();
+    let out = appraise(&[
+        "run",
+        "examples/too_close.jsonl",
+        "--trace",
+        "-",
+        "--trace-format",
+        "text",
+        "-q",
+    ]);
+    assert_eq!(out.stdout.lines().count(), 120);
+    let line = out.stdout.lines().nth(30).unwrap();
     assert!(
         line.starts_with("   30 t=3.00") && line.contains("win=SelfPreservation"),
         "{line}"

@@ -106,8 +106,8 @@ fn a_pipe_gets_every_line_as_soon_as_its_frame_is_processed() {
 
 #[test]
 fn watch_swaps_a_clean_edit_in_and_keeps_running_on_a_broken_one() {
-    let dir = profile_copy("watch");
-    let d = dir.to_str().unwrap().to_string();
+    let dir = profile_copy();
+    let d = dir.path().to_str().unwrap().to_string();
     let mut live = Live::start(&["run", "--watch", "--profile", &d, "-", "--trace", "-"]);
     let s = |v: &serde_json::Value| v["motives"]["SelfEntertainment"]["satisfaction"].as_f64();
     // Nobody there: after 3 s (30 frames at 10 Hz) SelfEntertainment engages
@@ -124,7 +124,7 @@ fn watch_swaps_a_clean_edit_in_and_keeps_running_on_a_broken_one() {
     assert!((s(&last).unwrap() - before - 0.003).abs() < 1e-9);
 
     // A clean edit: the rate a hundred times larger.
-    let path = dir.join("motives/self_entertainment.motive");
+    let path = dir.path().join("motives/self_entertainment.motive");
     let original = std::fs::read_to_string(&path).unwrap();
     std::fs::write(&path, original.replace("pos_rate    0.03/s", "pos_rate    0.3/s")).unwrap();
     let start = Instant::now();
@@ -161,15 +161,11 @@ fn watch_swaps_a_clean_edit_in_and_keeps_running_on_a_broken_one() {
     let (code, err) = live.finish();
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("error[E0002]"), "{err}");
-    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]
 fn watch_needs_a_directory() {
-    let out = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args(["run", "--watch", "examples/nobody.jsonl"])
-        .current_dir(std::env::temp_dir())
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    let dir = common::tempdir();
+    let out = common::appraise_in(dir.path(), &["run", "--watch", "examples/nobody.jsonl"], None);
+    insta::assert_snapshot!(out.shown(&[(dir.path(), "[TMP]")]));
 }

@@ -83,12 +83,12 @@ fn the_readme_scenario_runs_and_holds() {
         .split("```")
         .next()
         .unwrap();
-    let path = std::env::temp_dir().join(format!("appraise-readme-{}.toml", std::process::id()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("readme.toml");
     std::fs::write(&path, block).unwrap();
     let mut sources = SourceMap::default();
     let s =
         scenario::load(&path, &model, &mut sources).unwrap_or_else(|d| panic!("{}", render::human(&d[0], &sources)));
     let outcome = scenario::run(&model, &s);
     assert!(outcome.failures.is_empty(), "{:?}", outcome.failures);
-    let _ = std::fs::remove_file(path);
 }

@@ -106,7 +106,7 @@ pub fn load_profile(dir: Option<&Path>) -> Result<Loaded, Status> {
         }
     }
     let source = ProfileSource::resolve(dir);
-    eprintln!("using profile {}", source.origin);
+    eprintln!("using {}", source.origin);
     Ok(profile::load(source))
 }
 

@@ -56,7 +56,11 @@ pub fn run(args: &Args) -> Status {
             return Status::Usage;
         }
     }
-    let name_of = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name_of = |p: &Path| {
+        p.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
     files.retain(|f| filters.is_empty() || filters.iter().any(|n| name_of(f).contains(n.as_str())));
     if files.is_empty() {
         let places: Vec<String> = roots.iter().map(|r| format!("`{}`", r.display())).collect();
@@ -87,8 +91,14 @@ pub fn run(args: &Args) -> Status {
     let failed = cases.iter().filter(|c| !c.failures.is_empty()).count();
     if args.bless {
         match blessed.as_slice() {
+            [] if failed > 0 => println!("blessed nothing"),
             [] => println!("blessed nothing: every golden file already matched"),
-            list => println!("blessed {} golden file{}: {}", list.len(), plural(list.len()), list.join(", ")),
+            list => println!(
+                "blessed {} golden file{}: {}",
+                list.len(),
+                plural(list.len()),
+                list.join(", ")
+            ),
         }
         if failed > 0 {
             println!("{failed} failing scenario{} left unblessed", plural(failed));
@@ -185,7 +195,9 @@ fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> CaseResult
         }
         (true, false) => match std::fs::write(&golden_path, &outcome.golden) {
             Ok(()) => {
-                let (removed, added) = diff.as_deref().map_or((0, outcome.golden.lines().count()), golden::counts);
+                let (removed, added) = diff
+                    .as_deref()
+                    .map_or((0, outcome.golden.lines().count()), golden::counts);
                 let what = format!("{} (-{removed} +{added} lines)", golden_path.display());
                 report.push(format!("  blessed: wrote {what}"));
                 blessed = Some(what);
@@ -198,7 +210,10 @@ fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> CaseResult
         },
         (false, false) => match &diff {
             Some(diff) => {
-                let problem = format!("the outcome differs from {} (accept it with --bless)", golden_path.display());
+                let problem = format!(
+                    "the outcome differs from {} (accept it with --bless)",
+                    golden_path.display()
+                );
                 report.push(format!("  {problem}:"));
                 report.extend(diff.iter().map(|l| paint(l, colour)));
                 failures.push(problem);

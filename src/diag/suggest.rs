@@ -3,10 +3,21 @@
 /// The candidate closest to `name`, if it is close enough to be a likely typo.
 pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let limit = (name.chars().count() / 3).max(1);
+    let name = name.to_lowercase();
+    // A word written out in full (`boolean` for `bool`) or cut short counts
+    // as close too, if the shared part is long enough to mean something.
+    let abbreviates = |c: &str| {
+        let (short, long) = if c.len() < name.len() {
+            (c, name.as_str())
+        } else {
+            (name.as_str(), c)
+        };
+        short.len() >= 3 && long.starts_with(short)
+    };
     candidates
         .into_iter()
-        .map(|c| (edit_distance(&name.to_lowercase(), &c.to_lowercase()), c))
-        .filter(|&(d, _)| d <= limit)
+        .map(|c| (edit_distance(&name, &c.to_lowercase()), c))
+        .filter(|&(d, c)| d <= limit || abbreviates(&c.to_lowercase()))
         .min_by_key(|&(d, c)| (d, c.len()))
         .map(|(_, c)| c)
 }
@@ -61,6 +72,7 @@ mod tests {
         assert_eq!(closest("loking", names), Some("looking"));
         assert_eq!(closest("lokoing", names), Some("looking"));
         assert_eq!(closest("banana", names), None);
+        assert_eq!(closest("boolean", ["bool", "number"]), Some("bool"));
         assert_eq!(edit_distance("ab", "ba"), 1);
     }
 }

@@ -24,7 +24,11 @@ pub struct Case {
 pub fn document(suite: &str, cases: &[Case]) -> io::Result<Vec<u8>> {
     let mut buf = Vec::new();
     let mut w = Writer::new_with_indent(&mut buf, b' ', 2);
-    w.write_event(quick_xml::events::Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    w.write_event(quick_xml::events::Event::Decl(BytesDecl::new(
+        "1.0",
+        Some("UTF-8"),
+        None,
+    )))?;
     let failures = cases.iter().filter(|c| !c.failures.is_empty()).count();
     let seconds: f64 = cases.iter().map(|c| c.seconds).sum();
     w.create_element("testsuites").write_inner_content(|w| {

@@ -30,7 +30,8 @@ pub enum Origin {
 impl std::fmt::Display for Origin {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Origin::Dir(p) => write!(f, "{}", p.display()),
+            Origin::Dir(p) if p == Path::new(".") => write!(f, "the profile in the current directory"),
+            Origin::Dir(p) => write!(f, "the profile in `{}`", p.display()),
             Origin::Embedded => write!(f, "the embedded default profile (ROBIN)"),
         }
     }

@@ -53,7 +53,13 @@ pub fn diff(golden: &str, actual: &str, name: &str) -> Vec<Line> {
         );
         out.push(line(
             Kind::Hunk,
-            format!("@@ -{},{} +{},{} @@", old.start + 1, old.len(), new.start + 1, new.len()),
+            format!(
+                "@@ -{},{} +{},{} @@",
+                old.start + 1,
+                old.len(),
+                new.start + 1,
+                new.len()
+            ),
         ));
         for op in &group {
             for change in diff.iter_changes(op) {

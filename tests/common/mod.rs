@@ -2,12 +2,17 @@
 #![allow(dead_code)]
 #![allow(clippy::unwrap_used)] // test helpers may panic
 
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
 use appraise::diag::render;
 use appraise::profile::{self, Loaded, ProfileSource};
 
 /// The embedded default profile with the files of an overlay fixture
 /// replacing (or adding to) its own. An overlay is a text file made of
-/// sections, each starting with a line `=== path` (or `=== delete path`).
+/// sections, each starting with a line `=== path` (or `=== delete path`);
+/// lines before the first section describe the fixture.
 pub fn overlay(text: &str) -> ProfileSource {
     let mut source = ProfileSource::embedded();
     let mut current: Option<(String, String)> = None;
@@ -53,20 +58,114 @@ pub fn check_overlay(text: &str) -> String {
 }
 
 /// The repository root.
-pub fn root() -> &'static std::path::Path {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// A copy of the shipped profile in a fresh temporary directory.
-pub fn profile_copy(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("appraise-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+/// A fresh temporary directory, removed when dropped (also on failure).
+pub fn tempdir() -> tempfile::TempDir {
+    tempfile::Builder::new().prefix("appraise-test-").tempdir().unwrap()
+}
+
+/// A copy of the shipped profile in a fresh temporary directory; the
+/// profile is the directory itself.
+pub fn profile_copy() -> tempfile::TempDir {
+    let dir = tempdir();
     for folder in ["motives", "emotions", "behaviours"] {
-        std::fs::create_dir_all(dir.join(folder)).unwrap();
+        std::fs::create_dir_all(dir.path().join(folder)).unwrap();
         for entry in std::fs::read_dir(root().join(folder)).unwrap() {
             let p = entry.unwrap().path();
-            std::fs::copy(&p, dir.join(folder).join(p.file_name().unwrap())).unwrap();
+            std::fs::copy(&p, dir.path().join(folder).join(p.file_name().unwrap())).unwrap();
         }
     }
     dir
+}
+
+/// Replace `from` by `to` in a file (which must contain it).
+pub fn edit(path: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{} has no `{from}`", path.display());
+    std::fs::write(path, text.replacen(from, to, 1)).unwrap();
+}
+
+/// What a run of the binary did.
+pub struct Out {
+    /// Exit status (`None` if killed by a signal).
+    pub code: Option<i32>,
+    /// Standard output, lossily decoded.
+    pub stdout: String,
+    /// Standard error, lossily decoded.
+    pub stderr: String,
+}
+
+impl Out {
+    /// The whole run as text for a snapshot: exit status, stdout, stderr,
+    /// with each `(path, label)` replaced by its label (temporary
+    /// directories differ from run to run) and the repository root by
+    /// `[ROOT]`.
+    pub fn shown(&self, paths: &[(&Path, &str)]) -> String {
+        let mut text = format!(
+            "exit: {}\n--- stdout\n{}--- stderr\n{}",
+            self.code.map_or("signal".to_string(), |c| c.to_string()),
+            self.stdout,
+            self.stderr
+        );
+        let mut all: Vec<(String, &str)> = paths.iter().map(|(p, l)| (p.display().to_string(), *l)).collect();
+        all.push((root().display().to_string(), "[ROOT]"));
+        // Longest first, so that a path inside another is replaced whole.
+        all.sort_by_key(|(p, _)| std::cmp::Reverse(p.len()));
+        for (p, label) in all {
+            text = text.replace(&p, label);
+        }
+        text
+    }
+}
+
+/// Run the binary in `cwd`, feeding `stdin` (written from a thread, so a
+/// large input cannot deadlock against a full stdout pipe).
+pub fn appraise_in(cwd: &Path, args: &[&str], stdin: Option<&[u8]>) -> Out {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args(args)
+        .current_dir(cwd)
+        .stdin(if stdin.is_some() { Stdio::piped() } else { Stdio::null() })
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let writer = stdin.map(|input| {
+        let mut pipe = child.stdin.take().unwrap();
+        let input = input.to_vec();
+        std::thread::spawn(move || {
+            let _ = pipe.write_all(&input);
+        })
+    });
+    let out = child.wait_with_output().unwrap();
+    if let Some(w) = writer {
+        w.join().unwrap();
+    }
+    Out {
+        code: out.status.code(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Run the binary in the repository root.
+pub fn appraise(args: &[&str]) -> Out {
+    appraise_in(root(), args, None)
+}
+
+/// Run the binary in the repository root with `input` on stdin.
+pub fn appraise_stdin(args: &[&str], input: &[u8]) -> Out {
+    appraise_in(root(), args, Some(input))
+}
+
+/// A path as a `&str` argument.
+pub fn arg(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// `dir/rel` as an owned path.
+pub fn join(dir: &Path, rel: &str) -> PathBuf {
+    dir.join(rel)
 }
