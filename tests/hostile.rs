@@ -4,9 +4,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
-use std::io::Write;
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
 
 use appraise::diag::Code;
 use appraise::fuzzing;
@@ -14,112 +14,63 @@ use appraise::profile::{self, ProfileSource};
 use appraise::replay::Session;
 use proptest::prelude::*;
 
-fn run_stdin(args: &[&str], input: &[u8]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stdin = child.stdin.take().unwrap();
-    let input = input.to_vec();
-    let writer = std::thread::spawn(move || {
-        let _ = stdin.write_all(&input);
-    });
-    let out = child.wait_with_output().unwrap();
-    writer.join().unwrap();
-    out
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-/// One good frame, the hostile one, one good frame: the bad one is reported
-/// with its line number and skipped, the others run; under `--strict` the
-/// run stops at it with exit 1 after writing the first.
-fn hostile(bad: &[u8], expect: &str) {
+/// One good frame, the hostile one, one good frame, run leniently and then
+/// under `--strict`; both whole runs are snapshotted. Leniently the bad
+/// frame is reported with its line number and skipped and the others run;
+/// under `--strict` the run stops at it with exit 1 after writing the first.
+fn hostile(name: &str, bad: &[u8]) {
     let mut input = b"{\"t\":0}\n".to_vec();
     input.extend_from_slice(bad);
     input.extend_from_slice(b"\n{\"t\":1}\n");
-    let out = run_stdin(&["run", "-", "--trace", "-"], &input);
-    let err = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{err}");
-    assert!(
-        err.contains(&format!("line 2: {expect}")),
-        "expected `line 2: {expect}` in:\n{err}"
-    );
-    assert_eq!(text(&out.stdout).lines().count(), 2, "{err}");
-    let out = run_stdin(&["run", "-", "--trace", "-", "--strict"], &input);
-    assert_eq!(out.status.code(), Some(1));
-    assert_eq!(text(&out.stdout).lines().count(), 1);
+    let args = ["run", "-", "--trace", "-", "--trace-format", "text"];
+    let lenient = common::appraise_stdin(&args, &input);
+    assert_eq!((lenient.code, lenient.stdout.lines().count()), (Some(0), 2), "{}", lenient.stderr);
+    let strict = common::appraise_stdin(&[&args[..], &["--strict"]].concat(), &input);
+    assert_eq!((strict.code, strict.stdout.lines().count()), (Some(1), 1), "{}", strict.stderr);
+    insta::assert_snapshot!(name, format!("{}\n{}", lenient.shown(&[]), strict.shown(&[])));
 }
 
 #[test]
 fn not_json() {
-    hostile(b"this is not json", "not valid JSON: expected ident");
-    hostile(b"{\"t\":0.5,", "not valid JSON: EOF while parsing");
+    hostile("not_json", b"this is not json");
+    hostile("json_cut_short", b"{\"t\":0.5,");
 }
 
 #[test]
 fn not_an_object() {
-    hostile(
-        b"[1, 2, 3]",
-        "invalid type: sequence, expected a JSON object of percepts",
-    );
-    hostile(b"42", "invalid type: integer `42`, expected a JSON object of percepts");
+    hostile("an_array", b"[1, 2, 3]");
+    hostile("a_number", b"42");
 }
 
 #[test]
 fn wrong_types() {
-    hostile(
-        br#"{"t":0.5,"human_present":"yes"}"#,
-        "field `human_present`: expected true, false or null, found the string",
-    );
-    hostile(
-        br#"{"t":0.5,"distance":"far"}"#,
-        "field `distance`: expected a number or null",
-    );
-    hostile(
-        br#"{"t":0.5,"looking":3}"#,
-        "field `looking`: expected one of forward, away, down, back or null, found the number 3",
-    );
-    hostile(br#"{"t":"soon"}"#, "field `t`: expected a number or null");
+    hostile("a_string_for_a_bool", br#"{"t":0.5,"human_present":"yes"}"#);
+    hostile("a_string_for_a_number", br#"{"t":0.5,"distance":"far"}"#);
+    hostile("a_number_for_a_symbol", br#"{"t":0.5,"looking":3}"#);
+    hostile("a_string_for_t", br#"{"t":"soon"}"#);
 }
 
 #[test]
 fn unknown_channels_and_symbols() {
-    hostile(br#"{"t":0.5,"gaze":"forward"}"#, "unknown channel `gaze`");
-    hostile(
-        br#"{"t":0.5,"looking":"sideways"}"#,
-        "field `looking`: unknown symbol `sideways`",
-    );
+    hostile("an_unknown_channel", br#"{"t":0.5,"gaze":"forward"}"#);
+    hostile("an_unknown_symbol", br#"{"t":0.5,"looking":"sideways"}"#);
 }
 
 #[test]
 fn numbers_out_of_range() {
-    hostile(
-        br#"{"t":0.5,"distance":-1}"#,
-        "field `distance`: -1 is outside the valid range",
-    );
-    hostile(
-        br#"{"t":0.5,"distance":1e999}"#,
-        "field `distance`: not valid JSON: number out of range",
-    );
+    hostile("a_negative_distance", br#"{"t":0.5,"distance":-1}"#);
+    hostile("an_infinite_number", br#"{"t":0.5,"distance":1e999}"#);
 }
 
 #[test]
 fn time_going_backwards() {
-    let out = run_stdin(&["run", "-", "--trace", "-"], b"{\"t\":5}\n{\"t\":4}\n{\"t\":6}\n");
-    assert!(text(&out.stderr).contains("line 2: field `t`: time 4 is earlier than the previous frame's 5"));
-    assert_eq!(text(&out.stdout).lines().count(), 2);
+    let out = common::appraise_stdin(&["run", "-", "--trace", "-", "--trace-format", "text"], b"{\"t\":5}\n{\"t\":4}\n{\"t\":6}\n");
+    insta::assert_snapshot!(out.shown(&[]));
 }
 
 #[test]
 fn invalid_utf8() {
-    hostile(b"{\"t\":0.5,\"looking\":\"\xff\xfe\"}", "not valid UTF-8");
+    hostile("invalid_utf8", b"{\"t\":0.5,\"looking\":\"\xff\xfe\"}");
 }
 
 #[test]
@@ -127,15 +78,12 @@ fn a_line_of_several_megabytes_is_refused_with_bounded_memory() {
     let mut bad = b"{\"t\":0.5,\"partner\":\"".to_vec();
     bad.extend(std::iter::repeat_n(b'x', 5 << 20));
     bad.extend_from_slice(b"\"}");
-    hostile(&bad, "line is longer than 1048576 bytes; skipped");
+    hostile("a_line_of_five_megabytes", &bad);
 }
 
 #[test]
 fn an_empty_stream() {
-    let out = run_stdin(&["run", "-", "--trace", "-"], b"");
-    assert_eq!(out.status.code(), Some(0));
-    assert!(out.stdout.is_empty());
-    assert!(text(&out.stderr).contains("0 ticks"));
+    insta::assert_snapshot!(common::appraise_stdin(&["run", "-", "--trace", "-"], b"").shown(&[]));
 }
 
 // ------------------------------------------------------------------ limits
@@ -210,8 +158,8 @@ fn too_many_behaviour_candidates_are_refused() {
 #[test]
 fn fuzz_findings_replay_clean() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz");
-    let mut n = 0;
     for target in ["motive", "tables", "frames", "scenario"] {
+        let mut n = 0;
         for entry in std::fs::read_dir(dir.join(target)).unwrap() {
             let path = entry.unwrap().path();
             if path.file_name().is_some_and(|f| f == ".gitkeep") {
@@ -231,8 +179,9 @@ fn fuzz_findings_replay_clean() {
             assert_eq!(result, Ok(()), "{}", path.display());
             n += 1;
         }
+        // An emptied corpus folder must not pass for a clean replay.
+        assert!(n > 0, "no fuzz inputs replayed for `{target}`");
     }
-    eprintln!("{n} fuzz findings replayed");
 }
 
 // ------------------------------------------------------------------ properties
