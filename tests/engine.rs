@@ -217,11 +217,35 @@ fn valence_follows_algorithm_two() {
 #[test]
 fn valence_step_never_overshoots() {
     let m = model();
-    let person = r#""human_present":true,"distance":2.0,"looking":"forward""#;
-    // Interact alone (no skeleton: CaptureSkeleton is above it and wins).
-    let ticks = run(&m, &(0..30).map(|i| frame(i as f64 / 10.0, person)).collect::<Vec<_>>());
-    for t in &ticks {
-        assert!(t.valence.abs() <= 1.0 && t.arousal.abs() <= 1.0);
+    let weight = m.valence.weight;
+    // Recorded sessions move the winner (and so the target S) up and down,
+    // and through ticks with no winner (target 0).
+    for example in ["first_encounter", "engagement_lost", "too_close", "two_partners"] {
+        let text = std::fs::read_to_string(format!("{}/examples/{example}.jsonl", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let frames: Vec<String> = text.lines().map(str::to_string).collect();
+        let ticks = run(&m, &frames);
+        let mut prev = 0.0;
+        let mut moved = 0;
+        for t in &ticks {
+            let target = t.winner.and_then(|w| t.motives[w.index()].satisfaction).unwrap_or(0.0);
+            let v = t.valence;
+            assert!(
+                (v - prev).abs() <= weight + 1e-12,
+                "{example} tick {}: V jumped {prev} -> {v}",
+                t.tick
+            );
+            // V moves toward the target and stops there: it never crosses it.
+            assert!(
+                (prev <= target && v <= target + 1e-12) || (prev >= target && v >= target - 1e-12),
+                "{example} tick {}: V went from {prev} past the target {target} to {v}",
+                t.tick
+            );
+            if (v - prev).abs() > 1e-12 {
+                moved += 1;
+            }
+            prev = v;
+        }
+        assert!(moved > 0, "{example}: valence never moved, the test saw nothing");
     }
 }
 

@@ -24,9 +24,19 @@ fn hostile(name: &str, bad: &[u8]) {
     input.extend_from_slice(b"\n{\"t\":1}\n");
     let args = ["run", "-", "--trace", "-", "--trace-format", "text"];
     let lenient = common::appraise_stdin(&args, &input);
-    assert_eq!((lenient.code, lenient.stdout.lines().count()), (Some(0), 2), "{}", lenient.stderr);
+    assert_eq!(
+        (lenient.code, lenient.stdout.lines().count()),
+        (Some(0), 2),
+        "{}",
+        lenient.stderr
+    );
     let strict = common::appraise_stdin(&[&args[..], &["--strict"]].concat(), &input);
-    assert_eq!((strict.code, strict.stdout.lines().count()), (Some(1), 1), "{}", strict.stderr);
+    assert_eq!(
+        (strict.code, strict.stdout.lines().count()),
+        (Some(1), 1),
+        "{}",
+        strict.stderr
+    );
     insta::assert_snapshot!(name, format!("{}\n{}", lenient.shown(&[]), strict.shown(&[])));
 }
 
@@ -64,7 +74,10 @@ fn numbers_out_of_range() {
 
 #[test]
 fn time_going_backwards() {
-    let out = common::appraise_stdin(&["run", "-", "--trace", "-", "--trace-format", "text"], b"{\"t\":5}\n{\"t\":4}\n{\"t\":6}\n");
+    let out = common::appraise_stdin(
+        &["run", "-", "--trace", "-", "--trace-format", "text"],
+        b"{\"t\":5}\n{\"t\":4}\n{\"t\":6}\n",
+    );
     insta::assert_snapshot!(out.shown(&[]));
 }
 
