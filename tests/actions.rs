@@ -297,3 +297,37 @@ fn the_emotionml_vocabulary_document_lists_the_28_words() {
     let words: Vec<&str> = m.space.names().take(m.space.words()).collect();
     assert_eq!(listed, words);
 }
+
+#[test]
+fn the_category_set_names_the_profiles_vocabulary() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let read = |p: &str| {
+        std::fs::read_to_string(format!("{root}/{p}"))
+            .unwrap()
+            .replace("sleepy", "drowsy")
+    };
+    let space = read("emotions/space.toml");
+    let emitted = |space: &str| {
+        let source = ProfileSource::embedded()
+            .with_file("emotions/space.toml", space)
+            .with_file("behaviours/emotions.toml", &read("behaviours/emotions.toml"))
+            .with_file("behaviours/motives.toml", &read("behaviours/motives.toml"));
+        let model = profile::load(source).model.unwrap();
+        let text = std::fs::read_to_string(format!("{root}/examples/nobody.jsonl")).unwrap();
+        let (tick, action) = actions(&model, &text, 0).remove(0);
+        let mut out = Vec::new();
+        xml::write_action(&mut out, &model, &tick, &action, Dialect::Bml, false).unwrap();
+        String::from_utf8(out).unwrap()
+    };
+    let declared = space.replace(
+        "neutral_radius = 0.1",
+        "neutral_radius = 0.1\nvocabulary = \"urn:my-lab:robot-28\"",
+    );
+    assert!(emitted(&declared).contains(r#"category-set="urn:my-lab:robot-28""#));
+    assert!(emitted(&space).contains(r#"category-set="urn:appraise:vocabulary:undeclared""#));
+    let russell = model();
+    assert_eq!(
+        russell.space.vocabulary,
+        "urn:appraise:vocabulary:russell-circumplex-28"
+    );
+}

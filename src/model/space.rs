@@ -26,7 +26,48 @@ pub struct EmotionSpace {
     below_lut: Vec<u8>,
     /// Below this radius the state is neutral.
     pub neutral_radius: f64,
+    /// The URI of the vocabulary the words belong to (EmotionML's
+    /// `category-set`).
+    pub vocabulary: String,
 }
+
+/// Russell's 28 affect words, as the default profile names them.
+pub const RUSSELL_28: [&str; 28] = [
+    "happy",
+    "delighted",
+    "excited",
+    "astonished",
+    "aroused",
+    "tense",
+    "alarmed",
+    "angry",
+    "afraid",
+    "annoyed",
+    "distressed",
+    "frustrated",
+    "miserable",
+    "sad",
+    "gloomy",
+    "depressed",
+    "bored",
+    "droopy",
+    "tired",
+    "sleepy",
+    "calm",
+    "relaxed",
+    "satisfied",
+    "at_ease",
+    "content",
+    "serene",
+    "glad",
+    "pleased",
+];
+
+/// The vocabulary of [`RUSSELL_28`] (`docs/russell-circumplex-28.emotionml`).
+pub const RUSSELL_VOCABULARY: &str = "urn:appraise:vocabulary:russell-circumplex-28";
+
+/// The vocabulary named for words that declare none (`check` warns).
+pub const UNDECLARED_VOCABULARY: &str = "urn:appraise:vocabulary:undeclared";
 
 /// Where a (valence, arousal) point falls.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,6 +121,7 @@ impl EmotionSpace {
             sector_lut,
             below_lut,
             neutral_radius,
+            vocabulary: RUSSELL_VOCABULARY.to_string(),
         }
     }
 

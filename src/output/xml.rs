@@ -16,9 +16,6 @@ use crate::model::{Candidate, Model};
 pub const BML_NS: &str = "http://www.bml-initiative.org/bml/bml-1.0";
 /// EmotionML 1.0 namespace.
 pub const EMOTIONML_NS: &str = "http://www.w3.org/2009/10/emotionml";
-/// The category vocabulary: Russell's 28 circumplex words (see
-/// `docs/russell-circumplex-28.emotionml`).
-pub const CATEGORY_SET: &str = "urn:appraise:vocabulary:russell-circumplex-28";
 /// The W3C dimension vocabulary that has `valence` and `arousal`.
 pub const DIMENSION_SET: &str = "http://www.w3.org/TR/emotion-voc/xml#fsre-dimensions";
 /// Namespace of appraise's own `<info>` content.
@@ -134,7 +131,7 @@ fn emotion<W: Write>(w: &mut Writer<W>, model: &Model, tick: &Tick, action: &Act
         .with_attribute(("xmlns", EMOTIONML_NS))
         .with_attribute(("version", "1.0"));
     if is_word {
-        e = e.with_attribute(("category-set", CATEGORY_SET));
+        e = e.with_attribute(("category-set", model.space.vocabulary.as_str()));
     }
     e.with_attribute(("dimension-set", DIMENSION_SET))
         .write_inner_content(|w| {
@@ -167,17 +164,18 @@ fn emotion<W: Write>(w: &mut Writer<W>, model: &Model, tick: &Tick, action: &Act
 fn robin<W: Write>(w: &mut Writer<W>, model: &Model, tick: &Tick, action: &Action, c: &Candidate) -> io::Result<()> {
     let id = action_id(action);
     let t = num(tick.t);
-    let motive = action
-        .motive
-        .and_then(|m| model.motives.get(m.index()))
-        .map_or("", |m| m.name.as_str());
+    let motive = action.motive.and_then(|m| model.motives.get(m.index()));
     let valence = num(tick.valence);
     let arousal = num(tick.arousal);
-    w.create_element("behaviour")
+    let mut b = w
+        .create_element("behaviour")
         .with_attribute(("id", id.as_str()))
-        .with_attribute(("t", t.as_str()))
-        .with_attribute(("motive", motive))
-        .with_attribute(("emotion", model.space.name(action.emotion)))
+        .with_attribute(("t", t.as_str()));
+    // No winner, no `motive` attribute (as BML has no `<info>` then).
+    if let Some(m) = motive {
+        b = b.with_attribute(("motive", m.name.as_str()));
+    }
+    b.with_attribute(("emotion", model.space.name(action.emotion)))
         .with_attribute(("valence", valence.as_str()))
         .with_attribute(("arousal", arousal.as_str()))
         .write_inner_content(|w| {

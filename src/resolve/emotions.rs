@@ -8,6 +8,7 @@ use super::channels;
 use super::names::{Names, is_ident};
 use super::{Cx, Needed, Parsed, duplicate, single};
 use crate::diag::{Code, Diagnostic};
+use crate::model::space::{RUSSELL_28, RUSSELL_VOCABULARY, UNDECLARED_VOCABULARY};
 use crate::model::{Arousal, Channel, ChannelId, ChannelKind, EmotionSpace, IntensityForm, Valence, Zone};
 use crate::source::{FileId, Span};
 use crate::syntax::ast::Unit;
@@ -161,7 +162,70 @@ fn space(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> Space {
     if words.len() < 2 {
         return (None, spans, written);
     }
-    (radius.flatten().map(|r| EmotionSpace::new(words, r)), spans, written)
+    // Only a space whose every word was read can be judged against Russell's.
+    let all_read = written.len() == words.len() && !parsed.broken.section("emotions");
+    let vocabulary = table.and_then(|(file, t)| vocabulary(cx, file, t, &words, all_read));
+    let space = radius.flatten().map(|r| {
+        let mut space = EmotionSpace::new(words, r);
+        if let Some(v) = vocabulary {
+            space.vocabulary = v;
+        }
+        space
+    });
+    (space, spans, written)
+}
+
+/// The EmotionML vocabulary of the words: the one `[space]` declares;
+/// Russell's when the words are his 28; else an undeclared one, with a
+/// warning (EmotionML consumers check categories against the vocabulary).
+fn vocabulary(
+    cx: &mut Cx<'_>,
+    file: FileId,
+    t: &Spanned<tables::SpaceTable>,
+    words: &[(String, f64)],
+    all_read: bool,
+) -> Option<String> {
+    if let Some(v) = &t.get_ref().vocabulary {
+        let uri = v.get_ref();
+        if uri.is_empty() || uri.chars().any(|c| c.is_whitespace() || c.is_control()) {
+            cx.report(
+                Diagnostic::new(Code::InvalidName, format!("`{uri}` is not a vocabulary URI"))
+                    .at(tables::span_of(file, v))
+                    .help(
+                        "give the URI of an EmotionML vocabulary document, e.g. `urn:my-lab:vocabulary:robot-emotions`",
+                    ),
+            );
+            return None;
+        }
+        return Some(uri.clone());
+    }
+    let russell = words.len() == RUSSELL_28.len() && words.iter().all(|(w, _)| RUSSELL_28.contains(&w.as_str()));
+    if russell {
+        return Some(RUSSELL_VOCABULARY.to_string());
+    }
+    if !all_read {
+        return None;
+    }
+    let others: Vec<&str> = words
+        .iter()
+        .map(|(w, _)| w.as_str())
+        .filter(|w| !RUSSELL_28.contains(w))
+        .take(3)
+        .collect();
+    cx.report(
+        Diagnostic::new(
+            Code::Vocabulary,
+            format!(
+                "the emotion words are not Russell's 28 (`{}`{}), and `[space]` declares no `vocabulary`",
+                others.join("`, `"),
+                if others.len() == 3 { ", ..." } else { "" }
+            ),
+        )
+        .at(tables::span_of(file, t))
+        .label("no `vocabulary` here")
+        .help("add `vocabulary = \"URI\"` naming the EmotionML vocabulary your words come from; until then actions name `urn:appraise:vocabulary:undeclared`"),
+    );
+    Some(UNDECLARED_VOCABULARY.to_string())
 }
 
 /// The neutral radius: the (V, A) point lies in the square [-1, 1]^2, so a

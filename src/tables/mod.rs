@@ -42,6 +42,9 @@ pub struct EmotionsFile {
 pub struct SpaceTable {
     /// Radius below which the state is `neutral`.
     pub neutral_radius: Spanned<f64>,
+    /// URI of the vocabulary the emotion words belong to (EmotionML's
+    /// `category-set`); optional for Russell's 28 words.
+    pub vocabulary: Option<Spanned<String>>,
 }
 
 /// `[arousal]`.
