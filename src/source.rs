@@ -5,9 +5,6 @@
 //! diagnostic is rendered.
 
 use std::fmt;
-use std::path::Path;
-
-use crate::diag::{Code, Diagnostic};
 
 /// Index of a file in a [`SourceMap`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
@@ -144,35 +141,4 @@ impl SourceMap {
             None => "an unknown place".to_string(),
         }
     }
-}
-
-/// Largest file of any kind accepted (a `.motive` file, a table, a
-/// scenario), in bytes.
-pub const MAX_FILE_BYTES: usize = 1 << 20;
-
-/// Refuse a text longer than [`MAX_FILE_BYTES`] (for texts that did not come
-/// through [`read_text`]: the embedded profile, overlays, fuzz input).
-pub fn check_size(text: &str) -> Result<(), Diagnostic> {
-    if text.len() <= MAX_FILE_BYTES {
-        return Ok(());
-    }
-    Err(Diagnostic::new(
-        Code::Limit,
-        format!("file is {} bytes, more than the limit of {MAX_FILE_BYTES}", text.len()),
-    )
-    .help("split it into smaller files"))
-}
-
-/// Read a UTF-8 file of at most [`MAX_FILE_BYTES`]; a larger one is refused
-/// unread.
-pub fn read_text(path: &Path) -> Result<String, String> {
-    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
-    if meta.len() > MAX_FILE_BYTES as u64 {
-        return Err(format!(
-            "{} bytes is more than the limit of {MAX_FILE_BYTES}",
-            meta.len()
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    String::from_utf8(bytes).map_err(|e| format!("not UTF-8 (byte {})", e.utf8_error().valid_up_to()))
 }

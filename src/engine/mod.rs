@@ -8,12 +8,13 @@
 //! to tick.
 
 mod affect;
+pub mod cond;
 mod motives;
 mod select;
 
 pub use select::{Action, Selector, candidates};
 
-pub use crate::model::cond::Slot;
+pub use cond::Slot;
 
 use crate::model::{Classification, Model, MotiveId, ZoneId};
 

@@ -1,8 +1,9 @@
 //! Motives in one tick (SPEC §3): top-down in hierarchy order, engage,
 //! release, update unless inhibited, then winner-takes-all.
 
+use super::cond::{self, Env, Own};
 use super::{Agent, Event, MotiveReport, Slot, Tick};
-use crate::model::cond::{Cond, Env, Own};
+use crate::model::Cond;
 use crate::model::{Change, Model, Motive, MotiveId};
 
 /// Step every motive; return the winner (the highest active motive).
@@ -22,7 +23,7 @@ pub fn step(model: &Model, agent: &mut Agent, slots: &[Slot], t: f64, out: &mut 
             min: m.min,
         };
         let holds = &mut agent.holds;
-        let mut eval = |c: Cond| model.program.eval(c, &env, own, holds);
+        let mut eval = |c: Cond| cond::eval(&model.program, c, &env, own, holds);
         // Conditions with hold timers run every tick, so that the timers see
         // every frame; the others run only when their value is needed.
         // (`m.holds` is empty for most motives: then nothing runs early.)

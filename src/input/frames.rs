@@ -16,6 +16,7 @@ use std::sync::Arc;
 use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
 
 use crate::diag::suggest;
+use crate::engine::cond::{FNV_OFFSET, FNV_PRIME};
 use crate::engine::{Frame, Slot};
 use crate::model::{ChannelId, ChannelKind, Model};
 
@@ -309,7 +310,7 @@ impl<'de> Visitor<'de> for ValueSeed<'_> {
                     )))
                 }
             },
-            ChannelKind::Id => Ok(Slot::Id(fnv1a(s.as_bytes()))),
+            ChannelKind::Id => Ok(Slot::id(s)),
             _ => Err(self.wrong(&format!("the string \"{}\"", s.escape_debug()))),
         }
     }
@@ -323,18 +324,15 @@ impl<'de> Visitor<'de> for ValueSeed<'_> {
     }
 }
 
-/// FNV-1a, 64 bit: a stable hash of an id's text (stable across runs and
-/// versions, unlike std's hasher).
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
-}
-
 /// FNV-1a as a `Hasher`: channel names are short and trusted (they come
 /// from the profile), so a fast hash beats SipHash's DoS resistance here.
-#[derive(Default)]
 struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(FNV_OFFSET)
+    }
+}
 
 impl Hasher for Fnv {
     fn finish(&self) -> u64 {
@@ -342,9 +340,8 @@ impl Hasher for Fnv {
     }
 
     fn write(&mut self, bytes: &[u8]) {
-        let start = if self.0 == 0 { 0xcbf2_9ce4_8422_2325 } else { self.0 };
         self.0 = bytes
             .iter()
-            .fold(start, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+            .fold(self.0, |h, &b| (h ^ u64::from(b)).wrapping_mul(FNV_PRIME));
     }
 }

@@ -229,7 +229,17 @@ pub enum IntensityForm {
     },
 }
 
-pub use crate::tables::Combine;
+/// How the intensities of several percepts of one frame combine.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Combine {
+    /// The strongest percept.
+    #[default]
+    Max,
+    /// The sum, clamped to 1.
+    Sum,
+    /// The mean of the percepts present.
+    Mean,
+}
 
 /// The arousal model.
 #[derive(Debug, Clone)]

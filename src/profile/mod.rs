@@ -12,9 +12,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::diag::{Code, Diagnostic, Diagnostics};
+use crate::files::{self, MAX_FILE_BYTES};
 use crate::model::Model;
 use crate::resolve::{self, Folder};
-use crate::source::{SourceFile, SourceMap, read_text};
+use crate::source::{SourceFile, SourceMap};
 
 pub use crate::resolve::Folder as ProfileFolder;
 
@@ -88,8 +89,8 @@ impl ProfileSource {
         for f in Folder::ALL {
             let (folder, ext) = (f.name(), f.ext());
             let dir = root.join(folder);
-            let entries = match std::fs::read_dir(&dir) {
-                Ok(e) => e,
+            let mut paths = match files::list(&dir, ext) {
+                Ok(p) => p,
                 Err(e) => {
                     problems.push(
                         Diagnostic::new(Code::Io, format!("cannot read folder `{}`: {e}", dir.display())).help(
@@ -103,12 +104,6 @@ impl ProfileSource {
                     continue;
                 }
             };
-            let mut paths: Vec<PathBuf> = entries
-                .filter_map(Result::ok)
-                .map(|e| e.path())
-                .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == ext))
-                .collect();
-            paths.sort();
             if paths.is_empty() {
                 problems.push(Diagnostic::new(
                     Code::MissingFolder,
@@ -135,7 +130,7 @@ impl ProfileSource {
                     "{folder}/{}",
                     path.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()
                 );
-                match read_text(&path) {
+                match files::read_text(&path, MAX_FILE_BYTES as u64) {
                     Ok(text) => files.push((rel, text)),
                     Err(msg) => problems.push(Diagnostic::new(Code::Io, format!("cannot read `{rel}`: {msg}"))),
                 }

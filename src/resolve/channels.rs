@@ -14,10 +14,6 @@ pub const MAX_SYMBOLS: usize = 64;
 /// Largest number of channels.
 pub const MAX_CHANNELS: usize = 1024;
 
-/// Names a channel may not take: they mean something else in conditions
-/// (as do the motive property keys, `motives::KEYS`).
-const RESERVED: [&str; 9] = ["zone", "t", "satisfied", "abandoned", "and", "or", "not", "for", "in"];
-
 /// Resolve the channels of every emotions file, in the order they are written.
 pub fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> (Vec<Channel>, Names) {
     let mut names = Names::default();
@@ -25,10 +21,7 @@ pub fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> (Vec<Channel>,
     for (file, f) in &parsed.files {
         for (name, table) in f.channels.iter().flatten() {
             let span = tables::span_of(*file, name);
-            if !is_ident(name.get_ref())
-                || RESERVED.contains(&name.get_ref().as_str())
-                || super::motives::KEYS.contains(&name.get_ref().as_str())
-            {
+            if !is_ident(name.get_ref()) || crate::vocab::is_reserved(name.get_ref()) {
                 cx.report(
                     Diagnostic::new(Code::InvalidName, format!("`{}` cannot be a channel name", name.get_ref()))
                         .at(span)

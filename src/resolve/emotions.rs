@@ -318,7 +318,11 @@ fn arousal_model(
     let arousal = match (form, distance) {
         (Some(form), Some(distance)) => Some(Arousal {
             form,
-            combine: a.combine,
+            combine: match a.combine {
+                tables::Combine::Max => crate::model::Combine::Max,
+                tables::Combine::Sum => crate::model::Combine::Sum,
+                tables::Combine::Mean => crate::model::Combine::Mean,
+            },
             step,
             weight,
             epsilon,

@@ -10,24 +10,7 @@ use crate::model::{Change, ChannelId, ChannelKind, Cond, Motive, MotiveKind, Pro
 use crate::source::Span;
 use crate::syntax::ast::{Expr, MotiveDecl, Property, Value};
 
-/// Every property a motive may have.
-pub const KEYS: [&str; 15] = [
-    "type",
-    "triggering",
-    "satisfying",
-    "dissatisfying",
-    "release",
-    "initial",
-    "max",
-    "min",
-    "pos_step",
-    "neg_step",
-    "pos_rate",
-    "neg_rate",
-    "on_satisfy",
-    "on_dissatisfy",
-    "once",
-];
+pub use crate::vocab::PROPERTY_KEYS as KEYS;
 
 /// Resolve every motive in priority order; returns the motives, the shared
 /// condition program and the number of hold timers, if all of them resolved

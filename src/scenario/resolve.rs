@@ -8,7 +8,6 @@ use super::expect::Expect;
 use super::table::{ScenarioFile, SegmentTable};
 use crate::diag::{Code, Diagnostic};
 use crate::engine::{Frame, Slot};
-use crate::input::frames::fnv1a;
 use crate::model::{ChannelKind, Model};
 use crate::source::{FileId, SourceFile, SourceMap, Span};
 use crate::tables::{self, Spanned};
@@ -53,7 +52,7 @@ pub enum Input {
 /// Read and resolve a scenario file. Diagnostics point into `sources`,
 /// where the file is added.
 pub fn load(path: &Path, model: &Model, sources: &mut SourceMap) -> Result<Scenario, Vec<Diagnostic>> {
-    let text = match crate::source::read_text(path) {
+    let text = match crate::files::read_text(path, crate::files::MAX_FILE_BYTES as u64) {
         Ok(t) => t,
         Err(e) => {
             return Err(vec![Diagnostic::new(
@@ -161,8 +160,9 @@ impl Cx<'_> {
 
     fn recording(&mut self, scenario: &Path, rec: &Spanned<String>) -> Option<Input> {
         let path = scenario.parent().unwrap_or(Path::new(".")).join(rec.get_ref());
-        if let Ok(m) = std::fs::metadata(&path) {
-            if m.len() > MAX_RECORDING_BYTES {
+        match crate::files::read_text(&path, MAX_RECORDING_BYTES) {
+            Ok(text) => Some(Input::Recording(text)),
+            Err(crate::files::ReadError::TooLarge(..)) => {
                 self.diags.push(
                     Diagnostic::new(
                         Code::Limit,
@@ -174,11 +174,8 @@ impl Cx<'_> {
                     .at(self.span(rec))
                     .help("replay long sessions with `appraise run`, which streams them"),
                 );
-                return None;
+                None
             }
-        }
-        match std::fs::read_to_string(&path) {
-            Ok(text) => Some(Input::Recording(text)),
             Err(e) => {
                 self.diags.push(
                     Diagnostic::new(
@@ -369,7 +366,7 @@ impl Cx<'_> {
                     return None;
                 }
             },
-            (ChannelKind::Id, toml::Value::String(s)) => Some(Spec::Const(Slot::Id(fnv1a(s.as_bytes())))),
+            (ChannelKind::Id, toml::Value::String(s)) => Some(Spec::Const(Slot::id(s))),
             _ => None,
         };
         if spec.is_none() {

@@ -1,6 +1,7 @@
 //! The syntax tree of `.motive` files: plain data with spans, no pest types.
 
 use crate::source::Span;
+pub use crate::vocab::{CmpOp, Unit};
 
 /// A name as written, with where.
 #[derive(Clone, Debug, PartialEq)]
@@ -107,37 +108,6 @@ pub enum ExprKind {
     Name(Ident),
 }
 
-/// A comparison operator.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CmpOp {
-    /// `<`
-    Lt,
-    /// `<=`
-    Le,
-    /// `>`
-    Gt,
-    /// `>=`
-    Ge,
-    /// `==`
-    Eq,
-    /// `!=`
-    Ne,
-}
-
-impl CmpOp {
-    /// The operator as written.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            CmpOp::Lt => "<",
-            CmpOp::Le => "<=",
-            CmpOp::Gt => ">",
-            CmpOp::Ge => ">=",
-            CmpOp::Eq => "==",
-            CmpOp::Ne => "!=",
-        }
-    }
-}
-
 /// The right-hand side of a comparison.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Operand {
@@ -159,28 +129,6 @@ pub struct Quantity {
     pub bad_unit: bool,
     /// Where it was written.
     pub span: Span,
-}
-
-/// Units of measure.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Unit {
-    /// Metres.
-    Metre,
-    /// Seconds.
-    Second,
-    /// Milliseconds.
-    Millisecond,
-}
-
-impl Unit {
-    /// The unit as written.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Unit::Metre => "m",
-            Unit::Second => "s",
-            Unit::Millisecond => "ms",
-        }
-    }
 }
 
 impl Quantity {

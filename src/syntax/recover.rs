@@ -9,31 +9,11 @@
 
 use std::ops::Range;
 
-/// Words that start a line of their own: property keys, block keywords.
-const STARTS: [&str; 17] = [
-    "type",
-    "triggering",
-    "satisfying",
-    "dissatisfying",
-    "release",
-    "initial",
-    "max",
-    "min",
-    "pos_step",
-    "neg_step",
-    "pos_rate",
-    "neg_rate",
-    "on_satisfy",
-    "on_dissatisfy",
-    "once",
-    "motive",
-    "hierarchy",
-];
-
 /// The byte range to blank for an error at `at`, and what is lost: the
 /// path `["motive", NAME]` for a motive's property, the empty path (the
 /// file's names may be incomplete) otherwise.
 pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
+    let starts: Vec<&str> = crate::vocab::line_starts().collect();
     let lines = line_starts(text);
     let line_of = |pos: usize| lines.partition_point(|&s| s <= pos).saturating_sub(1);
     let error_line = line_of(at.min(text.len()));
@@ -60,7 +40,7 @@ pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
         let at_first_word = text.get(line_start..at).is_some_and(|s| s.trim().is_empty());
         let opens = {
             let line = first_word(error_line);
-            starts_with_word(&line, &STARTS) || line.starts_with('}')
+            starts_with_word(&line, &starts) || line.starts_with('}')
         };
         let mut from = if at_first_word && opens {
             error_line.saturating_sub(1)
@@ -69,10 +49,10 @@ pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
         };
         while from > 0 {
             let line = first_word(from);
-            if starts_with_word(&line, &STARTS) && !line.starts_with('}') {
+            if starts_with_word(&line, &starts) && !line.starts_with('}') {
                 break;
             }
-            if line.contains('{') && !starts_with_word(&line, &STARTS) {
+            if line.contains('{') && !starts_with_word(&line, &starts) {
                 // The block's own header: the property starts after it.
                 from += 1;
                 break;
@@ -85,7 +65,7 @@ pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
         };
         (from, lost)
     };
-    let stops: &[&str] = if depth == 0 { &["motive", "hierarchy"] } else { &STARTS };
+    let stops: &[&str] = if depth == 0 { &["motive", "hierarchy"] } else { &starts };
     let mut to = from + 1;
     while to < lines.len() {
         let line = first_word(to);

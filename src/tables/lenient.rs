@@ -76,7 +76,7 @@ impl Broken {
 /// what had to be removed.
 pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Diagnostic>, Broken) {
     let mut diags = Vec::new();
-    if let Err(d) = crate::source::check_size(text) {
+    if let Err(d) = crate::files::check_size(text) {
         return (None, vec![d.at(Span::new(file, 0, 0))], Broken::all());
     }
     let (doc, errors) = DeTable::parse_recoverable(text);

@@ -1,0 +1,69 @@
+//! Reading files from disk, bounded: the only place outside `cli` that
+//! touches the file system (profile folders, scenario files, recordings).
+//! Everything read is checked against a size limit before it is read.
+
+use std::fmt;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use crate::diag::{Code, Diagnostic};
+
+/// Largest file of any kind accepted (a `.motive` file, a table, a
+/// scenario), in bytes.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+
+/// Why a file could not be read.
+#[derive(Debug)]
+pub enum ReadError {
+    /// Larger than the limit: (its size, the limit).
+    TooLarge(u64, u64),
+    /// Not UTF-8 from this byte on.
+    NotUtf8(usize),
+    /// The operating system said no.
+    Io(io::Error),
+}
+
+impl fmt::Display for ReadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ReadError::TooLarge(size, limit) => write!(f, "{size} bytes is more than the limit of {limit}"),
+            ReadError::NotUtf8(at) => write!(f, "not UTF-8 (byte {at})"),
+            ReadError::Io(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// Refuse a text longer than [`MAX_FILE_BYTES`] (for texts that did not come
+/// through [`read_text`]: the embedded profile, overlays, fuzz input).
+pub fn check_size(text: &str) -> Result<(), Diagnostic> {
+    if text.len() <= MAX_FILE_BYTES {
+        return Ok(());
+    }
+    Err(Diagnostic::new(
+        Code::Limit,
+        format!("file is {} bytes, more than the limit of {MAX_FILE_BYTES}", text.len()),
+    )
+    .help("split it into smaller files"))
+}
+
+/// Read a UTF-8 file of at most `limit` bytes; a larger one is refused
+/// unread.
+pub fn read_text(path: &Path, limit: u64) -> Result<String, ReadError> {
+    let meta = std::fs::metadata(path).map_err(ReadError::Io)?;
+    if meta.len() > limit {
+        return Err(ReadError::TooLarge(meta.len(), limit));
+    }
+    let bytes = std::fs::read(path).map_err(ReadError::Io)?;
+    String::from_utf8(bytes).map_err(|e| ReadError::NotUtf8(e.utf8_error().valid_up_to()))
+}
+
+/// The files of a folder with this extension, sorted by path.
+pub fn list(dir: &Path, ext: &str) -> io::Result<Vec<PathBuf>> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == ext))
+        .collect();
+    paths.sort();
+    Ok(paths)
+}
