@@ -3,7 +3,6 @@
 //! module knows how anything looks on the wire.
 
 pub mod diagnostics;
-pub mod json;
 pub mod junit;
 pub mod report;
 pub mod trace;

@@ -1,83 +1,186 @@
-//! The trace: one JSON object per tick (SPEC §7), and a fixed-precision
-//! digest of it for snapshots and scenario goldens.
+//! The trace: one JSON object per tick, and a fixed-precision digest of it
+//! for snapshots and scenario goldens.
+//!
+//! [`TraceLine`] is the one definition of a trace line: `run` writes it
+//! (with views that borrow the model and the tick, so nothing is copied)
+//! and `plot` reads it back (into owned maps), so the two cannot drift.
 
+use std::borrow::Cow;
 use std::io::{self, Write};
 
-use super::json::{key, number, string};
+use serde::de::{MapAccess, Visitor};
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
 use crate::engine::{ArousalEvent, Tick};
 use crate::model::Model;
+
+/// One tick of the trace. `M` holds the motives and `B` the blend: views
+/// when writing ([`Written`]), name-ordered maps when reading ([`Read`]).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct TraceLine<'a, M, B> {
+    /// Tick number, from 0.
+    pub tick: u64,
+    /// Frame time, seconds.
+    pub t: f64,
+    /// The winning motive.
+    #[serde(borrow)]
+    pub winner: Option<Cow<'a, str>>,
+    /// Every motive by name, in priority order.
+    pub motives: M,
+    /// The overall stimulus intensity.
+    pub stimulus: f64,
+    /// The proxemic zone.
+    #[serde(borrow)]
+    pub zone: Cow<'a, str>,
+    /// The overall intensity I.
+    pub intensity: f64,
+    /// Arousal A.
+    pub arousal: f64,
+    /// Whether A was set from I or decayed.
+    pub arousal_event: ArousalName,
+    /// Valence V.
+    pub valence: f64,
+    /// Angle of (V, A), degrees.
+    pub angle_deg: f64,
+    /// Radius of (V, A).
+    pub radius: f64,
+    /// The emotion word.
+    #[serde(borrow)]
+    pub emotion: Cow<'a, str>,
+    /// The two bracketing words and their weights.
+    pub blend: B,
+    /// The id of the action emitted at this tick.
+    #[serde(borrow)]
+    pub action: Option<Cow<'a, str>>,
+}
+
+/// `set` or `decayed`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArousalName {
+    /// A = weight * I.
+    Set,
+    /// A decayed by the step.
+    Decayed,
+}
+
+/// One motive in a trace line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotiveLine<'a> {
+    /// `idle` or `engaged`.
+    #[serde(borrow)]
+    pub state: Cow<'a, str>,
+    /// S while engaged.
+    pub satisfaction: Option<f64>,
+    /// Engaged and between its thresholds.
+    pub active: bool,
+    /// Held back by an active motive above it.
+    pub inhibited: bool,
+    /// What happened to it this tick.
+    #[serde(borrow)]
+    pub event: Cow<'a, str>,
+}
+
+/// A trace line as `run` writes it.
+pub type Written<'a> = TraceLine<'a, MotivesView<'a>, BlendView<'a>>;
+/// A trace line as `plot` reads it.
+pub type Read<'a> = TraceLine<'a, Named<MotiveLine<'a>>, Named<f64>>;
+
+/// The motives of a tick, serialized as `{name: MotiveLine}` in priority order.
+pub struct MotivesView<'a>(&'a Model, &'a Tick);
+
+impl Serialize for MotivesView<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.0.motives.len()))?;
+        for (m, r) in self.0.motives.iter().zip(&self.1.motives) {
+            let line = MotiveLine {
+                state: Cow::Borrowed(if r.engaged { "engaged" } else { "idle" }),
+                satisfaction: r.satisfaction,
+                active: r.active,
+                inhibited: r.inhibited,
+                event: Cow::Borrowed(r.event.as_str()),
+            };
+            map.serialize_entry(m.name.as_str(), &line)?;
+        }
+        map.end()
+    }
+}
+
+/// The blend of a tick, serialized as `{word: weight, word: weight}`.
+pub struct BlendView<'a>(&'a Model, &'a Tick);
+
+impl Serialize for BlendView<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(2))?;
+        for (id, w) in self.1.emotion.blend {
+            map.serialize_entry(self.0.space.name(id), &w)?;
+        }
+        map.end()
+    }
+}
+
+/// A JSON object read as `(key, value)` pairs in the order written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Named<T>(pub Vec<(String, T)>);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = Named<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an object")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> Result<Named<T>, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = a.next_entry::<String, T>()? {
+                    out.push((k, v));
+                }
+                Ok(Named(out))
+            }
+        }
+        d.deserialize_map(V(std::marker::PhantomData))
+    }
+}
+
+/// The trace line of a tick, borrowing the model's names.
+pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>) -> Written<'a> {
+    TraceLine {
+        tick: t.tick,
+        t: t.t,
+        winner: t
+            .winner
+            .and_then(|m| model.motives.get(m.index()))
+            .map(|m| Cow::Borrowed(m.name.as_str())),
+        motives: MotivesView(model, t),
+        stimulus: t.stimulus,
+        zone: Cow::Borrowed(model.arousal.zones.get(t.zone.index()).map_or("", |z| z.name.as_str())),
+        intensity: t.intensity,
+        arousal: t.arousal,
+        arousal_event: match t.arousal_event {
+            ArousalEvent::Set => ArousalName::Set,
+            ArousalEvent::Decayed => ArousalName::Decayed,
+        },
+        valence: t.valence,
+        angle_deg: t.emotion.angle_deg,
+        radius: t.emotion.radius,
+        emotion: Cow::Borrowed(model.space.name(t.emotion.emotion)),
+        blend: BlendView(model, t),
+        action: action.map(Cow::Borrowed),
+    }
+}
 
 /// Write one trace line (with its newline). `action` is the id of the
 /// action emitted at this tick, if any.
 pub fn write_line(w: &mut impl Write, model: &Model, t: &Tick, action: Option<&str>) -> io::Result<()> {
-    w.write_all(b"{\"tick\":")?;
-    write!(w, "{}", t.tick)?;
-    w.write_all(b",\"t\":")?;
-    number(w, t.t)?;
-    w.write_all(b",\"winner\":")?;
-    match t.winner.and_then(|m| model.motives.get(m.index())) {
-        Some(m) => string(w, &m.name)?,
-        None => w.write_all(b"null")?,
-    }
-    w.write_all(b",\"motives\":{")?;
-    for (i, (m, r)) in model.motives.iter().zip(&t.motives).enumerate() {
-        if i > 0 {
-            w.write_all(b",")?;
-        }
-        key(w, &m.name)?;
-        w.write_all(if r.engaged {
-            b"{\"state\":\"engaged\",\"satisfaction\":"
-        } else {
-            b"{\"state\":\"idle\",\"satisfaction\":"
-        })?;
-        match r.satisfaction {
-            Some(s) => number(w, s)?,
-            None => w.write_all(b"null")?,
-        }
-        write!(
-            w,
-            ",\"active\":{},\"inhibited\":{},\"event\":\"{}\"}}",
-            r.active,
-            r.inhibited,
-            r.event.as_str()
-        )?;
-    }
-    w.write_all(b"},\"stimulus\":")?;
-    number(w, t.stimulus)?;
-    w.write_all(b",\"zone\":")?;
-    string(
-        w,
-        model.arousal.zones.get(t.zone.index()).map_or("", |z| z.name.as_str()),
-    )?;
-    w.write_all(b",\"intensity\":")?;
-    number(w, t.intensity)?;
-    w.write_all(b",\"arousal\":")?;
-    number(w, t.arousal)?;
-    w.write_all(match t.arousal_event {
-        ArousalEvent::Set => b",\"arousal_event\":\"set\"",
-        ArousalEvent::Decayed => b",\"arousal_event\":\"decayed\"",
-    })?;
-    w.write_all(b",\"valence\":")?;
-    number(w, t.valence)?;
-    w.write_all(b",\"angle_deg\":")?;
-    number(w, t.emotion.angle_deg)?;
-    w.write_all(b",\"radius\":")?;
-    number(w, t.emotion.radius)?;
-    w.write_all(b",\"emotion\":")?;
-    string(w, model.space.name(t.emotion.emotion))?;
-    w.write_all(b",\"blend\":{")?;
-    let [(a, wa), (b, wb)] = t.emotion.blend;
-    key(w, model.space.name(a))?;
-    number(w, wa)?;
-    w.write_all(b",")?;
-    key(w, model.space.name(b))?;
-    number(w, wb)?;
-    w.write_all(b"},\"action\":")?;
-    match action {
-        Some(id) => string(w, id)?,
-        None => w.write_all(b"null")?,
-    }
-    w.write_all(b"}\n")
+    serde_json::to_writer(&mut *w, &line(model, t, action)).map_err(io::Error::other)?;
+    w.write_all(b"\n")
+}
+
+/// Read one trace line.
+pub fn read_line(text: &str) -> Result<Read<'_>, serde_json::Error> {
+    serde_json::from_str(text)
 }
 
 /// A compact, fixed-precision line per tick for snapshots: time, winner,

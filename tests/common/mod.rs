@@ -88,6 +88,13 @@ pub fn edit(path: &Path, from: &str, to: &str) {
     std::fs::write(path, text.replacen(from, to, 1)).unwrap();
 }
 
+/// Replace every `from` by `to` in a file (which must contain it).
+pub fn edit_all(path: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{} has no `{from}`", path.display());
+    std::fs::write(path, text.replace(from, to)).unwrap();
+}
+
 /// What a run of the binary did.
 pub struct Out {
     /// Exit status (`None` if killed by a signal).

@@ -1,0 +1,220 @@
+//! The circumplex disk: sectors, words, the neutral circle, the trajectory
+//! coloured by time with its colour bar, and the winner changes.
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::{Area, Point, err, tick_label};
+use crate::model::{EmotionId, Model};
+
+/// Time colour: dark blue → green → yellow, like viridis.
+pub fn time_colour(f: f64) -> RGBColor {
+    const STOPS: [(f64, (f64, f64, f64)); 4] = [
+        (0.0, (68.0, 1.0, 84.0)),
+        (0.35, (49.0, 104.0, 142.0)),
+        (0.7, (53.0, 183.0, 121.0)),
+        (1.0, (253.0, 231.0, 37.0)),
+    ];
+    let f = f.clamp(0.0, 1.0);
+    let i = STOPS.iter().position(|s| s.0 >= f).unwrap_or(STOPS.len() - 1).max(1);
+    let (Some(a), Some(b)) = (STOPS.get(i - 1), STOPS.get(i)) else {
+        return BLACK;
+    };
+    let u = if b.0 > a.0 { (f - a.0) / (b.0 - a.0) } else { 0.0 };
+    let mix = |x: f64, y: f64| (x + (y - x) * u).round() as u8;
+    RGBColor(mix(a.1.0, b.1.0), mix(a.1.1, b.1.1), mix(a.1.2, b.1.2))
+}
+
+/// The disk, the trajectory, the winner changes and the colour bar.
+pub fn circumplex<DB: DrawingBackend>(area: &Area<DB>, points: &[Point], model: &Model, line: u32) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    // Widen the x range by the area's aspect so that the disk is round.
+    let (w, h) = area.dim_in_pixel();
+    let (pw, ph) = (
+        f64::from(w.saturating_sub(80)).max(1.0),
+        f64::from(h.saturating_sub(70)).max(1.0),
+    );
+    // The point reaches sqrt(2) at the corners; the words sit beyond that.
+    let reach = 1.75;
+    let xr = reach * pw / ph;
+    let mut chart = ChartBuilder::on(area)
+        .margin(20)
+        .x_label_area_size(30)
+        .y_label_area_size(40)
+        .build_cartesian_2d(-xr..xr, -reach..reach)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("valence")
+        .y_desc("arousal")
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
+        .draw()
+        .map_err(err)?;
+    let grey = RGBColor(170, 170, 170);
+    let circle = |r: f64| {
+        (0..=180).map(move |i| {
+            (
+                r * (i as f64 * 2.0f64.to_radians()).cos(),
+                r * (i as f64 * 2.0f64.to_radians()).sin(),
+            )
+        })
+    };
+    chart
+        .draw_series(LineSeries::new(circle(1.0), grey.stroke_width(2)))
+        .map_err(err)?;
+    // Where (V, A) can go: the square [-1, 1]^2.
+    chart
+        .draw_series(LineSeries::new(
+            [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0)],
+            RGBColor(235, 235, 235),
+        ))
+        .map_err(err)?;
+    let nr = model.space.neutral_radius;
+    chart
+        .draw_series(LineSeries::new(circle(nr), grey.stroke_width(1)))
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Text::new(
+            "neutral",
+            (-0.07, -nr - 0.05),
+            ("sans-serif", 11).into_font().color(&grey),
+        )))
+        .map_err(err)?;
+    chart
+        .draw_series(LineSeries::new([(-1.0, 0.0), (1.0, 0.0)], RGBColor(220, 220, 220)))
+        .map_err(err)?;
+    chart
+        .draw_series(LineSeries::new([(0.0, -1.0), (0.0, 1.0)], RGBColor(220, 220, 220)))
+        .map_err(err)?;
+    for i in 0..model.space.words() {
+        let id = EmotionId(i as u16);
+        let (Some(edge), Some(angle)) = (model.space.lower_edge(id), model.space.angle(id)) else {
+            continue;
+        };
+        let e = edge.to_radians();
+        chart
+            .draw_series(LineSeries::new(
+                [(nr * e.cos(), nr * e.sin()), (1.42 * e.cos(), 1.42 * e.sin())],
+                RGBColor(200, 200, 200),
+            ))
+            .map_err(err)?;
+        // Labels alternate between two radii so neighbours 1 to 2 degrees apart stay legible.
+        let r = if i % 2 == 0 { 1.5 } else { 1.63 };
+        let a = angle.to_radians();
+        let style = ("sans-serif", 12)
+            .into_font()
+            .color(&RGBColor(60, 60, 60))
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        chart
+            .draw_series(std::iter::once(Text::new(
+                model.space.name(id).replace('_', " "),
+                (r * a.cos(), r * a.sin()),
+                style,
+            )))
+            .map_err(err)?;
+    }
+    let (t0, t1) = (points.first().map_or(0.0, |p| p.t), points.last().map_or(1.0, |p| p.t));
+    let span = (t1 - t0).max(1e-9);
+    chart
+        .draw_series(points.windows(2).filter_map(|w| match w {
+            [a, b] => Some(PathElement::new(
+                vec![(a.valence, a.arousal), (b.valence, b.arousal)],
+                time_colour((b.t - t0) / span).stroke_width(line),
+            )),
+            _ => None,
+        }))
+        .map_err(err)?;
+    chart
+        .draw_series(
+            points
+                .iter()
+                .map(|p| Circle::new((p.valence, p.arousal), 2, time_colour((p.t - t0) / span).filled())),
+        )
+        .map_err(err)?;
+    winner_changes(&mut chart, points, span)?;
+    colour_bar(area, t0, t1)?;
+    Ok(())
+}
+
+/// Mark where the winning motive changes: a ring and a label, thinned so
+/// that labels never pile up (at most one per twelfth of the session, none
+/// closer than a label's size to another); the others get a small dot.
+fn winner_changes<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: &[Point],
+    span: f64,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let mut last: Option<&Option<String>> = None;
+    let mut labelled: Vec<(f64, f64, f64)> = Vec::new();
+    for p in points {
+        if last == Some(&p.winner) {
+            continue;
+        }
+        last = Some(&p.winner);
+        let (x, y) = (p.valence, p.arousal);
+        let crowded = labelled
+            .iter()
+            .any(|&(t, lx, ly)| p.t - t < span / 12.0 || ((x - lx).powi(2) + (y - ly).powi(2)).sqrt() < 0.25);
+        if crowded {
+            chart
+                .draw_series(std::iter::once(Circle::new((x, y), 3, RED.filled())))
+                .map_err(err)?;
+            continue;
+        }
+        labelled.push((p.t, x, y));
+        let label = format!("{} @{:.1}s", p.winner.as_deref().unwrap_or("no winner"), p.t);
+        chart
+            .draw_series(std::iter::once(Circle::new((x, y), 6, RED.stroke_width(2))))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label,
+                (x + 0.04, y + 0.04),
+                ("sans-serif", 12).into_font().color(&RED),
+            )))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// A horizontal bar of the time colours with the first and last times, in
+/// the disk's upper right corner (outside the words and the axes).
+fn colour_bar<DB: DrawingBackend>(area: &Area<DB>, t0: f64, t1: f64) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (
+        i32::try_from(w).unwrap_or(i32::MAX),
+        i32::try_from(h).unwrap_or(i32::MAX),
+    );
+    let (bar_w, bar_h) = (160, 10);
+    let (x0, y0) = (w - bar_w - 30, 40.min(h / 4));
+    for i in 0..bar_w {
+        let c = time_colour(f64::from(i) / f64::from(bar_w - 1));
+        area.draw(&Rectangle::new([(x0 + i, y0), (x0 + i + 1, y0 + bar_h)], c.filled()))
+            .map_err(err)?;
+    }
+    let font = ("sans-serif", 12).into_font().color(&RGBColor(60, 60, 60));
+    area.draw(&Text::new(format!("t = {t0:.1} s"), (x0, y0 + bar_h + 4), font.clone()))
+        .map_err(err)?;
+    let end = format!("{t1:.1} s");
+    area.draw(&Text::new(
+        end.clone(),
+        (x0 + bar_w - 7 * end.len() as i32, y0 + bar_h + 4),
+        font.clone(),
+    ))
+    .map_err(err)?;
+    area.draw(&Text::new("time".to_string(), (x0, y0 - 16), font))
+        .map_err(err)?;
+    Ok(())
+}

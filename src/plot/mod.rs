@@ -1,0 +1,267 @@
+//! `appraise plot`: the emotional trajectory of a run, from its trace.
+//!
+//! The top of the picture is the circumplex disk (the 28 sectors labelled,
+//! the neutral circle) with the (valence, arousal) trajectory coloured by
+//! time (with a colour bar) and the switches of the winning motive marked;
+//! below it, arousal, valence and the winning motive's satisfaction with its
+//! thresholds over time. The font is bundled (`assets/fonts/DejaVuSans.ttf`),
+//! so no system font or fontconfig is needed, for SVG or PNG. The picture is
+//! rendered into memory; `cli` writes it.
+
+mod disk;
+mod series;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+
+use crate::model::Model;
+use crate::output::trace;
+
+const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// One tick of a trace, as much as the plot needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// Time.
+    pub t: f64,
+    /// Valence.
+    pub valence: f64,
+    /// Arousal.
+    pub arousal: f64,
+    /// The winning motive.
+    pub winner: Option<String>,
+    /// Its satisfaction.
+    pub satisfaction: Option<f64>,
+}
+
+/// A trace read back: its points, and the names it uses.
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    /// Every tick.
+    pub points: Vec<Point>,
+    /// The motives of the trace, in the order of its lines.
+    pub motives: Vec<String>,
+    /// Every emotion word the trace visits or blends.
+    pub emotions: std::collections::BTreeSet<String>,
+}
+
+/// Why a trace cannot be plotted.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TraceError {
+    /// It is a `--trace-format text` trace.
+    TextFormat,
+    /// A line is not a trace line.
+    Line(usize, String),
+    /// No ticks at all.
+    Empty,
+}
+
+impl std::fmt::Display for TraceError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TraceError::TextFormat => write!(
+                f,
+                "this is a `--trace-format text` trace, for reading; plot needs the JSON trace (`appraise run --trace FILE`)"
+            ),
+            TraceError::Line(n, e) => write!(f, "line {n} is not a trace line: {e}"),
+            TraceError::Empty => write!(f, "the trace has no ticks"),
+        }
+    }
+}
+
+/// Read a trace (JSON Lines from `appraise run --trace`).
+pub fn read_trace(text: &str) -> Result<Trace, TraceError> {
+    let mut out = Trace::default();
+    for (i, text) in text.lines().enumerate() {
+        if text.trim().is_empty() {
+            continue;
+        }
+        let line = match trace::read_line(text) {
+            Ok(l) => l,
+            Err(_) if looks_like_text_trace(text) => return Err(TraceError::TextFormat),
+            Err(e) => return Err(TraceError::Line(i + 1, e.to_string())),
+        };
+        if out.motives.is_empty() {
+            out.motives = line.motives.0.iter().map(|(n, _)| n.clone()).collect();
+        }
+        out.emotions.insert(line.emotion.to_string());
+        out.emotions.extend(line.blend.0.iter().map(|(n, _)| n.clone()));
+        let winner = line.winner.map(|w| w.into_owned());
+        let satisfaction = winner
+            .as_ref()
+            .and_then(|w| line.motives.0.iter().find(|(n, _)| n == w))
+            .and_then(|(_, m)| m.satisfaction);
+        out.points.push(Point {
+            t: line.t,
+            valence: line.valence,
+            arousal: line.arousal,
+            winner,
+            satisfaction,
+        });
+    }
+    if out.points.is_empty() {
+        return Err(TraceError::Empty);
+    }
+    Ok(out)
+}
+
+/// `   30 t=3.00    A=+1.000 ...`: a digest line.
+fn looks_like_text_trace(line: &str) -> bool {
+    let mut words = line.split_whitespace();
+    words.next().is_some_and(|n| n.parse::<u64>().is_ok()) && words.next().is_some_and(|t| t.starts_with("t="))
+}
+
+/// How the trace differs from the profile it is drawn with: motives or
+/// emotion words of one that the other lacks. `None` when they fit.
+pub fn mismatch(trace: &Trace, model: &Model) -> Option<String> {
+    let motives: Vec<&str> = model.motives.iter().map(|m| m.name.as_str()).collect();
+    let mut problems = Vec::new();
+    let missing: Vec<&str> = trace
+        .motives
+        .iter()
+        .map(String::as_str)
+        .filter(|m| !motives.contains(m))
+        .collect();
+    if !missing.is_empty() {
+        problems.push(format!("its motives {} are not in the profile", quoted(&missing)));
+    }
+    let extra: Vec<&str> = motives
+        .iter()
+        .copied()
+        .filter(|m| !trace.motives.iter().any(|t| t == m))
+        .collect();
+    if !extra.is_empty() {
+        problems.push(format!("the profile's motives {} are not in the trace", quoted(&extra)));
+    }
+    let words: Vec<&str> = trace
+        .emotions
+        .iter()
+        .map(String::as_str)
+        .filter(|w| model.space.id(w).is_none())
+        .collect();
+    if !words.is_empty() {
+        problems.push(format!("its emotion words {} are not in the profile", quoted(&words)));
+    }
+    (!problems.is_empty()).then(|| problems.join("; "))
+}
+
+fn quoted(names: &[&str]) -> String {
+    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+}
+
+/// The picture's format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Scalable vector graphics.
+    Svg,
+    /// A PNG image.
+    Png,
+}
+
+impl Format {
+    /// The format of a file name's extension (`.svg`, `.PNG`, ...).
+    pub fn of(path: &std::path::Path) -> Option<Format> {
+        match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+            "svg" => Some(Format::Svg),
+            "png" => Some(Format::Png),
+            _ => None,
+        }
+    }
+}
+
+/// What the figure looks like.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// The title (none: no title line).
+    pub title: Option<String>,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+impl Default for Figure {
+    fn default() -> Self {
+        Figure {
+            title: None,
+            width: 900,
+            height: 1500,
+        }
+    }
+}
+
+/// Smallest and largest figure sides accepted, in pixels.
+pub const SIZES: std::ops::RangeInclusive<u32> = 300..=8000;
+
+/// Draw the plot into memory: the bytes of the SVG or PNG file.
+pub fn render(points: &[Point], model: &Model, format: Format, figure: &Figure) -> Result<Vec<u8>, String> {
+    register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| "the bundled font does not load".to_string())?;
+    let size = (figure.width, figure.height);
+    match format {
+        Format::Svg => {
+            let mut svg = String::new();
+            draw(
+                SVGBackend::with_string(&mut svg, size).into_drawing_area(),
+                points,
+                model,
+                figure,
+                2,
+            )?;
+            Ok(svg.into_bytes())
+        }
+        Format::Png => {
+            let mut rgb = vec![0u8; figure.width as usize * figure.height as usize * 3];
+            // The bitmap backend draws wide lines as quads that spike across
+            // the picture on steep segments: one-pixel lines are exact.
+            draw(
+                BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area(),
+                points,
+                model,
+                figure,
+                1,
+            )?;
+            let mut png = Vec::new();
+            image::codecs::png::PngEncoder::new(&mut png)
+                .write_image(&rgb, figure.width, figure.height, image::ColorType::Rgb8)
+                .map_err(err)?;
+            Ok(png)
+        }
+    }
+}
+
+use image::ImageEncoder as _;
+
+type Area<DB> = DrawingArea<DB, Shift>;
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    format!("drawing failed: {e}")
+}
+
+/// Tick labels without a negative zero.
+fn tick_label(x: &f64) -> String {
+    let s = format!("{x:.1}");
+    if s == "-0.0" { "0.0".to_string() } else { s }
+}
+
+fn draw<DB: DrawingBackend>(
+    root: Area<DB>,
+    points: &[Point],
+    model: &Model,
+    figure: &Figure,
+    line: u32,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let root = match &figure.title {
+        Some(t) => root.titled(t, ("sans-serif", 22)).map_err(err)?,
+        None => root,
+    };
+    let (_, h) = root.dim_in_pixel();
+    let (top, bottom) = root.split_vertically(h * 59 / 100);
+    disk::circumplex(&top, points, model, line)?;
+    series::panels(&bottom, points, model, line)?;
+    root.present().map_err(err)
+}

@@ -1,0 +1,120 @@
+//! `appraise plot` through the binary: both formats with the bundled font,
+//! the options, and the traces it must refuse.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
+
+mod common;
+
+use common::{appraise, arg, edit, edit_all, profile_copy, tempdir};
+
+/// A JSON trace of a shipped recording in `dir`.
+fn trace(dir: &std::path::Path, recording: &str, profile: Option<&str>) -> std::path::PathBuf {
+    let path = dir.join(format!("{recording}.jsonl"));
+    let mut args = vec!["run", "-q", "--trace", arg(&path)];
+    let rec = format!("examples/{recording}.jsonl");
+    args.insert(1, &rec);
+    if let Some(p) = profile {
+        args.extend(["--profile", p]);
+    }
+    assert_eq!(appraise(&args).code, Some(0));
+    path
+}
+
+#[test]
+fn svg_and_png_with_the_bundled_font() {
+    let dir = tempdir();
+    let t = trace(dir.path(), "too_close", None);
+    let svg = dir.path().join("plot.svg");
+    let out = appraise(&["plot", arg(&t), "--out", arg(&svg), "--title", "Too close"]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    assert!(doc.starts_with("<svg") && doc.trim_end().ends_with("</svg>"));
+    for word in [
+        "Too close",
+        "happy",
+        "annoyed",
+        "at ease",
+        "pleased",
+        "neutral",
+        "SelfPreservation",
+        "arousal",
+        "valence",
+        "time",
+        "its max",
+    ] {
+        assert!(doc.contains(word), "{word} missing from the SVG");
+    }
+    assert!(!doc.contains(">-0.0<"), "a negative zero on an axis");
+    // Upper-case extensions and a chosen size.
+    let png = dir.path().join("plot.PNG");
+    let out = appraise(&["plot", arg(&t), "--out", arg(&png), "--size", "600x1000"]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    // Width and height from the IHDR chunk.
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    assert_eq!((be(&bytes[16..20]), be(&bytes[20..24])), (600, 1000));
+}
+
+#[test]
+fn a_trace_of_another_profile_is_refused_naming_the_difference() {
+    let dir = tempdir();
+    let other = profile_copy();
+    edit(
+        &other.path().join("motives/interact.motive"),
+        "motive Interact",
+        "motive Converse",
+    );
+    edit(&other.path().join("motives/hierarchy.motive"), "Interact", "Converse");
+    edit_all(
+        &other.path().join("behaviours/motives.toml"),
+        "motive = \"Interact\"",
+        "motive = \"Converse\"",
+    );
+    let t = trace(dir.path(), "engagement_lost", Some(arg(other.path())));
+    let out = appraise(&["plot", arg(&t), "--out", arg(&dir.path().join("x.svg"))]);
+    assert_eq!(out.code, Some(1));
+    insta::assert_snapshot!(out.shown(&[(dir.path(), "[TMP]")]));
+    // With the profile that made it, it draws.
+    let ok = appraise(&[
+        "plot",
+        arg(&t),
+        "--out",
+        arg(&dir.path().join("x.svg")),
+        "--profile",
+        arg(other.path()),
+    ]);
+    assert_eq!(ok.code, Some(0), "{}", ok.stderr);
+}
+
+#[test]
+fn clear_errors_for_a_text_trace_a_missing_folder_and_a_bad_format() {
+    let dir = tempdir();
+    let text = dir.path().join("text.txt");
+    let out = appraise(&[
+        "run",
+        "examples/nobody.jsonl",
+        "-q",
+        "--trace",
+        arg(&text),
+        "--trace-format",
+        "text",
+    ]);
+    assert_eq!(out.code, Some(0));
+    let t = trace(dir.path(), "nobody", None);
+    let runs = [
+        appraise(&["plot", arg(&text), "--out", arg(&dir.path().join("a.svg"))]),
+        appraise(&["plot", arg(&t), "--out", arg(&dir.path().join("no/such/folder/a.png"))]),
+        appraise(&["plot", arg(&t), "--out", arg(&dir.path().join("a.gif"))]),
+        appraise(&[
+            "plot",
+            arg(&t),
+            "--out",
+            arg(&dir.path().join("a.svg")),
+            "--size",
+            "10x10",
+        ]),
+    ];
+    let shown: Vec<String> = runs.iter().map(|r| r.shown(&[(dir.path(), "[TMP]")])).collect();
+    insta::assert_snapshot!(shown.join("\n"));
+}
