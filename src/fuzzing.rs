@@ -87,7 +87,8 @@ pub fn replay_bytes(data: &[u8]) -> Result<(), String> {
             tick_invariants(&model, t)?;
             buf.clear();
             trace::write_line(&mut buf, &model, t, None).map_err(|e| e.to_string())?;
-            serde_json::from_slice::<serde_json::Value>(&buf).map_err(|e| format!("trace line is not JSON: {e}"))?;
+            let text = std::str::from_utf8(&buf).map_err(|e| format!("trace line is not UTF-8: {e}"))?;
+            trace::read_line(text.trim_end()).map_err(|e| format!("trace line does not read back: {e}"))?;
         }
     }
     Ok(())

@@ -1,15 +1,38 @@
 //! appraise: a data-driven emotion-appraisal engine for social robots.
 //!
 //! The pipeline runs one way: [`syntax`] (the motive language) and [`tables`]
-//! (TOML) feed [`model`], which resolves names into ids and compiles
-//! conditions; [`profile`] loads a whole profile through them and collects
-//! every diagnostic. See `ARCHITECTURE.md` for the codemap.
+//! (the TOML schema) are read, [`resolve`] turns them into a [`model::Model`]
+//! (names into ids, conditions compiled), [`engine`] ticks agents on percept
+//! frames, and [`output`] writes traces and XML actions. [`profile`] loads a
+//! whole profile through them and collects every diagnostic. See
+//! `ARCHITECTURE.md` for the codemap.
+//!
+//! ```
+//! use appraise::profile::{self, ProfileSource};
+//! use appraise::replay::Session;
+//!
+//! // The default ROBIN profile, embedded in the crate.
+//! let loaded = profile::load(ProfileSource::embedded());
+//! let model = loaded.model.expect("the default profile is clean");
+//! let mut session = Session::new(&model, 10.0, 0);
+//! // Nobody there: after three seconds the robot entertains itself.
+//! for i in 0..40 {
+//!     session.feed(&format!(r#"{{"t": {}}}"#, f64::from(i) / 10.0)).unwrap();
+//! }
+//! let tick = session.last();
+//! let winner = tick.winner.map(|m| model.motives[m.index()].name.as_str());
+//! assert_eq!(winner, Some("SelfEntertainment"));
+//! assert_eq!(model.space.name(tick.emotion.emotion), "sleepy");
+//! ```
 
+#[doc(hidden)]
 pub mod bench;
+#[doc(hidden)]
 pub mod cli;
 pub mod diag;
 pub mod engine;
 pub mod files;
+#[doc(hidden)]
 pub mod fuzzing;
 pub mod input;
 pub mod model;

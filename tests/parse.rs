@@ -67,3 +67,38 @@ fn readme_motive_examples_parse() {
         assert!(!out.contains("error["), "{out}");
     }
 }
+
+/// The grammar's `keyword` rule and `vocab::grammar_keywords` list the same
+/// words: each is refused as a name in a condition, and the other words
+/// the language gives a meaning (`zone`, `satisfied`, ...) are names.
+#[test]
+fn the_grammar_reserves_exactly_the_vocabulary_keywords() {
+    let parses = |word: &str| {
+        let text = format!("motive M {{\n    triggering {word}\n}}\n");
+        let (file, errors, _) = syntax::parse(appraise::source::FileId(0), &text);
+        file.is_some() && errors.is_empty()
+    };
+    for word in appraise::vocab::grammar_keywords() {
+        assert!(
+            !parses(word),
+            "`{word}` parses as a name, but the vocabulary reserves it"
+        );
+        // A longer name that starts with the word is a name.
+        assert!(parses(&format!("{word}_x")), "`{word}_x` does not parse as a name");
+    }
+    for word in appraise::vocab::ATOMS.iter().chain(["human_present", "t"].iter()) {
+        assert!(parses(word), "`{word}` does not parse as a name");
+    }
+    // Every property key is a key of the grammar: a line of it is no unknown property.
+    let grammar = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/grammar/motive.pest")).unwrap();
+    let keyword_rule = grammar.split("keyword = _{").nth(1).unwrap().split('}').next().unwrap();
+    let listed: Vec<&str> = keyword_rule.split('"').skip(1).step_by(2).collect();
+    let mut vocab: Vec<&str> = appraise::vocab::grammar_keywords().collect();
+    let mut listed_sorted = listed.clone();
+    vocab.sort_unstable();
+    listed_sorted.sort_unstable();
+    assert_eq!(
+        listed_sorted, vocab,
+        "grammar/motive.pest `keyword` and vocab::grammar_keywords differ"
+    );
+}

@@ -50,7 +50,20 @@ pub fn run(args: &Args) -> Status {
     let (agents, threads) = (args.agents as usize, args.threads as usize);
     let r = bench::run(model, &frames, agents, args.ticks, threads, args.seed);
     if args.json {
-        println!("{}", report::bench(&r));
+        println!(
+            "{}",
+            report::bench(&report::BenchFigures {
+                agents: r.agents,
+                ticks: r.ticks,
+                threads: r.threads,
+                agent_ticks: r.agent_ticks(),
+                seconds: r.seconds,
+                agent_ticks_per_s: r.agent_ticks_per_s(),
+                ns_per_agent_tick: r.ns_per_agent_tick(),
+                bytes_per_agent: r.bytes_per_agent,
+                actions: r.actions,
+            })
+        );
     } else {
         println!(
             "{} agents x {} ticks = {:.3e} agent-ticks in {:.3} s on {} thread{}",

@@ -1,4 +1,4 @@
-//! Motives in one tick (SPEC §3): top-down in hierarchy order, engage,
+//! Motives in one tick: top-down in hierarchy order, engage,
 //! release, update unless inhibited, then winner-takes-all.
 
 use super::cond::{self, Env, Own};

@@ -1,4 +1,4 @@
-//! Behaviour selection (SPEC §6): when to act, and which candidate.
+//! Behaviour selection: when to act, and which candidate.
 //!
 //! An action is due when the (emotion, winning motive) pair differs from
 //! the one last acted on, has held `min_dwell` ticks, and the cooldown since

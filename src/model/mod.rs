@@ -9,7 +9,7 @@
 pub mod cond;
 pub mod space;
 
-use crate::syntax::ast::Unit;
+use crate::vocab::Unit;
 pub use cond::{Cond, Op, Program};
 pub use space::{Classification, EmotionSpace};
 

@@ -4,7 +4,6 @@
 use serde::Serialize;
 use serde::ser::SerializeMap;
 
-use crate::bench::Report;
 use crate::model::{Classification, EmotionSpace};
 
 /// The blend as an object `{word: weight, word: weight}`.
@@ -44,32 +43,32 @@ pub fn classification(space: &EmotionSpace, valence: f64, arousal: f64, c: &Clas
     serde_json::to_string(&out).unwrap_or_default()
 }
 
+/// What `bench --json` reports.
+#[derive(Debug, Serialize)]
+pub struct BenchFigures {
+    /// Agents ticked.
+    pub agents: usize,
+    /// Ticks per agent.
+    pub ticks: u64,
+    /// Worker threads.
+    pub threads: usize,
+    /// agents x ticks.
+    pub agent_ticks: f64,
+    /// Wall time of the ticking, seconds.
+    pub seconds: f64,
+    /// Throughput.
+    pub agent_ticks_per_s: f64,
+    /// Cost of one agent-tick.
+    pub ns_per_agent_tick: f64,
+    /// State per agent, inline and on the heap.
+    pub bytes_per_agent: usize,
+    /// Actions emitted.
+    pub actions: u64,
+}
+
 /// `bench --json`.
-pub fn bench(r: &Report) -> String {
-    #[derive(Serialize)]
-    struct Out {
-        agents: usize,
-        ticks: u64,
-        threads: usize,
-        agent_ticks: f64,
-        seconds: f64,
-        agent_ticks_per_s: f64,
-        ns_per_agent_tick: f64,
-        bytes_per_agent: usize,
-        actions: u64,
-    }
-    let out = Out {
-        agents: r.agents,
-        ticks: r.ticks,
-        threads: r.threads,
-        agent_ticks: r.agent_ticks(),
-        seconds: r.seconds,
-        agent_ticks_per_s: r.agent_ticks_per_s(),
-        ns_per_agent_tick: r.ns_per_agent_tick(),
-        bytes_per_agent: r.bytes_per_agent,
-        actions: r.actions,
-    };
-    serde_json::to_string(&out).unwrap_or_default()
+pub fn bench(r: &BenchFigures) -> String {
+    serde_json::to_string(r).unwrap_or_default()
 }
 
 /// The end of a run, for `run --summary json`.
