@@ -150,6 +150,14 @@ pub fn run(args: &Args) -> Status {
         }
     };
     let to_stdout = args.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
+    if args.trace.is_none() && args.trace_format != TraceFormat::Json {
+        eprintln!("warning: --trace-format has no effect without --trace FILE");
+    }
+    if to_stdout && (args.pretty || args.dialect != DialectArg::Bml) {
+        eprintln!(
+            "warning: --pretty and --dialect have no effect with --trace -, which writes the trace instead of the actions"
+        );
+    }
     let trace: Option<Box<dyn Write>> = match args.trace.as_deref() {
         None => None,
         Some(_) if to_stdout => Some(Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock()))),

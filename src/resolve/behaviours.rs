@@ -399,7 +399,11 @@ fn warn_uncovered(cx: &mut Cx<'_>, t: &Tables, space: &EmotionSpace, n_motives: 
         }
         let name = space.name(EmotionId(i as u16));
         let mut d = Diagnostic::new(Code::NoBehaviour, format!("emotion `{name}` has no behaviour"))
-            .help(format!("add a `[[behaviour]]` with `emotion = \"{name}\"` to `behaviours/`; until then the robot falls back to `neutral`"));
+            .help(if EmotionId(i as u16) == space.neutral() {
+                "add a `[[behaviour]]` with `emotion = \"neutral\"` to `behaviours/`; it is also what every emotion without behaviours falls back to".to_string()
+            } else {
+                format!("add a `[[behaviour]]` with `emotion = \"{name}\"` to `behaviours/`; until then the robot falls back to `neutral`")
+            });
         if let Some((_, span)) = t.emotion_spans.iter().find(|(n, _)| n == name) {
             d = d.at(*span).label("no behaviour for this emotion");
         }
