@@ -130,9 +130,21 @@ impl ProfileSource {
                     "{folder}/{}",
                     path.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()
                 );
+                // A file that cannot be read may declare anything: its
+                // folder counts as broken, so nothing is reported missing.
                 match files::read_text(&path, MAX_FILE_BYTES as u64) {
                     Ok(text) => files.push((rel, text)),
-                    Err(msg) => problems.push(Diagnostic::new(Code::Io, format!("cannot read `{rel}`: {msg}"))),
+                    Err(e) => {
+                        let code = match e {
+                            files::ReadError::TooLarge(..) => Code::Limit,
+                            _ => Code::Io,
+                        };
+                        problems.push(
+                            Diagnostic::new(code, format!("cannot read `{}`: {e}", path.display()))
+                                .help("a profile's files are UTF-8 text of at most 1 MiB"),
+                        );
+                        unreadable.push(f);
+                    }
                 }
             }
         }
