@@ -86,7 +86,7 @@ pub fn replay_bytes(data: &[u8]) -> Result<(), String> {
         if let Ok(Some(t)) = session.feed(text) {
             tick_invariants(&model, t)?;
             buf.clear();
-            trace::write_line(&mut buf, &model, t, None).map_err(|e| e.to_string())?;
+            trace::write_line(&mut buf, &model, t, None, false).map_err(|e| e.to_string())?;
             let text = std::str::from_utf8(&buf).map_err(|e| format!("trace line is not UTF-8: {e}"))?;
             trace::read_line(text.trim_end()).map_err(|e| format!("trace line does not read back: {e}"))?;
         }

@@ -29,6 +29,7 @@
 pub mod bench;
 #[doc(hidden)]
 pub mod cli;
+pub mod clock;
 pub mod diag;
 pub mod engine;
 pub mod files;

@@ -3,12 +3,27 @@
 //! Owns one agent and the scratch buffers, so replaying a stream allocates
 //! nothing per frame. Bad lines are reported as values and leave the agent
 //! untouched; what to do with them (skip or stop) is the caller's choice.
+//!
+//! Two time models:
+//!
+//! - **One frame, one tick** ([`Session::feed`]): every line is a whole
+//!   frame (a missing channel is not perceived) and runs a tick at its `t`.
+//! - **Sampled and held** ([`Session::update`], `run --tick-rate`): ticks run
+//!   at a fixed rate; each line is an update that may carry only some
+//!   channels, merged into the current percepts. A channel with a `hold`
+//!   reads as not perceived once that long has passed without an update.
+//!   Ticks are scheduled on the engine's time, which comes from the updates'
+//!   `t` (replaying a log) or from the caller's clock (a live stream).
+//!
+//! Either way time stamps go through a [`Clock`], so no single frame can
+//! stop the session.
 
 use std::sync::Arc;
 
-use crate::engine::{self, Agent, Frame, Tick};
+use crate::clock::{Clock, DEFAULT_MAX_GAP, Verdict};
+use crate::engine::{self, Agent, Frame, Slot, Tick};
 use crate::input::{Decoder, FrameError};
-use crate::model::Model;
+use crate::model::{ChannelId, Model};
 
 /// Default frame rate for frames without `t`.
 pub const DEFAULT_RATE_HZ: f64 = 10.0;
@@ -24,6 +39,53 @@ pub struct Session {
     rate: f64,
     /// Whether a frame has carried `t`.
     timed: bool,
+    clock: Clock,
+    /// Whether the last tick followed a resynchronisation of the clock.
+    resynced: bool,
+    /// Sample-and-hold state, in `--tick-rate` mode.
+    held: Held,
+}
+
+/// Percepts sampled and held between ticks.
+struct Held {
+    /// The current value of each channel.
+    frame: Frame,
+    /// The update being decoded (scratch: the tick frame is built apart).
+    update: Frame,
+    /// Engine time of each channel's last update.
+    updated: Vec<f64>,
+    /// Engine time of the next tick, once the first update has come.
+    next_tick: Option<f64>,
+    /// Ticks run so far at the fixed rate (the schedule is `start + k / rate`,
+    /// counted, so it does not drift).
+    ticks: u64,
+    /// Time of the first tick.
+    start: f64,
+    /// Whether an update came after the last tick.
+    pending: bool,
+}
+
+impl Held {
+    fn new(model: &Model) -> Self {
+        Held {
+            frame: Frame::new(model),
+            update: Frame::new(model),
+            updated: vec![f64::NEG_INFINITY; model.channels.len()],
+            next_tick: None,
+            ticks: 0,
+            start: 0.0,
+            pending: false,
+        }
+    }
+}
+
+/// What one update did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Applied {
+    /// The line was blank.
+    Nothing,
+    /// Merged into the current percepts.
+    Merged,
 }
 
 impl Session {
@@ -31,19 +93,29 @@ impl Session {
     /// behaviour choices follow `seed`.
     pub fn new(model: &Arc<Model>, rate_hz: f64, seed: u64) -> Self {
         let model = Arc::clone(model);
+        let rate = if rate_hz.is_finite() && rate_hz > 0.0 {
+            rate_hz
+        } else {
+            DEFAULT_RATE_HZ
+        };
         Session {
             decoder: Decoder::new(Arc::clone(&model)),
             agent: Agent::with_seed(&model, seed),
             frame: Frame::new(&model),
             report: Tick::new(&model),
+            held: Held::new(&model),
             model,
-            rate: if rate_hz.is_finite() && rate_hz > 0.0 {
-                rate_hz
-            } else {
-                DEFAULT_RATE_HZ
-            },
+            rate,
             timed: false,
+            clock: Clock::new(DEFAULT_MAX_GAP, 1.0 / rate),
+            resynced: false,
         }
+    }
+
+    /// Allow forward jumps of up to `seconds` between two time stamps.
+    pub fn with_max_gap(mut self, seconds: f64) -> Self {
+        self.clock = Clock::new(seconds, 1.0 / self.rate);
+        self
     }
 
     /// The model this session runs.
@@ -52,27 +124,36 @@ impl Session {
     }
 
     /// Switch to another model between two frames. Motive states carry over
-    /// by name (motives that are new start idle); arousal, valence, time and
-    /// the behaviour seed carry over; hold timers start afresh.
+    /// by name (motives that are new start idle), and so do hold timers of
+    /// motives whose conditions use as many; arousal, valence, time and the
+    /// behaviour seed carry over. Held percepts start empty.
     pub fn swap_model(&mut self, model: Arc<Model>) {
         let agent = self.agent.carried_to(&self.model, &model);
         self.decoder = Decoder::new(Arc::clone(&model));
         self.frame = Frame::new(&model);
         self.report = Tick::new(&model);
+        let next_tick = self.held.next_tick;
+        let (ticks, start) = (self.held.ticks, self.held.start);
+        self.held = Held::new(&model);
+        self.held.next_tick = next_tick;
+        self.held.ticks = ticks;
+        self.held.start = start;
         self.agent = agent;
         self.model = model;
     }
 
-    /// Decode a line and run a tick on it. A blank line is no frame
-    /// (`Ok(None)`); a bad one is an error and changes nothing.
-    pub fn feed(&mut self, line: &str) -> Result<Option<&Tick>, FrameError> {
-        if line.trim().is_empty() {
-            return Ok(None);
-        }
-        let t = self.decoder.decode(line, &mut self.frame)?;
+    /// Whether the last tick was the first after a resynchronisation of the
+    /// clock (the trace marks it).
+    pub fn resynced(&self) -> bool {
+        self.resynced
+    }
+
+    /// The engine time of a line's stamp (or of its place in the stream),
+    /// through the clock's policy.
+    fn admit(&mut self, stamp: Option<f64>) -> Result<f64, FrameError> {
         // Without `t`: tick / rate while no frame had one; after a timed
         // frame, the previous time plus one frame period.
-        let t = match (t, self.agent.last_t) {
+        let stamp = match (stamp, self.clock.last_stamp()) {
             (Some(t), _) => {
                 self.timed = true;
                 t
@@ -80,17 +161,50 @@ impl Session {
             (None, Some(last)) if self.timed => last + 1.0 / self.rate,
             (None, _) => self.agent.ticks as f64 / self.rate,
         };
-        if let Some(last) = self.agent.last_t {
-            if t < last {
-                return Err(FrameError {
-                    field: Some("t".to_string()),
-                    message: format!("time {t} is earlier than the previous frame's {last}"),
-                });
+        match self.clock.admit(stamp) {
+            Verdict::Accept { t, resynced } => {
+                self.resynced = resynced;
+                Ok(t)
             }
+            Verdict::Skip { report, why } => Err(FrameError::new(Some("t".to_string()), why).quiet(!report)),
+            Verdict::Absurd(why) => Err(FrameError::new(Some("t".to_string()), why)),
         }
+    }
+
+    /// Decode a line and run a tick on it. A blank line is no frame
+    /// (`Ok(None)`); a bad one is an error and changes nothing.
+    pub fn feed(&mut self, line: &str) -> Result<Option<&Tick>, FrameError> {
+        // (`feed_at` is the same with the caller's clock.)
+        if line.trim().is_empty() {
+            return Ok(None);
+        }
+        let stamp = self.decoder.decode(line, &mut self.frame)?;
+        let t = self.admit(stamp)?;
         self.frame.t = t;
         engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report);
         Ok(Some(&self.report))
+    }
+
+    /// Like [`Session::feed`], but the frame's time is `now` (a live
+    /// stream's clock), whatever its `t` says.
+    pub fn feed_at(&mut self, line: &str, now: f64) -> Result<Option<&Tick>, FrameError> {
+        if line.trim().is_empty() {
+            return Ok(None);
+        }
+        self.decoder.decode(line, &mut self.frame)?;
+        let t = self.admit(Some(now))?;
+        self.frame.t = t;
+        engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report);
+        Ok(Some(&self.report))
+    }
+
+    /// Start the fixed-rate schedule at engine time `t0` (a live robot
+    /// ticks from the start, perceiving or not); otherwise it starts at the
+    /// first update.
+    pub fn start_ticks(&mut self, t0: f64) {
+        self.held.next_tick = Some(t0);
+        self.held.start = t0;
+        self.held.ticks = 0;
     }
 
     /// Run a tick on an already decoded frame (for generated input).
@@ -102,5 +216,103 @@ impl Session {
     /// The last tick's report.
     pub fn last(&self) -> &Tick {
         &self.report
+    }
+
+    /// Merge an update into the held percepts (`--tick-rate` mode). Its
+    /// time is `now` when the caller keeps the clock (a live stream), else
+    /// the line's `t`. Ticks due before it run first, each handed to `emit`.
+    pub fn update<E>(
+        &mut self,
+        line: &str,
+        now: Option<f64>,
+        mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
+    ) -> Result<Result<Applied, FrameError>, E> {
+        if line.trim().is_empty() {
+            return Ok(Ok(Applied::Nothing));
+        }
+        let stamp = match self.decoder.decode(line, &mut self.held.update) {
+            Ok(s) => s,
+            Err(e) => return Ok(Err(e)),
+        };
+        let t = match self.admit(now.or(stamp)) {
+            Ok(t) => t,
+            Err(e) => return Ok(Err(e)),
+        };
+        // Ticks strictly before the update see the percepts before it.
+        self.run_ticks(|next| next < t, &mut emit)?;
+        if self.held.next_tick.is_none() {
+            self.held.next_tick = Some(t);
+            self.held.start = t;
+        }
+        for (i, slot) in self.held.update.slots.iter().enumerate() {
+            if self.decoder.set_in_last(ChannelId(i as u16)) {
+                if let (Some(h), Some(u)) = (self.held.frame.slots.get_mut(i), self.held.updated.get_mut(i)) {
+                    *h = *slot;
+                    *u = t;
+                }
+            }
+        }
+        self.held.pending = true;
+        Ok(Ok(Applied::Merged))
+    }
+
+    /// Run the ticks due at or before engine time `now` (a live stream's
+    /// clock; `--tick-rate` mode).
+    pub fn advance_to<E>(&mut self, now: f64, mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>) -> Result<(), E> {
+        self.run_ticks(|next| next <= now, &mut emit)
+    }
+
+    /// At the end of the stream: one last tick if updates came after the
+    /// last one, so that every update is seen.
+    pub fn finish<E>(&mut self, mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>) -> Result<(), E> {
+        if self.held.pending {
+            let mut once = true;
+            self.run_ticks(|_| std::mem::take(&mut once), &mut emit)?;
+        }
+        Ok(())
+    }
+
+    /// The engine time of the next scheduled tick.
+    pub fn next_tick(&self) -> Option<f64> {
+        self.held.next_tick
+    }
+
+    /// Run scheduled ticks while `due(next)` holds.
+    fn run_ticks<E>(
+        &mut self,
+        mut due: impl FnMut(f64) -> bool,
+        emit: &mut impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
+    ) -> Result<(), E> {
+        while let Some(next) = self.held.next_tick.filter(|n| due(*n)) {
+            self.held_frame_at(next);
+            engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report);
+            let resynced = std::mem::take(&mut self.resynced);
+            emit(&self.model, &self.report, resynced)?;
+            self.held.pending = false;
+            self.held.ticks += 1;
+            self.held.next_tick = Some(self.held.start + self.held.ticks as f64 / self.rate);
+        }
+        Ok(())
+    }
+
+    /// The tick frame at time `t`: the held values, those past their hold
+    /// read as not perceived.
+    fn held_frame_at(&mut self, t: f64) {
+        self.frame.t = t;
+        for (i, (out, (held, updated))) in self
+            .frame
+            .slots
+            .iter_mut()
+            .zip(self.held.frame.slots.iter().zip(&self.held.updated))
+            .enumerate()
+        {
+            let expired = self
+                .model
+                .channels
+                .get(i)
+                .and_then(|c| c.hold)
+                .is_some_and(|h| t - updated > h + 1e-9);
+            *out = if expired { Slot::Absent } else { *held };
+        }
     }
 }

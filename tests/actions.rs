@@ -223,7 +223,7 @@ fn the_trace_names_the_action() {
         let t = s.feed(line).unwrap().unwrap();
         let mut buf = Vec::new();
         let id = t.action.as_ref().map(xml::action_id);
-        appraise::output::trace::write_line(&mut buf, &m, t, id.as_deref()).unwrap();
+        appraise::output::trace::write_line(&mut buf, &m, t, id.as_deref(), false).unwrap();
         let v: serde_json::Value = serde_json::from_slice(&buf).unwrap();
         match &t.action {
             Some(a) => {

@@ -423,7 +423,7 @@ fn trace_lines_are_json_with_the_spec_fields() {
         .unwrap()
         .unwrap();
     let mut buf = Vec::new();
-    trace::write_line(&mut buf, &m, t, None).unwrap();
+    trace::write_line(&mut buf, &m, t, None, false).unwrap();
     let v: serde_json::Value = serde_json::from_slice(&buf).unwrap();
     for k in [
         "tick",

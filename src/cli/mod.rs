@@ -4,6 +4,7 @@
 mod bench;
 mod check;
 mod classify;
+mod drive;
 mod plot;
 mod run;
 mod summary;

@@ -4,6 +4,10 @@ use std::fs::File;
 use std::io::{self, BufRead, BufReader, BufWriter, IsTerminal, Write};
 use std::path::PathBuf;
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::drive::{self, Driver, Input, Mode, TimeSource};
 use super::summary::Summary;
 use super::watch::Watch;
 use super::{ProfileArg, Status, load_model};
@@ -48,6 +52,22 @@ pub struct Args {
     /// Frame rate in Hz for frames that carry no `t`.
     #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ")]
     rate: f64,
+    /// Tick at this fixed rate: input lines are then updates that may carry
+    /// only some channels, merged into the current percepts (sample and
+    /// hold; a channel's `hold` in `emotions/` makes a value expire).
+    #[arg(long, value_name = "HZ")]
+    tick_rate: Option<f64>,
+    /// Where time comes from: `frames` (the lines' `t`; the default for a
+    /// file, so a recorded log replays byte for byte) or `wall` (a monotonic
+    /// clock from the start of the run; the default for a live stream with
+    /// --tick-rate).
+    #[arg(long, value_enum, value_name = "SOURCE")]
+    clock: Option<ClockArg>,
+    /// Largest forward jump of `t` between two frames, in seconds; a larger
+    /// one (or a step back) skips the frame, and three in a row on a new
+    /// clock resynchronise the session.
+    #[arg(long, default_value_t = crate::clock::DEFAULT_MAX_GAP, value_name = "SECONDS")]
+    max_gap: f64,
     /// Watch the profile's folders; on a change, rebuild and check the whole
     /// profile and swap it in between two frames if it is clean (motive
     /// states carry over by name). A broken edit is reported and the last
@@ -62,6 +82,15 @@ pub struct Args {
     /// No end-of-run summary on stderr (the profile line is still printed).
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// `--clock` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ClockArg {
+    /// The lines' `t`.
+    Frames,
+    /// A monotonic clock.
+    Wall,
 }
 
 /// `--summary` values.
@@ -92,7 +121,7 @@ enum TraceFormat {
 }
 
 /// Where output goes, and whether to flush after every frame.
-struct Sinks {
+pub struct Sinks {
     actions: Option<Box<dyn Write>>,
     trace: Option<Box<dyn Write>>,
     trace_format: TraceFormat,
@@ -108,6 +137,14 @@ pub fn run(args: &Args) -> Status {
             "error: --rate must be a positive number of frames per second, not {}",
             args.rate
         );
+        return Status::Usage;
+    }
+    if let Some(hz) = args.tick_rate.filter(|hz| !(hz.is_finite() && *hz > 0.0 && *hz <= 1000.0)) {
+        eprintln!("error: --tick-rate must be a number of ticks per second in (0, 1000], not {hz}");
+        return Status::Usage;
+    }
+    if !(args.max_gap.is_finite() && args.max_gap > 0.0) {
+        eprintln!("error: --max-gap must be a positive number of seconds, not {}", args.max_gap);
         return Status::Usage;
     }
     let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
@@ -130,24 +167,38 @@ pub fn run(args: &Args) -> Status {
         },
     };
     let stdin_live = || io::stdin().is_terminal() || !std::fs::metadata("/dev/stdin").is_ok_and(|m| m.is_file());
-    let (reader, live): (Box<dyn BufRead>, bool) = match args.input.as_deref() {
+    let (input, live) = match args.input.as_deref() {
         Some(p) if p.as_os_str() != "-" => match File::open(p) {
-            Ok(f) => (Box::new(BufReader::with_capacity(1 << 16, f)), false),
+            Ok(f) => {
+                let reader: Box<dyn BufRead> = Box::new(BufReader::with_capacity(1 << 16, f));
+                (Input::File(LineReader::new(reader)), false)
+            }
             Err(e) => {
                 eprintln!("error: cannot open `{}`: {e}", p.display());
                 return Status::Usage;
             }
         },
-        // A terminal or a pipe is live: flush every frame. A redirected
-        // regular file is buffered for throughput.
-        _ => {
+        // A terminal or a pipe is live: flush every frame, read on a thread
+        // of its own. A redirected regular file is buffered for throughput.
+        _ if stdin_live() => {
             if io::stdin().is_terminal() {
                 eprintln!(
                     "reading percept frames from standard input, one JSON object per line (Ctrl-D ends; see `appraise run --help`)"
                 );
             }
-            (Box::new(io::stdin().lock()), stdin_live())
+            (Input::Live(drive::spawn_reader(Box::new(BufReader::new(io::stdin())))), true)
         }
+        _ => {
+            let reader: Box<dyn BufRead> = Box::new(io::stdin().lock());
+            (Input::File(LineReader::new(reader)), false)
+        }
+    };
+    let mode = args.tick_rate.map_or(Mode::PerFrame, Mode::Ticks);
+    let time = match (args.clock, mode, live) {
+        (Some(ClockArg::Wall), ..) => TimeSource::Wall,
+        (Some(ClockArg::Frames), ..) => TimeSource::Frames,
+        (None, Mode::Ticks(_), true) => TimeSource::Wall,
+        (None, ..) => TimeSource::Frames,
     };
     let to_stdout = args.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
     if args.trace.is_none() && args.trace_format != TraceFormat::Json {
@@ -178,7 +229,7 @@ pub fn run(args: &Args) -> Status {
         DialectArg::Bml => Dialect::Bml,
         DialectArg::Robin => Dialect::Robin,
     };
-    let mut sinks = Sinks {
+    let sinks = Sinks {
         actions,
         trace,
         trace_format: args.trace_format,
@@ -186,16 +237,28 @@ pub fn run(args: &Args) -> Status {
         dialect,
         pretty: args.pretty,
     };
-    let mut session = Session::new(model, args.rate, args.seed);
-    let mut summary = Summary::new(model);
-    let status = replay(
-        &mut LineReader::new(reader),
-        &mut session,
-        &mut sinks,
-        &mut summary,
-        args.strict,
-        watch.as_ref(),
-    );
+    // The tick rate is the frame period when ticks are scheduled.
+    let rate = args.tick_rate.unwrap_or(args.rate);
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        // SIGINT and SIGTERM end the run cleanly: the loop sees the flag,
+        // outputs are flushed and the summary printed. If a handler cannot
+        // be installed the default (an abrupt end) stays.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let mut driver = Driver {
+        session: Session::new(model, rate, args.seed).with_max_gap(args.max_gap),
+        summary: Summary::new(model),
+        sinks,
+        strict: args.strict,
+        watch: watch.as_ref(),
+        mode,
+        time,
+        stop,
+    };
+    let status = driver.run(input);
+    let Driver { mut sinks, summary, .. } = driver;
     for w in [sinks.actions.as_mut(), sinks.trace.as_mut()].into_iter().flatten() {
         if let Err(e) = w.flush() {
             if e.kind() != io::ErrorKind::BrokenPipe {
@@ -213,70 +276,20 @@ pub fn run(args: &Args) -> Status {
     status
 }
 
-fn replay<R: BufRead>(
-    lines: &mut LineReader<R>,
-    session: &mut Session,
-    sinks: &mut Sinks,
-    summary: &mut Summary,
-    strict: bool,
-    watch: Option<&Watch>,
-) -> Status {
-    loop {
-        let (number, line) = match lines.next_line() {
-            Ok(Some(l)) => l,
-            Ok(None) => return Status::Ok,
-            Err(e) => {
-                eprintln!("error: reading frames: {e}");
-                return Status::Usage;
-            }
-        };
-        // A frame boundary: the only place a reloaded profile is swapped in.
-        if let Some(model) = watch.and_then(Watch::latest) {
-            session.swap_model(model);
-            summary.rebind(session.model());
-            summary.reloads += 1;
-            eprintln!("profile reloaded (before line {number})");
-        }
-        let result = match line {
-            Ok(text) => session.feed(text).map(|t| t.is_some()).map_err(|e| e.to_string()),
-            Err(e) => Err(e.to_string()),
-        };
-        match result {
-            Ok(true) => {
-                let (model, tick) = (session.model(), session.last());
-                summary.add(model, tick);
-                if let Err(e) = write_tick(sinks, model, tick) {
-                    if e.kind() == io::ErrorKind::BrokenPipe {
-                        return Status::Ok;
-                    }
-                    eprintln!("error: writing output: {e}");
-                    return Status::Usage;
-                }
-            }
-            Ok(false) => {}
-            Err(message) => {
-                summary.skipped += 1;
-                eprintln!("line {number}: {message}");
-                if strict {
-                    summary.stopped = true;
-                    return Status::Failure;
-                }
-            }
-        }
-    }
-}
-
 /// Write the action (if any) and the trace line of a tick; flush both when
 /// live, so that speech, gesture and face leave together and at once.
-fn write_tick(sinks: &mut Sinks, model: &Model, tick: &Tick) -> io::Result<()> {
+pub fn write_tick(sinks: &mut Sinks, model: &Model, tick: &Tick, resync: bool) -> io::Result<()> {
     let id = tick.action.as_ref().map(xml::action_id);
     if let (Some(w), Some(action)) = (sinks.actions.as_mut(), tick.action.as_ref()) {
         xml::write_action(w, model, tick, action, sinks.dialect, sinks.pretty)?;
     }
     if let Some(w) = sinks.trace.as_mut() {
         match sinks.trace_format {
-            TraceFormat::Json => trace::write_line(w, model, tick, id.as_deref())?,
-            TraceFormat::Text => writeln!(w, "{}", trace::digest_line(model, tick, id.as_deref()))?,
+            TraceFormat::Json => trace::write_line(w, model, tick, id.as_deref(), resync)?,
+            TraceFormat::Text => {
+                let mark = if resync { " resync" } else { "" };
+                writeln!(w, "{}{mark}", trace::digest_line(model, tick, id.as_deref()))?;
+            }
         }
     }
     if sinks.live {

@@ -27,6 +27,26 @@ pub struct FrameError {
     pub field: Option<String>,
     /// What is wrong.
     pub message: String,
+    /// Part of a run already reported once (a clock that jumped): count
+    /// it, do not print it again.
+    pub quiet: bool,
+}
+
+impl FrameError {
+    /// An error about `field` (or the frame, with `None`).
+    pub fn new(field: Option<String>, message: impl Into<String>) -> Self {
+        FrameError {
+            field,
+            message: message.into(),
+            quiet: false,
+        }
+    }
+
+    /// Mark as already reported.
+    pub fn quiet(mut self, quiet: bool) -> Self {
+        self.quiet = quiet;
+        self
+    }
 }
 
 impl fmt::Display for FrameError {
@@ -95,6 +115,13 @@ impl Decoder {
         result.map_err(|e| self.error(&e))
     }
 
+    /// Whether the last decoded line gave channel `c` (a value or `null`):
+    /// what an update changes when percepts are sampled and held.
+    pub fn set_in_last(&self, c: ChannelId) -> bool {
+        let s = self.scratch.borrow();
+        s.seen.get(c.index()) == Some(&s.generation)
+    }
+
     fn error(&self, e: &serde_json::Error) -> FrameError {
         let field = self.scratch.borrow().field.map(|f| match f {
             Field::Time => "t".to_string(),
@@ -112,7 +139,7 @@ impl Decoder {
             }
             None => text,
         };
-        FrameError { field, message }
+        FrameError::new(field, message)
     }
 }
 
@@ -203,7 +230,7 @@ impl<'de> Visitor<'de> for KeySeed<'_> {
     }
 
     fn visit_str<E: de::Error>(self, key: &str) -> Result<Field, E> {
-        if key == "t" {
+        if key == crate::vocab::TIME_KEY {
             return Ok(Field::Time);
         }
         let Some(&c) = self.0.by_name.get(key) else {

@@ -98,6 +98,9 @@ pub struct Channel {
     pub kind: ChannelKind,
     /// Intensity per symbol, for stimulus channels (indexed like the values).
     pub intensity: Option<Vec<f64>>,
+    /// Seconds a value stays perceived without an update, when percepts are
+    /// sampled and held (`run --tick-rate`); `None`: until the next update.
+    pub hold: Option<f64>,
 }
 
 /// The type of a channel.

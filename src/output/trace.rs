@@ -53,6 +53,14 @@ pub struct TraceLine<'a, M, B> {
     /// The id of the action emitted at this tick.
     #[serde(borrow)]
     pub action: Option<Cow<'a, str>>,
+    /// Whether the session resynchronised its clock on this tick's frame
+    /// (written only when it did).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub resync: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// `set` or `decayed`.
@@ -145,7 +153,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
 }
 
 /// The trace line of a tick, borrowing the model's names.
-pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>) -> Written<'a> {
+pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>, resync: bool) -> Written<'a> {
     TraceLine {
         tick: t.tick,
         t: t.t,
@@ -168,13 +176,15 @@ pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>) -> Writt
         emotion: Cow::Borrowed(model.space.name(t.emotion.emotion)),
         blend: BlendView(model, t),
         action: action.map(Cow::Borrowed),
+        resync,
     }
 }
 
 /// Write one trace line (with its newline). `action` is the id of the
-/// action emitted at this tick, if any.
-pub fn write_line(w: &mut impl Write, model: &Model, t: &Tick, action: Option<&str>) -> io::Result<()> {
-    serde_json::to_writer(&mut *w, &line(model, t, action)).map_err(io::Error::other)?;
+/// action emitted at this tick, if any; `resync` marks a tick whose frame
+/// resynchronised the clock.
+pub fn write_line(w: &mut impl Write, model: &Model, t: &Tick, action: Option<&str>, resync: bool) -> io::Result<()> {
+    serde_json::to_writer(&mut *w, &line(model, t, action, resync)).map_err(io::Error::other)?;
     w.write_all(b"\n")
 }
 

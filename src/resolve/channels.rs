@@ -87,10 +87,33 @@ fn channel(cx: &mut Cx<'_>, file: FileId, name: &str, t: &ChannelTable) -> Chann
         (ChannelKind::Symbol(values), Some(table)) => Some(intensities(cx, file, name, values, table, kind_span)),
         _ => None,
     };
+    let hold = t.hold.as_ref().and_then(|h| hold_time(cx, file, h));
     Channel {
         name: name.to_string(),
         kind,
         intensity,
+        hold,
+    }
+}
+
+/// `hold = "0.5s"`: a positive duration in `s` or `ms`.
+fn hold_time(cx: &mut Cx<'_>, file: FileId, h: &tables::Spanned<String>) -> Option<f64> {
+    let text = h.get_ref().trim();
+    let (number, scale) = match text.strip_suffix("ms") {
+        Some(n) => (n, 1e-3),
+        None => (text.strip_suffix('s').unwrap_or(""), 1.0),
+    };
+    match number.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 && x * scale <= 3600.0 => Some(x * scale),
+        _ => {
+            cx.report(
+                Diagnostic::new(Code::UnitSyntax, format!("`hold = \"{text}\"` is not a duration"))
+                    .at(tables::span_of(file, h))
+                    .label("seconds or milliseconds")
+                    .help("write how long a value stays perceived without an update, e.g. `hold = \"0.5s\"` or `hold = \"500ms\"` (at most an hour)"),
+            );
+            None
+        }
     }
 }
 

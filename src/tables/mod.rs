@@ -150,6 +150,9 @@ pub struct ChannelTable {
     pub values: Option<Vec<Spanned<String>>>,
     /// Symbol -> intensity; makes the channel a stimulus for arousal.
     pub intensity: Option<SpannedMap<f64>>,
+    /// How long a value stays perceived without an update (`"0.5s"`,
+    /// `"500ms"`), when percepts are sampled and held.
+    pub hold: Option<Spanned<String>>,
 }
 
 /// Channel value types.
