@@ -128,7 +128,11 @@ impl Clock {
                 self.run.clear();
                 self.run.push(stamp);
                 let why = if stamp < last {
-                    format!("time {} is earlier than the previous frame's {}", short(stamp), short(last))
+                    format!(
+                        "time {} is earlier than the previous frame's {}",
+                        short(stamp),
+                        short(last)
+                    )
                 } else {
                     format!(
                         "time {} jumps {} s past the previous frame's {}, more than --max-gap {} s",
@@ -186,7 +190,13 @@ mod tests {
         assert!(matches!(c.admit(1.0), Verdict::Skip { report: true, .. }));
         assert!(matches!(c.admit(1.1), Verdict::Skip { report: false, .. }));
         let v = c.admit(1.2);
-        assert_eq!(v, Verdict::Accept { t: 500.1, resynced: true });
+        assert_eq!(
+            v,
+            Verdict::Accept {
+                t: 500.1,
+                resynced: true
+            }
+        );
         assert!((accepted(&c.admit(1.3)).unwrap_or(0.0) - 500.2).abs() < 1e-9);
     }
 

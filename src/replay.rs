@@ -258,7 +258,11 @@ impl Session {
 
     /// Run the ticks due at or before engine time `now` (a live stream's
     /// clock; `--tick-rate` mode).
-    pub fn advance_to<E>(&mut self, now: f64, mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>) -> Result<(), E> {
+    pub fn advance_to<E>(
+        &mut self,
+        now: f64,
+        mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
+    ) -> Result<(), E> {
         self.run_ticks(|next| next <= now, &mut emit)
     }
 

@@ -142,3 +142,16 @@ impl SourceMap {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spans_at_different_places_differ() {
+        let (a, b) = (Span::new(FileId(0), 3, 7), Span::new(FileId(0), 4, 7));
+        assert_ne!(a, b);
+        assert_ne!(a, Span::new(FileId(1), 3, 7));
+        assert_eq!(a, Span::new(FileId(0), 3, 7));
+    }
+}

@@ -397,10 +397,5 @@ fn a_text_trace_for_people() {
         "text",
         "-q",
     ]);
-    assert_eq!(out.stdout.lines().count(), 120);
-    let line = out.stdout.lines().nth(30).unwrap();
-    assert!(
-        line.starts_with("   30 t=3.00") && line.contains("win=SelfPreservation"),
-        "{line}"
-    );
+    assert_snapshot!(out.shown(&[]));
 }

@@ -118,3 +118,47 @@ fn clear_errors_for_a_text_trace_a_missing_folder_and_a_bad_format() {
     let shown: Vec<String> = runs.iter().map(|r| r.shown(&[(dir.path(), "[TMP]")])).collect();
     insta::assert_snapshot!(shown.join("\n"));
 }
+
+/// A five-minute session whose winner changes hundreds of times: the
+/// labels are thinned (at most one per twelfth of the session), the rest
+/// are dots.
+#[test]
+fn winner_labels_are_thinned_on_long_sessions() {
+    let dir = tempdir();
+    let mut frames = String::new();
+    for i in 0..3000 {
+        let t = f64::from(i) / 10.0;
+        // Someone comes and goes every 1.5 s, and sometimes steps too close.
+        let present = (i / 15) % 2 == 0;
+        let distance = if (i / 45) % 3 == 0 { 0.3 } else { 1.5 };
+        frames.push_str(&format!(
+            "{{\"t\":{t},\"human_present\":{present},\"partner\":\"p1\",\"skeleton\":true,\"distance\":{distance},\"looking\":\"forward\"}}\n"
+        ));
+    }
+    let rec = dir.path().join("long.jsonl");
+    std::fs::write(&rec, frames).unwrap();
+    let t = dir.path().join("trace.jsonl");
+    assert_eq!(appraise(&["run", arg(&rec), "-q", "--trace", arg(&t)]).code, Some(0));
+    let changes = std::fs::read_to_string(&t)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["winner"].clone())
+        .collect::<Vec<_>>()
+        .windows(2)
+        .filter(|w| w[0] != w[1])
+        .count();
+    assert!(
+        changes > 100,
+        "only {changes} winner changes: the test sees no crowding"
+    );
+    let svg = dir.path().join("long.svg");
+    assert_eq!(appraise(&["plot", arg(&t), "--out", arg(&svg)]).code, Some(0));
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    let labels = doc.matches("s</text>").filter(|_| true).count();
+    let at_labels = doc.matches(" @").count();
+    assert!(
+        at_labels <= 13,
+        "{at_labels} winner labels drawn for {changes} changes ({labels} texts)"
+    );
+    assert!(at_labels >= 2, "no winner labels at all");
+}

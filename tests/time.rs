@@ -14,7 +14,10 @@ use std::time::Duration;
 use common::{appraise_stdin, arg, tempdir};
 
 fn frames(times: &[f64]) -> String {
-    times.iter().map(|t| format!("{{\"t\":{t},\"human_present\":true}}\n")).collect()
+    times
+        .iter()
+        .map(|t| format!("{{\"t\":{t},\"human_present\":true}}\n"))
+        .collect()
 }
 
 /// The case: one frame stamped in milliseconds, a run of frames
@@ -28,7 +31,10 @@ fn a_clock_mixup_loses_only_the_bad_frames() {
     times.extend([101.2, 101.3]);
     times.push(1e308);
     times.extend([101.4, 101.5]);
-    let out = appraise_stdin(&["run", "-", "--trace", "-", "--trace-format", "text"], frames(&times).as_bytes());
+    let out = appraise_stdin(
+        &["run", "-", "--trace", "-", "--trace-format", "text"],
+        frames(&times).as_bytes(),
+    );
     assert_eq!(out.code, Some(0));
     assert_eq!(out.stdout.lines().count(), times.len() - 4, "{}", out.stderr);
     insta::assert_snapshot!(out.shown(&[]));
@@ -40,11 +46,18 @@ fn three_frames_on_a_new_clock_resynchronise_and_the_trace_marks_it() {
     let out = appraise_stdin(&["run", "-", "--trace", "-"], frames(&times).as_bytes());
     assert_eq!(out.code, Some(0), "{}", out.stderr);
     let lines: Vec<serde_json::Value> = out.stdout.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
-    let t: Vec<f64> = lines.iter().map(|v| (v["t"].as_f64().unwrap() * 1e6).round() / 1e6).collect();
+    let t: Vec<f64> = lines
+        .iter()
+        .map(|v| (v["t"].as_f64().unwrap() * 1e6).round() / 1e6)
+        .collect();
     assert_eq!(t, [500.0, 500.1, 500.2, 500.3, 500.4]);
     let marked: Vec<bool> = lines.iter().map(|v| v.get("resync").is_some()).collect();
     assert_eq!(marked, [false, false, false, true, false]);
-    assert!(out.stderr.contains("line 6: the clock was resynchronised"), "{}", out.stderr);
+    assert!(
+        out.stderr.contains("line 6: the clock was resynchronised"),
+        "{}",
+        out.stderr
+    );
 }
 
 /// An update log replayed at a fixed tick rate: ticks every 0.1 s, values
@@ -64,7 +77,10 @@ fn updates_are_sampled_and_held_at_the_tick_rate() {
     assert_eq!(a.code, Some(0), "{}", a.stderr);
     assert_eq!(a.stdout, b.stdout, "two replays of one log differ");
     let lines: Vec<serde_json::Value> = a.stdout.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
-    let t: Vec<f64> = lines.iter().map(|v| (v["t"].as_f64().unwrap() * 1e6).round() / 1e6).collect();
+    let t: Vec<f64> = lines
+        .iter()
+        .map(|v| (v["t"].as_f64().unwrap() * 1e6).round() / 1e6)
+        .collect();
     let expect: Vec<f64> = (0..=14).map(|i| f64::from(i) / 10.0).collect();
     assert_eq!(t, expect, "one tick every 0.1 s, the last after the last update");
     // The wave arrives at 0.25: seen from the tick at 0.3, held 0.5 s, gone
@@ -81,7 +97,16 @@ fn sigterm_ends_a_live_run_cleanly() {
     let dir = tempdir();
     let trace = dir.path().join("trace.jsonl");
     let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args(["run", "-", "--tick-rate", "20", "--trace", arg(&trace), "--summary", "json"])
+        .args([
+            "run",
+            "-",
+            "--tick-rate",
+            "20",
+            "--trace",
+            arg(&trace),
+            "--summary",
+            "json",
+        ])
         .current_dir(common::root())
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -92,7 +117,10 @@ fn sigterm_ends_a_live_run_cleanly() {
     writeln!(stdin, "{{\"human_present\":true,\"distance\":1.0}}").unwrap();
     // Ticking on the wall clock while the stream stays open.
     std::thread::sleep(Duration::from_millis(600));
-    let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
     assert!(killed.success());
     let out = child.wait_with_output().unwrap();
     drop(stdin);

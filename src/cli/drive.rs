@@ -8,9 +8,9 @@
 //! profile without waiting on a blocking read.
 
 use std::io::{self, BufRead};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::Status;
@@ -179,7 +179,12 @@ impl Driver<'_> {
     /// Ticks due on the wall clock.
     fn idle(&mut self, now: f64) -> Flow {
         if let (Mode::Ticks(_), TimeSource::Wall) = (self.mode, self.time) {
-            let Self { session, sinks, summary, .. } = self;
+            let Self {
+                session,
+                sinks,
+                summary,
+                ..
+            } = self;
             let r = session.advance_to(now, |model, tick, resync| {
                 summary.add(model, tick);
                 write_tick(sinks, model, tick, resync)
@@ -225,7 +230,12 @@ impl Driver<'_> {
                 }
             }
             Mode::Ticks(_) => {
-                let Self { session, sinks, summary, .. } = self;
+                let Self {
+                    session,
+                    sinks,
+                    summary,
+                    ..
+                } = self;
                 let r = session.update(text, now, |model, tick, resync| {
                     summary.add(model, tick);
                     if resync {
@@ -271,7 +281,12 @@ impl Driver<'_> {
     /// The input ended: the last held updates get their tick.
     fn finish(&mut self) -> Status {
         if let Mode::Ticks(_) = self.mode {
-            let Self { session, sinks, summary, .. } = self;
+            let Self {
+                session,
+                sinks,
+                summary,
+                ..
+            } = self;
             let r = session.finish(|model, tick, resync| {
                 summary.add(model, tick);
                 write_tick(sinks, model, tick, resync)

@@ -139,12 +139,18 @@ pub fn run(args: &Args) -> Status {
         );
         return Status::Usage;
     }
-    if let Some(hz) = args.tick_rate.filter(|hz| !(hz.is_finite() && *hz > 0.0 && *hz <= 1000.0)) {
+    if let Some(hz) = args
+        .tick_rate
+        .filter(|hz| !(hz.is_finite() && *hz > 0.0 && *hz <= 1000.0))
+    {
         eprintln!("error: --tick-rate must be a number of ticks per second in (0, 1000], not {hz}");
         return Status::Usage;
     }
     if !(args.max_gap.is_finite() && args.max_gap > 0.0) {
-        eprintln!("error: --max-gap must be a positive number of seconds, not {}", args.max_gap);
+        eprintln!(
+            "error: --max-gap must be a positive number of seconds, not {}",
+            args.max_gap
+        );
         return Status::Usage;
     }
     let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
@@ -186,7 +192,10 @@ pub fn run(args: &Args) -> Status {
                     "reading percept frames from standard input, one JSON object per line (Ctrl-D ends; see `appraise run --help`)"
                 );
             }
-            (Input::Live(drive::spawn_reader(Box::new(BufReader::new(io::stdin())))), true)
+            (
+                Input::Live(drive::spawn_reader(Box::new(BufReader::new(io::stdin())))),
+                true,
+            )
         }
         _ => {
             let reader: Box<dyn BufRead> = Box::new(io::stdin().lock());

@@ -1,8 +1,16 @@
 //! "Did you mean" hints from edit distance.
 
+/// Longest name a suggestion is looked for (or offered).
+const MAX_NAME: usize = 128;
+
 /// The candidate closest to `name`, if it is close enough to be a likely typo.
 pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let limit = (name.chars().count() / 3).max(1);
+    // Names are identifiers; a suggestion for a huge one would cost
+    // len(a) x len(b) cells and help nobody.
+    if name.len() > MAX_NAME {
+        return None;
+    }
     let name = name.to_lowercase();
     // A word written out in full (`boolean` for `bool`) or cut short counts
     // as close too, if the shared part is long enough to mean something.
@@ -16,6 +24,7 @@ pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
     };
     candidates
         .into_iter()
+        .filter(|c| c.len() <= MAX_NAME)
         .map(|c| (edit_distance(&name, &c.to_lowercase()), c))
         .filter(|&(d, c)| d <= limit || abbreviates(&c.to_lowercase()))
         .min_by_key(|&(d, c)| (d, c.len()))

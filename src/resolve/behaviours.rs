@@ -277,7 +277,12 @@ fn entry_slot(
         None => Some(None),
         Some(m) => match order.names.get(m.get_ref()) {
             Some(i) => Some(Some(i)),
-            None if !order.complete || order.defined.get(m.get_ref()).is_some() => None,
+            None if !order.complete
+                || order.broken.entry("motive", m.get_ref())
+                || order.defined.get(m.get_ref()).is_some() =>
+            {
+                None
+            }
             None => {
                 let span = tables::span_of(file, m);
                 cx.report(

@@ -169,7 +169,10 @@ fn all_names<'a>(scope: &'a Scope<'_>) -> impl Iterator<Item = &'a str> {
 /// motive) a motive file that did not.
 fn unknown(cx: &mut Cx<'_>, scope: &Scope<'_>, id: &Ident, what: &str, label: &str) {
     let may_be_motive = what == "name";
-    if scope.tables.broken.entry("channels", &id.name) || (may_be_motive && !scope.order.complete) {
+    let order = scope.order;
+    let lost_motive =
+        !order.complete || order.broken.entry("motive", &id.name) || order.defined.get(&id.name).is_some();
+    if scope.tables.broken.entry("channels", &id.name) || (may_be_motive && lost_motive) {
         return;
     }
     cx.report(

@@ -66,10 +66,11 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a>
         taken: Names::default(),
         complete,
         misspelt: Vec::new(),
+        broken: &parsed.broken,
     };
     let mut hierarchies = parsed.files.iter().flat_map(|(_, f)| &f.hierarchies);
     let Some(first) = hierarchies.next() else {
-        if complete {
+        if complete && !parsed.broken.section("hierarchy") {
             cx.report(Diagnostic::new(Code::Hierarchy, "the profile has no `hierarchy`").help(
                 "add `motives/hierarchy.motive` with `hierarchy { ... }` listing every motive, highest priority first",
             ));
@@ -84,6 +85,25 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a>
             .help("a profile has one `hierarchy`; merge the two blocks into one");
         cx.report(d);
         several = true;
+        // Its names are checked too (on a scratch walk: it places nothing).
+        let mut other = Walk {
+            order: Order {
+                motives: Vec::new(),
+                names: Names::default(),
+                groups: Vec::new(),
+                group_of: Vec::new(),
+                complete,
+                defined: Names::default(),
+                unplaced: Vec::new(),
+                placed: false,
+                broken: parsed.broken.clone(),
+            },
+            taken: Names::default(),
+            complete,
+            misspelt: Vec::new(),
+            broken: &parsed.broken,
+        };
+        other.entries(cx, &again.entries, None, &defined, &decls);
     }
     walk.entries(cx, &first.entries, None, &defined, &decls);
     for m in &decls {
@@ -95,7 +115,7 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a>
         // With two hierarchies, a motive missing from the first may be in
         // the other: only the duplicate is reported. A motive that a
         // misspelt entry was meant to place is that entry's consequence.
-        if !several && !walk.misspelt.contains(&m.name.name) {
+        if !several && !walk.misspelt.contains(&m.name.name) && !parsed.broken.section("hierarchy") {
             cx.report(
                 Diagnostic::new(
                     Code::NotPlaced,
@@ -127,6 +147,8 @@ struct Walk<'a> {
     complete: bool,
     /// Motives that entries naming no motive look like misspellings of.
     misspelt: Vec<String>,
+    /// What of the motive files could not be parsed.
+    broken: &'a Broken,
 }
 
 impl<'a> Walk<'a> {
@@ -154,7 +176,7 @@ impl<'a> Walk<'a> {
                             }
                         }
                     }
-                    None if !self.complete => {}
+                    None if !self.complete || self.broken.entry("motive", &id.name) => {}
                     None => {
                         let meant = crate::diag::suggest::closest(&id.name, defined.iter());
                         self.misspelt.extend(meant.map(str::to_string));

@@ -7,6 +7,7 @@
 //! and names that might have been declared in a file that failed to parse are
 //! not reported as unknown, so one mistake does not cascade.
 
+mod arousal;
 mod behaviours;
 mod channels;
 mod conditions;
@@ -141,7 +142,7 @@ pub fn profile(
         groups: order.groups,
         program,
         holds,
-        space: tables.space?,
+        space: tables.space.filter(|_| tables.space_valid)?,
         arousal: tables.arousal?,
         valence: tables.valence?,
         behaviours: behaviours?,

@@ -45,7 +45,7 @@ pub fn parse(file: FileId, text: &str) -> (Option<ast::MotiveFile>, Vec<Diagnost
         return (None, vec![d], Broken::all());
     }
     let mut work = std::borrow::Cow::Borrowed(text);
-    let mut errors = Vec::new();
+    let mut errors: Vec<Diagnostic> = Vec::new();
     let mut broken = Broken::default();
     for _ in 0..MAX_RECOVERIES {
         let d = match parse_strict(file, &work) {
@@ -56,11 +56,32 @@ pub fn parse(file: FileId, text: &str) -> (Option<ast::MotiveFile>, Vec<Diagnost
             Err(d) => d,
         };
         let at = d.span.map_or(0, |s| s.start as usize);
+        // The same error again: blanking did not reach it; stop here.
+        if errors.last().is_some_and(|e| e.span == d.span) {
+            return (None, errors, Broken::all());
+        }
         errors.push(d);
+        // A file that ends inside a block: close it (positions before the
+        // end stay where they are) and check what it holds.
+        if at >= work.len() {
+            let (open, block) = recover::open_at_end(&work);
+            if open > 0 && open <= limits::MAX_NESTING {
+                broken.push(match block {
+                    Some(name) => vec!["motive".to_string(), name],
+                    None => vec!["hierarchy".to_string()],
+                });
+                let mut closed = work.into_owned();
+                closed.push_str(&"\n}".repeat(open));
+                work = std::borrow::Cow::Owned(closed);
+                continue;
+            }
+        }
         let Some((range, lost)) = recover::region(&work, at) else {
             return (None, errors, Broken::all());
         };
-        broken.push(lost);
+        for path in lost {
+            broken.push(path);
+        }
         work = std::borrow::Cow::Owned(recover::blank(&work, range));
     }
     (None, errors, Broken::all())

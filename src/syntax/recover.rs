@@ -9,16 +9,17 @@
 
 use std::ops::Range;
 
-/// The byte range to blank for an error at `at`, and what is lost: the
-/// path `["motive", NAME]` for a motive's property, the empty path (the
-/// file's names may be incomplete) otherwise.
-pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
-    let starts: Vec<&str> = crate::vocab::line_starts().collect();
+/// The byte range to blank for an error at `at`, and what is lost: a path
+/// `["motive", NAME]` for each motive whose body or header is in it,
+/// `["hierarchy"]` if the hierarchy is.
+pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<Vec<String>>)> {
+    let keys = crate::vocab::PROPERTY_KEYS;
+    let headers = ["motive", "hierarchy"];
     let lines = line_starts(text);
     let line_of = |pos: usize| lines.partition_point(|&s| s <= pos).saturating_sub(1);
     let error_line = line_of(at.min(text.len()));
     let (depth, block) = depth_at(text, lines.get(error_line).copied().unwrap_or(0));
-    let first_word = |i: usize| {
+    let line_text = |i: usize| {
         let start = lines.get(i).copied().unwrap_or(text.len());
         let end = lines.get(i + 1).copied().unwrap_or(text.len());
         text.get(start..end).unwrap_or("").trim_start().to_string()
@@ -29,56 +30,92 @@ pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<String>)> {
                 .is_some_and(|r| !r.starts_with(|c: char| c.is_ascii_alphanumeric() || c == '_'))
         })
     };
-    let (from, lost) = if depth == 0 {
-        (error_line, Vec::new())
-    } else {
-        // Back to the line that starts the property (an error at a closing
-        // brace belongs to the property before it).
-        // An error at the very start of a line that opens a property (or
-        // closes the block) is the previous property cut short.
-        let line_start = lines.get(error_line).copied().unwrap_or(0);
-        let at_first_word = text.get(line_start..at).is_some_and(|s| s.trim().is_empty());
-        let opens = {
-            let line = first_word(error_line);
-            starts_with_word(&line, &starts) || line.starts_with('}')
-        };
-        let mut from = if at_first_word && opens {
-            error_line.saturating_sub(1)
-        } else {
-            error_line
-        };
-        while from > 0 {
-            let line = first_word(from);
-            if starts_with_word(&line, &starts) && !line.starts_with('}') {
-                break;
+    let (from, to) = match (depth, &block) {
+        // Outside a block: up to the next block.
+        (0, _) => {
+            let mut to = error_line + 1;
+            while to < lines.len() && !starts_with_word(&line_text(to), &headers) {
+                to += 1;
             }
-            if line.contains('{') && !starts_with_word(&line, &starts) {
-                // The block's own header: the property starts after it.
-                from += 1;
-                break;
-            }
-            from -= 1;
+            (error_line, to)
         }
-        let lost = match block {
-            Some(name) => vec!["motive".to_string(), name],
-            None => Vec::new(),
-        };
-        (from, lost)
+        // Inside the hierarchy: the line alone (a group is one line).
+        (_, None) => (error_line, error_line + 1),
+        // Inside a motive: the property holding the error.
+        (_, Some(_)) => {
+            // An error at the very start of a line that opens a property (or
+            // closes the block) is the previous property cut short.
+            let line_start = lines.get(error_line).copied().unwrap_or(0);
+            let at_first_word = text.get(line_start..at).is_some_and(|s| s.trim().is_empty());
+            let opens = {
+                let line = line_text(error_line);
+                starts_with_word(&line, &keys) || line.starts_with('}')
+            };
+            let last = if at_first_word && opens {
+                error_line.saturating_sub(1)
+            } else {
+                error_line
+            };
+            let mut from = last;
+            // Back to the key line; never onto the block's header.
+            loop {
+                let line = line_text(from);
+                if starts_with_word(&line, &keys) {
+                    break;
+                }
+                if starts_with_word(&line, &headers) || line.contains('{') || from == 0 {
+                    from += 1;
+                    break;
+                }
+                from -= 1;
+            }
+            let mut to = from.max(last) + 1;
+            while to < lines.len() {
+                let line = line_text(to);
+                if starts_with_word(&line, &keys) || starts_with_word(&line, &headers) || line.starts_with('}') {
+                    break;
+                }
+                to += 1;
+            }
+            (from, to)
+        }
     };
-    let stops: &[&str] = if depth == 0 { &["motive", "hierarchy"] } else { &starts };
-    let mut to = from + 1;
-    while to < lines.len() {
-        let line = first_word(to);
-        if starts_with_word(&line, stops) || (depth > 0 && line.starts_with('}')) {
-            break;
-        }
-        to += 1;
-    }
     let start = lines.get(from).copied()?;
     let end = lines.get(to).copied().unwrap_or(text.len());
     let stretch = text.get(start..end)?;
-    let balance = braces(stretch);
-    (balance == 0 && end > start).then_some((start..end, lost))
+    if braces(stretch) != 0 || end <= start {
+        return None;
+    }
+    let mut lost = Vec::new();
+    match (depth, block) {
+        (0, _) => {
+            // Each block header in the stretch, spelt right or not:
+            // `motive Name {`, `motiv Name {`, `hierarchy {`.
+            for line in stretch.lines() {
+                let words: Vec<&str> = line
+                    .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                    .filter(|w| !w.is_empty())
+                    .collect();
+                match (words.as_slice(), line.contains('{')) {
+                    ([_, name, ..], true) if !headers.contains(name) => {
+                        lost.push(vec!["motive".to_string(), (*name).to_string()])
+                    }
+                    ([_], true) => lost.push(vec!["hierarchy".to_string()]),
+                    _ => {}
+                }
+            }
+        }
+        (_, None) => lost.push(vec!["hierarchy".to_string()]),
+        (_, Some(name)) => lost.push(vec!["motive".to_string(), name]),
+    }
+    Some((start..end, lost))
+}
+
+/// The blocks still open at the end of `text`: how many, and the motive
+/// whose block it is (for a file cut short, recovered by closing them).
+pub fn open_at_end(text: &str) -> (usize, Option<String>) {
+    let (depth, block) = depth_at(text, text.len());
+    (usize::try_from(depth).unwrap_or(0), block)
 }
 
 /// `text` with the bytes of `range` made blanks (line breaks kept, so that
@@ -161,7 +198,7 @@ mod tests {
         let at = text.find("&&").unwrap_or(0);
         let (range, lost) = region(text, at).unwrap_or_default();
         assert_eq!(text.get(range), Some("    triggering x &&\n      y\n"));
-        assert_eq!(lost, ["motive", "A"]);
+        assert_eq!(lost, [["motive", "A"]]);
     }
 
     #[test]
@@ -177,7 +214,24 @@ mod tests {
         let text = "motiv A {\n  max 1\n}\nmotive B {\n}\n";
         let (range, lost) = region(text, 0).unwrap_or_default();
         assert_eq!(text.get(range), Some("motiv A {\n  max 1\n}\n"));
-        assert!(lost.is_empty());
+        assert_eq!(lost, [["motive", "A"]]);
+    }
+
+    #[test]
+    fn an_error_on_the_first_line_of_a_body_keeps_the_header() {
+        let text = "motive A {\n    # note\n    max 1\n}\n";
+        let at = text.find('#').unwrap_or(0);
+        let (range, _) = region(text, at).unwrap_or_default();
+        assert_eq!(text.get(range), Some("    # note\n"));
+    }
+
+    #[test]
+    fn a_broken_hierarchy_line_is_cut_out_alone() {
+        let text = "hierarchy {\n    A\n    G { B, C }\n    D\n}\n";
+        let at = text.find(',').unwrap_or(0);
+        let (range, lost) = region(text, at).unwrap_or_default();
+        assert_eq!(text.get(range), Some("    G { B, C }\n"));
+        assert_eq!(lost, [["hierarchy"]]);
     }
 
     #[test]

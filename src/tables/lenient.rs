@@ -101,6 +101,14 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
             diags.push(diagnostic(file, &e));
             return (None, diags, Broken::all());
         };
+        // A misspelt key with a close match is read as the key it was
+        // meant to be (and reported): what it holds is still checked.
+        if let Some(meant) = meant_key(&e) {
+            if rename_deepest(&mut root, &at, &meant) {
+                diags.push(diagnostic(file, &e));
+                continue;
+            }
+        }
         let Some(removed) = remove_deepest(&mut root, &at) else {
             diags.push(diagnostic(file, &e));
             return (None, diags, Broken::all());
@@ -128,6 +136,49 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
         broken.paths.push(removed.path);
     }
     (None, diags, Broken::all())
+}
+
+/// The key an "unknown field" error's key was probably meant to be.
+fn meant_key(e: &toml::de::Error) -> Option<String> {
+    let message = e.message();
+    if !message.starts_with("unknown field") {
+        return None;
+    }
+    let (_, _, unknown) = split_expected(message);
+    let (name, expected) = unknown?;
+    crate::diag::suggest::closest(&name, expected.iter().map(String::as_str)).map(str::to_string)
+}
+
+/// Rename the key whose span contains `at` to `to`, unless its table has
+/// that key already. Whether it did.
+fn rename_deepest(root: &mut Spanned<DeValue<'_>>, at: &std::ops::Range<usize>, to: &str) -> bool {
+    let mut best: Option<(usize, Vec<Step>)> = None;
+    find(root, at, &mut Vec::new(), &mut best);
+    let Some((_, steps)) = best else { return false };
+    let Some((Step::Key(key), init)) = steps.split_last() else {
+        return false;
+    };
+    let mut parent = &mut *root;
+    for step in init {
+        let next = match (parent.get_mut(), step) {
+            (DeValue::Table(t), Step::Key(k)) => t.get_mut(k.as_str()),
+            (DeValue::Array(a), Step::Index(i)) => a.get_mut(*i),
+            _ => None,
+        };
+        let Some(next) = next else { return false };
+        parent = next;
+    }
+    let DeValue::Table(t) = parent.get_mut() else {
+        return false;
+    };
+    if t.contains_key(to) {
+        return false;
+    }
+    let Some((k, v)) = t.remove_entry(key.as_str()) else {
+        return false;
+    };
+    t.insert(Spanned::new(k.span(), std::borrow::Cow::Owned(to.to_string())), v);
+    true
 }
 
 /// What [`remove_deepest`] took out.
