@@ -42,6 +42,8 @@ pub mod plot;
 pub mod profile;
 pub mod replay;
 pub mod resolve;
+#[cfg(feature = "ros2")]
+pub mod ros;
 pub mod scenario;
 pub mod source;
 pub mod syntax;

@@ -240,10 +240,7 @@ impl Session {
         };
         // Ticks strictly before the update see the percepts before it.
         self.run_ticks(|next| next < t, &mut emit)?;
-        if self.held.next_tick.is_none() {
-            self.held.next_tick = Some(t);
-            self.held.start = t;
-        }
+        self.start_if_first(t);
         for (i, slot) in self.held.update.slots.iter().enumerate() {
             if self.decoder.set_in_last(ChannelId(i as u16)) {
                 if let (Some(h), Some(u)) = (self.held.frame.slots.get_mut(i), self.held.updated.get_mut(i)) {
@@ -254,6 +251,36 @@ impl Session {
         }
         self.held.pending = true;
         Ok(Ok(Applied::Merged))
+    }
+
+    /// Merge values that did not come as a line (a ROS message turned into
+    /// channel values) at engine time `now`, after the ticks due before it.
+    pub fn update_values<E>(
+        &mut self,
+        values: &[(ChannelId, Slot)],
+        now: f64,
+        mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
+    ) -> Result<(), E> {
+        self.run_ticks(|next| next < now, &mut emit)?;
+        self.start_if_first(now);
+        for &(c, slot) in values {
+            if let (Some(h), Some(u)) = (
+                self.held.frame.slots.get_mut(c.index()),
+                self.held.updated.get_mut(c.index()),
+            ) {
+                *h = slot;
+                *u = now;
+            }
+        }
+        self.held.pending = true;
+        Ok(())
+    }
+
+    fn start_if_first(&mut self, t: f64) {
+        if self.held.next_tick.is_none() {
+            self.held.next_tick = Some(t);
+            self.held.start = t;
+        }
     }
 
     /// Run the ticks due at or before engine time `now` (a live stream's

@@ -6,6 +6,8 @@ mod check;
 mod classify;
 mod drive;
 mod plot;
+#[cfg(feature = "ros2")]
+mod ros;
 mod run;
 mod summary;
 mod test;
@@ -58,6 +60,13 @@ enum Command {
     /// Measure engine throughput: many agents, one shared profile.
     #[command(after_help = "Exit status: 0 measured, 1 a profile with errors, 2 a usage error.")]
     Bench(bench::Args),
+    /// Run as a ROS 2 node beside a robot (rmw_zenoh): REP-155 percepts in,
+    /// expression, actions and trace out.
+    #[cfg(feature = "ros2")]
+    #[command(
+        after_help = "Exit status: 0 the run ended (a signal, or --duration), 1 a profile or mapping with errors, 2 a usage error or a session that cannot be opened."
+    )]
+    Ros(ros::Args),
     /// Classify a point of the circumplex: emotion, angle, radius, blend.
     #[command(
         allow_negative_numbers = true,
@@ -93,6 +102,8 @@ pub fn main() -> ExitCode {
         Command::Test(args) => test::run(&args),
         Command::Plot(args) => plot::run(&args),
         Command::Bench(args) => bench::run(&args),
+        #[cfg(feature = "ros2")]
+        Command::Ros(args) => ros::run(&args),
     };
     status.into()
 }

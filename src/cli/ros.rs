@@ -1,0 +1,290 @@
+//! `appraise ros`: the engine as a ROS 2 node, beside a robot whose nodes
+//! run rmw_zenoh (or behind zenoh-bridge-ros2dds). REP-155 percepts in,
+//! the robot's expression, its BML actions and the trace out; the tick
+//! loop runs here, on the wall clock, with the live time model of `run`.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant, SystemTime};
+
+use super::summary::Summary;
+use super::watch::Watch;
+use super::{ProfileArg, Status, load_model};
+use crate::diag::render;
+use crate::model::Model;
+use crate::output::{report, trace, xml};
+use crate::profile::Origin;
+use crate::replay::Session;
+use crate::ros::keys::Scheme;
+use crate::ros::map::{self, Map};
+use crate::ros::msgs::{Expression, Header, Time};
+use crate::ros::node::{Node, NodeConfig};
+use crate::ros::people::{Event, People};
+use crate::source::SourceMap;
+
+/// Arguments of `ros`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    profile: ProfileArg,
+    /// The mapping from REP-155 topics to the profile's channels (default:
+    /// the shipped `ros/map.toml`).
+    #[arg(long, value_name = "FILE")]
+    map: Option<PathBuf>,
+    /// A zenoh endpoint to connect to (repeatable; default rmw_zenohd's
+    /// `tcp/127.0.0.1:7447`).
+    #[arg(long, value_name = "ENDPOINT")]
+    connect: Vec<String>,
+    /// A zenoh endpoint to listen on (repeatable; none by default).
+    #[arg(long, value_name = "ENDPOINT")]
+    listen: Vec<String>,
+    /// Find peers by multicast scouting (off by default, as in rmw_zenoh).
+    #[arg(long)]
+    scouting: bool,
+    /// ROS domain id (default: `ROS_DOMAIN_ID`, else 0).
+    #[arg(long, value_name = "N")]
+    domain: Option<u32>,
+    /// Node namespace.
+    #[arg(long, default_value = "/", value_name = "NS")]
+    namespace: String,
+    /// Node name.
+    #[arg(long, default_value = "appraise", value_name = "NAME")]
+    name: String,
+    /// Peers run ROS 2 Humble's rmw_zenoh (no type hashes in keys).
+    #[arg(long, conflicts_with = "bridge")]
+    humble: bool,
+    /// Peers are DDS nodes behind zenoh-bridge-ros2dds (keys are the topic
+    /// names; no attachments).
+    #[arg(long)]
+    bridge: bool,
+    /// Ticks per second.
+    #[arg(long, default_value_t = 10.0, value_name = "HZ")]
+    tick_rate: f64,
+    /// Also write the trace (JSON Lines) to FILE.
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
+    /// Seed of the behaviour choice.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Reload the profile when it changes (as `run --watch`).
+    #[arg(long)]
+    watch: bool,
+    /// End after this many seconds (default: run until SIGINT/SIGTERM).
+    #[arg(long, value_name = "SECONDS")]
+    duration: Option<f64>,
+    /// No end-of-run summary on stderr.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// Run `ros`.
+pub fn run(args: &Args) -> Status {
+    if !(args.tick_rate.is_finite() && args.tick_rate > 0.0 && args.tick_rate <= 1000.0) {
+        eprintln!(
+            "error: --tick-rate must be a number of ticks per second in (0, 1000], not {}",
+            args.tick_rate
+        );
+        return Status::Usage;
+    }
+    let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
+        Ok(l) => l,
+        Err(s) => return s,
+    };
+    let Some(map) = load_map(args.map.as_ref(), &model) else {
+        return Status::Failure;
+    };
+    let watch = match (&loaded.origin, args.watch) {
+        (Origin::Dir(dir), true) => match Watch::start(dir) {
+            Ok(w) => Some(w),
+            Err(e) => {
+                eprintln!("error: cannot watch `{}`: {e}", dir.display());
+                return Status::Usage;
+            }
+        },
+        (Origin::Embedded, true) => {
+            eprintln!("error: --watch needs a profile directory (--profile DIR, or run inside one)");
+            return Status::Usage;
+        }
+        (_, false) => None,
+    };
+    let scheme = match (args.humble, args.bridge) {
+        (true, _) => Scheme::Humble,
+        (_, true) => Scheme::Bridge,
+        _ => Scheme::RmwZenoh,
+    };
+    let domain = args
+        .domain
+        .or_else(|| std::env::var("ROS_DOMAIN_ID").ok().and_then(|d| d.parse().ok()))
+        .unwrap_or(0);
+    let connect = if args.connect.is_empty() && args.listen.is_empty() {
+        vec!["tcp/127.0.0.1:7447".to_string()]
+    } else {
+        args.connect.clone()
+    };
+    let config = NodeConfig {
+        domain,
+        namespace: args.namespace.clone(),
+        name: args.name.clone(),
+        scheme,
+        connect,
+        listen: args.listen.clone(),
+        scouting: args.scouting,
+    };
+    let mut node = match Node::open(&config, &map) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("error: cannot open the zenoh session: {e}");
+            return Status::Usage;
+        }
+    };
+    eprintln!("ros: node `{}` in domain {domain}, zenoh id {}", args.name, node.zid());
+    let mut trace_file = match &args.trace {
+        Some(p) => match std::fs::File::create(p) {
+            Ok(f) => Some(std::io::BufWriter::new(f)),
+            Err(e) => {
+                eprintln!("error: cannot create `{}`: {e}", p.display());
+                return Status::Usage;
+            }
+        },
+        None => None,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let mut people = People::new(map.clone(), Arc::clone(&model));
+    let mut session = Session::new(&model, args.tick_rate, args.seed);
+    session.start_ticks(0.0);
+    let mut summary = Summary::new(&model);
+    let mut out = Outputs {
+        node: &mut node,
+        trace: trace_file.as_mut(),
+        buf: Vec::new(),
+        problems: 0,
+    };
+    let start = Instant::now();
+    let period = Duration::from_secs_f64(1.0 / args.tick_rate);
+    let status = loop {
+        if stop.load(Ordering::Relaxed) {
+            eprintln!("stopped by a signal: ending the run");
+            break Status::Ok;
+        }
+        let now = start.elapsed().as_secs_f64();
+        if args.duration.is_some_and(|d| now >= d) {
+            break Status::Ok;
+        }
+        if let Some(reloaded) = watch.as_ref().and_then(Watch::latest) {
+            if load_map(args.map.as_ref(), &reloaded).is_some() {
+                session.swap_model(Arc::clone(&reloaded));
+                people.rebind(reloaded);
+                summary.rebind(session.model());
+                summary.reloads += 1;
+                eprintln!("profile reloaded");
+            }
+        }
+        let (events, problems) = out.node.poll();
+        for p in problems {
+            out.problems += 1;
+            eprintln!("ros: {p}");
+        }
+        for event in events {
+            let follows = matches!(event, Event::Persons(_) | Event::Faces(_) | Event::Bodies(_));
+            let values = people.apply(event);
+            if follows {
+                if let Err(e) = out.node.follow(&people) {
+                    eprintln!("ros: {e}");
+                }
+            }
+            let r = session.update_values(&values, now, |m, t, _| out.tick(m, t, &mut summary, &map));
+            if let Err(e) = r {
+                eprintln!("error: {e}");
+            }
+        }
+        if let Err(e) = session.advance_to(now, |m, t, _| out.tick(m, t, &mut summary, &map)) {
+            eprintln!("error: {e}");
+        }
+        let next = session.next_tick().map_or(period, |n| {
+            Duration::from_secs_f64((n - start.elapsed().as_secs_f64()).max(0.0))
+        });
+        std::thread::sleep(next.min(Duration::from_millis(5)));
+    };
+    if let Some(t) = trace_file.as_mut() {
+        let _ = std::io::Write::flush(t);
+    }
+    if !args.quiet {
+        eprint!("{}", summary.render());
+        if summary.ticks > 0 {
+            eprintln!("{}", report::run_summary(&summary.report()));
+        }
+    }
+    status
+}
+
+/// Read and check the mapping; print its problems.
+fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
+    let (name, text) = match path {
+        Some(p) => match std::fs::read_to_string(p) {
+            Ok(t) => (p.display().to_string(), t),
+            Err(e) => {
+                eprintln!("error: cannot read `{}`: {e}", p.display());
+                return None;
+            }
+        },
+        None => ("ros/map.toml (built in)".to_string(), map::DEFAULT.to_string()),
+    };
+    let mut sources = SourceMap::default();
+    let (map, diags) = map::load(&name, &text, model, &mut sources);
+    for d in &diags {
+        eprintln!("{}", render::human(d, &sources));
+    }
+    map
+}
+
+/// Where each tick goes.
+struct Outputs<'a> {
+    node: &'a mut Node,
+    trace: Option<&'a mut std::io::BufWriter<std::fs::File>>,
+    buf: Vec<u8>,
+    problems: u64,
+}
+
+impl Outputs<'_> {
+    fn tick(&mut self, model: &Model, t: &crate::engine::Tick, summary: &mut Summary, map: &Map) -> Result<(), String> {
+        summary.add(model, t);
+        let now_ns = SystemTime::now()
+            .duration_since(SystemTime::UNIX_EPOCH)
+            .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
+        let id = t.action.as_ref().map(xml::action_id);
+        if let Some(action) = &t.action {
+            self.buf.clear();
+            xml::write_action(&mut self.buf, model, t, action, xml::Dialect::Bml, false).map_err(|e| e.to_string())?;
+            let doc = String::from_utf8_lossy(&self.buf).trim_end().to_string();
+            self.node.publish_action(&doc, now_ns)?;
+        }
+        self.buf.clear();
+        trace::write_line(&mut self.buf, model, t, id.as_deref(), false).map_err(|e| e.to_string())?;
+        if let Some(w) = self.trace.as_mut() {
+            std::io::Write::write_all(w, &self.buf).map_err(|e| e.to_string())?;
+        }
+        let line = String::from_utf8_lossy(&self.buf).trim_end().to_string();
+        self.node.publish_trace(&line, now_ns)?;
+        let word = model.space.name(t.emotion.emotion);
+        let expression = Expression {
+            header: Header {
+                stamp: Time::from_secs(now_ns as f64 / 1e9),
+                frame_id: String::new(),
+            },
+            expression: map
+                .expressions_out
+                .get(word)
+                .cloned()
+                .unwrap_or_else(|| "neutral".to_string()),
+            valence: t.valence as f32,
+            arousal: t.arousal as f32,
+            confidence: t.emotion.radius.min(1.0) as f32,
+        };
+        self.node.publish_expression(&expression, now_ns)
+    }
+}

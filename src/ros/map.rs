@@ -1,0 +1,519 @@
+//! The mapping from REP-155 topics and message values to the profile's
+//! channels and symbols, and from emotion words to hri_msgs expressions: a
+//! TOML file (`ros/map.toml` is the shipped default), read like the
+//! profile's tables and checked against the profile, with positioned
+//! diagnostics.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+use crate::diag::{Code, Diagnostic};
+use crate::model::{ChannelKind, Model};
+use crate::source::{FileId, SourceFile, SourceMap};
+use crate::tables::{self, Spanned};
+
+/// The shipped default mapping.
+pub const DEFAULT: &str = include_str!("../../ros/map.toml");
+
+/// Spanned text.
+type Text = Spanned<String>;
+/// Value name -> symbol.
+type Symbols = BTreeMap<Spanned<String>, Text>;
+
+/// The file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapFile {
+    /// `[persons]`.
+    pub persons: Persons,
+    /// `[faces]`.
+    pub faces: Faces,
+    /// `[bodies]`.
+    pub bodies: Bodies,
+    /// `[engagement]`.
+    pub engagement: Engagement,
+    /// `[tf]`.
+    pub tf: Tf,
+    /// `[intents]`.
+    pub intents: Intents,
+    /// `[output]`.
+    pub output: Output,
+}
+
+/// `[persons]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Persons {
+    /// The tracked persons' topic.
+    pub tracked: Text,
+    /// Bool channel: someone is tracked.
+    pub present: Text,
+    /// Id channel: the partner.
+    pub partner: Text,
+    /// Who the partner is.
+    pub policy: Spanned<Policy>,
+}
+
+/// Who the partner is among the tracked persons.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Policy {
+    /// The engaged one, else the nearest, else the first tracked.
+    EngagedThenNearest,
+    /// The nearest, else the first tracked.
+    Nearest,
+    /// The first tracked.
+    First,
+}
+
+/// `[faces]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Faces {
+    /// Tracked faces' topic.
+    pub tracked: Text,
+    /// Bool channel: a face is tracked.
+    pub present: Text,
+    /// Per-face expression topic, `{id}` for the face id.
+    pub expression: Text,
+    /// Symbol channel of the expression.
+    pub channel: Text,
+    /// Expression -> symbol.
+    pub symbols: Symbols,
+}
+
+/// `[bodies]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bodies {
+    /// Tracked bodies' topic.
+    pub tracked: Text,
+    /// Bool channel: a body is tracked.
+    pub present: Text,
+    /// Per-body gesture topic.
+    pub gesture: Text,
+    /// Symbol channel of the gesture.
+    pub gesture_channel: Text,
+    /// Per-body posture topic.
+    pub posture: Text,
+    /// Symbol channel of the posture.
+    pub posture_channel: Text,
+    /// Gesture constant -> symbol.
+    pub gestures: Symbols,
+    /// Posture constant -> symbol.
+    pub postures: Symbols,
+}
+
+/// `[engagement]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Engagement {
+    /// Per-person engagement topic.
+    pub topic: Text,
+    /// Symbol channel.
+    pub channel: Text,
+    /// Level constant -> symbol.
+    pub levels: Symbols,
+}
+
+/// `[tf]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tf {
+    /// TF topics.
+    pub topics: Vec<Text>,
+    /// The robot's frame.
+    pub base_frame: Text,
+    /// A person's frame, `{id}` for the person id.
+    pub person_frame: Text,
+    /// Number channel of the distance in metres.
+    pub channel: Text,
+}
+
+/// `[intents]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Intents {
+    /// The intents' topic.
+    pub topic: Text,
+    /// Symbol channel.
+    pub channel: Text,
+    /// Intent -> symbol.
+    pub symbols: Symbols,
+}
+
+/// `[output]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// hri_msgs/Expression topic.
+    pub expression: Text,
+    /// BML documents (std_msgs/String).
+    pub actions: Text,
+    /// Trace lines (std_msgs/String).
+    pub trace: Text,
+    /// Emotion word -> Expression constant.
+    pub expressions: Symbols,
+}
+
+/// The values of the messages' constants.
+pub const EXPRESSIONS: [&str; 25] = [
+    "neutral",
+    "angry",
+    "sad",
+    "happy",
+    "surprised",
+    "disgusted",
+    "scared",
+    "pleading",
+    "vulnerable",
+    "despaired",
+    "guilty",
+    "disappointed",
+    "embarrassed",
+    "horrified",
+    "skeptical",
+    "annoyed",
+    "furious",
+    "suspicious",
+    "rejected",
+    "bored",
+    "tired",
+    "asleep",
+    "confused",
+    "amazed",
+    "excited",
+];
+/// hri_msgs/Gesture's constants.
+pub const GESTURES: [(&str, u8); 7] = [
+    ("OTHER", 0),
+    ("HANDS_ON_FACE", 1),
+    ("ARMS_CROSSED", 2),
+    ("LEFT_HAND_RAISED", 3),
+    ("RIGHT_HAND_RAISED", 4),
+    ("BOTH_HANDS_RAISED", 5),
+    ("WAVING", 6),
+];
+/// hri_msgs/BodyPosture's constants.
+pub const POSTURES: [(&str, u8); 5] = [
+    ("OTHER", 0),
+    ("STANDING", 1),
+    ("SITTING", 2),
+    ("CROUCHING", 3),
+    ("LAYING", 4),
+];
+/// hri_msgs/EngagementLevel's constants.
+pub const LEVELS: [(&str, u8); 5] = [
+    ("UNKNOWN", 0),
+    ("DISENGAGED", 1),
+    ("ENGAGING", 2),
+    ("ENGAGED", 3),
+    ("DISENGAGING", 4),
+];
+
+/// A checked mapping: topics, channel names and value tables.
+#[derive(Debug, Clone, Default)]
+pub struct Map {
+    /// Topic of tracked persons, faces, bodies.
+    pub persons_tracked: String,
+    /// Channel names: present, partner.
+    pub person_present: String,
+    /// Id channel.
+    pub partner: String,
+    /// Partner policy.
+    pub policy: Option<Policy>,
+    /// Faces.
+    pub faces_tracked: String,
+    /// Bool channel.
+    pub face_present: String,
+    /// Topic pattern.
+    pub expression_topic: String,
+    /// Channel.
+    pub expression_channel: String,
+    /// Expression -> symbol.
+    pub expression_symbols: BTreeMap<String, String>,
+    /// Bodies.
+    pub bodies_tracked: String,
+    /// Bool channel.
+    pub body_present: String,
+    /// Topic pattern.
+    pub gesture_topic: String,
+    /// Channel.
+    pub gesture_channel: String,
+    /// Constant -> symbol.
+    pub gesture_symbols: BTreeMap<u8, String>,
+    /// Topic pattern.
+    pub posture_topic: String,
+    /// Channel.
+    pub posture_channel: String,
+    /// Constant -> symbol.
+    pub posture_symbols: BTreeMap<u8, String>,
+    /// Topic pattern.
+    pub engagement_topic: String,
+    /// Channel.
+    pub engagement_channel: String,
+    /// Level -> symbol.
+    pub engagement_symbols: BTreeMap<u8, String>,
+    /// TF topics.
+    pub tf_topics: Vec<String>,
+    /// Robot frame.
+    pub base_frame: String,
+    /// Person frame pattern.
+    pub person_frame: String,
+    /// Distance channel.
+    pub distance_channel: String,
+    /// Intents.
+    pub intents_topic: String,
+    /// Channel.
+    pub intents_channel: String,
+    /// Intent -> symbol.
+    pub intent_symbols: BTreeMap<String, String>,
+    /// Outputs.
+    pub expression_out: String,
+    /// Topic.
+    pub actions_out: String,
+    /// Topic.
+    pub trace_out: String,
+    /// Emotion word -> Expression constant.
+    pub expressions_out: BTreeMap<String, String>,
+}
+
+/// Read and check a mapping against a profile. `path` names it in
+/// diagnostics; the map and every problem (none: it is clean).
+pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (Option<Map>, Vec<Diagnostic>) {
+    let file = sources.add(SourceFile::new(path, text));
+    let text = sources.get(file).map_or("", |f| f.text.as_str());
+    let (parsed, mut diags, _) = tables::read::<MapFile>(file, text);
+    let Some(f) = parsed else { return (None, diags) };
+    let mut cx = Check {
+        file,
+        model,
+        diags: &mut diags,
+    };
+    let symbols = |cx: &mut Check<'_>, channel: &Text, table: &Symbols, keys: &dyn Fn(&str) -> bool| {
+        let mut out = BTreeMap::new();
+        for (k, v) in table {
+            if !keys(k.get_ref()) {
+                cx.report(
+                    Diagnostic::new(
+                        Code::UnknownName,
+                        format!("`{}` is not a value of the message", k.get_ref()),
+                    )
+                    .at(tables::span_of(cx.file, k)),
+                );
+            }
+            cx.symbol(channel, v);
+            out.insert(k.get_ref().clone(), v.get_ref().clone());
+        }
+        out
+    };
+    cx.channel(&f.persons.present, |k| *k == ChannelKind::Bool, "a bool");
+    cx.channel(&f.persons.partner, |k| *k == ChannelKind::Id, "an id");
+    cx.channel(&f.faces.present, |k| *k == ChannelKind::Bool, "a bool");
+    cx.channel(&f.bodies.present, |k| *k == ChannelKind::Bool, "a bool");
+    cx.channel(&f.tf.channel, |k| matches!(k, ChannelKind::Number { .. }), "a number");
+    let constant = |list: &'static [(&'static str, u8)]| move |k: &str| list.iter().any(|(n, _)| *n == k);
+    let by_value = |list: &[(&str, u8)], table: BTreeMap<String, String>| -> BTreeMap<u8, String> {
+        table
+            .into_iter()
+            .filter_map(|(k, v)| list.iter().find(|(n, _)| *n == k).map(|(_, x)| (*x, v)))
+            .collect()
+    };
+    let expression_symbols = symbols(&mut cx, &f.faces.channel, &f.faces.symbols, &|k| {
+        EXPRESSIONS.contains(&k)
+    });
+    let gestures = symbols(
+        &mut cx,
+        &f.bodies.gesture_channel,
+        &f.bodies.gestures,
+        &constant(&GESTURES),
+    );
+    let postures = symbols(
+        &mut cx,
+        &f.bodies.posture_channel,
+        &f.bodies.postures,
+        &constant(&POSTURES),
+    );
+    let levels = symbols(&mut cx, &f.engagement.channel, &f.engagement.levels, &constant(&LEVELS));
+    let intents = symbols(&mut cx, &f.intents.channel, &f.intents.symbols, &|_| true);
+    let mut expressions_out = BTreeMap::new();
+    for (word, e) in &f.output.expressions {
+        if model.space.id(word.get_ref()).is_none() {
+            let span = tables::span_of(file, word);
+            cx.report(
+                Diagnostic::new(Code::UnknownName, format!("unknown emotion `{}`", word.get_ref()))
+                    .at(span)
+                    .did_you_mean(span, word.get_ref(), model.space.names()),
+            );
+        }
+        if !EXPRESSIONS.contains(&e.get_ref().as_str()) {
+            let span = tables::span_of(file, e);
+            cx.report(
+                Diagnostic::new(
+                    Code::UnknownName,
+                    format!("`{}` is not an hri_msgs/Expression constant", e.get_ref()),
+                )
+                .at(span)
+                .did_you_mean(span, e.get_ref(), EXPRESSIONS),
+            );
+        }
+        expressions_out.insert(word.get_ref().clone(), e.get_ref().clone());
+    }
+    let s = |t: &Text| t.get_ref().clone();
+    let map = Map {
+        persons_tracked: s(&f.persons.tracked),
+        person_present: s(&f.persons.present),
+        partner: s(&f.persons.partner),
+        policy: Some(*f.persons.policy.get_ref()),
+        faces_tracked: s(&f.faces.tracked),
+        face_present: s(&f.faces.present),
+        expression_topic: s(&f.faces.expression),
+        expression_channel: s(&f.faces.channel),
+        expression_symbols,
+        bodies_tracked: s(&f.bodies.tracked),
+        body_present: s(&f.bodies.present),
+        gesture_topic: s(&f.bodies.gesture),
+        gesture_channel: s(&f.bodies.gesture_channel),
+        gesture_symbols: by_value(&GESTURES, gestures),
+        posture_topic: s(&f.bodies.posture),
+        posture_channel: s(&f.bodies.posture_channel),
+        posture_symbols: by_value(&POSTURES, postures),
+        engagement_topic: s(&f.engagement.topic),
+        engagement_channel: s(&f.engagement.channel),
+        engagement_symbols: by_value(&LEVELS, levels),
+        tf_topics: f.tf.topics.iter().map(s).collect(),
+        base_frame: s(&f.tf.base_frame),
+        person_frame: s(&f.tf.person_frame),
+        distance_channel: s(&f.tf.channel),
+        intents_topic: s(&f.intents.topic),
+        intents_channel: s(&f.intents.channel),
+        intent_symbols: intents,
+        expression_out: s(&f.output.expression),
+        actions_out: s(&f.output.actions),
+        trace_out: s(&f.output.trace),
+        expressions_out,
+    };
+    let clean = !diags.iter().any(Diagnostic::is_error);
+    (clean.then_some(map), diags)
+}
+
+/// Checking names against the profile.
+struct Check<'a> {
+    file: FileId,
+    model: &'a Model,
+    diags: &'a mut Vec<Diagnostic>,
+}
+
+impl Check<'_> {
+    fn report(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    /// A channel of the profile of the wanted kind.
+    fn channel(&mut self, name: &Text, ok: impl Fn(&ChannelKind) -> bool, wanted: &str) {
+        let span = tables::span_of(self.file, name);
+        match self
+            .model
+            .channel_by_name(name.get_ref())
+            .and_then(|c| self.model.channel(c))
+        {
+            Some(c) if ok(&c.kind) => {}
+            Some(c) => self.report(
+                Diagnostic::new(
+                    Code::TypeMismatch,
+                    format!(
+                        "channel `{}` is {}, not {wanted} channel",
+                        name.get_ref(),
+                        c.kind.type_name()
+                    ),
+                )
+                .at(span),
+            ),
+            None => self.report(
+                Diagnostic::new(Code::UnknownName, format!("unknown channel `{}`", name.get_ref()))
+                    .at(span)
+                    .label("not a channel of the profile")
+                    .did_you_mean(
+                        span,
+                        name.get_ref(),
+                        self.model.channels.iter().map(|c| c.name.as_str()),
+                    ),
+            ),
+        }
+    }
+
+    /// A symbol of a symbol channel.
+    fn symbol(&mut self, channel: &Text, symbol: &Text) {
+        let Some(c) = self
+            .model
+            .channel_by_name(channel.get_ref())
+            .and_then(|c| self.model.channel(c))
+        else {
+            self.channel(channel, |_| true, "a symbol");
+            return;
+        };
+        let ChannelKind::Symbol(values) = &c.kind else {
+            self.channel(channel, |k| matches!(k, ChannelKind::Symbol(_)), "a symbol");
+            return;
+        };
+        if !values.iter().any(|v| v == symbol.get_ref()) {
+            let span = tables::span_of(self.file, symbol);
+            self.report(
+                Diagnostic::new(
+                    Code::UnknownName,
+                    format!("unknown symbol `{}` for channel `{}`", symbol.get_ref(), c.name),
+                )
+                .at(span)
+                .did_you_mean(span, symbol.get_ref(), values.iter().map(String::as_str))
+                .or_help(format!("`{}` takes {}", c.name, values.join(", "))),
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::{self, ProfileSource};
+
+    #[allow(clippy::expect_used)] // tests may panic
+    fn model() -> std::sync::Arc<Model> {
+        profile::load(ProfileSource::embedded())
+            .model
+            .expect("the default profile is clean")
+    }
+
+    #[test]
+    fn the_shipped_mapping_fits_the_default_profile() {
+        let mut sources = SourceMap::default();
+        let (map, diags) = load("ros/map.toml", DEFAULT, &model(), &mut sources);
+        assert!(diags.is_empty(), "{diags:?}");
+        let map = map.unwrap_or_default();
+        assert_eq!(map.gesture_symbols.get(&6).map(String::as_str), Some("wave_one_hand"));
+        assert_eq!(map.engagement_symbols.get(&3).map(String::as_str), Some("forward"));
+        assert_eq!(map.expressions_out.len(), 29);
+    }
+
+    #[test]
+    fn a_bad_mapping_gets_positioned_diagnostics() {
+        let text = DEFAULT
+            .replace("channel = \"looking\"", "channel = \"lookin\"")
+            .replace("WAVING = \"wave_one_hand\"", "WAVING = \"wave_one_hnd\"")
+            .replace("sleepy = \"asleep\"", "sleepy = \"asleeep\"");
+        let mut sources = SourceMap::default();
+        let (map, diags) = load("map.toml", &text, &model(), &mut sources);
+        assert!(map.is_none());
+        let shown: Vec<String> = diags.iter().map(|d| crate::diag::render::human(d, &sources)).collect();
+        let all = shown.join("\n");
+        for want in [
+            "unknown channel `lookin`",
+            "did you mean `looking`?",
+            "unknown symbol `wave_one_hnd`",
+            "`asleeep` is not an hri_msgs/Expression constant",
+            "map.toml:",
+        ] {
+            assert!(all.contains(want), "{want} missing in:\n{all}");
+        }
+    }
+}

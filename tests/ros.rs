@@ -1,0 +1,133 @@
+//! `appraise ros` against an independent implementation: a ROS 2 node as
+//! rmw_zenoh would be, written with the Python eclipse-zenoh wheel and
+//! pycdr2 (`tests/ros/peer.py`; `.ci/run` installs both). On loopback only:
+//! appraise listens, the peer connects, no router.
+
+#![cfg(feature = "ros2")]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
+
+mod common;
+
+use std::process::{Command, Stdio};
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+fn peer(endpoint: &str, scenario: &str) -> serde_json::Value {
+    let out = Command::new("python3")
+        .args([
+            concat!(env!("CARGO_MANIFEST_DIR"), "/tests/ros/peer.py"),
+            endpoint,
+            scenario,
+        ])
+        .output()
+        .expect("python3 runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "the peer failed (it needs `pip install eclipse-zenoh==1.10.2 pycdr2`):\n{stderr}"
+    );
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}\n{stderr}", String::from_utf8_lossy(&out.stdout)))
+}
+
+/// A person appears, engaged, waves, comes too close and leaves; then the
+/// peer goes away, and another comes: appraise hears both, publishes valid
+/// keys, attachments, CDR and liveliness throughout.
+#[test]
+fn a_rep155_encounter_through_an_independent_zenoh_peer() {
+    let dir = common::tempdir();
+    let trace = dir.path().join("trace.jsonl");
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let mut appraise = Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args([
+            "ros",
+            "--listen",
+            &endpoint,
+            "--duration",
+            "22",
+            "--trace",
+            common::arg(&trace),
+        ])
+        .current_dir(common::root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let first = peer(&endpoint, "encounter");
+    assert_eq!(first["problems"], serde_json::json!([]), "{first:#}");
+
+    // Liveliness: the node, its three publishers and its subscriptions, as
+    // `ros2 node list` / `ros2 topic list` read them.
+    let tokens: Vec<String> = first["tokens"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap().to_string())
+        .collect();
+    let has = |part: &str| tokens.iter().any(|t| t.contains(part));
+    assert!(has("/NN/%/%/appraise"), "{tokens:#?}");
+    let expression_hash = first["hashes"]["hri_msgs/msg/Expression"].as_str().unwrap();
+    let string_hash = first["hashes"]["std_msgs/msg/String"].as_str().unwrap();
+    assert!(has(&format!(
+        "/MP/%/%/appraise/%robot_face%expression/hri_msgs::msg::dds_::Expression_/{expression_hash}/"
+    )));
+    assert!(has(&format!(
+        "/MP/%/%/appraise/%appraise%actions/std_msgs::msg::dds_::String_/{string_hash}/"
+    )));
+    assert!(has(
+        "/MS/%/%/appraise/%humans%persons%tracked/hri_msgs::msg::dds_::IdsList_/RIHS01_"
+    ));
+    assert!(has("/MS/%/%/appraise/%tf/tf2_msgs::msg::dds_::TFMessage_/RIHS01_"));
+    // Per-id subscriptions are dropped once the ids leave `tracked`.
+    assert!(!has("%humans%bodies%b1%gesture"), "{tokens:#?}");
+
+    // What the robot did: greeted and engaged the person, protected itself
+    // when they came too close; actions as BML; an expression every tick.
+    let winners: Vec<String> = first["winners"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap_or("-").to_string())
+        .collect();
+    let at = |w: &str| winners.iter().position(|x| x == w);
+    let (greeting, preservation) = (at("Greeting"), at("SelfPreservation"));
+    assert!(
+        greeting.is_some() && preservation.is_some() && greeting < preservation,
+        "{winners:?}"
+    );
+    let actions = first["actions"].as_array().unwrap();
+    assert!(!actions.is_empty());
+    assert!(actions.iter().all(|a| {
+        a.as_str()
+            .unwrap()
+            .starts_with("<bml xmlns=\"http://www.bml-initiative.org/bml/bml-1.0\"")
+    }));
+    assert_eq!(first["expressions"].as_array().unwrap().len(), winners.len());
+
+    // The peer went away; another one comes: the session goes on.
+    let second = peer(&endpoint, "return");
+    assert_eq!(second["problems"], serde_json::json!([]), "{second:#}");
+    let winners: Vec<&str> = second["winners"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|w| w.as_str())
+        .collect();
+    assert!(
+        winners.contains(&"CaptureSkeleton"),
+        "the second person was not perceived: {winners:?}"
+    );
+
+    let out = appraise.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let lines = std::fs::read_to_string(&trace).unwrap().lines().count();
+    assert!(lines > 150, "{lines} trace lines in 22 s at 10 Hz");
+}
