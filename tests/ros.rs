@@ -44,7 +44,7 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
     let dir = common::tempdir();
     let trace = dir.path().join("trace.jsonl");
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let mut appraise = Command::new(env!("CARGO_BIN_EXE_appraise"))
+    let appraise = Command::new(env!("CARGO_BIN_EXE_appraise"))
         .args([
             "ros",
             "--listen",
