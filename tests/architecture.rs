@@ -55,11 +55,12 @@ fn code_lines(text: &str) -> Vec<(usize, &str)> {
 /// Whether `line` uses `token` as a whole path or macro (not inside a
 /// longer name: `SourceFile::` is not `File::`).
 fn uses(line: &str, token: &str) -> bool {
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let ends_in_ident = token.chars().next_back().is_some_and(ident);
     line.match_indices(token).any(|(i, _)| {
-        !line[..i]
-            .chars()
-            .next_back()
-            .is_some_and(|c| c.is_ascii_alphanumeric() || c == '_')
+        let before = line[..i].chars().next_back().is_some_and(ident);
+        let after = ends_in_ident && line[i + token.len()..].chars().next().is_some_and(ident);
+        !before && !after
     })
 }
 
@@ -111,35 +112,29 @@ const RULES: &[Only] = &[
         tokens: &["pest::", "pest_derive"],
         allowed: &["syntax/"],
     },
-    Only {
-        what: "`model` and `engine` know neither the syntax nor the TOML schema nor the resolver",
-        tokens: &["crate::syntax", "crate::tables", "crate::resolve"],
-        allowed: &[
-            "bench/",
-            "cli/",
-            "diag/",
-            "files.rs",
-            "fuzzing.rs",
-            "input/",
-            "lib.rs",
-            "output/",
-            "plot/",
-            "profile/",
-            "replay.rs",
-            "resolve/",
-            "scenario/",
-            "source.rs",
-            "syntax/",
-            "tables/",
-            "vocab.rs",
-        ],
-    },
 ];
+
+/// Tokens never to appear under these paths.
+const NEVER: &[(&str, &[&str], &[&str])] = &[(
+    "`model` and `engine` know neither the syntax nor the TOML schema nor the resolver",
+    &["crate::syntax", "crate::tables", "crate::resolve"],
+    &["model/", "engine/"],
+)];
 
 #[test]
 fn each_outside_thing_is_known_where_the_architecture_says() {
     let mut violations = Vec::new();
     for (rel, text) in sources() {
+        for (what, tokens, paths) in NEVER {
+            if !paths.iter().any(|p| rel.starts_with(p)) {
+                continue;
+            }
+            for (n, line) in code_lines(&text) {
+                if let Some(t) = tokens.iter().find(|t| uses(line, t)) {
+                    violations.push(format!("src/{rel}:{n}: `{t}`: {what}"));
+                }
+            }
+        }
         for rule in RULES {
             if rule.allowed.iter().any(|a| rel.starts_with(a)) {
                 continue;

@@ -14,6 +14,7 @@
 
 pub mod keys;
 pub mod map;
+pub mod mapfile;
 pub mod msgs;
 pub mod node;
 pub mod people;

@@ -96,7 +96,7 @@ impl Node {
     /// subscriptions.
     pub fn open(cfg: &NodeConfig, map: &Map) -> Result<Node, String> {
         let mut config = zenoh::Config::default();
-        let list = |v: &[String]| serde_json_list(v);
+        let list = |v: &[String]| json5_list(v);
         config.insert_json5("mode", "\"peer\"").map_err(err)?;
         config
             .insert_json5("connect/endpoints", &list(&cfg.connect))
@@ -275,7 +275,7 @@ impl Node {
 }
 
 /// `["a", "b"]` for zenoh's JSON5 configuration.
-fn serde_json_list(items: &[String]) -> String {
+fn json5_list(items: &[String]) -> String {
     let quoted: Vec<String> = items
         .iter()
         .map(|i| format!("\"{}\"", i.replace('\\', "\\\\").replace('"', "\\\"")))

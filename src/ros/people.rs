@@ -15,7 +15,8 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
-use super::map::{Map, Policy};
+use super::map::Map;
+use super::mapfile::Policy;
 use super::msgs::{TfMessage, TransformStamped};
 use crate::engine::Slot;
 use crate::model::{ChannelId, ChannelKind, Model};

@@ -1,0 +1,149 @@
+//! The mapping file as written (`ros/map.toml`): serde structs with spans,
+//! unknown keys refused. `map` checks it against the profile.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+use crate::tables::Spanned;
+
+/// Spanned text.
+pub type Text = Spanned<String>;
+/// Value name -> symbol.
+pub type Symbols = BTreeMap<Spanned<String>, Text>;
+
+/// The file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapFile {
+    /// `[persons]`.
+    pub persons: Persons,
+    /// `[faces]`.
+    pub faces: Faces,
+    /// `[bodies]`.
+    pub bodies: Bodies,
+    /// `[engagement]`.
+    pub engagement: Engagement,
+    /// `[tf]`.
+    pub tf: Tf,
+    /// `[intents]`.
+    pub intents: Intents,
+    /// `[output]`.
+    pub output: Output,
+}
+
+/// `[persons]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Persons {
+    /// The tracked persons' topic.
+    pub tracked: Text,
+    /// Bool channel: someone is tracked.
+    pub present: Text,
+    /// Id channel: the partner.
+    pub partner: Text,
+    /// Who the partner is.
+    pub policy: Spanned<Policy>,
+}
+
+/// Who the partner is among the tracked persons.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Policy {
+    /// The engaged one, else the nearest, else the first tracked.
+    EngagedThenNearest,
+    /// The nearest, else the first tracked.
+    Nearest,
+    /// The first tracked.
+    First,
+}
+
+/// `[faces]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Faces {
+    /// Tracked faces' topic.
+    pub tracked: Text,
+    /// Bool channel: a face is tracked.
+    pub present: Text,
+    /// Per-face expression topic, `{id}` for the face id.
+    pub expression: Text,
+    /// Symbol channel of the expression.
+    pub channel: Text,
+    /// Expression -> symbol.
+    pub symbols: Symbols,
+}
+
+/// `[bodies]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bodies {
+    /// Tracked bodies' topic.
+    pub tracked: Text,
+    /// Bool channel: a body is tracked.
+    pub present: Text,
+    /// Per-body gesture topic.
+    pub gesture: Text,
+    /// Symbol channel of the gesture.
+    pub gesture_channel: Text,
+    /// Per-body posture topic.
+    pub posture: Text,
+    /// Symbol channel of the posture.
+    pub posture_channel: Text,
+    /// Gesture constant -> symbol.
+    pub gestures: Symbols,
+    /// Posture constant -> symbol.
+    pub postures: Symbols,
+}
+
+/// `[engagement]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Engagement {
+    /// Per-person engagement topic.
+    pub topic: Text,
+    /// Symbol channel.
+    pub channel: Text,
+    /// Level constant -> symbol.
+    pub levels: Symbols,
+}
+
+/// `[tf]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tf {
+    /// TF topics.
+    pub topics: Vec<Text>,
+    /// The robot's frame.
+    pub base_frame: Text,
+    /// A person's frame, `{id}` for the person id.
+    pub person_frame: Text,
+    /// Number channel of the distance in metres.
+    pub channel: Text,
+}
+
+/// `[intents]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Intents {
+    /// The intents' topic.
+    pub topic: Text,
+    /// Symbol channel.
+    pub channel: Text,
+    /// Intent -> symbol.
+    pub symbols: Symbols,
+}
+
+/// `[output]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// hri_msgs/Expression topic.
+    pub expression: Text,
+    /// BML documents (std_msgs/String).
+    pub actions: Text,
+    /// Trace lines (std_msgs/String).
+    pub trace: Text,
+    /// Emotion word -> Expression constant.
+    pub expressions: Symbols,
+}
