@@ -19,8 +19,13 @@
 //! The engine's time goes on from where it was, so `dt` is never negative:
 //! engine time = stamp + offset, and a resynchronisation changes the offset.
 
-/// Largest time stamp accepted, in seconds (about 31 years).
-pub const MAX_TIME: f64 = 1e9;
+/// Largest time stamp accepted, in seconds (about 3,000 years: Unix-epoch
+/// seconds are fine, epoch milliseconds and `1e308` are not).
+pub const MAX_TIME: f64 = 1e11;
+
+/// Largest `--max-gap`, in seconds: one update may then run at most this
+/// long a stretch of ticks.
+pub const MAX_GAP_LIMIT: f64 = 3600.0;
 
 /// Stamps in a row on a new timeline after which the clock resynchronises.
 pub const RESYNC_AFTER: usize = 3;
@@ -84,6 +89,15 @@ impl Clock {
     /// The last accepted stamp itself.
     pub fn last_stamp(&self) -> Option<f64> {
         self.last.map(|(s, _)| s)
+    }
+
+    /// Take a time from a monotonic clock: it cannot jump or go back, so
+    /// it is accepted as it is (the engine time goes on from the last).
+    pub fn monotonic(&mut self, now: f64) -> f64 {
+        let t = self.last().map_or(now, |last| now.max(last));
+        self.last = Some((t, t));
+        self.run.clear();
+        t
     }
 
     /// Judge a stamp.
@@ -201,10 +215,24 @@ mod tests {
     }
 
     #[test]
+    fn unix_epoch_seconds_are_time_stamps() {
+        let mut c = Clock::new(30.0, 0.1);
+        assert_eq!(accepted(&c.admit(1.76e9)), Some(1.76e9));
+    }
+
+    #[test]
+    fn a_monotonic_clock_is_never_held_back() {
+        let mut c = Clock::new(30.0, 0.1);
+        assert_eq!(c.monotonic(0.0), 0.0);
+        // A minute of silence is no jump for a clock that cannot jump.
+        assert_eq!(c.monotonic(60.0), 60.0);
+    }
+
+    #[test]
     fn absurd_stamps_are_bad_input() {
         let mut c = Clock::new(30.0, 0.1);
         c.admit(1.0);
-        for x in [1e308, f64::NAN, -2e9] {
+        for x in [1e308, f64::NAN, -2e11, 1.7e12] {
             assert!(matches!(c.admit(x), Verdict::Absurd(_)), "{x}");
         }
         assert_eq!(accepted(&c.admit(1.1)), Some(1.1));

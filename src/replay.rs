@@ -25,6 +25,10 @@ use crate::engine::{self, Agent, Frame, Slot, Tick};
 use crate::input::{Decoder, FrameError};
 use crate::model::{ChannelId, Model};
 
+/// Most ticks one call runs before skipping ahead (a process that stalled
+/// catches up to now, not through every tick it missed).
+pub const MAX_CATCH_UP: u64 = 10_000;
+
 /// Default frame rate for frames without `t`.
 pub const DEFAULT_RATE_HZ: f64 = 10.0;
 
@@ -40,8 +44,10 @@ pub struct Session {
     /// Whether a frame has carried `t`.
     timed: bool,
     clock: Clock,
-    /// Whether the last tick followed a resynchronisation of the clock.
+    /// Whether the clock resynchronised since the last tick.
     resynced: bool,
+    /// Lines admitted so far (the place of a line without `t`).
+    admitted: u64,
     /// Sample-and-hold state, in `--tick-rate` mode.
     held: Held,
 }
@@ -109,6 +115,7 @@ impl Session {
             timed: false,
             clock: Clock::new(DEFAULT_MAX_GAP, 1.0 / rate),
             resynced: false,
+            admitted: 0,
         }
     }
 
@@ -126,31 +133,55 @@ impl Session {
     /// Switch to another model between two frames. Motive states carry over
     /// by name (motives that are new start idle), and so do hold timers of
     /// motives whose conditions use as many; arousal, valence, time and the
-    /// behaviour seed carry over. Held percepts start empty.
+    /// behaviour seed carry over, and so do held percepts (by channel name).
     pub fn swap_model(&mut self, model: Arc<Model>) {
         let agent = self.agent.carried_to(&self.model, &model);
         self.decoder = Decoder::new(Arc::clone(&model));
         self.frame = Frame::new(&model);
         self.report = Tick::new(&model);
-        let next_tick = self.held.next_tick;
-        let (ticks, start) = (self.held.ticks, self.held.start);
-        self.held = Held::new(&model);
-        self.held.next_tick = next_tick;
-        self.held.ticks = ticks;
-        self.held.start = start;
+        // Held percepts carry over by channel name (a presence reported
+        // once is still there after a reload).
+        let mut held = Held::new(&model);
+        for (i, c) in model.channels.iter().enumerate() {
+            let Some(old) = self.model.channel_by_name(&c.name) else {
+                continue;
+            };
+            let same_kind = self.model.channel(old).is_some_and(|o| o.kind == c.kind);
+            if let (true, Some(slot), Some(at)) = (
+                same_kind,
+                self.held.frame.slots.get(old.index()),
+                self.held.updated.get(old.index()),
+            ) {
+                if let (Some(h), Some(u)) = (held.frame.slots.get_mut(i), held.updated.get_mut(i)) {
+                    *h = *slot;
+                    *u = *at;
+                }
+            }
+        }
+        held.next_tick = self.held.next_tick;
+        held.ticks = self.held.ticks;
+        held.start = self.held.start;
+        held.pending = self.held.pending;
+        self.held = held;
         self.agent = agent;
         self.model = model;
     }
 
-    /// Whether the last tick was the first after a resynchronisation of the
-    /// clock (the trace marks it).
-    pub fn resynced(&self) -> bool {
-        self.resynced
+    /// Whether the clock resynchronised on the frame just fed (the trace
+    /// marks its tick); asking clears it.
+    pub fn take_resynced(&mut self) -> bool {
+        std::mem::take(&mut self.resynced)
     }
 
     /// The engine time of a line's stamp (or of its place in the stream),
     /// through the clock's policy.
     fn admit(&mut self, stamp: Option<f64>) -> Result<f64, FrameError> {
+        let t = self.admit_stamp(stamp)?;
+        self.admitted += 1;
+        Ok(t)
+    }
+
+    fn admit_stamp(&mut self, stamp: Option<f64>) -> Result<f64, FrameError> {
         // Without `t`: tick / rate while no frame had one; after a timed
         // frame, the previous time plus one frame period.
         let stamp = match (stamp, self.clock.last_stamp()) {
@@ -159,11 +190,13 @@ impl Session {
                 t
             }
             (None, Some(last)) if self.timed => last + 1.0 / self.rate,
-            (None, _) => self.agent.ticks as f64 / self.rate,
+            (None, _) => self.admitted as f64 / self.rate,
         };
         match self.clock.admit(stamp) {
             Verdict::Accept { t, resynced } => {
-                self.resynced = resynced;
+                // Kept until a tick reports it (several updates may come
+                // between two ticks).
+                self.resynced |= resynced;
                 Ok(t)
             }
             Verdict::Skip { report, why } => Err(FrameError::new(Some("t".to_string()), why).quiet(!report)),
@@ -192,7 +225,8 @@ impl Session {
             return Ok(None);
         }
         self.decoder.decode(line, &mut self.frame)?;
-        let t = self.admit(Some(now))?;
+        let t = self.clock.monotonic(now);
+        self.admitted += 1;
         self.frame.t = t;
         engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report);
         Ok(Some(&self.report))
@@ -234,12 +268,26 @@ impl Session {
             Ok(s) => s,
             Err(e) => return Ok(Err(e)),
         };
-        let t = match self.admit(now.or(stamp)) {
-            Ok(t) => t,
-            Err(e) => return Ok(Err(e)),
+        let resynced_before = std::mem::take(&mut self.resynced);
+        let t = match now {
+            Some(now) => {
+                self.admitted += 1;
+                self.clock.monotonic(now)
+            }
+            None => match self.admit(stamp) {
+                Ok(t) => t,
+                Err(e) => {
+                    self.resynced |= resynced_before;
+                    return Ok(Err(e));
+                }
+            },
         };
-        // Ticks strictly before the update see the percepts before it.
+        // Ticks strictly before the update see the percepts before it (and
+        // the resynchronisation, if this update made one, is marked on the
+        // first tick after it).
+        let resynced_now = std::mem::replace(&mut self.resynced, resynced_before);
         self.run_ticks(|next| next < t, &mut emit)?;
+        self.resynced |= resynced_now;
         self.start_if_first(t);
         for (i, slot) in self.held.update.slots.iter().enumerate() {
             if self.decoder.set_in_last(ChannelId(i as u16)) {
@@ -261,7 +309,8 @@ impl Session {
         now: f64,
         mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
     ) -> Result<(), E> {
-        self.run_ticks(|next| next < now, &mut emit)?;
+        let ticked = self.run_ticks(|next| next < now, &mut emit);
+        let now = self.clock.monotonic(now);
         self.start_if_first(now);
         for &(c, slot) in values {
             if let (Some(h), Some(u)) = (
@@ -273,7 +322,7 @@ impl Session {
             }
         }
         self.held.pending = true;
-        Ok(())
+        ticked
     }
 
     fn start_if_first(&mut self, t: f64) {
@@ -314,14 +363,31 @@ impl Session {
         mut due: impl FnMut(f64) -> bool,
         emit: &mut impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
     ) -> Result<(), E> {
+        let mut run = 0u64;
         while let Some(next) = self.held.next_tick.filter(|n| due(*n)) {
+            // Far behind (a stalled process, a long gap at a high rate):
+            // skip to the last due tick instead of a burst without end.
+            run += 1;
+            if run > MAX_CATCH_UP {
+                let mut k = self.held.ticks;
+                while self.held.next_tick.is_some_and(&mut due) && k - self.held.ticks < u64::MAX / 2 {
+                    k += MAX_CATCH_UP;
+                    self.held.next_tick = Some(self.held.start + k as f64 / self.rate);
+                }
+                self.held.ticks = k.saturating_sub(MAX_CATCH_UP);
+                self.held.next_tick = Some(self.held.start + self.held.ticks as f64 / self.rate);
+                run = 0;
+                continue;
+            }
             self.held_frame_at(next);
             engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report);
-            let resynced = std::mem::take(&mut self.resynced);
-            emit(&self.model, &self.report, resynced)?;
+            // The schedule moves on before the tick is handed out, so a
+            // failing `emit` never runs the same tick twice.
             self.held.pending = false;
             self.held.ticks += 1;
             self.held.next_tick = Some(self.held.start + self.held.ticks as f64 / self.rate);
+            let resynced = std::mem::take(&mut self.resynced);
+            emit(&self.model, &self.report, resynced)?;
         }
         Ok(())
     }

@@ -169,3 +169,77 @@ fn a_closed_stdout_ends_the_run_with_a_message() {
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     assert!(stderr.contains("stdout was closed: ending the run"), "{stderr}");
 }
+
+/// Updates without `t` in tick mode are one frame period apart.
+#[test]
+fn untimed_updates_at_the_tick_rate_are_a_period_apart() {
+    let log = "{\"human_present\":true}\n{\"distance\":1.0}\n{\"looking\":\"forward\"}\n{}\n";
+    let out = appraise_stdin(
+        &["run", "-", "--tick-rate", "10", "--clock", "frames", "--trace", "-"],
+        log.as_bytes(),
+    );
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let t: Vec<f64> = out
+        .stdout
+        .lines()
+        .map(|l| {
+            (serde_json::from_str::<serde_json::Value>(l).unwrap()["t"]
+                .as_f64()
+                .unwrap()
+                * 1e6)
+                .round()
+                / 1e6
+        })
+        .collect();
+    assert_eq!(t, [0.0, 0.1, 0.2, 0.3]);
+}
+
+/// On the wall clock, silence longer than --max-gap is no jump: the next
+/// update is taken at once and what was held before stays held.
+#[test]
+fn wall_clock_silence_is_not_a_clock_jump() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args([
+            "run",
+            "-",
+            "--tick-rate",
+            "20",
+            "--max-gap",
+            "0.2",
+            "--trace",
+            "-",
+            "--summary",
+            "json",
+        ])
+        .current_dir(common::root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    writeln!(stdin, "{{\"human_present\":true,\"distance\":0.3}}").unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    writeln!(stdin, "{{\"looking\":\"forward\"}}").unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    drop(stdin);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("max-gap"), "{stderr}");
+    let summary: serde_json::Value = serde_json::from_str(stderr.lines().last().unwrap()).unwrap();
+    assert_eq!(summary["bad_frames"], 0, "{stderr}");
+    // The person held in the intimate zone all along.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let zones: Vec<String> = stdout
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["zone"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert!(zones.len() >= 10, "{zones:?}");
+    assert!(zones.iter().skip(1).all(|z| z == "intimate"), "{zones:?}");
+}

@@ -144,6 +144,13 @@ impl Driver<'_> {
                 if self.stop.load(Ordering::Relaxed) {
                     return self.end(Status::Ok, "stopped by a signal");
                 }
+                // Lines that came while the loop was busy go first, each
+                // after the ticks due before it arrived.
+                while let Ok(msg) = rx.try_recv() {
+                    if let Some(s) = self.message(msg, start) {
+                        return s;
+                    }
+                }
                 let now = start.elapsed().as_secs_f64();
                 if let Flow::Done(s) = self.idle(now) {
                     return s;
@@ -155,24 +162,37 @@ impl Driver<'_> {
                     _ => POLL,
                 };
                 match rx.recv_timeout(wait) {
-                    Ok(Msg::Line(number, line, at)) => {
-                        let arrival = at.duration_since(start).as_secs_f64();
-                        if let Flow::Done(s) = self.idle(arrival) {
-                            return s;
-                        }
-                        let line = line.as_deref().map_err(Clone::clone);
-                        if let Flow::Done(s) = self.line(number, line, arrival) {
+                    Ok(msg) => {
+                        if let Some(s) = self.message(msg, start) {
                             return s;
                         }
                     }
-                    Ok(Msg::End(None)) | Err(RecvTimeoutError::Disconnected) => return self.finish(),
-                    Ok(Msg::End(Some(e))) => {
-                        eprintln!("error: reading frames: {e}");
-                        return Status::Usage;
-                    }
+                    Err(RecvTimeoutError::Disconnected) => return self.finish(),
                     Err(RecvTimeoutError::Timeout) => {}
                 }
             },
+        }
+    }
+
+    /// One message of the reader thread; `Some` ends the run.
+    fn message(&mut self, msg: Msg, start: Instant) -> Option<Status> {
+        match msg {
+            Msg::Line(number, line, at) => {
+                let arrival = at.duration_since(start).as_secs_f64();
+                if let Flow::Done(s) = self.idle(arrival) {
+                    return Some(s);
+                }
+                let line = line.as_deref().map_err(Clone::clone);
+                match self.line(number, line, arrival) {
+                    Flow::Done(s) => Some(s),
+                    Flow::Go => None,
+                }
+            }
+            Msg::End(None) => Some(self.finish()),
+            Msg::End(Some(e)) => {
+                eprintln!("error: reading frames: {e}");
+                Some(Status::Usage)
+            }
         }
     }
 
@@ -216,7 +236,7 @@ impl Driver<'_> {
                 };
                 match fed {
                     Ok(Some(_)) => {
-                        let resync = self.session.resynced();
+                        let resync = self.session.take_resynced();
                         let (model, tick) = (self.session.model(), self.session.last());
                         self.summary.add(model, tick);
                         if resync {
@@ -270,6 +290,7 @@ impl Driver<'_> {
     fn written(&mut self, r: io::Result<()>) -> Flow {
         match r {
             Ok(()) => Flow::Go,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => Flow::Done(self.end(Status::Ok, "stopped by a signal")),
             Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Flow::Done(self.end(Status::Ok, "stdout was closed")),
             Err(e) => {
                 eprintln!("error: writing output: {e}");

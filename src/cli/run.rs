@@ -122,6 +122,8 @@ enum TraceFormat {
 
 /// Where output goes, and whether to flush after every frame.
 pub struct Sinks {
+    /// Set by SIGINT/SIGTERM.
+    pub stop: Option<Arc<AtomicBool>>,
     actions: Option<Box<dyn Write>>,
     trace: Option<Box<dyn Write>>,
     trace_format: TraceFormat,
@@ -203,6 +205,12 @@ pub fn run(args: &Args) -> Status {
         }
     };
     let mode = args.tick_rate.map_or(Mode::PerFrame, Mode::Ticks);
+    if let (Some(ClockArg::Wall), Mode::Ticks(_), false) = (args.clock, mode, live) {
+        eprintln!(
+            "error: --clock wall with --tick-rate ticks in real time: it needs a live stream (a pipe), not a file"
+        );
+        return Status::Usage;
+    }
     let time = match (args.clock, mode, live) {
         (Some(ClockArg::Wall), ..) => TimeSource::Wall,
         (Some(ClockArg::Frames), ..) => TimeSource::Frames,
@@ -238,7 +246,9 @@ pub fn run(args: &Args) -> Status {
         DialectArg::Bml => Dialect::Bml,
         DialectArg::Robin => Dialect::Robin,
     };
+    let stop = Arc::new(AtomicBool::new(false));
     let sinks = Sinks {
+        stop: Some(Arc::clone(&stop)),
         actions,
         trace,
         trace_format: args.trace_format,
@@ -248,7 +258,6 @@ pub fn run(args: &Args) -> Status {
     };
     // The tick rate is the frame period when ticks are scheduled.
     let rate = args.tick_rate.unwrap_or(args.rate);
-    let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = Arc::clone(&stop);
         // SIGINT and SIGTERM end the run cleanly: the loop sees the flag,
@@ -288,6 +297,10 @@ pub fn run(args: &Args) -> Status {
 /// Write the action (if any) and the trace line of a tick; flush both when
 /// live, so that speech, gesture and face leave together and at once.
 pub fn write_tick(sinks: &mut Sinks, model: &Model, tick: &Tick, resync: bool) -> io::Result<()> {
+    // A long stretch of ticks (a gap at a high rate) stops at a signal.
+    if sinks.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+        return Err(io::Error::from(io::ErrorKind::Interrupted));
+    }
     let id = tick.action.as_ref().map(xml::action_id);
     if let (Some(w), Some(action)) = (sinks.actions.as_mut(), tick.action.as_ref()) {
         xml::write_action(w, model, tick, action, sinks.dialect, sinks.pretty)?;
