@@ -85,8 +85,41 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
         "/MS/%/%/appraise/%humans%persons%tracked/hri_msgs::msg::dds_::IdsList_/RIHS01_"
     ));
     assert!(has("/MS/%/%/appraise/%tf/tf2_msgs::msg::dds_::TFMessage_/RIHS01_"));
-    // Per-id subscriptions are dropped once the ids leave `tracked`.
-    assert!(!has("%humans%bodies%b1%gesture"), "{tokens:#?}");
+    // Per-id subscriptions follow `tracked`: there while b1 is, gone after.
+    let middle: Vec<String> = first["tokens_while_tracked"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap().to_string())
+        .collect();
+    for per_id in [
+        "%humans%bodies%b1%gesture",
+        "%humans%faces%f1%expression",
+        "%humans%persons%p1%engagement_status",
+    ] {
+        assert!(
+            middle.iter().any(|t| t.contains(per_id)),
+            "{per_id} not subscribed while tracked: {middle:#?}"
+        );
+        assert!(!has(per_id), "{per_id} still subscribed after the id left: {tokens:#?}");
+    }
+    // The smile (an expression) is a stimulus before the wave; the wave
+    // (a gesture) greets: Greeting is set to 1 (`on_satisfy set 1.0`) and,
+    // being `once per partner`, completes.
+    let stimulus: Vec<f64> = first["stimulus"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(stimulus.iter().any(|s| *s > 0.0), "{stimulus:?}");
+    let greeting: Vec<&str> = first["greeting"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(serde_json::Value::as_str)
+        .collect();
+    assert!(greeting.contains(&"completed"), "the wave did not greet: {greeting:?}");
 
     // What the robot did: greeted and engaged the person, protected itself
     // when they came too close; actions as BML; an expression every tick.
@@ -128,6 +161,13 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
     let out = appraise.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
+    // Every payload decoded (a problem is reported as `ros: KEY: why`).
+    assert!(
+        !stderr
+            .lines()
+            .any(|l| l.starts_with("ros: ") && !l.starts_with("ros: node")),
+        "{stderr}"
+    );
     let lines = std::fs::read_to_string(&trace).unwrap().lines().count();
     assert!(lines > 150, "{lines} trace lines in 22 s at 10 Hz");
 }

@@ -87,11 +87,15 @@ pub fn run(args: &Args) -> Status {
         );
         return Status::Usage;
     }
+    if let Err(e) = ros_names(&args.namespace, &args.name) {
+        eprintln!("error: {e}");
+        return Status::Usage;
+    }
     let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
         Ok(l) => l,
         Err(s) => return s,
     };
-    let Some(map) = load_map(args.map.as_ref(), &model) else {
+    let Some(mut map) = load_map(args.map.as_ref(), &model) else {
         return Status::Failure;
     };
     let watch = match (&loaded.origin, args.watch) {
@@ -176,9 +180,12 @@ pub fn run(args: &Args) -> Status {
             break Status::Ok;
         }
         if let Some(reloaded) = watch.as_ref().and_then(Watch::latest) {
-            if load_map(args.map.as_ref(), &reloaded).is_some() {
+            // The mapping is read again and checked against the new
+            // profile; both are swapped in together, or neither.
+            if let Some(new_map) = load_map(args.map.as_ref(), &reloaded) {
+                map = new_map;
                 session.swap_model(Arc::clone(&reloaded));
-                people.rebind(reloaded);
+                people.remap(map.clone(), reloaded);
                 summary.rebind(session.model());
                 summary.reloads += 1;
                 eprintln!("profile reloaded");
@@ -220,6 +227,27 @@ pub fn run(args: &Args) -> Status {
         }
     }
     status
+}
+
+/// A namespace is `/` or `/a/b` and a node name a word, as ROS 2 names are.
+fn ros_names(namespace: &str, name: &str) -> Result<(), String> {
+    let word = |w: &str| {
+        w.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    };
+    if !word(name) {
+        return Err(format!(
+            "--name `{name}` is not a ROS 2 node name (letters, digits and `_`, not first a digit)"
+        ));
+    }
+    let ns_ok = namespace == "/"
+        || (namespace.starts_with('/') && !namespace.ends_with('/') && namespace[1..].split('/').all(word));
+    if !ns_ok {
+        return Err(format!(
+            "--namespace `{namespace}` is not a ROS 2 namespace (`/` or `/robot/arm`)"
+        ));
+    }
+    Ok(())
 }
 
 /// Read and check the mapping; print its problems.

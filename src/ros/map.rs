@@ -218,6 +218,25 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         }
         expressions_out.insert(word.get_ref().clone(), e.get_ref().clone());
     }
+    // Topics: absolute ROS names; per-id ones hold `{id}`.
+    for (topic, per_id) in [
+        (&f.persons.tracked, false),
+        (&f.faces.tracked, false),
+        (&f.bodies.tracked, false),
+        (&f.faces.expression, true),
+        (&f.bodies.gesture, true),
+        (&f.bodies.posture, true),
+        (&f.engagement.topic, true),
+        (&f.intents.topic, false),
+        (&f.output.expression, false),
+        (&f.output.actions, false),
+        (&f.output.trace, false),
+    ]
+    .into_iter()
+    .chain(f.tf.topics.iter().map(|t| (t, false)))
+    {
+        cx.topic(topic, per_id);
+    }
     let s = |t: &Text| t.get_ref().clone();
     let map = Map {
         persons_tracked: s(&f.persons.tracked),
@@ -266,6 +285,28 @@ struct Check<'a> {
 impl Check<'_> {
     fn report(&mut self, d: Diagnostic) {
         self.diags.push(d);
+    }
+
+    /// An absolute ROS topic name (`/a/b`, each part a word; `{id}` in
+    /// per-id ones, for the tracked id).
+    fn topic(&mut self, topic: &Text, per_id: bool) {
+        let name = topic.get_ref();
+        let bare = name.replace("{id}", "x");
+        let word = |w: &str| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        let problem = if !bare.starts_with('/') || bare.ends_with('/') || !bare[1..].split('/').all(word) {
+            Some("is not an absolute ROS topic name (`/humans/persons/tracked`)")
+        } else if per_id && !name.contains("{id}") {
+            Some("needs `{id}` where the tracked id goes (`/humans/faces/{id}/expression`)")
+        } else if !per_id && name.contains("{id}") {
+            Some("is one topic, not one per id: it takes no `{id}`")
+        } else {
+            None
+        };
+        if let Some(p) = problem {
+            self.report(
+                Diagnostic::new(Code::UnknownName, format!("topic `{name}` {p}")).at(tables::span_of(self.file, topic)),
+            );
+        }
     }
 
     /// A channel of the profile of the wanted kind.
@@ -358,7 +399,8 @@ mod tests {
         let text = DEFAULT
             .replace("channel = \"looking\"", "channel = \"lookin\"")
             .replace("WAVING = \"wave_one_hand\"", "WAVING = \"wave_one_hnd\"")
-            .replace("sleepy = \"asleep\"", "sleepy = \"asleeep\"");
+            .replace("sleepy = \"asleep\"", "sleepy = \"asleeep\"")
+            .replace("\"/humans/faces/{id}/expression\"", "\"/humans/faces/expression\"");
         let mut sources = SourceMap::default();
         let (map, diags) = load("map.toml", &text, &model(), &mut sources);
         assert!(map.is_none());

@@ -190,6 +190,14 @@ impl Node {
     pub fn follow(&mut self, people: &People) -> Result<(), String> {
         let map = people.map().clone();
         let (persons, faces, bodies) = people.tracked();
+        // Ids come from the network and go into key expressions: only
+        // names a ROS topic may hold are followed, each on its own.
+        let ok = |id: &&String| !id.is_empty() && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        let (persons, faces, bodies): (Vec<&String>, Vec<&String>, Vec<&String>) = (
+            persons.iter().filter(ok).collect(),
+            faces.iter().filter(ok).collect(),
+            bodies.iter().filter(ok).collect(),
+        );
         let mut wanted: Vec<(String, &str, Kind)> = Vec::new();
         for f in faces {
             wanted.push((
@@ -218,13 +226,22 @@ impl Node {
             ));
         }
         self.per_id.retain(|topic, _| wanted.iter().any(|(t, ..)| t == topic));
+        let mut problems = Vec::new();
         for (topic, ty, kind) in wanted {
             if !self.per_id.contains_key(&topic) {
-                let sub = self.subscribe(&topic, ty, kind)?;
-                self.per_id.insert(topic, sub);
+                match self.subscribe(&topic, ty, kind) {
+                    Ok(sub) => {
+                        self.per_id.insert(topic, sub);
+                    }
+                    Err(e) => problems.push(format!("{topic}: {e}")),
+                }
             }
         }
-        Ok(())
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(problems.join("; "))
+        }
     }
 
     /// Every sample waiting, as events; payloads that do not decode are

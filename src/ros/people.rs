@@ -9,7 +9,7 @@
 //! engaged person, else the nearest, else the first tracked. A face's
 //! expression and a body's gesture count when that face or body is tracked
 //! (REP-155's person-to-face matching topics are not followed: the first
-//! tracked face and body with a value stand for the partner's).
+//! tracked face and the first tracked body stand for the partner's).
 
 use std::collections::HashMap;
 
@@ -106,7 +106,13 @@ impl People {
     /// Point the channels at a reloaded model (the mapping was checked
     /// against it); who is tracked stays.
     pub fn rebind(&mut self, model: std::sync::Arc<Model>) {
-        let state = std::mem::replace(self, People::new(self.map.clone(), model));
+        self.remap(self.map.clone(), model);
+    }
+
+    /// Take a new mapping and model (both checked together); who is
+    /// tracked, engagement and TF stay.
+    pub fn remap(&mut self, map: Map, model: std::sync::Arc<Model>) {
+        let state = std::mem::replace(self, People::new(map, model));
         self.persons = state.persons;
         self.faces = state.faces;
         self.bodies = state.bodies;
@@ -146,6 +152,10 @@ impl People {
         };
         match event {
             Event::Persons(ids) => {
+                // The frames of people who left go too (memory stays bounded).
+                for gone in self.persons.iter().filter(|p| !ids.contains(p)) {
+                    self.tf.remove(&self.map.person_frame.replace("{id}", gone));
+                }
                 self.persons = ids;
                 self.engagement.retain(|k, _| self.persons.contains(k));
                 push(self.channels.present, Slot::Bool(!self.persons.is_empty()));
@@ -165,17 +175,17 @@ impl People {
                     push(self.channels.posture, Slot::Absent);
                 }
             }
-            Event::Expression(face, e) if self.faces.contains(&face) => {
+            Event::Expression(face, e) if self.faces.first() == Some(&face) => {
                 let symbol = self.map.expression_symbols.get(&e).cloned();
                 let slot = symbol.and_then(|s| self.symbol(self.channels.expression, &s));
                 out.extend(slot.or(self.channels.expression.map(|c| (c, Slot::Absent))));
             }
-            Event::Gesture(body, g) if self.bodies.contains(&body) => {
+            Event::Gesture(body, g) if self.bodies.first() == Some(&body) => {
                 let symbol = self.map.gesture_symbols.get(&g).cloned();
                 let slot = symbol.and_then(|s| self.symbol(self.channels.gesture, &s));
                 out.extend(slot.or(self.channels.gesture.map(|c| (c, Slot::Absent))));
             }
-            Event::Posture(body, p) if self.bodies.contains(&body) => {
+            Event::Posture(body, p) if self.bodies.first() == Some(&body) => {
                 let symbol = self.map.posture_symbols.get(&p).cloned();
                 let slot = symbol.and_then(|s| self.symbol(self.channels.posture, &s));
                 out.extend(slot.or(self.channels.posture.map(|c| (c, Slot::Absent))));
@@ -272,6 +282,11 @@ impl Frames {
             self.parent
                 .insert(t.child_frame_id.clone(), (t.header.frame_id.clone(), pose));
         }
+    }
+
+    /// Forget a frame.
+    pub fn remove(&mut self, frame: &str) {
+        self.parent.remove(frame);
     }
 
     /// A frame's pose in the root of its tree, and that root.

@@ -69,6 +69,22 @@ class Gesture(IdlStruct, typename="hri_msgs/msg/Gesture"):
 
 
 @dataclass
+class BodyPosture(IdlStruct, typename="hri_msgs/msg/BodyPosture"):
+    header: Header
+    posture: uint8
+
+
+@dataclass
+class Intent(IdlStruct, typename="hri_actions_msgs/msg/Intent"):
+    intent: str
+    data: str
+    source: str
+    modality: str
+    priority: uint8
+    confidence: float32
+
+
+@dataclass
 class Vector3(IdlStruct, typename="geometry_msgs/msg/Vector3"):
     x: float64
     y: float64
@@ -112,6 +128,9 @@ FIELDS = {
                                 ("valence", "float32"), ("arousal", "float32"), ("confidence", "float32")],
     "hri_msgs/msg/EngagementLevel": [("header", "std_msgs/msg/Header"), ("level", "uint8")],
     "hri_msgs/msg/Gesture": [("header", "std_msgs/msg/Header"), ("gesture", "uint8")],
+    "hri_msgs/msg/BodyPosture": [("header", "std_msgs/msg/Header"), ("posture", "uint8")],
+    "hri_actions_msgs/msg/Intent": [("intent", "string"), ("data", "string"), ("source", "string"),
+                                    ("modality", "string"), ("priority", "uint8"), ("confidence", "float32")],
     "geometry_msgs/msg/Vector3": [("x", "float64"), ("y", "float64"), ("z", "float64")],
     "geometry_msgs/msg/Quaternion": [("x", "float64"), ("y", "float64"), ("z", "float64"), ("w", "float64")],
     "geometry_msgs/msg/Transform": [("translation", "geometry_msgs/msg/Vector3"), ("rotation", "geometry_msgs/msg/Quaternion")],
@@ -221,17 +240,30 @@ def main():
     p = Peer(endpoint)
     problems = []
     time.sleep(1.0)  # let the sessions meet
+    middle = []
     if scenario == "encounter":
-        # Someone appears 2.5 m away, engaged; waves; comes too close; leaves.
-        run_for(1.5, lambda: (p.tracked(["p1"], ["f1"], ["b1"]), p.person_at("p1", 2.5),
-                              p.publish("/humans/persons/p1/engagement_status", "hri_msgs/msg/EngagementLevel",
-                                        EngagementLevel(p.header(), 3))))
+        # Someone appears 2.5 m away, engaged, smiling, standing; waves;
+        # comes too close; leaves.
+        def engaged():
+            p.tracked(["p1"], ["f1"], ["b1"])
+            p.person_at("p1", 2.5)
+            p.publish("/humans/persons/p1/engagement_status", "hri_msgs/msg/EngagementLevel",
+                      EngagementLevel(p.header(), 3))
+            p.publish("/humans/faces/f1/expression", "hri_msgs/msg/Expression",
+                      Expression(p.header(), "happy", 0.8, 0.4, 0.9))
+            p.publish("/humans/bodies/b1/posture", "hri_msgs/msg/BodyPosture", BodyPosture(p.header(), 1))
+        run_for(1.5, engaged)
+        middle = p.liveliness()
         run_for(1.0, lambda: (p.tracked(["p1"], ["f1"], ["b1"]), p.person_at("p1", 2.5),
                               p.publish("/humans/bodies/b1/gesture", "hri_msgs/msg/Gesture", Gesture(p.header(), 6))))
         run_for(2.0, lambda: (p.tracked(["p1"], ["f1"], ["b1"]), p.person_at("p1", 0.3)))
         run_for(1.5, lambda: p.tracked([], [], []))
     else:
-        run_for(2.0, lambda: (p.tracked(["p2"], [], []), p.person_at("p2", 1.5)))
+        run_for(1.5, lambda: (p.tracked(["p2"], [], []), p.person_at("p2", 1.5)))
+        run_for(1.0, lambda: (p.tracked(["p2"], [], []), p.person_at("p2", 1.5),
+                              p.publish("/intents", "hri_actions_msgs/msg/Intent",
+                                        Intent("__intent_stop_activity__", "{}", "__remote_supervisor__",
+                                               "__modality_speech__", 128, 1.0))))
     tokens = p.liveliness()
     time.sleep(0.3)
     seen = {"expression": [], "actions": [], "trace": []}
@@ -261,10 +293,16 @@ def main():
         else:
             text = String.deserialize(payload).data
             seen["actions" if topic.endswith("actions") else "trace"].append(text)
-    winners = [json.loads(line)["winner"] for line in seen["trace"]]
+    lines = [json.loads(line) for line in seen["trace"]]
+    winners = [line["winner"] for line in lines]
+    greeting = [line["motives"]["Greeting"]["event"] for line in lines]
+    stimulus = [line["stimulus"] for line in lines]
     print(json.dumps({
         "zid": p.zid,
         "tokens": [t for t in tokens if "/hri_test" not in t],
+        "tokens_while_tracked": [t for t in middle if "/hri_test" not in t],
+        "greeting": greeting,
+        "stimulus": stimulus,
         "problems": problems,
         "expressions": seen["expression"],
         "actions": seen["actions"],
