@@ -51,23 +51,7 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a>
             }
         }
     }
-    let mut walk = Walk {
-        order: Order {
-            motives: Vec::new(),
-            names: Names::default(),
-            groups: Vec::new(),
-            group_of: Vec::new(),
-            complete,
-            defined: Names::default(),
-            unplaced: Vec::new(),
-            placed: false,
-            broken: parsed.broken.clone(),
-        },
-        taken: Names::default(),
-        complete,
-        misspelt: Vec::new(),
-        broken: &parsed.broken,
-    };
+    let mut walk = Walk::new(parsed, complete);
     let mut hierarchies = parsed.files.iter().flat_map(|(_, f)| &f.hierarchies);
     let Some(first) = hierarchies.next() else {
         if complete && !parsed.broken.section("hierarchy") {
@@ -86,23 +70,7 @@ pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a>
         cx.report(d);
         several = true;
         // Its names are checked too (on a scratch walk: it places nothing).
-        let mut other = Walk {
-            order: Order {
-                motives: Vec::new(),
-                names: Names::default(),
-                groups: Vec::new(),
-                group_of: Vec::new(),
-                complete,
-                defined: Names::default(),
-                unplaced: Vec::new(),
-                placed: false,
-                broken: parsed.broken.clone(),
-            },
-            taken: Names::default(),
-            complete,
-            misspelt: Vec::new(),
-            broken: &parsed.broken,
-        };
+        let mut other = Walk::new(parsed, complete);
         other.entries(cx, &again.entries, None, &defined, &decls);
     }
     walk.entries(cx, &first.entries, None, &defined, &decls);
@@ -152,6 +120,27 @@ struct Walk<'a> {
 }
 
 impl<'a> Walk<'a> {
+    /// A walk that has placed nothing yet.
+    fn new(parsed: &'a Parsed<MotiveFile>, complete: bool) -> Self {
+        Walk {
+            order: Order {
+                motives: Vec::new(),
+                names: Names::default(),
+                groups: Vec::new(),
+                group_of: Vec::new(),
+                complete,
+                defined: Names::default(),
+                unplaced: Vec::new(),
+                placed: false,
+                broken: parsed.broken.clone(),
+            },
+            taken: Names::default(),
+            complete,
+            misspelt: Vec::new(),
+            broken: &parsed.broken,
+        }
+    }
+
     fn entries(
         &mut self,
         cx: &mut Cx<'_>,
