@@ -13,6 +13,18 @@ use std::time::Duration;
 
 use common::{appraise_stdin, arg, tempdir};
 
+/// The binary with all three streams piped, in the repository root.
+fn live(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args(args)
+        .current_dir(common::root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 fn frames(times: &[f64]) -> String {
     times
         .iter()
@@ -96,23 +108,16 @@ fn updates_are_sampled_and_held_at_the_tick_rate() {
 fn sigterm_ends_a_live_run_cleanly() {
     let dir = tempdir();
     let trace = dir.path().join("trace.jsonl");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args([
-            "run",
-            "-",
-            "--tick-rate",
-            "20",
-            "--trace",
-            arg(&trace),
-            "--summary",
-            "json",
-        ])
-        .current_dir(common::root())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = live(&[
+        "run",
+        "-",
+        "--tick-rate",
+        "20",
+        "--trace",
+        arg(&trace),
+        "--summary",
+        "json",
+    ]);
     let mut stdin = child.stdin.take().unwrap();
     writeln!(stdin, "{{\"human_present\":true,\"distance\":1.0}}").unwrap();
     // Ticking on the wall clock while the stream stays open.
@@ -141,14 +146,7 @@ fn sigterm_ends_a_live_run_cleanly() {
 
 #[test]
 fn a_closed_stdout_ends_the_run_with_a_message() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args(["run", "-", "--trace", "-"])
-        .current_dir(common::root())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = live(&["run", "-", "--trace", "-"]);
     let mut stdin = child.stdin.take().unwrap();
     let mut stdout = BufReader::new(child.stdout.take().unwrap());
     writeln!(stdin, "{{\"t\":0}}").unwrap();
@@ -198,25 +196,18 @@ fn untimed_updates_at_the_tick_rate_are_a_period_apart() {
 /// update is taken at once and what was held before stays held.
 #[test]
 fn wall_clock_silence_is_not_a_clock_jump() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args([
-            "run",
-            "-",
-            "--tick-rate",
-            "20",
-            "--max-gap",
-            "0.2",
-            "--trace",
-            "-",
-            "--summary",
-            "json",
-        ])
-        .current_dir(common::root())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = live(&[
+        "run",
+        "-",
+        "--tick-rate",
+        "20",
+        "--max-gap",
+        "0.2",
+        "--trace",
+        "-",
+        "--summary",
+        "json",
+    ]);
     let mut stdin = child.stdin.take().unwrap();
     writeln!(stdin, "{{\"human_present\":true,\"distance\":0.3}}").unwrap();
     std::thread::sleep(Duration::from_millis(700));
