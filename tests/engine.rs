@@ -449,3 +449,94 @@ fn trace_lines_are_json_with_the_spec_fields() {
     assert_eq!(v["winner"], "CaptureSkeleton");
     assert_eq!(v["zone"], "personal");
 }
+
+// ------------------------------------------------------------------ arousal options
+
+/// The default profile's `emotions/appraisal.toml` with a change.
+fn arousal_variant(from: &str, to: &str) -> Arc<Model> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/emotions/appraisal.toml")).unwrap();
+    assert!(text.contains(from));
+    overlay_model(&format!("=== emotions/appraisal.toml\n{}", text.replacen(from, to, 1)))
+}
+
+/// Someone waves for half a second, then stands still: arousal is set,
+/// then decays.
+fn wave_then_still(hz: f64) -> Vec<String> {
+    let n = (2.0 * hz) as usize;
+    (0..=n)
+        .map(|i| {
+            let t = i as f64 / hz;
+            let gesture = if t < 0.5 {
+                r#","hand_gesture":"wave_both_hands""#
+            } else {
+                ""
+            };
+            frame(t, &format!(r#""human_present":true,"distance":2.0{gesture}"#))
+        })
+        .collect()
+}
+
+fn arousal_at(ticks: &[Tick], t: f64) -> f64 {
+    ticks.iter().find(|k| (k.t - t).abs() < 1e-9).unwrap().arousal
+}
+
+#[test]
+fn a_per_second_arousal_rate_is_the_same_at_10_and_30_hz() {
+    let per_second = arousal_variant("step = 0.25", "rate = 1.5");
+    let (a10, a30) = (
+        run(&per_second, &wave_then_still(10.0)),
+        run(&per_second, &wave_then_still(30.0)),
+    );
+    for t in [0.6, 0.8, 1.0, 1.2] {
+        assert!((arousal_at(&a10, t) - arousal_at(&a30, t)).abs() < 1e-9, "t = {t}");
+    }
+    assert!(arousal_at(&a10, 1.0) > -1.0 && arousal_at(&a10, 1.0) < arousal_at(&a10, 0.6));
+    // The paper's per-tick step does depend on the rate: the point of `rate`.
+    let per_tick = model();
+    let (p10, p30) = (
+        run(&per_tick, &wave_then_still(10.0)),
+        run(&per_tick, &wave_then_still(30.0)),
+    );
+    assert!((arousal_at(&p10, 0.6) - arousal_at(&p30, 0.6)).abs() > 0.1);
+}
+
+/// Algorithm 1 as printed decays arousal whenever the overall intensity is
+/// unchanged: someone standing in the intimate zone leaves the robot at
+/// A = -1 within a second. Read as "decay when the intensity is zero", the
+/// robot stays aroused while someone is too close, and calms down when
+/// nobody is there.
+#[test]
+fn the_two_readings_of_algorithm_one() {
+    let too_close: Vec<String> = (0..30)
+        .map(|i| frame(f64::from(i) / 10.0, r#""human_present":true,"distance":0.3"#))
+        .chain((30..60).map(|i| frame(f64::from(i) / 10.0, "")))
+        .collect();
+    let printed = run(&model(), &too_close);
+    assert_eq!(arousal_at(&printed, 1.5), -1.0);
+    let zero = arousal_variant("weight = 1.0", "weight = 1.0\ndecay_when = \"zero\"");
+    let read = run(&zero, &too_close);
+    assert!(arousal_at(&read, 1.5) > 0.5, "{}", arousal_at(&read, 1.5));
+    assert!(arousal_at(&read, 2.9) > 0.5);
+    assert_eq!(arousal_at(&read, 5.9), -1.0, "nobody there: it calms down");
+}
+
+#[test]
+fn step_and_rate_exclude_each_other() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/emotions/appraisal.toml")).unwrap();
+    let both = common::check_overlay(&format!(
+        "=== emotions/appraisal.toml\n{}",
+        text.replacen("step = 0.25", "step = 0.25\nrate = 2.5", 1)
+    ));
+    assert!(
+        both.contains("error[E0112]: `[arousal]` has both `step` and `rate`"),
+        "{both}"
+    );
+    let neither = common::check_overlay(&format!(
+        "=== emotions/appraisal.toml\n{}",
+        text.replacen("step = 0.25", "", 1)
+    ));
+    assert!(
+        neither.contains("error[E0106]: `[arousal]` says neither `step` nor `rate`"),
+        "{neither}"
+    );
+}

@@ -1,11 +1,11 @@
 //! Arousal (Algorithm 1, or the weighted form) and valence (Algorithm 2).
 
 use super::{Agent, ArousalEvent, Slot, Tick};
-use crate::model::{Combine, IntensityForm, Model};
+use crate::model::{Combine, Decay, DecayWhen, IntensityForm, Model};
 
 /// Combine the stimulus channels' intensities, weight them by zone (or the
 /// weighted form), then set or decay arousal.
-pub fn arousal(model: &Model, agent: &mut Agent, slots: &[Slot], out: &mut Tick) {
+pub fn arousal(model: &Model, agent: &mut Agent, slots: &[Slot], dt: f64, out: &mut Tick) {
     let a = &model.arousal;
     let stimulus = stimulus(model, slots);
     let zone = a.zones.get(out.zone.index());
@@ -19,8 +19,15 @@ pub fn arousal(model: &Model, agent: &mut Agent, slots: &[Slot], out: &mut Tick)
             rf * f64::from(u8::from(seen)) + pr * zone_intensity + sm * stimulus
         }
     };
-    if (intensity - agent.intensity).abs() <= a.epsilon {
-        agent.arousal -= a.step;
+    let decays = match a.decay_when {
+        DecayWhen::Unchanged => (intensity - agent.intensity).abs() <= a.epsilon,
+        DecayWhen::Zero => intensity.abs() <= a.epsilon,
+    };
+    if decays {
+        agent.arousal -= match a.decay {
+            Decay::PerTick(step) => step,
+            Decay::PerSecond(rate) => rate * dt,
+        };
         out.arousal_event = ArousalEvent::Decayed;
     } else {
         agent.arousal = a.weight * intensity;

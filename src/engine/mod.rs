@@ -303,7 +303,7 @@ pub fn tick_at(model: &Model, agent: &mut Agent, slots: &[Slot], t: f64, out: &m
     };
     out.zone = model.arousal.zone_of(distance);
     out.winner = motives::step(model, agent, slots, t, out);
-    affect::arousal(model, agent, slots, out);
+    affect::arousal(model, agent, slots, dt, out);
     let target = out
         .winner
         .and_then(|w| agent.motives.get(w.index()))

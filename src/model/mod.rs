@@ -232,6 +232,25 @@ pub enum IntensityForm {
     },
 }
 
+/// Arousal's decay: per tick (the paper's `step`) or per second.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Decay {
+    /// This much per decaying tick, whatever the frame rate.
+    PerTick(f64),
+    /// This much per second, times each frame's dt.
+    PerSecond(f64),
+}
+
+/// When arousal decays (the two readings of Algorithm 1's test).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DecayWhen {
+    /// The overall intensity did not change: the test as printed.
+    #[default]
+    Unchanged,
+    /// The overall intensity is zero: nothing is perceived.
+    Zero,
+}
+
 /// How the intensities of several percepts of one frame combine.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Combine {
@@ -251,8 +270,10 @@ pub struct Arousal {
     pub form: IntensityForm,
     /// How percepts combine into the stimulus.
     pub combine: Combine,
-    /// Decay per unchanged tick.
-    pub step: f64,
+    /// How much arousal decays, and per what.
+    pub decay: Decay,
+    /// When it decays.
+    pub decay_when: DecayWhen,
     /// Gain on a changed intensity.
     pub weight: f64,
     /// "No change" tolerance.

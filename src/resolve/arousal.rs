@@ -5,7 +5,7 @@ use super::Cx;
 use super::emotions::{fraction, non_negative};
 use super::names::{Names, is_ident};
 use crate::diag::{Code, Diagnostic};
-use crate::model::{Arousal, Channel, ChannelId, ChannelKind, IntensityForm, Zone};
+use crate::model::{Arousal, Channel, ChannelId, ChannelKind, Decay, DecayWhen, IntensityForm, Zone};
 use crate::source::FileId;
 use crate::tables::{self, ArousalKind, ArousalTable, Broken, Spanned};
 use crate::vocab::Unit;
@@ -20,7 +20,30 @@ pub(super) fn model(
     names: &Names,
     broken: &Broken,
 ) -> (Option<Arousal>, Names, bool) {
-    let step = non_negative(cx, file, &a.step, "arousal step");
+    let decay = match (&a.step, &a.rate) {
+        (Some(step), None) => Some(Decay::PerTick(non_negative(cx, file, step, "arousal step"))),
+        (None, Some(rate)) => Some(Decay::PerSecond(non_negative(cx, file, rate, "arousal rate"))),
+        (Some(_), Some(rate)) => {
+            cx.report(
+                Diagnostic::new(Code::Conflict, "`[arousal]` has both `step` and `rate`")
+                    .at(tables::span_of(file, rate))
+                    .help("give `step` (a decay per tick, the paper's) or `rate` (a decay per second), not both"),
+            );
+            None
+        }
+        (None, None) => {
+            cx.report(
+                Diagnostic::new(Code::MissingProperty, "`[arousal]` says neither `step` nor `rate`")
+                    .at(tables::span_of(file, &a.weight))
+                    .help("add `step = 0.25` (a decay per tick, the paper's) or `rate = 2.5` (per second)"),
+            );
+            None
+        }
+    };
+    let decay_when = match a.decay_when.as_ref().map(|d| *d.get_ref()) {
+        Some(tables::DecayWhen::Zero) => DecayWhen::Zero,
+        _ => DecayWhen::Unchanged,
+    };
     let weight = non_negative(cx, file, &a.weight, "arousal weight");
     let epsilon = a
         .epsilon
@@ -66,7 +89,7 @@ pub(super) fn model(
                     Code::MissingProperty,
                     "arousal model `weighted` needs an `[arousal.weighted]` table",
                 )
-                .at(tables::span_of(file, &a.step))
+                .at(tables::span_of(file, &a.weight))
                 .help("give `face`, `rf`, `pr` and `sm` in `[arousal.weighted]`"),
             );
             None
@@ -78,15 +101,16 @@ pub(super) fn model(
         .filter(|(_, c)| c.intensity.is_some())
         .map(|(i, _)| ChannelId(i as u16))
         .collect();
-    let arousal = match (form, distance) {
-        (Some(form), Some(distance)) => Some(Arousal {
+    let arousal = match (form, distance, decay) {
+        (Some(form), Some(distance), Some(decay)) => Some(Arousal {
             form,
             combine: match a.combine {
                 tables::Combine::Max => crate::model::Combine::Max,
                 tables::Combine::Sum => crate::model::Combine::Sum,
                 tables::Combine::Mean => crate::model::Combine::Mean,
             },
-            step,
+            decay,
+            decay_when,
             weight,
             epsilon,
             distance,
@@ -108,7 +132,7 @@ fn zones(cx: &mut Cx<'_>, file: FileId, a: &ArousalTable) -> Option<(Vec<Zone>, 
                 Code::Zones,
                 format!("the arousal model needs between 1 and 16 zones, not {count}"),
             )
-            .at(tables::span_of(file, &a.step))
+            .at(tables::span_of(file, &a.weight))
             .help("declare `[[arousal.zones]]` tables, nearest first"),
         );
         return None;

@@ -57,8 +57,13 @@ pub struct ArousalTable {
     /// How several percepts of one frame combine.
     #[serde(default)]
     pub combine: Combine,
-    /// Decay per tick when the intensity did not change.
-    pub step: Spanned<f64>,
+    /// Decay per tick (Algorithm 1's step); or give `rate`.
+    pub step: Option<Spanned<f64>>,
+    /// Decay per second, multiplied by each frame's dt; or give `step`.
+    pub rate: Option<Spanned<f64>>,
+    /// When arousal decays: `"unchanged"` (as Algorithm 1 is printed: the
+    /// overall intensity did not change) or `"zero"` (nothing is perceived).
+    pub decay_when: Option<Spanned<DecayWhen>>,
     /// Gain on the intensity when it changed.
     pub weight: Spanned<f64>,
     /// Largest change still counted as "no change"; default 1e-9.
@@ -93,6 +98,17 @@ pub enum Combine {
     Sum,
     /// The mean of the percepts present.
     Mean,
+}
+
+/// When arousal decays.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum DecayWhen {
+    /// The overall intensity is unchanged (Algorithm 1 as printed).
+    #[default]
+    Unchanged,
+    /// The overall intensity is zero.
+    Zero,
 }
 
 /// `[[arousal.zones]]`.
