@@ -50,7 +50,7 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
             "--listen",
             &endpoint,
             "--duration",
-            "22",
+            "30",
             "--trace",
             common::arg(&trace),
         ])
@@ -142,7 +142,14 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
             .unwrap()
             .starts_with("<bml xmlns=\"http://www.bml-initiative.org/bml/bml-1.0\"")
     }));
-    assert_eq!(first["expressions"].as_array().unwrap().len(), winners.len());
+    // One expression a tick (the peer stops listening at some instant, so
+    // the last tick's trace line may come without its expression or so).
+    let expressions = first["expressions"].as_array().unwrap().len();
+    assert!(
+        expressions.abs_diff(winners.len()) <= 1,
+        "{expressions} expressions for {} ticks",
+        winners.len()
+    );
 
     // The peer went away; another one comes: the session goes on.
     let second = peer(&endpoint, "return");
@@ -169,5 +176,5 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
         "{stderr}"
     );
     let lines = std::fs::read_to_string(&trace).unwrap().lines().count();
-    assert!(lines > 150, "{lines} trace lines in 22 s at 10 Hz");
+    assert!(lines > 200, "{lines} trace lines in 30 s at 10 Hz");
 }
