@@ -369,13 +369,14 @@ impl Session {
             // skip to the last due tick instead of a burst without end.
             run += 1;
             if run > MAX_CATCH_UP {
+                // Jump a chunk at a time while the chunk's end is still due,
+                // then tick the last stretch.
                 let mut k = self.held.ticks;
-                while self.held.next_tick.is_some_and(&mut due) && k - self.held.ticks < u64::MAX / 2 {
+                while due(self.held.start + (k + MAX_CATCH_UP) as f64 / self.rate) {
                     k += MAX_CATCH_UP;
-                    self.held.next_tick = Some(self.held.start + k as f64 / self.rate);
                 }
-                self.held.ticks = k.saturating_sub(MAX_CATCH_UP);
-                self.held.next_tick = Some(self.held.start + self.held.ticks as f64 / self.rate);
+                self.held.ticks = k;
+                self.held.next_tick = Some(self.held.start + k as f64 / self.rate);
                 run = 0;
                 continue;
             }
@@ -411,5 +412,32 @@ impl Session {
                 .is_some_and(|h| t - updated > h + 1e-9);
             *out = if expired { Slot::Absent } else { *held };
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stalled process (or a long gap at a high rate) catches up to now
+    /// in a bounded number of ticks, and the schedule goes on from now.
+    #[test]
+    fn catching_up_is_bounded() {
+        let Some(model) = crate::profile::load(crate::profile::ProfileSource::embedded()).model else {
+            return;
+        };
+        let mut s = Session::new(&model, 1000.0, 0);
+        s.start_ticks(0.0);
+        let mut ticks = 0u64;
+        let mut last = 0.0;
+        let r: Result<(), ()> = s.advance_to(3600.0, |_, t, _| {
+            ticks += 1;
+            last = t.t;
+            Ok(())
+        });
+        assert!(r.is_ok());
+        assert!(ticks <= 3 * MAX_CATCH_UP, "{ticks} ticks to catch up an hour at 1 kHz");
+        assert!((last - 3600.0).abs() < 1e-6, "the last tick is at {last}, not now");
+        assert!(s.next_tick().is_some_and(|n| n > 3600.0));
     }
 }

@@ -523,18 +523,18 @@ fn the_two_readings_of_algorithm_one() {
 #[test]
 fn step_and_rate_exclude_each_other() {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/emotions/appraisal.toml")).unwrap();
-    let both = common::check_overlay(&format!(
-        "=== emotions/appraisal.toml\n{}",
-        text.replacen("step = 0.25", "step = 0.25\nrate = 2.5", 1)
-    ));
+    let check = |to: &str| {
+        common::check_overlay(&format!(
+            "=== emotions/appraisal.toml\n{}",
+            text.replacen("step = 0.25", to, 1)
+        ))
+    };
+    let both = check("step = 0.25\nrate = 2.5");
     assert!(
         both.contains("error[E0112]: `[arousal]` has both `step` and `rate`"),
         "{both}"
     );
-    let neither = common::check_overlay(&format!(
-        "=== emotions/appraisal.toml\n{}",
-        text.replacen("step = 0.25", "", 1)
-    ));
+    let neither = check("");
     assert!(
         neither.contains("error[E0106]: `[arousal]` says neither `step` nor `rate`"),
         "{neither}"

@@ -188,7 +188,7 @@ impl Node {
     /// Subscribe to the per-id topics of the ids tracked now and drop those
     /// of ids gone.
     pub fn follow(&mut self, people: &People) -> Result<(), String> {
-        let map = people.map().clone();
+        let map = people.map();
         let (persons, faces, bodies) = people.tracked();
         // Ids come from the network and go into key expressions: only
         // names a ROS topic may hold are followed, each on its own.
@@ -280,14 +280,18 @@ impl Node {
 
     /// Publish an action's BML document.
     pub fn publish_action(&mut self, doc: &str, now_ns: i64) -> Result<(), String> {
-        let m = StringMsg { data: doc.to_string() };
-        Self::put(self.scheme, &mut self.actions, msgs::encode(&m), now_ns)
+        Self::put_text(self.scheme, &mut self.actions, doc, now_ns)
     }
 
     /// Publish a trace line.
     pub fn publish_trace(&mut self, line: &str, now_ns: i64) -> Result<(), String> {
-        let m = StringMsg { data: line.to_string() };
-        Self::put(self.scheme, &mut self.trace, msgs::encode(&m), now_ns)
+        Self::put_text(self.scheme, &mut self.trace, line, now_ns)
+    }
+
+    /// Text as a std_msgs/String sample.
+    fn put_text(scheme: Scheme, p: &mut Pub, text: &str, now_ns: i64) -> Result<(), String> {
+        let m = StringMsg { data: text.to_string() };
+        Self::put(scheme, p, msgs::encode(&m), now_ns)
     }
 }
 

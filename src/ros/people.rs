@@ -103,12 +103,6 @@ impl People {
         }
     }
 
-    /// Point the channels at a reloaded model (the mapping was checked
-    /// against it); who is tracked stays.
-    pub fn rebind(&mut self, model: std::sync::Arc<Model>) {
-        self.remap(self.map.clone(), model);
-    }
-
     /// Take a new mapping and model (both checked together); who is
     /// tracked, engagement and TF stay.
     pub fn remap(&mut self, map: Map, model: std::sync::Arc<Model>) {
