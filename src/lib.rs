@@ -27,6 +27,7 @@
 
 #[doc(hidden)]
 pub mod bench;
+pub mod board;
 #[doc(hidden)]
 pub mod cli;
 pub mod clock;
@@ -45,6 +46,8 @@ pub mod resolve;
 #[cfg(feature = "ros2")]
 pub mod ros;
 pub mod scenario;
+#[cfg(feature = "serve")]
+pub mod serve;
 pub mod source;
 pub mod syntax;
 pub mod tables;

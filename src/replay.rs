@@ -85,6 +85,20 @@ impl Held {
     }
 }
 
+/// A tick just run, as handed to the caller: the report, the percepts it
+/// saw and whether the clock resynchronised on its frame.
+#[derive(Clone, Copy)]
+pub struct Ticked<'a> {
+    /// The model the tick ran on.
+    pub model: &'a Model,
+    /// What the tick did.
+    pub tick: &'a Tick,
+    /// The frame's channel values, by channel id.
+    pub percepts: &'a [Slot],
+    /// Whether the clock was resynchronised on this tick's frame.
+    pub resync: bool,
+}
+
 /// What one update did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Applied {
@@ -252,6 +266,16 @@ impl Session {
         &self.report
     }
 
+    /// The last tick, with its percepts; `resync` as given.
+    pub fn last_ticked(&self, resync: bool) -> Ticked<'_> {
+        Ticked {
+            model: &self.model,
+            tick: &self.report,
+            percepts: &self.frame.slots,
+            resync,
+        }
+    }
+
     /// Merge an update into the held percepts (`--tick-rate` mode). Its
     /// time is `now` when the caller keeps the clock (a live stream), else
     /// the line's `t`. Ticks due before it run first, each handed to `emit`.
@@ -259,7 +283,7 @@ impl Session {
         &mut self,
         line: &str,
         now: Option<f64>,
-        mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
+        mut emit: impl FnMut(Ticked<'_>) -> Result<(), E>,
     ) -> Result<Result<Applied, FrameError>, E> {
         if line.trim().is_empty() {
             return Ok(Ok(Applied::Nothing));
@@ -307,7 +331,7 @@ impl Session {
         &mut self,
         values: &[(ChannelId, Slot)],
         now: f64,
-        mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
+        mut emit: impl FnMut(Ticked<'_>) -> Result<(), E>,
     ) -> Result<(), E> {
         let ticked = self.run_ticks(|next| next < now, &mut emit);
         let now = self.clock.monotonic(now);
@@ -334,17 +358,13 @@ impl Session {
 
     /// Run the ticks due at or before engine time `now` (a live stream's
     /// clock; `--tick-rate` mode).
-    pub fn advance_to<E>(
-        &mut self,
-        now: f64,
-        mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
-    ) -> Result<(), E> {
+    pub fn advance_to<E>(&mut self, now: f64, mut emit: impl FnMut(Ticked<'_>) -> Result<(), E>) -> Result<(), E> {
         self.run_ticks(|next| next <= now, &mut emit)
     }
 
     /// At the end of the stream: one last tick if updates came after the
     /// last one, so that every update is seen.
-    pub fn finish<E>(&mut self, mut emit: impl FnMut(&Model, &Tick, bool) -> Result<(), E>) -> Result<(), E> {
+    pub fn finish<E>(&mut self, mut emit: impl FnMut(Ticked<'_>) -> Result<(), E>) -> Result<(), E> {
         if self.held.pending {
             let mut once = true;
             self.run_ticks(|_| std::mem::take(&mut once), &mut emit)?;
@@ -361,7 +381,7 @@ impl Session {
     fn run_ticks<E>(
         &mut self,
         mut due: impl FnMut(f64) -> bool,
-        emit: &mut impl FnMut(&Model, &Tick, bool) -> Result<(), E>,
+        emit: &mut impl FnMut(Ticked<'_>) -> Result<(), E>,
     ) -> Result<(), E> {
         let mut run = 0u64;
         while let Some(next) = self.held.next_tick.filter(|n| due(*n)) {
@@ -388,7 +408,12 @@ impl Session {
             self.held.ticks += 1;
             self.held.next_tick = Some(self.held.start + self.held.ticks as f64 / self.rate);
             let resynced = std::mem::take(&mut self.resynced);
-            emit(&self.model, &self.report, resynced)?;
+            emit(Ticked {
+                model: &self.model,
+                tick: &self.report,
+                percepts: &self.frame.slots,
+                resync: resynced,
+            })?;
         }
         Ok(())
     }
@@ -430,9 +455,9 @@ mod tests {
         s.start_ticks(0.0);
         let mut ticks = 0u64;
         let mut last = 0.0;
-        let r: Result<(), ()> = s.advance_to(3600.0, |_, t, _| {
+        let r: Result<(), ()> = s.advance_to(3600.0, |done| {
             ticks += 1;
-            last = t.t;
+            last = done.tick.t;
             Ok(())
         });
         assert!(r.is_ok());

@@ -93,9 +93,20 @@ const RULES: &[Only] = &[
         allowed: &["cli/", "files.rs"],
     },
     Only {
-        what: "threads are started only by `cli` (the watcher) and `bench` (its workers)",
-        tokens: &["std::thread", "thread::spawn", "thread::scope"],
-        allowed: &["cli/", "bench/"],
+        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers) and `serve` (the HTTP runtime)",
+        tokens: &[
+            "std::thread",
+            "thread::spawn",
+            "thread::scope",
+            "tokio::runtime",
+            "spawn_blocking",
+        ],
+        allowed: &["cli/", "bench/", "serve/"],
+    },
+    Only {
+        what: "HTTP is known only to `serve`",
+        tokens: &["axum", "tower_http", "hyper"],
+        allowed: &["serve/"],
     },
     Only {
         what: "JSON is a wire format: only `output` writes it and `input` reads frames",

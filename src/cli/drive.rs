@@ -18,7 +18,9 @@ use super::run::{Sinks, write_tick};
 use super::summary::Summary;
 use super::watch::Watch;
 use crate::input::{LineError, LineReader};
-use crate::replay::Session;
+use crate::replay::{Session, Ticked};
+#[cfg(feature = "serve")]
+use crate::serve::Publisher;
 
 /// How ticks are made.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,14 +90,98 @@ pub enum Input {
     Live(Receiver<Msg>),
 }
 
+/// Where each tick goes: the outputs, the summary, the dashboard.
+pub struct Outputs {
+    /// Actions and trace.
+    pub sinks: Sinks,
+    /// What is counted.
+    pub summary: Summary,
+    /// The dashboard, under `--serve`.
+    #[cfg(feature = "serve")]
+    pub live: Option<Publisher>,
+    /// Pacing by the frames' `t`, under `--realtime`.
+    pub pace: Option<Pace>,
+}
+
+impl Outputs {
+    /// One tick: wait for its time (under `--realtime`), count it, show it,
+    /// write it.
+    fn tick(&mut self, done: Ticked<'_>) -> io::Result<()> {
+        if let Some(pace) = self.pace.as_mut() {
+            #[cfg(feature = "serve")]
+            let live = &mut self.live;
+            pace.wait(done.tick.t, done.resync, || {
+                #[cfg(feature = "serve")]
+                if let Some(l) = live.as_mut() {
+                    l.flush_if_due(Instant::now());
+                }
+            })?;
+        }
+        self.summary.add(done.model, done.tick);
+        #[cfg(feature = "serve")]
+        if let Some(l) = self.live.as_mut() {
+            l.observe(done);
+        }
+        write_tick(&mut self.sinks, done.model, done.tick, done.resync)
+    }
+
+    /// Send out a dashboard update still waiting.
+    fn flush_live(&mut self) {
+        #[cfg(feature = "serve")]
+        if let Some(l) = self.live.as_mut() {
+            l.flush();
+        }
+    }
+}
+
+/// `--realtime`: ticks leave no earlier than their `t` after the first
+/// one's, so a recording plays at the pace it was recorded.
+pub struct Pace {
+    /// The first tick's time and when it left; reset on a new clock.
+    origin: Option<(f64, Instant)>,
+    stop: Arc<AtomicBool>,
+}
+
+/// Longest sleep before the stop flag is looked at again.
+const PACE_SLICE: Duration = Duration::from_millis(20);
+
+impl Pace {
+    /// Pacing that a signal (`stop`) interrupts.
+    pub fn new(stop: Arc<AtomicBool>) -> Pace {
+        Pace { origin: None, stop }
+    }
+
+    /// Sleep until the tick at `t` is due; `meanwhile` runs between naps.
+    fn wait(&mut self, t: f64, resync: bool, mut meanwhile: impl FnMut()) -> io::Result<()> {
+        if resync {
+            self.origin = None;
+        }
+        let (t0, started) = *self.origin.get_or_insert((t, Instant::now()));
+        // The clock policy bounds `t`, so the offset is a sane duration.
+        let Ok(offset) = Duration::try_from_secs_f64((t - t0).max(0.0)) else {
+            return Ok(());
+        };
+        let due = started + offset;
+        loop {
+            let now = Instant::now();
+            if now >= due {
+                return Ok(());
+            }
+            if self.stop.load(Ordering::Relaxed) {
+                return Err(io::Error::from(io::ErrorKind::Interrupted));
+            }
+            meanwhile();
+            std::thread::sleep((due - now).min(PACE_SLICE));
+        }
+    }
+}
+
 /// Everything the loop works on.
 pub struct Driver<'a> {
     /// The agent.
     pub session: Session,
-    /// Where output goes.
-    pub sinks: Sinks,
-    /// What is counted.
-    pub summary: Summary,
+    /// Where ticks go.
+    pub out: Outputs,
     /// Stop at the first bad frame.
     pub strict: bool,
     /// The profile watcher, under `--watch`.
@@ -199,17 +285,13 @@ impl Driver<'_> {
     /// Ticks due on the wall clock.
     fn idle(&mut self, now: f64) -> Flow {
         if let (Mode::Ticks(_), TimeSource::Wall) = (self.mode, self.time) {
-            let Self {
-                session,
-                sinks,
-                summary,
-                ..
-            } = self;
-            let r = session.advance_to(now, |model, tick, resync| {
-                summary.add(model, tick);
-                write_tick(sinks, model, tick, resync)
-            });
+            let Self { session, out, .. } = self;
+            let r = session.advance_to(now, |done| out.tick(done));
             return self.written(r);
+        }
+        #[cfg(feature = "serve")]
+        if let Some(l) = self.out.live.as_mut() {
+            l.flush_if_due(Instant::now());
         }
         Flow::Go
     }
@@ -217,11 +299,17 @@ impl Driver<'_> {
     /// One line of input.
     fn line(&mut self, number: u64, line: Result<&str, LineError>, arrival: f64) -> Flow {
         // A frame boundary: the only place a reloaded profile is swapped in.
-        if let Some(model) = self.watch.and_then(Watch::latest) {
-            self.session.swap_model(model);
-            self.summary.rebind(self.session.model());
-            self.summary.reloads += 1;
-            eprintln!("profile reloaded (before line {number})");
+        for reloaded in self.watch.map(Watch::reloads).unwrap_or_default() {
+            if let Some(model) = &reloaded.model {
+                self.session.swap_model(Arc::clone(model));
+                self.out.summary.rebind(self.session.model());
+                self.out.summary.reloads += 1;
+                eprintln!("profile reloaded (before line {number})");
+            }
+            #[cfg(feature = "serve")]
+            if let Some(l) = self.out.live.as_mut() {
+                l.reloaded(reloaded.model.as_ref(), reloaded.diagnostics);
+            }
         }
         let text = match line {
             Ok(t) => t,
@@ -237,12 +325,10 @@ impl Driver<'_> {
                 match fed {
                     Ok(Some(_)) => {
                         let resync = self.session.take_resynced();
-                        let (model, tick) = (self.session.model(), self.session.last());
-                        self.summary.add(model, tick);
                         if resync {
                             eprintln!("line {number}: the clock was resynchronised on this frame's `t`");
                         }
-                        let r = write_tick(&mut self.sinks, model, tick, resync);
+                        let r = self.out.tick(self.session.last_ticked(resync));
                         self.written(r)
                     }
                     Ok(None) => Flow::Go,
@@ -250,18 +336,12 @@ impl Driver<'_> {
                 }
             }
             Mode::Ticks(_) => {
-                let Self {
-                    session,
-                    sinks,
-                    summary,
-                    ..
-                } = self;
-                let r = session.update(text, now, |model, tick, resync| {
-                    summary.add(model, tick);
-                    if resync {
+                let Self { session, out, .. } = self;
+                let r = session.update(text, now, |done| {
+                    if done.resync {
                         eprintln!("line {number}: the clock was resynchronised on this update's `t`");
                     }
-                    write_tick(sinks, model, tick, resync)
+                    out.tick(done)
                 });
                 match r {
                     Ok(Ok(_)) => Flow::Go,
@@ -275,12 +355,12 @@ impl Driver<'_> {
     /// A bad line: reported (unless it was reported as part of a run
     /// already), skipped, or the end under `--strict`.
     fn bad(&mut self, number: u64, message: &str, quiet: bool) -> Flow {
-        self.summary.skipped += 1;
+        self.out.summary.skipped += 1;
         if !quiet {
             eprintln!("line {number}: {message}");
         }
         if self.strict {
-            self.summary.stopped = true;
+            self.out.summary.stopped = true;
             return Flow::Done(Status::Failure);
         }
         Flow::Go
@@ -302,25 +382,19 @@ impl Driver<'_> {
     /// The input ended: the last held updates get their tick.
     fn finish(&mut self) -> Status {
         if let Mode::Ticks(_) = self.mode {
-            let Self {
-                session,
-                sinks,
-                summary,
-                ..
-            } = self;
-            let r = session.finish(|model, tick, resync| {
-                summary.add(model, tick);
-                write_tick(sinks, model, tick, resync)
-            });
+            let Self { session, out, .. } = self;
+            let r = session.finish(|done| out.tick(done));
             if let Flow::Done(s) = self.written(r) {
                 return s;
             }
         }
+        self.out.flush_live();
         Status::Ok
     }
 
     /// Stop early, saying why.
     fn end(&mut self, status: Status, why: &str) -> Status {
+        self.out.flush_live();
         eprintln!("{why}: ending the run");
         status
     }

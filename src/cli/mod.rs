@@ -5,10 +5,13 @@ mod bench;
 mod check;
 mod classify;
 mod drive;
+mod live;
 mod plot;
 #[cfg(feature = "ros2")]
 mod ros;
 mod run;
+#[cfg(feature = "serve")]
+mod serve;
 mod summary;
 mod test;
 mod watch;
@@ -67,6 +70,12 @@ enum Command {
         after_help = "Exit status: 0 the run ended (a signal, or --duration), 1 a profile or mapping with errors, 2 a usage error or a session that cannot be opened."
     )]
     Ros(ros::Args),
+    /// Serve many agents over HTTP on one profile, with the live dashboard.
+    #[cfg(feature = "serve")]
+    #[command(
+        after_help = "Exit status: 0 stopped by a signal, 1 a profile with errors, 2 a usage error or an address that cannot be bound."
+    )]
+    Serve(serve::Args),
     /// Classify a point of the circumplex: emotion, angle, radius, blend.
     #[command(
         allow_negative_numbers = true,
@@ -104,6 +113,8 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(&args),
         #[cfg(feature = "ros2")]
         Command::Ros(args) => ros::run(&args),
+        #[cfg(feature = "serve")]
+        Command::Serve(args) => serve::run(&args),
     };
     status.into()
 }
@@ -146,9 +157,16 @@ fn io_status(loaded: &Loaded) -> Option<Status> {
 
 /// Print every diagnostic, rustc style, on stderr.
 pub fn print_human(loaded: &Loaded) {
-    for d in &loaded.diagnostics {
-        eprintln!("{}", render::human(d, &loaded.sources));
-    }
+    eprint!("{}", human(loaded));
+}
+
+/// Every diagnostic, rustc style, each followed by a blank line.
+pub fn human(loaded: &Loaded) -> String {
+    loaded
+        .diagnostics
+        .iter()
+        .map(|d| format!("{}\n", render::human(d, &loaded.sources)))
+        .collect()
 }
 
 /// `--profile DIR`, shared by the commands that load one.

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::drive::{self, Driver, Input, Mode, TimeSource};
+use super::drive::{self, Driver, Input, Mode, Outputs, Pace, TimeSource};
+use super::live::Dashboard;
 use super::summary::Summary;
 use super::watch::Watch;
 use super::{ProfileArg, Status, load_model};
@@ -18,6 +19,9 @@ use crate::output::xml::{self, Dialect};
 use crate::output::{report, trace};
 use crate::profile::Origin;
 use crate::replay::{DEFAULT_RATE_HZ, Session};
+
+/// The dashboard's name for the one agent a run drives.
+pub const RUN_AGENT: &str = "robot";
 
 /// Arguments of `run`.
 #[derive(Debug, clap::Args)]
@@ -82,6 +86,12 @@ pub struct Args {
     /// No end-of-run summary on stderr (the profile line is still printed).
     #[arg(long, short)]
     quiet: bool,
+    /// Play a file at the pace it was recorded: each tick leaves at its
+    /// `t` after the first one's (for watching a replay live).
+    #[arg(long)]
+    realtime: bool,
+    #[command(flatten)]
+    serve: super::live::ServeArgs,
 }
 
 /// `--clock` values.
@@ -104,11 +114,20 @@ enum SummaryFormat {
 
 /// `--dialect` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum DialectArg {
+pub enum DialectArg {
     /// BML 1.0 with an embedded EmotionML 1.0 emotion.
     Bml,
     /// The ROBIN dialog system's `<behaviour>` element.
     Robin,
+}
+
+impl From<DialectArg> for Dialect {
+    fn from(d: DialectArg) -> Dialect {
+        match d {
+            DialectArg::Bml => Dialect::Bml,
+            DialectArg::Robin => Dialect::Robin,
+        }
+    }
 }
 
 /// `--trace-format` values.
@@ -217,6 +236,10 @@ pub fn run(args: &Args) -> Status {
         (None, Mode::Ticks(_), true) => TimeSource::Wall,
         (None, ..) => TimeSource::Frames,
     };
+    if args.realtime && time == TimeSource::Wall {
+        eprintln!("error: --realtime paces frames by their `t`; with --clock wall they are already live");
+        return Status::Usage;
+    }
     let to_stdout = args.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
     if args.trace.is_none() && args.trace_format != TraceFormat::Json {
         eprintln!("warning: --trace-format has no effect without --trace FILE");
@@ -242,10 +265,7 @@ pub fn run(args: &Args) -> Status {
     } else {
         Some(Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock())))
     };
-    let dialect = match args.dialect {
-        DialectArg::Bml => Dialect::Bml,
-        DialectArg::Robin => Dialect::Robin,
-    };
+    let dialect = Dialect::from(args.dialect);
     let stop = Arc::new(AtomicBool::new(false));
     let sinks = Sinks {
         stop: Some(Arc::clone(&stop)),
@@ -265,10 +285,21 @@ pub fn run(args: &Args) -> Status {
         // be installed the default (an abrupt end) stays.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
+    let label = loaded.origin.to_string();
+    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
+    let mut dashboard = match Dashboard::start(&args.serve, model, &label, dialect, RUN_AGENT) {
+        Ok(d) => d,
+        Err(s) => return s,
+    };
     let mut driver = Driver {
         session: Session::new(model, rate, args.seed).with_max_gap(args.max_gap),
-        summary: Summary::new(model),
-        sinks,
+        out: Outputs {
+            summary: Summary::new(model),
+            sinks,
+            #[cfg(feature = "serve")]
+            live: dashboard.as_mut().and_then(Dashboard::publisher),
+            pace: args.realtime.then(|| Pace::new(Arc::clone(&stop))),
+        },
         strict: args.strict,
         watch: watch.as_ref(),
         mode,
@@ -276,7 +307,11 @@ pub fn run(args: &Args) -> Status {
         stop,
     };
     let status = driver.run(input);
-    let Driver { mut sinks, summary, .. } = driver;
+    let Driver {
+        out: Outputs { mut sinks, summary, .. },
+        stop,
+        ..
+    } = driver;
     for w in [sinks.actions.as_mut(), sinks.trace.as_mut()].into_iter().flatten() {
         if let Err(e) = w.flush() {
             if e.kind() != io::ErrorKind::BrokenPipe {
@@ -290,6 +325,9 @@ pub fn run(args: &Args) -> Status {
             SummaryFormat::Text => eprint!("{}", summary.render()),
             SummaryFormat::Json => eprintln!("{}", report::run_summary(&summary.report())),
         }
+    }
+    if let Some(d) = dashboard {
+        d.linger(&stop);
     }
     status
 }

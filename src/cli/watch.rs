@@ -14,16 +14,25 @@ use std::time::Duration;
 
 use notify::{RecursiveMode, Watcher};
 
-use super::print_human;
+use super::human;
 use crate::model::Model;
 use crate::profile::{self, ProfileFolder, ProfileSource};
 
 /// How long a burst of file events may take before the profile is rebuilt.
 const SETTLE: Duration = Duration::from_millis(100);
 
+/// One rebuild of the profile after an edit.
+pub struct Reloaded {
+    /// The new model, if the edited profile is clean.
+    pub model: Option<Arc<Model>>,
+    /// Its diagnostics as `check` prints them (the errors that kept it out,
+    /// or the warnings of a clean one); empty if none.
+    pub diagnostics: String,
+}
+
 /// A running watch.
 pub struct Watch {
-    models: Receiver<Arc<Model>>,
+    models: Receiver<Reloaded>,
     _watcher: notify::RecommendedWatcher,
 }
 
@@ -45,20 +54,17 @@ impl Watch {
                 std::thread::sleep(SETTLE);
                 while events.try_recv().is_ok() {}
                 let loaded = profile::load(ProfileSource::from_dir(&root));
-                match &loaded.model {
-                    Some(m) => {
-                        let (_, warnings) = loaded.counts();
-                        if warnings > 0 {
-                            print_human(&loaded);
-                        }
-                        if models_tx.send(Arc::clone(m)).is_err() {
-                            return;
-                        }
-                    }
-                    None => {
-                        print_human(&loaded);
-                        eprintln!("the edited profile has errors: still running the last good one");
-                    }
+                let diagnostics = human(&loaded);
+                eprint!("{diagnostics}");
+                if loaded.model.is_none() {
+                    eprintln!("the edited profile has errors: still running the last good one");
+                }
+                let reloaded = Reloaded {
+                    model: loaded.model.clone(),
+                    diagnostics,
+                };
+                if models_tx.send(reloaded).is_err() {
+                    return;
                 }
             }
         });
@@ -68,13 +74,10 @@ impl Watch {
         })
     }
 
-    /// The newest clean model built since the last call, if any.
-    pub fn latest(&self) -> Option<Arc<Model>> {
-        let mut newest = None;
-        while let Ok(m) = self.models.try_recv() {
-            newest = Some(m);
-        }
-        newest
+    /// The rebuilds since the last call, oldest first (none: no
+    /// allocation).
+    pub fn reloads(&self) -> Vec<Reloaded> {
+        self.models.try_iter().collect()
     }
 }
 

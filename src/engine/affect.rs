@@ -1,13 +1,13 @@
 //! Arousal (Algorithm 1, or the weighted form) and valence (Algorithm 2).
 
 use super::{Agent, ArousalEvent, Slot, Tick};
-use crate::model::{Combine, Decay, DecayWhen, IntensityForm, Model};
+use crate::model::{ChannelId, Combine, Decay, DecayWhen, IntensityForm, Model};
 
 /// Combine the stimulus channels' intensities, weight them by zone (or the
 /// weighted form), then set or decay arousal.
 pub fn arousal(model: &Model, agent: &mut Agent, slots: &[Slot], dt: f64, out: &mut Tick) {
     let a = &model.arousal;
-    let stimulus = stimulus(model, slots);
+    let (stimulus, source) = stimulus(model, slots);
     let zone = a.zones.get(out.zone.index());
     let (stimulus_weight, zone_weight, zone_intensity) = zone.map_or((0.0, 0.0, 0.0), |z| {
         (z.stimulus_weight, z.zone_weight, z.zone_intensity)
@@ -36,15 +36,18 @@ pub fn arousal(model: &Model, agent: &mut Agent, slots: &[Slot], dt: f64, out: &
     agent.arousal = agent.arousal.clamp(-1.0, 1.0);
     agent.intensity = intensity;
     out.stimulus = stimulus;
+    out.stimulus_source = source;
     out.intensity = intensity;
     out.arousal = agent.arousal;
 }
 
 /// The stimulus intensity s of a frame: the recognised percepts' table
 /// intensities, combined by max, sum (clamped to 1) or mean; 0 with none.
-pub fn stimulus(model: &Model, slots: &[Slot]) -> f64 {
+/// Also the channel whose percept was the strongest (the first of equals).
+pub fn stimulus(model: &Model, slots: &[Slot]) -> (f64, Option<ChannelId>) {
     let mut count = 0u32;
     let mut acc = 0.0f64;
+    let mut strongest: Option<(ChannelId, f64)> = None;
     for &c in &model.arousal.stimuli {
         let Some(Slot::Symbol(i)) = slots.get(c.index()) else {
             continue;
@@ -58,17 +61,21 @@ pub fn stimulus(model: &Model, slots: &[Slot]) -> f64 {
             continue;
         };
         count += 1;
+        if strongest.is_none_or(|(_, best)| *x > best) {
+            strongest = Some((c, *x));
+        }
         acc = match model.arousal.combine {
             Combine::Max => acc.max(*x),
             Combine::Sum | Combine::Mean => acc + x,
         };
     }
-    match model.arousal.combine {
+    let s = match model.arousal.combine {
         Combine::Max => acc,
         Combine::Sum => acc.min(1.0),
         Combine::Mean if count > 0 => acc / f64::from(count),
         Combine::Mean => 0.0,
-    }
+    };
+    (s, strongest.map(|(c, _)| c))
 }
 
 /// Algorithm 2: move V toward the target S by at most `weight`, clamp.

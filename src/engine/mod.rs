@@ -16,7 +16,7 @@ pub use select::{Action, Selector, candidates};
 
 pub use cond::Slot;
 
-use crate::model::{Classification, Model, MotiveId, ZoneId};
+use crate::model::{ChannelId, Classification, Model, MotiveId, ZoneId};
 
 /// One decoded percept frame: the time and one slot per channel.
 #[derive(Debug, Clone, PartialEq)]
@@ -239,6 +239,8 @@ pub struct Tick {
     pub winner: Option<MotiveId>,
     /// Combined stimulus intensity s.
     pub stimulus: f64,
+    /// The channel of the strongest stimulus percept, if any was recognised.
+    pub stimulus_source: Option<ChannelId>,
     /// The person's zone.
     pub zone: ZoneId,
     /// Overall intensity I.
@@ -272,6 +274,7 @@ impl Tick {
             motives: vec![idle; model.motives.len()],
             winner: None,
             stimulus: 0.0,
+            stimulus_source: None,
             zone: ZoneId(0),
             intensity: 0.0,
             arousal_event: ArousalEvent::Set,

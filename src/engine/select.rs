@@ -30,6 +30,13 @@ pub struct Action {
     pub motive: Option<MotiveId>,
 }
 
+impl Action {
+    /// Its id in the output: `a{seq}`.
+    pub fn id(&self) -> String {
+        format!("a{}", self.seq)
+    }
+}
+
 /// Per-agent selection state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Selector {

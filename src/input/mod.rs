@@ -2,6 +2,7 @@
 
 pub mod frames;
 pub mod lines;
+pub mod request;
 
 pub use frames::{Decoder, FrameError};
 pub use lines::{LineError, LineReader};

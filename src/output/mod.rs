@@ -4,6 +4,7 @@
 
 pub mod diagnostics;
 pub mod junit;
+pub mod live;
 pub mod report;
 pub mod trace;
 pub mod xml;

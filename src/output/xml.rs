@@ -32,7 +32,7 @@ pub enum Dialect {
 
 /// The id of an action: `a{seq}`.
 pub fn action_id(action: &Action) -> String {
-    format!("a{}", action.seq)
+    action.id()
 }
 
 /// Write one action document followed by a newline.

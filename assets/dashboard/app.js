@@ -1,0 +1,268 @@
+// The live dashboard: draws the profile once (circumplex, motives), then
+// redraws from each board the server streams (Server-Sent Events, at most
+// 30 a second). Text from the server goes in with textContent only.
+"use strict";
+
+const SVG = "http://www.w3.org/2000/svg";
+const $ = (id) => document.getElementById(id);
+const HISTORY = 30; // seconds shown; the server keeps as much
+const TRAIL = 5; // seconds of trail on the circumplex
+
+// What a test or a latency measurement reads: boards drawn, and when each
+// tick was first drawn (performance.timeOrigin + now, in ms).
+window.appraise = { updates: 0, drawn: {}, errors: [], board: null };
+
+let profile = null;
+let source = null;
+let rows = new Map(); // motive name -> row elements
+
+function el(tag, attrs = {}, text) {
+  const e = tag.startsWith("svg:") ? document.createElementNS(SVG, tag.slice(4)) : document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (text !== undefined) e.textContent = text;
+  return e;
+}
+
+function fmt(x, digits = 2) {
+  if (x === null || x === undefined) return "–";
+  const s = Number(x).toFixed(digits);
+  return s === "-0.00" ? "0.00" : s;
+}
+
+// Circumplex coordinates: valence right, arousal up.
+function at(angleDeg, r) {
+  const a = (angleDeg * Math.PI) / 180;
+  return [r * Math.cos(a), -r * Math.sin(a)];
+}
+
+function drawProfile(p) {
+  profile = p;
+  $("origin").textContent = p.origin;
+  $("neutral").setAttribute("r", p.neutral_radius);
+  const sectors = $("sectors");
+  const words = $("words");
+  sectors.replaceChildren();
+  words.replaceChildren();
+  // Words closer than a few degrees to the last one placed go further out,
+  // so Russell's crowded quadrants stay readable.
+  let previous = -Infinity;
+  let level = 0;
+  for (const e of p.emotions) {
+    const [x, y] = at(e.lower_edge, 1);
+    sectors.append(el("svg:line", { x1: 0, y1: 0, x2: x, y2: y }));
+    level = e.angle - previous < 10 ? (level + 1) % 3 : 0;
+    previous = e.angle;
+    const [tx, ty] = at(e.angle, 1.06 + 0.15 * level);
+    const c = Math.cos((e.angle * Math.PI) / 180);
+    const anchor = c > 0.2 ? "start" : c < -0.2 ? "end" : "middle";
+    words.append(el("svg:text", { x: tx, y: ty, "text-anchor": anchor, "data-word": e.word }, e.word.replace("_", " ")));
+  }
+  const list = $("motives");
+  list.replaceChildren();
+  rows = new Map();
+  for (const m of p.motives) {
+    const row = el("div", { class: "motive", "data-name": m.name });
+    const name = el("span", { class: "name", title: m.groups.join(" › ") }, m.name);
+    const track = el("div", { class: "track" });
+    track.append(el("div", { class: "mid" }));
+    const fill = el("div", { class: "fill" });
+    track.append(fill);
+    for (const [k, v] of [["min", m.min], ["max", m.max]]) {
+      if (v !== null && v >= -1 && v <= 1) {
+        track.append(el("div", { class: "mark " + k, title: `${k} ${v}`, style: `left: calc(${((v + 1) / 2) * 100}% - 1px)` }));
+      }
+    }
+    const badge = el("span", { class: "badge" }, "idle");
+    row.append(name, track, badge);
+    list.append(row);
+    rows.set(m.name, { row, fill, badge });
+  }
+}
+
+// The wedge of a word's sector: from its lower edge to the next word's.
+function wedge(word) {
+  const es = profile.emotions;
+  const i = es.findIndex((e) => e.word === word);
+  if (i < 0) return "";
+  const lo = es[i].lower_edge;
+  let hi = es[(i + 1) % es.length].lower_edge;
+  if (hi <= lo) hi += 360;
+  const [x1, y1] = at(lo, 1);
+  const [x2, y2] = at(hi, 1);
+  const large = hi - lo > 180 ? 1 : 0;
+  return `M0 0 L${x1} ${y1} A1 1 0 ${large} 0 ${x2} ${y2} Z`;
+}
+
+function stateOf(m) {
+  if (m.inhibited) return "inhibited";
+  if (m.active) return "active";
+  return m.state; // engaged or idle
+}
+
+function drawMotives(tick) {
+  for (const [name, r] of rows) {
+    const m = tick ? tick.motives[name] : null;
+    const s = m ? m.satisfaction : null;
+    const state = m ? stateOf(m) : "idle";
+    r.badge.textContent = state;
+    r.badge.className = "badge " + state;
+    r.row.classList.toggle("winner", !!tick && tick.winner === name);
+    r.row.dataset.s = s === null ? "" : String(s);
+    if (s === null) {
+      r.fill.style.width = "0";
+    } else {
+      const c = Math.max(-1, Math.min(1, s));
+      r.fill.style.left = c >= 0 ? "50%" : `${((c + 1) / 2) * 100}%`;
+      r.fill.style.width = `${(Math.abs(c) / 2) * 100}%`;
+      r.fill.classList.toggle("neg", c < 0);
+    }
+    r.row.title = m ? `S = ${fmt(s, 3)} (${m.event})` : "idle";
+  }
+}
+
+function drawCircumplex(board) {
+  const t = board.tick;
+  const point = $("point");
+  const last = board.history.length ? board.history[board.history.length - 1][0] : 0;
+  const trail = board.history.filter((h) => last - h[0] <= TRAIL).map((h) => `${h[1]},${-h[2]}`);
+  $("trail").setAttribute("points", trail.join(" "));
+  for (const w of $("words").children) w.classList.toggle("on", !!t && w.dataset.word === t.emotion);
+  if (!t) {
+    $("emotion").textContent = "–";
+    $("blend").textContent = "no frame yet";
+    $("va").textContent = "";
+    $("wedge").setAttribute("d", "");
+    return;
+  }
+  point.setAttribute("cx", t.valence);
+  point.setAttribute("cy", -t.arousal);
+  $("emotion").textContent = t.emotion.replace("_", " ");
+  $("wedge").setAttribute("d", t.emotion === "neutral" ? "" : wedge(t.emotion));
+  $("blend").textContent = Object.entries(t.blend).map(([w, x]) => `${w} ${Math.round(x * 100)}%`).join(" · ");
+  $("va").textContent = `V ${fmt(t.valence)}  A ${fmt(t.arousal)}  ${fmt(t.angle_deg, 1)}°  r ${fmt(t.radius)}`;
+}
+
+function drawSeries(history) {
+  const end = history.length ? history[history.length - 1][0] : 0;
+  const x = (t) => (600 * (t - (end - HISTORY))) / HISTORY;
+  const y = (v) => 85 - 80 * Math.max(-1, Math.min(1, v));
+  const line = (k) =>
+    history.filter((h) => h[k] !== null).map((h) => `${x(h[0]).toFixed(1)},${y(h[k]).toFixed(1)}`).join(" ");
+  $("line-v").setAttribute("points", line(1));
+  $("line-a").setAttribute("points", line(2));
+  $("line-s").setAttribute("points", line(3));
+}
+
+function drawPercepts(board) {
+  const t = board.tick;
+  const why = $("arousal-why");
+  why.replaceChildren();
+  if (t) {
+    const pairs = [
+      ["zone", t.zone],
+      ["stimulus", board.stimulus_source ? `${board.stimulus_source} (${fmt(t.stimulus)})` : `none (${fmt(t.stimulus)})`],
+      ["intensity I", fmt(t.intensity)],
+      ["arousal", t.arousal_event === "set" ? `set from I: ${fmt(t.arousal)}` : `decayed to ${fmt(t.arousal)}`],
+      ["winner", t.winner || "none"],
+    ];
+    for (const [k, v] of pairs) why.append(el("dt", {}, k), el("dd", { "data-key": k }, v));
+  }
+  const table = $("percepts");
+  table.replaceChildren();
+  for (const [name, value] of Object.entries(board.percepts)) {
+    const tr = el("tr", { class: value === null ? "absent" : "" });
+    tr.append(el("td", {}, name), el("td", {}, value === null ? "not perceived" : String(value)));
+    table.append(tr);
+  }
+}
+
+function drawActions(actions) {
+  const list = $("actions");
+  list.replaceChildren();
+  for (const a of [...actions].reverse()) {
+    const li = el("li", { title: a.xml });
+    li.append(el("span", { class: "muted" }, `${fmt(a.t, 1)} s ${a.emotion}${a.motive ? " · " + a.motive : ""}: `));
+    if (a.speech) li.append(el("span", { class: "say" }, `“${a.speech}” `));
+    const parts = [a.gesture && `gesture ${a.gesture}`, a.face && `face ${a.face}`].filter(Boolean);
+    li.append(el("span", {}, parts.join(", ")));
+    list.append(li);
+  }
+}
+
+function drawReloads(reloads) {
+  $("reload-panel").hidden = reloads.length === 0;
+  const box = $("reloads");
+  box.replaceChildren();
+  for (const r of [...reloads].reverse()) {
+    const head = el("div");
+    head.append(el("span", { class: r.ok ? "ok" : "bad" }, r.ok ? "✓ reloaded" : "✗ edit has errors, still running the last good profile"));
+    head.append(el("span", { class: "muted" }, ` (#${r.number}, at ${fmt(r.t, 1)} s)`));
+    box.append(head);
+    if (r.diagnostics) box.append(el("pre", {}, r.diagnostics));
+  }
+}
+
+async function getJson(path) {
+  const r = await fetch(path, { cache: "no-store" });
+  if (!r.ok) throw new Error(`${path}: ${r.status}`);
+  return r.json();
+}
+
+async function draw(board) {
+  if (!profile || board.profile_version !== profile.version) drawProfile(await getJson("api/profile"));
+  drawCircumplex(board);
+  drawMotives(board.tick);
+  drawSeries(board.history);
+  drawPercepts(board);
+  drawActions(board.actions);
+  drawReloads(board.reloads);
+  const clock = $("clock");
+  clock.textContent = board.tick ? `t ${fmt(board.tick.t, 1)} s · tick ${board.tick.tick}` : "";
+  if (board.tick) clock.dataset.tick = board.tick.tick;
+  const stats = window.appraise;
+  stats.updates += 1;
+  stats.board = board;
+  if (board.tick && !(board.tick.tick in stats.drawn)) {
+    stats.drawn[board.tick.tick] = performance.timeOrigin + performance.now();
+  }
+}
+
+function follow(agent) {
+  if (source) source.close();
+  const url = new URL(location.href);
+  url.searchParams.set("agent", agent);
+  history.replaceState(null, "", url);
+  source = new EventSource(`api/agents/${encodeURIComponent(agent)}/live`);
+  const status = $("status");
+  source.onopen = () => { status.textContent = "live"; status.className = "status live"; };
+  source.onerror = () => { status.textContent = "reconnecting…"; status.className = "status down"; };
+  let busy = Promise.resolve();
+  source.addEventListener("board", (e) => {
+    const board = JSON.parse(e.data);
+    busy = busy.then(() => draw(board)).catch((err) => {
+      window.appraise.errors.push(String(err));
+      console.error(err);
+    });
+  });
+}
+
+async function start() {
+  const { agents } = await getJson("api/agents");
+  const pick = $("agent");
+  for (const id of agents) pick.append(el("option", { value: id }, id));
+  const wanted = new URL(location.href).searchParams.get("agent");
+  const agent = agents.includes(wanted) ? wanted : agents[0];
+  pick.onchange = () => follow(pick.value);
+  if (agent === undefined) {
+    $("status").textContent = "no agents yet (create one: POST /api/agents)";
+    return;
+  }
+  pick.value = agent;
+  follow(agent);
+}
+
+start().catch((err) => {
+  window.appraise.errors.push(String(err));
+  $("status").textContent = String(err);
+  $("status").className = "status down";
+});

@@ -1,0 +1,108 @@
+//! `appraise serve`: many agents over HTTP on one shared profile, and the
+//! dashboard to watch any of them.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::live::{self, DEFAULT_ADDR};
+use super::run::DialectArg;
+use super::{ProfileArg, Status, load_model};
+use crate::replay::DEFAULT_RATE_HZ;
+use crate::serve::{Registry, Server};
+
+/// Default and largest `--max-agents`.
+const DEFAULT_MAX_AGENTS: usize = 10_000;
+const MAX_MAX_AGENTS: usize = 1_000_000;
+
+/// Arguments of `serve`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Where to listen: HOST:PORT, or a port on 127.0.0.1.
+    #[arg(value_name = "ADDR", default_value = DEFAULT_ADDR)]
+    addr: String,
+    #[command(flatten)]
+    profile: ProfileArg,
+    /// XML dialect of the actions.
+    #[arg(long, value_enum, default_value_t = DialectArg::Bml)]
+    dialect: DialectArg,
+    /// Frame rate in Hz for frames that carry no `t`.
+    #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ")]
+    rate: f64,
+    /// Most agents at once; creating one more answers 429.
+    #[arg(long, default_value_t = DEFAULT_MAX_AGENTS, value_name = "N")]
+    max_agents: usize,
+    /// Threads serving connections (ticking runs on tokio's blocking pool).
+    #[arg(long, default_value_t = 2, value_name = "N")]
+    threads: usize,
+    /// Let pages from this web origin call the API (CORS).
+    #[arg(long, value_name = "ORIGIN")]
+    allow_origin: Option<String>,
+}
+
+/// Run `serve`.
+pub fn run(args: &Args) -> Status {
+    if !(args.rate.is_finite() && args.rate > 0.0) {
+        eprintln!(
+            "error: --rate must be a positive number of frames per second, not {}",
+            args.rate
+        );
+        return Status::Usage;
+    }
+    if !(1..=MAX_MAX_AGENTS).contains(&args.max_agents) {
+        eprintln!(
+            "error: --max-agents must be between 1 and {MAX_MAX_AGENTS}, not {}",
+            args.max_agents
+        );
+        return Status::Usage;
+    }
+    if !(1..=64).contains(&args.threads) {
+        eprintln!("error: --threads must be between 1 and 64, not {}", args.threads);
+        return Status::Usage;
+    }
+    let addr = match live::parse_addr(&args.addr) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Status::Usage;
+        }
+    };
+    let serve_args = live::ServeArgs {
+        serve: Some(args.addr.clone()),
+        allow_origin: args.allow_origin.clone(),
+    };
+    let allow = match live::origin(&serve_args) {
+        Ok(a) => a,
+        Err(s) => return s,
+    };
+    let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
+        Ok(l) => l,
+        Err(s) => return s,
+    };
+    let registry = Arc::new(Registry::hosting(
+        &model,
+        &loaded.origin.to_string(),
+        args.dialect.into(),
+        args.rate,
+        args.max_agents,
+    ));
+    let server = match Server::start(addr, registry, allow, args.threads) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: cannot serve on {addr}: {e}");
+            return Status::Usage;
+        }
+    };
+    live::announce("HTTP API and dashboard", &server);
+    eprintln!(
+        "create an agent with `curl -X POST http://{}/api/agents` (see README, \"HTTP API\"); Ctrl-C stops",
+        server.addr()
+    );
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    server.wait_until(|| stop.load(Ordering::Relaxed));
+    eprintln!("stopped by a signal");
+    Status::Ok
+}

@@ -1,0 +1,273 @@
+//! The agents a server shows: the one agent `run --serve` replays, or the
+//! many that `appraise serve` hosts on one shared profile, created, fed,
+//! read and deleted by HTTP clients.
+//!
+//! Each hosted agent is its own [`Session`] behind its own lock, so a
+//! request for one agent never touches another's state, and a bad frame
+//! stops only the request that carried it. Nothing here knows HTTP: every
+//! operation returns JSON or an [`ApiError`] with its status code.
+
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex, PoisonError, RwLock};
+use std::time::Instant;
+
+use tokio::sync::watch;
+
+use super::publish::{Publisher, Subscriptions};
+use crate::board::Board;
+use crate::input::request;
+use crate::model::Model;
+use crate::output::live;
+use crate::output::xml::Dialect;
+use crate::replay::Session;
+
+/// Longest agent id.
+pub const MAX_ID_LEN: usize = 64;
+
+/// An error for a client: an HTTP status and a JSON body.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ApiError {
+    /// The status code.
+    pub status: u16,
+    /// `{"error": ...}`, with the line and field of a bad frame.
+    pub body: String,
+}
+
+impl ApiError {
+    /// An error with only a message.
+    pub fn new(status: u16, message: &str) -> ApiError {
+        ApiError {
+            status,
+            body: live::error(message, None, None, None),
+        }
+    }
+}
+
+/// One agent hosted by `appraise serve`.
+struct Hosted {
+    session: Session,
+    publisher: Publisher,
+}
+
+/// What the server keeps of an agent.
+struct Entry {
+    subs: Subscriptions,
+    hosted: Option<Arc<Mutex<Hosted>>>,
+}
+
+/// How `appraise serve` makes agents.
+struct Host {
+    model: Arc<Model>,
+    dialect: Dialect,
+    rate: f64,
+    limit: usize,
+}
+
+/// The agents of one server.
+pub struct Registry {
+    entries: RwLock<BTreeMap<String, Entry>>,
+    profile: watch::Receiver<Arc<str>>,
+    host: Option<Host>,
+    created: Mutex<u64>,
+}
+
+impl Registry {
+    /// The single agent that `run --serve` (or `ros --serve`) drives.
+    pub fn single(id: &str, subs: Subscriptions, profile: watch::Receiver<Arc<str>>) -> Registry {
+        let mut entries = BTreeMap::new();
+        entries.insert(id.to_string(), Entry { subs, hosted: None });
+        Registry {
+            entries: RwLock::new(entries),
+            profile,
+            host: None,
+            created: Mutex::new(0),
+        }
+    }
+
+    /// Agents created by clients on `model`, at most `limit` at once;
+    /// frames without `t` are `rate` Hz apart.
+    pub fn hosting(model: &Arc<Model>, origin: &str, dialect: Dialect, rate: f64, limit: usize) -> Registry {
+        let (_, profile) = watch::channel(Arc::from(live::profile(model, origin, 1)));
+        Registry {
+            entries: RwLock::new(BTreeMap::new()),
+            profile,
+            host: Some(Host {
+                model: Arc::clone(model),
+                dialect,
+                rate,
+                limit,
+            }),
+            created: Mutex::new(0),
+        }
+    }
+
+    /// Whether clients may create, feed and delete agents.
+    pub fn hosts(&self) -> bool {
+        self.host.is_some()
+    }
+
+    /// The profile's shape, as JSON.
+    pub fn profile(&self) -> Arc<str> {
+        Arc::clone(&self.profile.borrow())
+    }
+
+    /// `{agents: [id…], limit}`.
+    pub fn list(&self) -> String {
+        let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
+        let limit = self.host.as_ref().map_or(entries.len(), |h| h.limit);
+        live::agents(entries.keys().map(String::as_str), limit)
+    }
+
+    /// Create an agent from a `POST /api/agents` body; its id as JSON.
+    pub fn create(&self, body: &str) -> Result<String, ApiError> {
+        let Some(host) = &self.host else {
+            return Err(not_hosting());
+        };
+        let wanted = request::new_agent(body).map_err(|e| ApiError::new(400, &format!("bad agent request: {e}")))?;
+        if let Some(id) = &wanted.id {
+            check_id(id)?;
+        }
+        let mut entries = self.entries.write().unwrap_or_else(PoisonError::into_inner);
+        if entries.len() >= host.limit {
+            return Err(ApiError::new(
+                429,
+                &format!(
+                    "there are already {} agents, the most this server hosts (--max-agents): delete one first",
+                    host.limit
+                ),
+            ));
+        }
+        let id = match wanted.id {
+            Some(id) if entries.contains_key(&id) => {
+                return Err(ApiError::new(409, &format!("agent `{id}` exists already")));
+            }
+            Some(id) => id,
+            None => {
+                let mut n = self.created.lock().unwrap_or_else(PoisonError::into_inner);
+                loop {
+                    *n += 1;
+                    let id = format!("agent-{n}");
+                    if !entries.contains_key(&id) {
+                        break id;
+                    }
+                }
+            }
+        };
+        let session = Session::new(&host.model, host.rate, wanted.seed.unwrap_or(0));
+        let (publisher, subs) = Publisher::new(Board::new(&id, &host.model), host.dialect);
+        let hosted = Arc::new(Mutex::new(Hosted { session, publisher }));
+        entries.insert(
+            id.clone(),
+            Entry {
+                subs,
+                hosted: Some(hosted),
+            },
+        );
+        Ok(live::agents(std::iter::once(id.as_str()), host.limit))
+    }
+
+    /// Delete an agent; its streams end.
+    pub fn delete(&self, id: &str) -> Result<(), ApiError> {
+        if !self.hosts() {
+            return Err(not_hosting());
+        }
+        let mut entries = self.entries.write().unwrap_or_else(PoisonError::into_inner);
+        entries.remove(id).map(|_| ()).ok_or_else(|| no_agent(id))
+    }
+
+    /// An agent's board, as JSON.
+    pub fn board(&self, id: &str) -> Result<Arc<str>, ApiError> {
+        let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
+        let entry = entries.get(id).ok_or_else(|| no_agent(id))?;
+        Ok(match &entry.hosted {
+            Some(h) => Arc::from(live::board(
+                &h.lock().unwrap_or_else(PoisonError::into_inner).publisher.board,
+            )),
+            None => Arc::clone(&entry.subs.board.borrow()),
+        })
+    }
+
+    /// An agent's subscriptions.
+    pub fn subscribe(&self, id: &str) -> Result<Subscriptions, ApiError> {
+        let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
+        entries.get(id).map(|e| e.subs.clone()).ok_or_else(|| no_agent(id))
+    }
+
+    /// Feed frames (one JSON object per line) to an agent, one tick each,
+    /// in order. A bad line stops there: the lines before it were applied,
+    /// and the error says which line, which field and how many applied.
+    pub fn feed(&self, id: &str, body: &str) -> Result<String, ApiError> {
+        let hosted = {
+            let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
+            let entry = entries.get(id).ok_or_else(|| no_agent(id))?;
+            entry.hosted.clone().ok_or_else(not_hosting)?
+        };
+        let mut guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
+        let Hosted { session, publisher } = &mut *guard;
+        let mut ticks = 0u64;
+        let mut actions = Vec::new();
+        for (i, line) in body.lines().enumerate() {
+            let number = i as u64 + 1;
+            match session.feed(line) {
+                Ok(Some(_)) => {
+                    let resync = session.take_resynced();
+                    publisher.observe(session.last_ticked(resync));
+                    ticks += 1;
+                    if publisher.board.last_action.is_some() {
+                        if let Some(sent) = publisher.board.actions.back() {
+                            actions.push(sent.xml.clone());
+                        }
+                    }
+                }
+                Ok(None) => {}
+                Err(e) => {
+                    publisher.flush();
+                    let message = format!("line {number}: {e}");
+                    return Err(ApiError {
+                        status: 400,
+                        body: live::error(&message, Some(number), e.field.as_deref(), Some(ticks)),
+                    });
+                }
+            }
+        }
+        publisher.flush_if_due(Instant::now());
+        Ok(live::fed(&publisher.board, ticks, &actions))
+    }
+
+    /// Send out every board with a change still waiting (the server calls
+    /// this a few times a second, so an agent's last frames are shown even
+    /// when no more come).
+    pub fn flush_due(&self) {
+        let now = Instant::now();
+        let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
+        for hosted in entries.values().filter_map(|e| e.hosted.as_ref()) {
+            // An agent busy with a request sends its own board.
+            if let Ok(mut h) = hosted.try_lock() {
+                h.publisher.flush_if_due(now);
+            }
+        }
+    }
+}
+
+/// Ids are short and plain, so they fit in a path and a log line.
+fn check_id(id: &str) -> Result<(), ApiError> {
+    let plain = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
+    if id.is_empty() || id.len() > MAX_ID_LEN || !id.chars().all(plain) {
+        return Err(ApiError::new(
+            400,
+            &format!("bad agent id {id:?}: 1 to {MAX_ID_LEN} letters, digits, `-`, `_` or `.`"),
+        ));
+    }
+    Ok(())
+}
+
+fn no_agent(id: &str) -> ApiError {
+    ApiError::new(404, &format!("no agent `{id}` (GET /api/agents lists them)"))
+}
+
+fn not_hosting() -> ApiError {
+    ApiError::new(
+        405,
+        "this server shows the agent of one run; `appraise serve` hosts agents that clients create and feed",
+    )
+}

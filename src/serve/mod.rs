@@ -1,0 +1,129 @@
+//! Serving: the live dashboard of `run --serve` and `ros --serve`, and the
+//! many-agent HTTP API of `appraise serve` (feature `serve`, on by default).
+//!
+//! axum on a tokio runtime of its own threads: the engine keeps its thread
+//! (the replay loop, or the blocking pool for `appraise serve`'s requests)
+//! and hands updates over through channels that never block it
+//! ([`publish`]). The listener is bound before the runtime starts, so a
+//! busy port is a plain error at start-up.
+
+pub mod agents;
+pub mod publish;
+pub mod routes;
+
+use std::io;
+use std::net::{SocketAddr, TcpListener};
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::http::HeaderValue;
+use tokio::sync::oneshot;
+
+pub use agents::Registry;
+pub use publish::{Publisher, Subscriptions};
+
+/// How often `appraise serve` sends out boards whose agent got no more
+/// frames since its last one was sent.
+const FLUSH_EVERY: Duration = Duration::from_millis(50);
+
+/// A web origin allowed to call the API from its pages (CORS).
+#[derive(Debug, Clone)]
+pub struct Origin(HeaderValue);
+
+impl Origin {
+    /// `http://host[:port]` or `https://…`, checked.
+    pub fn parse(text: &str) -> Result<Origin, String> {
+        let scheme = text.starts_with("http://") || text.starts_with("https://");
+        match HeaderValue::from_str(text) {
+            Ok(v) if scheme && !text.ends_with('/') => Ok(Origin(v)),
+            _ => Err(format!(
+                "`{text}` is not a web origin (http://host:port or https://host, no path)"
+            )),
+        }
+    }
+}
+
+/// A running server; dropping it stops it.
+pub struct Server {
+    addr: SocketAddr,
+    runtime: Option<tokio::runtime::Runtime>,
+    stop: Option<oneshot::Sender<()>>,
+}
+
+impl Server {
+    /// Bind `addr` and serve `registry` on `threads` threads of their own.
+    pub fn start(
+        addr: SocketAddr,
+        registry: Arc<Registry>,
+        allow_origin: Option<Origin>,
+        threads: usize,
+    ) -> io::Result<Server> {
+        let listener = TcpListener::bind(addr)?;
+        listener.set_nonblocking(true)?;
+        let addr = listener.local_addr()?;
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(threads.max(1))
+            .thread_name("appraise-http")
+            .enable_io()
+            .enable_time()
+            .build()?;
+        let (stop, stopped) = oneshot::channel::<()>();
+        let app = routes::router(Arc::clone(&registry), allow_origin.map(|o| o.0));
+        let listener = {
+            let _entered = runtime.enter();
+            tokio::net::TcpListener::from_std(listener)?
+        };
+        if registry.hosts() {
+            let registry = Arc::clone(&registry);
+            runtime.spawn(async move {
+                let mut every = tokio::time::interval(FLUSH_EVERY);
+                loop {
+                    every.tick().await;
+                    registry.flush_due();
+                }
+            });
+        }
+        runtime.spawn(async move {
+            let served = axum::serve(listener, app).with_graceful_shutdown(async {
+                let _ = stopped.await;
+            });
+            // An accept error ends serving; the run goes on without it.
+            let _ = served.await;
+        });
+        Ok(Server {
+            addr,
+            runtime: Some(runtime),
+            stop: Some(stop),
+        })
+    }
+
+    /// The address bound (the port, when 0 was asked).
+    pub fn addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// Block the calling thread until `done` says so, checking every 50 ms.
+    pub fn wait_until(&self, mut done: impl FnMut() -> bool) {
+        while !done() {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+        // Open event streams never end by themselves: give connections a
+        // moment, then stop the runtime.
+        if let Some(rt) = self.runtime.take() {
+            rt.shutdown_timeout(Duration::from_millis(200));
+        }
+    }
+}
+
+/// Whether an address is only reachable from this machine.
+pub fn is_loopback(addr: &SocketAddr) -> bool {
+    addr.ip().is_loopback()
+}

@@ -1,0 +1,166 @@
+//! The engine side of serving: an agent's [`Board`] and the channels its
+//! updates leave by. Whoever ticks the agent calls [`Publisher::observe`];
+//! nothing here ever waits for a client.
+//!
+//! - The board goes out through a `watch` channel (one slot, the newest
+//!   value replaces the last): a client that is slow to read skips to the
+//!   newest board. It is serialized at most [`PUBLISH_EVERY`] apart, once
+//!   for all clients, and only while the agent changes.
+//! - Every tick and action goes out through a bounded `broadcast` channel
+//!   as JSON, built only while someone listens; a client that falls behind
+//!   by more than [`EVENTS_QUEUE`] is told how many it missed.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use tokio::sync::{broadcast, watch};
+
+use crate::board::Board;
+use crate::model::Model;
+use crate::output::live;
+use crate::output::xml::{self, Dialect};
+use crate::replay::Ticked;
+
+/// Least time between two boards sent out (30 a second).
+pub const PUBLISH_EVERY: Duration = Duration::from_micros(33_333);
+/// Tick and action events a slow client may be behind before it skips.
+pub const EVENTS_QUEUE: usize = 1024;
+
+/// One streamed event: its SSE name and JSON.
+#[derive(Debug, Clone)]
+pub struct Event {
+    /// `tick`, `action` or `reload`.
+    pub kind: &'static str,
+    /// The JSON.
+    pub data: Arc<str>,
+}
+
+/// What HTTP handlers hold of an agent: subscriptions, nothing to lock.
+#[derive(Debug, Clone)]
+pub struct Subscriptions {
+    /// The newest board.
+    pub board: watch::Receiver<Arc<str>>,
+    /// Ticks and actions.
+    pub events: broadcast::Sender<Event>,
+}
+
+/// An agent's board and where its updates go.
+#[derive(Debug)]
+pub struct Publisher {
+    /// What the dashboard shows.
+    pub board: Board,
+    board_tx: watch::Sender<Arc<str>>,
+    events: broadcast::Sender<Event>,
+    /// A change not yet sent out.
+    dirty: bool,
+    last_sent: Option<Instant>,
+    /// The XML dialect actions are shown in.
+    dialect: Dialect,
+    /// The profile's shape, sent again on a reload, and its origin.
+    profile: Option<(watch::Sender<Arc<str>>, String)>,
+}
+
+impl Publisher {
+    /// A publisher for `board`, showing actions in `dialect`, and the
+    /// subscriptions to hand to the server.
+    pub fn new(board: Board, dialect: Dialect) -> (Publisher, Subscriptions) {
+        let (board_tx, board_rx) = watch::channel(Arc::from(live::board(&board)));
+        let (events, _) = broadcast::channel(EVENTS_QUEUE);
+        let subs = Subscriptions {
+            board: board_rx,
+            events: events.clone(),
+        };
+        let publisher = Publisher {
+            board,
+            board_tx,
+            events,
+            dirty: false,
+            last_sent: None,
+            dialect,
+            profile: None,
+        };
+        (publisher, subs)
+    }
+
+    /// The profile's shape as a channel that this publisher updates when a
+    /// reload swaps the model in.
+    pub fn profile_channel(&mut self, model: &Model, origin: &str) -> watch::Receiver<Arc<str>> {
+        let (tx, rx) = watch::channel(Arc::from(live::profile(model, origin, self.board.profile_version)));
+        self.profile = Some((tx, origin.to_string()));
+        rx
+    }
+
+    /// Take in a tick: copy it into the board, stream it if anyone listens,
+    /// send the board out if the last one is old enough.
+    pub fn observe(&mut self, done: Ticked<'_>) {
+        let dialect = self.dialect;
+        self.board.observe(done, || {
+            let mut doc = Vec::new();
+            if let Some(action) = &done.tick.action {
+                // Writing into memory cannot fail; an empty document would
+                // only hide the XML, not the action.
+                let _ = xml::write_action(&mut doc, done.model, done.tick, action, dialect, false);
+            }
+            String::from_utf8_lossy(doc.trim_ascii_end()).into_owned()
+        });
+        if self.events.receiver_count() > 0 {
+            let action = self.board.last_action.as_deref();
+            self.stream("tick", live::tick(done, action));
+            if action.is_some() {
+                if let Some(sent) = self.board.actions.back() {
+                    self.stream("action", live::action(sent));
+                }
+            }
+        }
+        self.dirty = true;
+        self.flush_if_due(Instant::now());
+    }
+
+    /// A reload was tried (see [`Board::reloaded`]); sent out at once.
+    pub fn reloaded(&mut self, model: Option<&Arc<Model>>, diagnostics: String) {
+        self.board.reloaded(model, diagnostics);
+        if let (Some(model), Some((tx, origin))) = (model, &self.profile) {
+            tx.send_replace(Arc::from(live::profile(model, origin, self.board.profile_version)));
+        }
+        if self.events.receiver_count() > 0 {
+            if let Some(r) = self.board.reloads.back() {
+                self.stream("reload", live::reload(r));
+            }
+        }
+        self.dirty = true;
+        self.flush();
+    }
+
+    /// Send the board out if it changed and the last one left at least
+    /// [`PUBLISH_EVERY`] before `now`.
+    pub fn flush_if_due(&mut self, now: Instant) {
+        if self.dirty && self.last_sent.is_none_or(|t| now.duration_since(t) >= PUBLISH_EVERY) {
+            self.flush();
+        }
+    }
+
+    /// Send the board out now, if it changed.
+    pub fn flush(&mut self) {
+        if self.dirty {
+            self.board_tx.send_replace(Arc::from(live::board(&self.board)));
+            self.dirty = false;
+            self.last_sent = Some(Instant::now());
+        }
+    }
+
+    /// When a change waits to be sent out: the caller's loop should come
+    /// back by then.
+    pub fn due(&self) -> Option<Instant> {
+        self.dirty
+            .then(|| self.last_sent.map_or_else(Instant::now, |t| t + PUBLISH_EVERY))
+    }
+
+    fn stream(&self, kind: &'static str, data: String) {
+        // No receiver left between the count and the send is fine: the
+        // event was for nobody.
+        let _ = self.events.send(Event {
+            kind,
+            data: Arc::from(data),
+        });
+    }
+}

@@ -1,0 +1,202 @@
+//! The HTTP routes: the dashboard's page and assets, and the JSON API over
+//! a [`Registry`]. Handlers only translate: every decision is the
+//! registry's, every body is built in `output::live`.
+//!
+//! | route | what |
+//! | --- | --- |
+//! | `GET /` | the dashboard (`?agent=ID` picks an agent) |
+//! | `GET /api/profile` | the profile's shape |
+//! | `GET /api/agents` | the agents' ids and the limit |
+//! | `POST /api/agents` | create an agent: `{"id": …, "seed": …}`, both optional |
+//! | `GET /api/agents/{id}` | its board: last tick, percepts, history, actions |
+//! | `DELETE /api/agents/{id}` | delete it |
+//! | `POST /api/agents/{id}/frames` | frames, one JSON object per line |
+//! | `GET /api/agents/{id}/live` | Server-Sent Events: the board, at most 30 a second |
+//! | `GET /api/agents/{id}/events` | Server-Sent Events: every tick, action and reload |
+
+use std::convert::Infallible;
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::Router;
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{DefaultBodyLimit, Path, State};
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use futures_util::stream::{self, Stream};
+use tokio::sync::broadcast::error::RecvError;
+use tokio::time::Instant;
+
+use super::agents::{ApiError, Registry};
+use super::publish::PUBLISH_EVERY;
+
+/// Largest request body (a frames body of about 5,000 frames).
+pub const MAX_BODY: usize = 1 << 20;
+
+const INDEX: &str = include_str!("../../assets/dashboard/index.html");
+const SCRIPT: &str = include_str!("../../assets/dashboard/app.js");
+const STYLE: &str = include_str!("../../assets/dashboard/app.css");
+
+/// The router of a server over `registry`; `allow_origin` adds CORS for
+/// that one origin.
+pub fn router(registry: Arc<Registry>, allow_origin: Option<HeaderValue>) -> Router {
+    let app = Router::new()
+        .route("/", get(|| async { asset("text/html; charset=utf-8", INDEX) }))
+        .route(
+            "/app.js",
+            get(|| async { asset("text/javascript; charset=utf-8", SCRIPT) }),
+        )
+        .route("/app.css", get(|| async { asset("text/css; charset=utf-8", STYLE) }))
+        .route("/favicon.ico", get(|| async { StatusCode::NO_CONTENT }))
+        .route("/api/profile", get(profile))
+        .route("/api/agents", get(list).post(create))
+        .route("/api/agents/{id}", get(board).delete(delete))
+        .route("/api/agents/{id}/frames", axum::routing::post(feed))
+        .route("/api/agents/{id}/live", get(live))
+        .route("/api/agents/{id}/events", get(events))
+        .fallback(|| async {
+            reply(Err::<String, _>(ApiError::new(
+                404,
+                "no such route (see README, \"HTTP API\")",
+            )))
+        })
+        .layer(DefaultBodyLimit::max(MAX_BODY))
+        .with_state(registry);
+    match allow_origin {
+        Some(origin) => app.layer(
+            tower_http::cors::CorsLayer::new()
+                .allow_origin(origin)
+                .allow_methods(tower_http::cors::Any)
+                .allow_headers(tower_http::cors::Any),
+        ),
+        None => app,
+    }
+}
+
+type Shared = State<Arc<Registry>>;
+
+fn asset(kind: &'static str, body: &'static str) -> Response {
+    (
+        [(header::CONTENT_TYPE, kind), (header::CACHE_CONTROL, "no-cache")],
+        body,
+    )
+        .into_response()
+}
+
+/// A JSON reply, or the error's status and body.
+fn reply(r: Result<impl Into<String>, ApiError>) -> Response {
+    let (status, body) = match r {
+        Ok(body) => (StatusCode::OK, body.into()),
+        Err(e) => (
+            StatusCode::from_u16(e.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR),
+            e.body,
+        ),
+    };
+    (status, [(header::CONTENT_TYPE, "application/json")], body).into_response()
+}
+
+/// A body that could not be read (too large, not UTF-8) as a JSON error.
+fn text(body: Result<Bytes, BytesRejection>) -> Result<String, ApiError> {
+    let bytes = body.map_err(|e| {
+        let status = e.status().as_u16();
+        let message = if status == 413 {
+            format!("the request body is larger than {MAX_BODY} bytes: send fewer frames per request")
+        } else {
+            e.body_text()
+        };
+        ApiError::new(status, &message)
+    })?;
+    String::from_utf8(bytes.to_vec()).map_err(|e| {
+        ApiError::new(
+            400,
+            &format!("the request body is not UTF-8 (byte {})", e.utf8_error().valid_up_to()),
+        )
+    })
+}
+
+async fn profile(State(r): Shared) -> Response {
+    reply(Ok::<_, ApiError>(r.profile().to_string()))
+}
+
+async fn list(State(r): Shared) -> Response {
+    reply(Ok::<_, ApiError>(r.list()))
+}
+
+async fn create(State(r): Shared, body: Result<Bytes, BytesRejection>) -> Response {
+    let made = text(body).and_then(|b| r.create(&b));
+    let mut response = reply(made);
+    if response.status() == StatusCode::OK {
+        *response.status_mut() = StatusCode::CREATED;
+    }
+    response
+}
+
+async fn board(State(r): Shared, Path(id): Path<String>) -> Response {
+    reply(r.board(&id).map(|b| b.to_string()))
+}
+
+async fn delete(State(r): Shared, Path(id): Path<String>) -> Response {
+    match r.delete(&id) {
+        Ok(()) => StatusCode::NO_CONTENT.into_response(),
+        Err(e) => reply(Err::<String, _>(e)),
+    }
+}
+
+async fn feed(State(r): Shared, Path(id): Path<String>, body: Result<Bytes, BytesRejection>) -> Response {
+    let body = match text(body) {
+        Ok(b) => b,
+        Err(e) => return reply(Err::<String, _>(e)),
+    };
+    // Ticking is CPU work: off the threads that serve connections.
+    let fed = tokio::task::spawn_blocking(move || r.feed(&id, &body)).await;
+    reply(fed.unwrap_or_else(|_| Err(ApiError::new(500, "the request's work was lost"))))
+}
+
+/// The board as Server-Sent Events: the current one at once, then each
+/// new one, no closer than [`PUBLISH_EVERY`] whatever the engine sends.
+async fn live(State(r): Shared, Path(id): Path<String>) -> Response {
+    let subs = match r.subscribe(&id) {
+        Ok(s) => s,
+        Err(e) => return reply(Err::<String, _>(e)),
+    };
+    let mut rx = subs.board;
+    rx.mark_changed();
+    let updates = stream::unfold((rx, None::<Instant>), |(mut rx, last)| async move {
+        if let Some(last) = last {
+            tokio::time::sleep_until(last + PUBLISH_EVERY).await;
+        }
+        rx.changed().await.ok()?;
+        let data = Arc::clone(&rx.borrow_and_update());
+        let event = SseEvent::default().event("board").data(&*data);
+        Some((Ok::<_, Infallible>(event), (rx, Some(Instant::now()))))
+    });
+    sse(updates)
+}
+
+/// Every tick, action and reload as Server-Sent Events; a client that
+/// falls behind gets a `lagged` event with the number it missed.
+async fn events(State(r): Shared, Path(id): Path<String>) -> Response {
+    let subs = match r.subscribe(&id) {
+        Ok(s) => s,
+        Err(e) => return reply(Err::<String, _>(e)),
+    };
+    let rx = subs.events.subscribe();
+    let events = stream::unfold(rx, |mut rx| async move {
+        let event = match rx.recv().await {
+            Ok(e) => SseEvent::default().event(e.kind).data(&*e.data),
+            Err(RecvError::Lagged(n)) => SseEvent::default().event("lagged").data(crate::output::live::lagged(n)),
+            Err(RecvError::Closed) => return None,
+        };
+        Some((Ok::<_, Infallible>(event), rx))
+    });
+    sse(events)
+}
+
+fn sse(s: impl Stream<Item = Result<SseEvent, Infallible>> + Send + 'static) -> Response {
+    Sse::new(s)
+        .keep_alive(KeepAlive::new().interval(Duration::from_secs(15)))
+        .into_response()
+}
