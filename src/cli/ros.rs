@@ -8,6 +8,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant, SystemTime};
 
+use super::live::Dashboard;
 use super::summary::Summary;
 use super::watch::Watch;
 use super::{ProfileArg, Status, load_model};
@@ -15,7 +16,7 @@ use crate::diag::render;
 use crate::model::Model;
 use crate::output::{report, trace, xml};
 use crate::profile::Origin;
-use crate::replay::Session;
+use crate::replay::{Session, Ticked};
 use crate::ros::keys::Scheme;
 use crate::ros::map::{self, Map};
 use crate::ros::msgs::{Expression, Header, Time};
@@ -76,6 +77,8 @@ pub struct Args {
     /// No end-of-run summary on stderr.
     #[arg(long, short)]
     quiet: bool,
+    #[command(flatten)]
+    serve: super::live::ServeArgs,
 }
 
 /// Run `ros`.
@@ -158,6 +161,12 @@ pub fn run(args: &Args) -> Status {
         let stop = Arc::clone(&stop);
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
+    let label = loaded.origin.to_string();
+    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
+    let mut dashboard = match Dashboard::start(&args.serve, &model, &label, xml::Dialect::Bml, &args.name) {
+        Ok(d) => d,
+        Err(s) => return s,
+    };
     let mut people = People::new(map.clone(), Arc::clone(&model));
     let mut session = Session::new(&model, args.tick_rate, args.seed);
     session.start_ticks(0.0);
@@ -167,6 +176,8 @@ pub fn run(args: &Args) -> Status {
         trace: trace_file.as_mut(),
         buf: Vec::new(),
         problems: 0,
+        #[cfg(feature = "serve")]
+        live: dashboard.as_mut().and_then(Dashboard::publisher),
     };
     let start = Instant::now();
     let period = Duration::from_secs_f64(1.0 / args.tick_rate);
@@ -179,17 +190,27 @@ pub fn run(args: &Args) -> Status {
         if args.duration.is_some_and(|d| now >= d) {
             break Status::Ok;
         }
-        if let Some(reloaded) = watch.as_ref().and_then(Watch::latest) {
+        for reloaded in watch.as_ref().map(Watch::reloads).unwrap_or_default() {
             // The mapping is read again and checked against the new
             // profile; both are swapped in together, or neither.
-            if let Some(new_map) = load_map(args.map.as_ref(), &reloaded) {
+            let model = reloaded.model.filter(|m| {
+                let Some(new_map) = load_map(args.map.as_ref(), m) else {
+                    return false;
+                };
                 map = new_map;
-                session.swap_model(Arc::clone(&reloaded));
-                people.remap(map.clone(), reloaded);
+                session.swap_model(Arc::clone(m));
+                people.remap(map.clone(), Arc::clone(m));
                 summary.rebind(session.model());
                 summary.reloads += 1;
                 eprintln!("profile reloaded");
+                true
+            });
+            #[cfg(feature = "serve")]
+            if let Some(l) = out.live.as_mut() {
+                l.reloaded(model.as_ref(), reloaded.diagnostics);
             }
+            #[cfg(not(feature = "serve"))]
+            let _ = model;
         }
         let (events, problems) = out.node.poll();
         for p in problems {
@@ -204,12 +225,12 @@ pub fn run(args: &Args) -> Status {
                     eprintln!("ros: {e}");
                 }
             }
-            let r = session.update_values(&values, now, |m, t, _| out.tick(m, t, &mut summary, &map));
+            let r = session.update_values(&values, now, |done| out.tick(done, &mut summary, &map));
             if let Err(e) = r {
                 eprintln!("error: {e}");
             }
         }
-        if let Err(e) = session.advance_to(now, |m, t, _| out.tick(m, t, &mut summary, &map)) {
+        if let Err(e) = session.advance_to(now, |done| out.tick(done, &mut summary, &map)) {
             eprintln!("error: {e}");
         }
         let next = session.next_tick().map_or(period, |n| {
@@ -217,7 +238,10 @@ pub fn run(args: &Args) -> Status {
         });
         std::thread::sleep(next.min(Duration::from_millis(5)));
     };
-    if let Some(t) = trace_file.as_mut() {
+    // The dashboard's publisher outlives the loop, so the page stays up.
+    #[cfg(feature = "serve")]
+    let _live = out.live.take();
+    if let Some(t) = out.trace.as_mut() {
         let _ = std::io::Write::flush(t);
     }
     if !args.quiet {
@@ -225,6 +249,9 @@ pub fn run(args: &Args) -> Status {
         if summary.ticks > 0 {
             eprintln!("{}", report::run_summary(&summary.report()));
         }
+    }
+    if let Some(d) = dashboard {
+        d.linger(&stop);
     }
     status
 }
@@ -276,11 +303,18 @@ struct Outputs<'a> {
     trace: Option<&'a mut std::io::BufWriter<std::fs::File>>,
     buf: Vec<u8>,
     problems: u64,
+    #[cfg(feature = "serve")]
+    live: Option<crate::serve::Publisher>,
 }
 
 impl Outputs<'_> {
-    fn tick(&mut self, model: &Model, t: &crate::engine::Tick, summary: &mut Summary, map: &Map) -> Result<(), String> {
+    fn tick(&mut self, done: Ticked<'_>, summary: &mut Summary, map: &Map) -> Result<(), String> {
+        let (model, t) = (done.model, done.tick);
         summary.add(model, t);
+        #[cfg(feature = "serve")]
+        if let Some(l) = self.live.as_mut() {
+            l.observe(done);
+        }
         let now_ns = SystemTime::now()
             .duration_since(SystemTime::UNIX_EPOCH)
             .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));

@@ -68,7 +68,7 @@ impl Server {
             .enable_time()
             .build()?;
         let (stop, stopped) = oneshot::channel::<()>();
-        let app = routes::router(Arc::clone(&registry), allow_origin.map(|o| o.0));
+        let app = routes::router(Arc::clone(&registry), allow_origin);
         let listener = {
             let _entered = runtime.enter();
             tokio::net::TcpListener::from_std(listener)?

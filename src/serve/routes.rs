@@ -22,7 +22,7 @@ use axum::Router;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{DefaultBodyLimit, Path, State};
-use axum::http::{HeaderValue, StatusCode, header};
+use axum::http::{StatusCode, header};
 use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
@@ -30,6 +30,7 @@ use futures_util::stream::{self, Stream};
 use tokio::sync::broadcast::error::RecvError;
 use tokio::time::Instant;
 
+use super::Origin;
 use super::agents::{ApiError, Registry};
 use super::publish::PUBLISH_EVERY;
 
@@ -42,7 +43,7 @@ const STYLE: &str = include_str!("../../assets/dashboard/app.css");
 
 /// The router of a server over `registry`; `allow_origin` adds CORS for
 /// that one origin.
-pub fn router(registry: Arc<Registry>, allow_origin: Option<HeaderValue>) -> Router {
+pub fn router(registry: Arc<Registry>, allow_origin: Option<Origin>) -> Router {
     let app = Router::new()
         .route("/", get(|| async { asset("text/html; charset=utf-8", INDEX) }))
         .route(
@@ -68,7 +69,7 @@ pub fn router(registry: Arc<Registry>, allow_origin: Option<HeaderValue>) -> Rou
     match allow_origin {
         Some(origin) => app.layer(
             tower_http::cors::CorsLayer::new()
-                .allow_origin(origin)
+                .allow_origin(origin.0)
                 .allow_methods(tower_http::cors::Any)
                 .allow_headers(tower_http::cors::Any),
         ),

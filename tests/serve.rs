@@ -1,0 +1,481 @@
+//! The HTTP API and the dashboard's routes, in process: requests go to the
+//! router as values (no sockets), answers are read whole or, for event
+//! streams, frame by frame.
+#![cfg(feature = "serve")]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use appraise::board::Board;
+use appraise::output::xml::Dialect;
+use appraise::profile::{self, ProfileSource};
+use appraise::replay::Session;
+use appraise::serve::publish::Publisher;
+use appraise::serve::routes::{self, MAX_BODY};
+use appraise::serve::{Origin, Registry};
+use axum::Router;
+use axum::body::Body;
+use axum::http::{Method, Request, StatusCode};
+use http_body_util::BodyExt;
+use serde_json::Value;
+use tower::ServiceExt;
+
+fn model() -> Arc<appraise::model::Model> {
+    profile::load(ProfileSource::embedded()).model.unwrap()
+}
+
+fn hosting(limit: usize) -> Router {
+    let registry = Registry::hosting(&model(), "the embedded profile", Dialect::Bml, 10.0, limit);
+    routes::router(Arc::new(registry), None)
+}
+
+fn runtime() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap()
+}
+
+/// One request, its status, content type and body.
+fn call(app: &Router, method: Method, path: &str, body: &str) -> (StatusCode, String, String) {
+    runtime().block_on(async {
+        let request = Request::builder()
+            .method(method)
+            .uri(path)
+            .body(Body::from(body.to_string()))
+            .unwrap();
+        let response = app.clone().oneshot(request).await.unwrap();
+        let status = response.status();
+        let kind = response
+            .headers()
+            .get("content-type")
+            .map(|v| v.to_str().unwrap().to_string())
+            .unwrap_or_default();
+        let bytes = response.into_body().collect().await.unwrap().to_bytes();
+        (status, kind, String::from_utf8(bytes.to_vec()).unwrap())
+    })
+}
+
+fn json(text: &str) -> Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
+}
+
+/// Frames of the first encounter recording.
+fn recording() -> Vec<String> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/first_encounter.jsonl")).unwrap();
+    text.lines().map(str::to_string).collect()
+}
+
+#[test]
+fn the_page_and_its_assets_are_served_from_the_binary() {
+    let app = hosting(10);
+    let (status, kind, body) = call(&app, Method::GET, "/", "");
+    assert_eq!(status, StatusCode::OK);
+    assert!(kind.starts_with("text/html"), "{kind}");
+    assert!(body.contains("<script src=\"app.js\">"));
+    // Nothing is fetched from elsewhere: every reference is relative.
+    assert!(
+        !body.contains("http://") && !body.contains("https://"),
+        "the page loads nothing from the internet"
+    );
+    let (status, kind, js) = call(&app, Method::GET, "/app.js", "");
+    assert_eq!((status, kind.starts_with("text/javascript")), (StatusCode::OK, true));
+    assert!(!js.contains("https://") && js.contains("EventSource"));
+    let (status, kind, _) = call(&app, Method::GET, "/app.css", "");
+    assert_eq!((status, kind.starts_with("text/css")), (StatusCode::OK, true));
+    let (status, kind, body) = call(&app, Method::GET, "/nowhere", "");
+    assert_eq!((status, kind.as_str()), (StatusCode::NOT_FOUND, "application/json"));
+    assert!(json(&body)["error"].as_str().unwrap().contains("no such route"));
+}
+
+#[test]
+fn the_profile_shape_has_every_word_and_motive() {
+    let (status, _, body) = call(&hosting(1), Method::GET, "/api/profile", "");
+    assert_eq!(status, StatusCode::OK);
+    let p = json(&body);
+    let words: Vec<&str> = p["emotions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["word"].as_str().unwrap())
+        .collect();
+    assert_eq!(words.len(), 28);
+    assert!(words.contains(&"annoyed"));
+    let motives: Vec<&str> = p["motives"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(motives[0], "ObeyHumans");
+    assert!(motives.contains(&"Interact"));
+    let interact = p["motives"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["name"] == "Interact")
+        .unwrap();
+    assert_eq!(interact["groups"], serde_json::json!(["Social"]));
+    assert!(p["neutral_radius"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn agents_are_created_fed_read_and_deleted() {
+    let app = hosting(10);
+    let (status, _, body) = call(&app, Method::POST, "/api/agents", r#"{"id": "npc1", "seed": 3}"#);
+    assert_eq!(status, StatusCode::CREATED, "{body}");
+    assert_eq!(json(&body)["agents"], serde_json::json!(["npc1"]));
+    let (status, _, body) = call(&app, Method::POST, "/api/agents", "");
+    assert_eq!(status, StatusCode::CREATED);
+    assert_eq!(json(&body)["agents"], serde_json::json!(["agent-1"]));
+    let (_, _, body) = call(&app, Method::GET, "/api/agents", "");
+    assert_eq!(json(&body)["agents"], serde_json::json!(["agent-1", "npc1"]));
+
+    let frames = recording();
+    let (status, _, body) = call(&app, Method::POST, "/api/agents/npc1/frames", &frames.join("\n"));
+    assert_eq!(status, StatusCode::OK, "{body}");
+    let fed = json(&body);
+    assert_eq!(fed["ticks"].as_u64(), Some(frames.len() as u64));
+    assert!(
+        !fed["actions"].as_array().unwrap().is_empty(),
+        "the first encounter sends actions"
+    );
+    assert!(fed["actions"][0].as_str().unwrap().starts_with("<bml "));
+
+    let (status, _, body) = call(&app, Method::GET, "/api/agents/npc1", "");
+    assert_eq!(status, StatusCode::OK);
+    let board = json(&body);
+    assert_eq!(board["ticks"].as_u64(), Some(frames.len() as u64));
+    assert_eq!(board["tick"]["tick"].as_u64(), Some(frames.len() as u64 - 1));
+    assert!(!board["history"].as_array().unwrap().is_empty());
+    let last = json(frames.last().unwrap());
+    assert_eq!(board["percepts"]["distance"], last["distance"], "{}", board["percepts"]);
+    assert_eq!(board["percepts"]["looking"], last["looking"], "{}", board["percepts"]);
+
+    let (status, _, _) = call(&app, Method::DELETE, "/api/agents/npc1", "");
+    assert_eq!(status, StatusCode::NO_CONTENT);
+    let (status, _, body) = call(&app, Method::GET, "/api/agents/npc1", "");
+    assert_eq!(status, StatusCode::NOT_FOUND);
+    assert!(json(&body)["error"].as_str().unwrap().contains("no agent `npc1`"));
+    let (status, _, _) = call(&app, Method::DELETE, "/api/agents/npc1", "");
+    assert_eq!(status, StatusCode::NOT_FOUND);
+}
+
+/// An agent fed over HTTP, in pieces, between another agent's frames,
+/// ends exactly where a session fed the same frames alone ends.
+#[test]
+fn an_agent_over_http_is_the_session_alone() {
+    let app = hosting(10);
+    for id in ["a", "b"] {
+        let body = format!(r#"{{"id": "{id}", "seed": 7}}"#);
+        assert_eq!(call(&app, Method::POST, "/api/agents", &body).0, StatusCode::CREATED);
+    }
+    let frames = recording();
+    for (i, chunk) in frames.chunks(17).enumerate() {
+        let noise: Vec<String> = (0..10)
+            .map(|k| format!(r#"{{"t": {}, "human_present": true, "distance": 0.3}}"#, i * 10 + k))
+            .collect();
+        let noise = noise.join("\n");
+        let (status, _, body) = call(&app, Method::POST, "/api/agents/a/frames", &chunk.join("\r\n"));
+        assert_eq!(status, StatusCode::OK, "{body}");
+        let (status, _, _) = call(&app, Method::POST, "/api/agents/b/frames", &noise);
+        assert_eq!(status, StatusCode::OK);
+    }
+    let model = model();
+    let mut alone = Session::new(&model, 10.0, 7);
+    let mut board = Board::new("a", &model);
+    for f in &frames {
+        alone.feed(f).unwrap();
+        board.observe(alone.last_ticked(false), String::new);
+    }
+    let (_, _, body) = call(&app, Method::GET, "/api/agents/a", "");
+    let over_http = json(&body);
+    let expected = json(&appraise::output::live::board(&board));
+    assert_eq!(over_http["tick"], expected["tick"]);
+    assert_eq!(over_http["history"], expected["history"]);
+}
+
+#[test]
+fn a_bad_frame_is_a_400_naming_line_and_field_and_touches_no_other_agent() {
+    let app = hosting(10);
+    for id in ["good", "bad"] {
+        let body = format!(r#"{{"id": "{id}"}}"#);
+        call(&app, Method::POST, "/api/agents", &body);
+    }
+    let frames = recording();
+    call(&app, Method::POST, "/api/agents/good/frames", &frames[..20].join("\n"));
+    let (_, _, before) = call(&app, Method::GET, "/api/agents/good", "");
+
+    let body = format!(
+        "{}\n{}\n{{\"t\": 0.3, \"distance\": \"far\"}}\n{}",
+        frames[0], frames[1], frames[3]
+    );
+    let (status, kind, reply) = call(&app, Method::POST, "/api/agents/bad/frames", &body);
+    assert_eq!((status, kind.as_str()), (StatusCode::BAD_REQUEST, "application/json"));
+    let e = json(&reply);
+    assert_eq!(e["line"].as_u64(), Some(3), "{reply}");
+    assert_eq!(e["field"].as_str(), Some("distance"), "{reply}");
+    assert_eq!(e["applied"].as_u64(), Some(2), "{reply}");
+    let message = e["error"].as_str().unwrap();
+    assert!(message.starts_with("line 3: field `distance`:"), "{message}");
+
+    // Not JSON at all: positioned by serde_json's column.
+    let (status, _, reply) = call(&app, Method::POST, "/api/agents/bad/frames", "{\"t\": 1.0,, }");
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert!(
+        json(&reply)["error"].as_str().unwrap().starts_with("line 1: "),
+        "{reply}"
+    );
+
+    let (_, _, after) = call(&app, Method::GET, "/api/agents/good", "");
+    assert_eq!(before, after, "a bad request to one agent changed another");
+    let (_, _, bad) = call(&app, Method::GET, "/api/agents/bad", "");
+    assert_eq!(
+        json(&bad)["ticks"].as_u64(),
+        Some(2),
+        "the lines before the bad one were applied"
+    );
+}
+
+#[test]
+fn bad_requests_get_4xx_with_a_message() {
+    let app = hosting(2);
+    let cases: &[(&str, &str, StatusCode, &str)] = &[
+        (
+            "/api/agents",
+            r#"{"name": "x"}"#,
+            StatusCode::BAD_REQUEST,
+            "unknown field `name`",
+        ),
+        (
+            "/api/agents",
+            r#"{"id": "a b"}"#,
+            StatusCode::BAD_REQUEST,
+            "bad agent id",
+        ),
+        ("/api/agents", r#"{"id": ""}"#, StatusCode::BAD_REQUEST, "bad agent id"),
+        (
+            "/api/agents",
+            r#"{"seed": -1}"#,
+            StatusCode::BAD_REQUEST,
+            "line 1 column",
+        ),
+        (
+            "/api/agents/nobody/frames",
+            "{}",
+            StatusCode::NOT_FOUND,
+            "no agent `nobody`",
+        ),
+    ];
+    for (path, body, status, says) in cases {
+        let (got, _, reply) = call(&app, Method::POST, path, body);
+        assert_eq!(got, *status, "{path} {body}: {reply}");
+        let message = json(&reply)["error"].as_str().unwrap().to_string();
+        assert!(message.contains(says), "{path} {body}: {message}");
+    }
+    assert_eq!(
+        call(&app, Method::POST, "/api/agents", r#"{"id": "x"}"#).0,
+        StatusCode::CREATED
+    );
+    let (status, _, reply) = call(&app, Method::POST, "/api/agents", r#"{"id": "x"}"#);
+    assert_eq!(status, StatusCode::CONFLICT, "{reply}");
+    assert_eq!(call(&app, Method::POST, "/api/agents", "").0, StatusCode::CREATED);
+    let (status, _, reply) = call(&app, Method::POST, "/api/agents", "");
+    assert_eq!(status, StatusCode::TOO_MANY_REQUESTS);
+    assert!(
+        json(&reply)["error"].as_str().unwrap().contains("--max-agents"),
+        "{reply}"
+    );
+
+    let huge = "{}\n".repeat(MAX_BODY / 3 + 1);
+    let (status, _, reply) = call(&app, Method::POST, "/api/agents/x/frames", &huge);
+    assert_eq!(status, StatusCode::PAYLOAD_TOO_LARGE);
+    assert!(
+        json(&reply)["error"].as_str().unwrap().contains("larger than"),
+        "{reply}"
+    );
+
+    let (status, _, reply) = runtime().block_on(async {
+        let request = Request::builder()
+            .method(Method::POST)
+            .uri("/api/agents/x/frames")
+            .body(Body::from(vec![b'{', 0xff, b'}']))
+            .unwrap();
+        let r = app.clone().oneshot(request).await.unwrap();
+        let s = r.status();
+        let b = r.into_body().collect().await.unwrap().to_bytes();
+        (s, (), String::from_utf8(b.to_vec()).unwrap())
+    });
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert!(reply.contains("not UTF-8 (byte 1)"), "{reply}");
+}
+
+#[test]
+fn a_run_dashboard_refuses_to_host() {
+    let model = model();
+    let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
+    let profile = publisher.profile_channel(&model, "test");
+    let app = routes::router(Arc::new(Registry::single("robot", subs, profile)), None);
+    let (_, _, body) = call(&app, Method::GET, "/api/agents", "");
+    assert_eq!(json(&body)["agents"], serde_json::json!(["robot"]));
+    let (status, _, body) = call(&app, Method::POST, "/api/agents", "");
+    assert_eq!(status, StatusCode::METHOD_NOT_ALLOWED, "{body}");
+    let (status, _, _) = call(&app, Method::POST, "/api/agents/robot/frames", "{}");
+    assert_eq!(status, StatusCode::METHOD_NOT_ALLOWED);
+    let (status, _, _) = call(&app, Method::DELETE, "/api/agents/robot", "");
+    assert_eq!(status, StatusCode::METHOD_NOT_ALLOWED);
+    // What the run published is what the board route shows.
+    let mut session = Session::new(&model, 10.0, 0);
+    for f in recording().iter().take(5) {
+        session.feed(f).unwrap();
+        publisher.observe(session.last_ticked(false));
+    }
+    publisher.flush();
+    let (_, _, body) = call(&app, Method::GET, "/api/agents/robot", "");
+    assert_eq!(json(&body)["ticks"].as_u64(), Some(5));
+}
+
+/// Read SSE frames from a response body until `enough` says stop or the
+/// deadline passes; the events as (name, data).
+async fn read_events(
+    body: Body,
+    deadline: Duration,
+    mut enough: impl FnMut(&[(String, String)]) -> bool,
+) -> Vec<(String, String)> {
+    let mut body = body;
+    let mut text = String::new();
+    let mut events = Vec::new();
+    let end = tokio::time::Instant::now() + deadline;
+    while !enough(&events) {
+        let Ok(Some(Ok(frame))) = tokio::time::timeout_at(end, body.frame()).await else {
+            break;
+        };
+        if let Ok(data) = frame.into_data() {
+            text.push_str(std::str::from_utf8(&data).unwrap());
+        }
+        while let Some(i) = text.find("\n\n") {
+            let block: String = text.drain(..i + 2).collect();
+            let mut name = String::from("message");
+            let mut data = String::new();
+            for line in block.lines() {
+                if let Some(n) = line.strip_prefix("event: ") {
+                    name = n.to_string();
+                } else if let Some(d) = line.strip_prefix("data: ") {
+                    data.push_str(d);
+                }
+            }
+            if !data.is_empty() {
+                events.push((name, data));
+            }
+        }
+    }
+    events
+}
+
+#[test]
+fn the_live_stream_sends_the_board_at_once_then_at_most_30_a_second() {
+    let model = model();
+    let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
+    let profile = publisher.profile_channel(&model, "test");
+    let app = routes::router(Arc::new(Registry::single("robot", subs, profile)), None);
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap();
+    let request = Request::builder()
+        .uri("/api/agents/robot/live")
+        .body(Body::empty())
+        .unwrap();
+    let response = rt.block_on(app.oneshot(request)).unwrap();
+    assert_eq!(response.headers()["content-type"], "text/event-stream");
+    let reader = rt.spawn(read_events(response.into_body(), Duration::from_millis(1500), |_| {
+        false
+    }));
+    // The engine side: ticks as fast as it can for a second, publishing
+    // whenever a board is due (the publisher's own limit).
+    let mut session = Session::new(&model, 1000.0, 0);
+    let started = Instant::now();
+    let mut ticks = 0u64;
+    while started.elapsed() < Duration::from_secs(1) {
+        session.feed("{\"human_present\": true, \"distance\": 1.0}").unwrap();
+        publisher.observe(session.last_ticked(false));
+        ticks += 1;
+    }
+    publisher.flush();
+    let events = rt.block_on(reader).unwrap();
+    assert!(ticks > 1000, "only {ticks} ticks in a second");
+    assert!(events.len() >= 2, "{} boards", events.len());
+    assert!(events.iter().all(|(name, _)| name == "board"));
+    // At most one per 33 ms over the 1.5 s read, and one at once.
+    assert!(
+        events.len() <= 47,
+        "{} boards in 1.5 s: a client must get at most ~30 a second",
+        events.len()
+    );
+    let last = json(&events.last().unwrap().1);
+    assert!(last["ticks"].as_u64().unwrap() > 1000, "the last board shown is recent");
+}
+
+#[test]
+fn the_event_stream_carries_every_tick_in_order() {
+    let app = hosting(10);
+    call(&app, Method::POST, "/api/agents", r#"{"id": "npc"}"#);
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap();
+    let request = Request::builder()
+        .uri("/api/agents/npc/events")
+        .body(Body::empty())
+        .unwrap();
+    let response = rt.block_on(app.clone().oneshot(request)).unwrap();
+    assert_eq!(response.status(), StatusCode::OK);
+    let frames = recording();
+    let n = frames.len();
+    let reader = rt.spawn(read_events(response.into_body(), Duration::from_secs(10), move |e| {
+        e.iter().filter(|(k, _)| k == "tick").count() >= n
+    }));
+    // The subscription exists before the frames go in.
+    std::thread::sleep(Duration::from_millis(100));
+    let (status, _, _) = call(&app, Method::POST, "/api/agents/npc/frames", &frames.join("\n"));
+    assert_eq!(status, StatusCode::OK);
+    let events = rt.block_on(reader).unwrap();
+    let ticks: Vec<u64> = events
+        .iter()
+        .filter(|(k, _)| k == "tick")
+        .map(|(_, d)| json(d)["tick"].as_u64().unwrap())
+        .collect();
+    assert_eq!(ticks, (0..n as u64).collect::<Vec<_>>());
+    let actions = events.iter().filter(|(k, _)| k == "action").count();
+    assert!(actions > 0);
+    let action = &events.iter().find(|(k, _)| k == "action").unwrap().1;
+    assert!(json(action)["xml"].as_str().unwrap().starts_with("<bml "));
+}
+
+#[test]
+fn cors_only_when_asked() {
+    let origin = Origin::parse("http://localhost:3000").unwrap();
+    assert!(Origin::parse("localhost:3000").is_err());
+    assert!(Origin::parse("http://x/").is_err());
+    let registry = Arc::new(Registry::hosting(&model(), "x", Dialect::Bml, 10.0, 1));
+    let with = routes::router(Arc::clone(&registry), Some(origin.clone()));
+    let without = routes::router(registry, None);
+    let header = |app: Router| {
+        runtime().block_on(async {
+            let request = Request::builder()
+                .uri("/api/agents")
+                .header("origin", "http://localhost:3000")
+                .body(Body::empty())
+                .unwrap();
+            let r = app.oneshot(request).await.unwrap();
+            r.headers()
+                .get("access-control-allow-origin")
+                .map(|v| v.to_str().unwrap().to_string())
+        })
+    };
+    assert_eq!(header(with).as_deref(), Some("http://localhost:3000"));
+    assert_eq!(header(without), None);
+}
