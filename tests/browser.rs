@@ -1,0 +1,183 @@
+//! The dashboard in a real browser: a recording is streamed in real time
+//! into `appraise run --serve`, Debian's chromium (headless, driven by
+//! playwright-core from `tests/browser/`) loads the page, and what the page
+//! shows is checked against the run's own trace, tick by tick.
+//!
+//! Needs `/usr/bin/chromium` (or `$CHROMIUM`) and `npm ci` in
+//! `tests/browser/`; `.ci/run` installs both. Without them the test says so
+//! and passes, unless `CI` is set.
+#![cfg(feature = "serve")]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+
+use std::collections::BTreeSet;
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The browser and the driver, or why not.
+fn browser() -> Result<PathBuf, String> {
+    let chromium = std::env::var_os("CHROMIUM").map_or_else(|| PathBuf::from("/usr/bin/chromium"), PathBuf::from);
+    if !chromium.exists() {
+        return Err(format!("no browser at {}", chromium.display()));
+    }
+    if !Path::new(ROOT)
+        .join("tests/browser/node_modules/playwright-core")
+        .exists()
+    {
+        return Err("playwright-core is not installed: run `npm ci` in tests/browser".into());
+    }
+    Ok(chromium)
+}
+
+fn json(text: &str) -> Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
+}
+
+#[test]
+fn the_dashboard_follows_a_live_stream() {
+    let chromium = match browser() {
+        Ok(c) => c,
+        Err(why) if std::env::var_os("CI").is_none() => {
+            eprintln!("skipped: {why}");
+            return;
+        }
+        Err(why) => panic!("{why} (CI is set, so the browser test must run)"),
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let trace_path = dir.path().join("trace.jsonl");
+    let mut app = Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args(["run", "--serve", "127.0.0.1:0", "--quiet", "--trace"])
+        .arg(&trace_path)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (lines_tx, lines) = mpsc::channel();
+    let stderr = app.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if lines_tx.send(line).is_err() {
+                return;
+            }
+        }
+    });
+    let url = loop {
+        let line = lines
+            .recv_timeout(Duration::from_secs(20))
+            .expect("the server announces its address");
+        if let Some(rest) = line.strip_prefix("dashboard at ") {
+            break format!("{}/", rest.trim());
+        }
+    };
+
+    // The page is open before the first frame, as when someone watches.
+    let recording = std::fs::read_to_string(Path::new(ROOT).join("examples/first_encounter.jsonl")).unwrap();
+    let frames: Vec<&str> = recording.lines().collect();
+    let seconds = frames.len() as f64 / 10.0 + 1.5;
+    let shot = dir.path().join("dashboard.png");
+    let page = Command::new("node")
+        .arg(Path::new(ROOT).join("tests/browser/dashboard.mjs"))
+        .arg(&url)
+        .arg(seconds.to_string())
+        .arg(&shot)
+        .env("CHROMIUM", &chromium)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+
+    // Stream the recording at its own pace, 10 frames a second.
+    let mut stdin = app.stdin.take().unwrap();
+    let started = Instant::now();
+    for (i, frame) in frames.iter().enumerate() {
+        let due = started + Duration::from_millis(100 * i as u64);
+        std::thread::sleep(due.saturating_duration_since(Instant::now()));
+        writeln!(stdin, "{frame}").unwrap();
+        stdin.flush().unwrap();
+    }
+    let out = page.wait_with_output().unwrap();
+    drop(stdin);
+    let _ = app.kill();
+    let _ = app.wait();
+    assert!(
+        out.status.success(),
+        "the page driver failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let seen = json(String::from_utf8_lossy(&out.stdout).trim());
+    assert_eq!(seen["errors"], serde_json::json!([]), "the page logged errors");
+    assert!(shot.exists(), "a screenshot was taken");
+
+    let trace: Vec<Value> = std::fs::read_to_string(&trace_path)
+        .unwrap()
+        .lines()
+        .map(json)
+        .collect();
+    assert_eq!(trace.len(), frames.len(), "every frame ran a tick");
+    let samples = seen["samples"].as_array().unwrap();
+    let shown: Vec<&Value> = samples.iter().filter(|s| !s["tick"].is_null()).collect();
+    let mut ticks = Vec::new();
+    let mut words = BTreeSet::new();
+    for s in &shown {
+        let tick = s["tick"].as_u64().unwrap() as usize;
+        let line = &trace[tick];
+        // Everything on the page is that tick's, as the engine wrote it.
+        let word = line["emotion"].as_str().unwrap().replace('_', " ");
+        assert_eq!(
+            s["emotion"].as_str(),
+            Some(word.as_str()),
+            "tick {tick}: the emotion word"
+        );
+        let (v, a) = (line["valence"].as_f64().unwrap(), line["arousal"].as_f64().unwrap());
+        let (x, y) = (s["x"].as_f64().unwrap(), s["y"].as_f64().unwrap());
+        assert!(
+            (x - v).abs() < 1e-9 && (y + a).abs() < 1e-9,
+            "tick {tick}: point ({x}, {y}) for V {v}, A {a}"
+        );
+        assert_eq!(s["winner"], line["winner"], "tick {tick}: the winner");
+        for (name, m) in line["motives"].as_object().unwrap() {
+            let bar = &s["bars"][name];
+            match m["satisfaction"].as_f64() {
+                Some(want) => {
+                    let got = bar["s"].as_f64().unwrap_or(f64::NAN);
+                    assert!(
+                        (got - want).abs() < 1e-9,
+                        "tick {tick}: {name}'s bar shows {got}, S is {want}"
+                    );
+                    assert_ne!(bar["width"], "0px", "tick {tick}: {name}'s bar is drawn");
+                }
+                None => assert!(
+                    bar["s"].is_null(),
+                    "tick {tick}: {name} is idle but its bar shows {bar}"
+                ),
+            }
+        }
+        ticks.push(tick);
+        words.insert(word);
+    }
+    // The page kept up: it moved on through the whole stream, not stuck on
+    // one board, and went through the session's changes of feeling.
+    assert!(ticks.windows(2).all(|w| w[0] <= w[1]), "ticks went back: {ticks:?}");
+    let distinct: BTreeSet<usize> = ticks.iter().copied().collect();
+    assert!(
+        distinct.len() >= frames.len() / 4,
+        "the page showed only {} ticks of {}: {ticks:?}",
+        distinct.len(),
+        frames.len()
+    );
+    assert!(
+        *ticks.last().unwrap() + 5 >= frames.len(),
+        "the page ended at tick {:?} of {}",
+        ticks.last(),
+        frames.len()
+    );
+    assert!(words.len() >= 3, "the page showed only {words:?}");
+}
