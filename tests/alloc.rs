@@ -64,3 +64,35 @@ fn decoding_a_frame_and_feeding_a_session_allocate_nothing() {
     });
     assert_eq!(info.count_total, 0);
 }
+
+/// A dashboard's board keeps the last tick, its percepts and a history
+/// sample without allocating (only an action, a few a minute, allocates).
+#[test]
+fn observing_a_tick_on_a_board_allocates_nothing() {
+    let model = profile::load(ProfileSource::embedded()).model.unwrap();
+    let mut session = Session::new(&model, 10.0, 0);
+    let mut board = appraise::board::Board::new("robot", &model);
+    // Nobody there and nothing happening: no action is chosen for a while
+    // after the first ones.
+    let lines: Vec<String> = (0..2_000).map(|i| format!(r#"{{"t":{}}}"#, i as f64 / 10.0)).collect();
+    for l in &lines[..1_000] {
+        session.feed(l).unwrap();
+        board.observe(session.last_ticked(false), String::new);
+    }
+    let mut actions = 0;
+    let info = allocation_counter::measure(|| {
+        for l in &lines[1_000..] {
+            session.feed(l).unwrap();
+            actions += usize::from(session.last().action.is_some());
+            if session.last().action.is_none() {
+                board.observe(session.last_ticked(false), String::new);
+            }
+        }
+    });
+    assert_eq!(board.ticks, 2_000 - actions as u64);
+    assert_eq!(
+        info.count_total, 0,
+        "{} allocations in 1,000 observed ticks",
+        info.count_total
+    );
+}

@@ -118,11 +118,13 @@ impl Outputs {
             })?;
         }
         self.summary.add(done.model, done.tick);
+        let written = write_tick(&mut self.sinks, done.model, done.tick, done.resync);
         #[cfg(feature = "serve")]
         if let Some(l) = self.live.as_mut() {
-            l.observe(done);
+            // The dashboard shows the action exactly as it was sent.
+            l.observe_written(done, &self.sinks.action_xml);
         }
-        write_tick(&mut self.sinks, done.model, done.tick, done.resync)
+        written
     }
 
     /// Send out a dashboard update still waiting.

@@ -149,6 +149,8 @@ pub struct Sinks {
     live: bool,
     dialect: Dialect,
     pretty: bool,
+    /// The last action's XML, as written (kept for the dashboard).
+    pub action_xml: Vec<u8>,
 }
 
 /// Run `run`.
@@ -275,6 +277,7 @@ pub fn run(args: &Args) -> Status {
         live: live || watch.is_some(),
         dialect,
         pretty: args.pretty,
+        action_xml: Vec::new(),
     };
     // The tick rate is the frame period when ticks are scheduled.
     let rate = args.tick_rate.unwrap_or(args.rate);
@@ -340,8 +343,12 @@ pub fn write_tick(sinks: &mut Sinks, model: &Model, tick: &Tick, resync: bool) -
         return Err(io::Error::from(io::ErrorKind::Interrupted));
     }
     let id = tick.action.as_ref().map(xml::action_id);
-    if let (Some(w), Some(action)) = (sinks.actions.as_mut(), tick.action.as_ref()) {
-        xml::write_action(w, model, tick, action, sinks.dialect, sinks.pretty)?;
+    sinks.action_xml.clear();
+    if let Some(action) = tick.action.as_ref() {
+        xml::write_action(&mut sinks.action_xml, model, tick, action, sinks.dialect, sinks.pretty)?;
+        if let Some(w) = sinks.actions.as_mut() {
+            w.write_all(&sinks.action_xml)?;
+        }
     }
     if let Some(w) = sinks.trace.as_mut() {
         match sinks.trace_format {

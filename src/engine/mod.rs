@@ -225,7 +225,7 @@ pub enum ArousalEvent {
 }
 
 /// What one tick did: everything a trace line shows.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Tick {
     /// Tick number, from 0.
     pub tick: u64,
@@ -255,6 +255,43 @@ pub struct Tick {
     pub emotion: Classification,
     /// The action emitted at this tick, if any.
     pub action: Option<Action>,
+}
+
+impl Clone for Tick {
+    fn clone(&self) -> Self {
+        let mut copy = Tick {
+            motives: Vec::with_capacity(self.motives.len()),
+            ..*self
+        };
+        copy.motives.extend_from_slice(&self.motives);
+        copy
+    }
+
+    /// Copies into the existing motive buffer, so that keeping the last
+    /// tick (a dashboard does) allocates nothing.
+    fn clone_from(&mut self, source: &Self) {
+        let Tick {
+            tick,
+            t,
+            dt,
+            motives,
+            winner,
+            stimulus,
+            stimulus_source,
+            zone,
+            intensity,
+            arousal_event,
+            arousal,
+            valence,
+            emotion,
+            action,
+        } = source;
+        self.motives.clone_from(motives);
+        (self.tick, self.t, self.dt, self.winner) = (*tick, *t, *dt, *winner);
+        (self.stimulus, self.stimulus_source, self.zone) = (*stimulus, *stimulus_source, *zone);
+        (self.intensity, self.arousal_event, self.arousal) = (*intensity, *arousal_event, *arousal);
+        (self.valence, self.emotion, self.action) = (*valence, *emotion, *action);
+    }
 }
 
 impl Tick {

@@ -91,10 +91,11 @@ impl Publisher {
     }
 
     /// Take in a tick: copy it into the board, stream it if anyone listens,
-    /// send the board out if the last one is old enough.
+    /// send the board out if the last one is old enough. An action's XML
+    /// is written here, in the publisher's dialect.
     pub fn observe(&mut self, done: Ticked<'_>) {
         let dialect = self.dialect;
-        self.board.observe(done, || {
+        self.take(done, || {
             let mut doc = Vec::new();
             if let Some(action) = &done.tick.action {
                 // Writing into memory cannot fail; an empty document would
@@ -103,6 +104,18 @@ impl Publisher {
             }
             String::from_utf8_lossy(doc.trim_ascii_end()).into_owned()
         });
+    }
+
+    /// [`Publisher::observe`] for a tick whose action the caller has written
+    /// already (`run` writes it to stdout): the same bytes are shown.
+    pub fn observe_written(&mut self, done: Ticked<'_>, action_xml: &[u8]) {
+        self.take(done, || {
+            String::from_utf8_lossy(action_xml.trim_ascii_end()).into_owned()
+        });
+    }
+
+    fn take(&mut self, done: Ticked<'_>, xml: impl FnOnce() -> String) {
+        self.board.observe(done, xml);
         if self.events.receiver_count() > 0 {
             let action = self.board.last_action.as_deref();
             self.stream("tick", live::tick(done, action));
