@@ -374,7 +374,7 @@ async fn read_events(
 }
 
 #[test]
-fn the_live_stream_sends_the_board_at_once_then_at_most_30_a_second() {
+fn the_live_stream_sends_the_board_at_once_then_about_30_a_second_at_most() {
     let model = model();
     let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
     let profile = publisher.profile_channel(&model, "test");

@@ -1,6 +1,6 @@
 // The live dashboard: draws the profile once (circumplex, motives), then
 // redraws from each board the server streams (Server-Sent Events, at most
-// 30 a second). Text from the server goes in with textContent only.
+// about 33 a second). Text from the server goes in with textContent only.
 "use strict";
 
 const SVG = "http://www.w3.org/2000/svg";

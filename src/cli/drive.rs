@@ -243,12 +243,19 @@ impl Driver<'_> {
                 if let Flow::Done(s) = self.idle(now) {
                     return s;
                 }
-                let wait = match (self.mode, self.time, self.session.next_tick()) {
+                #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
+                let mut wait = match (self.mode, self.time, self.session.next_tick()) {
                     (Mode::Ticks(_), TimeSource::Wall, Some(next)) => {
                         Duration::from_secs_f64((next - now).clamp(0.0, POLL.as_secs_f64()))
                     }
                     _ => POLL,
                 };
+                // A dashboard update held back by the rate limit leaves
+                // when it is due, not at the next frame.
+                #[cfg(feature = "serve")]
+                if let Some(due) = self.out.live.as_ref().and_then(Publisher::due) {
+                    wait = wait.min(due.saturating_duration_since(Instant::now()));
+                }
                 match rx.recv_timeout(wait) {
                     Ok(msg) => {
                         if let Some(s) = self.message(msg, start) {

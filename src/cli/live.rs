@@ -1,9 +1,12 @@
 //! `--serve` of `run` and `ros`: the live dashboard beside a run, and the
 //! address rules shared with `appraise serve`.
 
+#[cfg(feature = "serve")]
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
+#[cfg(feature = "serve")]
+use std::sync::atomic::Ordering;
 
 use super::Status;
 use crate::model::Model;
@@ -31,6 +34,7 @@ pub struct ServeArgs {
 
 /// A bind address from the command line: `HOST:PORT`, or a bare port on
 /// loopback. Names are looked up (`localhost:7878`).
+#[cfg(feature = "serve")]
 pub fn parse_addr(text: &str) -> Result<SocketAddr, String> {
     let text = text.trim();
     if let Ok(port) = text.trim_start_matches(':').parse::<u16>() {
@@ -140,17 +144,19 @@ impl Dashboard {
     }
 
     /// The input ended: keep the page up until a signal.
+    #[cfg(feature = "serve")]
     pub fn linger(self, stop: &Arc<AtomicBool>) {
         if stop.load(Ordering::Relaxed) {
             return;
         }
-        #[cfg(feature = "serve")]
-        {
-            eprintln!(
-                "the input ended; the dashboard stays up at http://{} until Ctrl-C",
-                self.server.addr()
-            );
-            self.server.wait_until(|| stop.load(Ordering::Relaxed));
-        }
+        eprintln!(
+            "the input ended; the dashboard stays up at http://{} until Ctrl-C",
+            self.server.addr()
+        );
+        self.server.wait_until(|| stop.load(Ordering::Relaxed));
     }
+
+    /// Without the `serve` feature there is never a dashboard to keep.
+    #[cfg(not(feature = "serve"))]
+    pub fn linger(self, _stop: &Arc<AtomicBool>) {}
 }

@@ -26,7 +26,9 @@ pub struct Reloaded {
     /// The new model, if the edited profile is clean.
     pub model: Option<Arc<Model>>,
     /// Its diagnostics as `check` prints them (the errors that kept it out,
-    /// or the warnings of a clean one); empty if none.
+    /// or the warnings of a clean one); empty if none. Shown by the
+    /// dashboard (stderr has them already).
+    #[cfg_attr(not(feature = "serve"), allow(dead_code))]
     pub diagnostics: String,
 }
 

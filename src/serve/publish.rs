@@ -21,8 +21,9 @@ use crate::output::live;
 use crate::output::xml::{self, Dialect};
 use crate::replay::Ticked;
 
-/// Least time between two boards sent out (30 a second).
-pub const PUBLISH_EVERY: Duration = Duration::from_micros(33_333);
+/// Least time between two boards sent out: at most about 33 a second,
+/// and a 30 Hz stream's frames (33.3 ms apart) each go out at once.
+pub const PUBLISH_EVERY: Duration = Duration::from_millis(30);
 /// Tick and action events a slow client may be behind before it skips.
 pub const EVENTS_QUEUE: usize = 1024;
 

@@ -11,7 +11,7 @@
 //! | `GET /api/agents/{id}` | its board: last tick, percepts, history, actions |
 //! | `DELETE /api/agents/{id}` | delete it |
 //! | `POST /api/agents/{id}/frames` | frames, one JSON object per line |
-//! | `GET /api/agents/{id}/live` | Server-Sent Events: the board, at most 30 a second |
+//! | `GET /api/agents/{id}/live` | Server-Sent Events: the board, at most about 33 a second |
 //! | `GET /api/agents/{id}/events` | Server-Sent Events: every tick, action and reload |
 
 use std::convert::Infallible;
