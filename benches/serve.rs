@@ -93,6 +93,8 @@ fn run(case: Case, frames: &[String]) -> f64 {
         });
     }
     std::thread::sleep(Duration::from_millis(50));
+    // The first board (sent at once) is in; what comes after is the run's.
+    let before = received.load(Ordering::Relaxed);
     let mut session = Session::new(&model, 10.0, 0);
     let mut action = Vec::new();
     let start = Instant::now();
@@ -112,7 +114,10 @@ fn run(case: Case, frames: &[String]) -> f64 {
     publisher.flush();
     std::thread::sleep(Duration::from_millis(50));
     if clients.0 > 0 {
-        assert!(received.load(Ordering::Relaxed) > 0, "the clients received nothing");
+        assert!(
+            received.load(Ordering::Relaxed) > before,
+            "the clients received nothing of the run"
+        );
     }
     frames.len() as f64 / seconds
 }

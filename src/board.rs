@@ -5,9 +5,10 @@
 //! A [`Board`] is fed by whoever ticks the agent (the replay loop, the ROS
 //! node, an HTTP request) and costs a copy per tick: the tick report and the
 //! percepts are copied into buffers sized once, a history sample goes into a
-//! bounded ring. Names are looked up and JSON written only when the board is
-//! shown ([`crate::output::live::board`]), which a dashboard asks for at most
-//! a few dozen times a second however fast frames come.
+//! bounded ring. JSON is written only when the board is shown
+//! ([`crate::output::live::board`]), at most a few dozen times a second
+//! however fast frames come. An action (a few a minute) is kept with its
+//! names and XML as sent, since a reload may change the model after it.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -135,15 +136,13 @@ impl Board {
         self.ticked = true;
         self.ticks += 1;
         let tick = done.tick;
-        let due = self
-            .history
-            .back()
-            .is_none_or(|s| tick.t - s.t >= SAMPLE_EVERY - 1e-9 || tick.t < s.t);
+        // A new clock starts a new history: two timelines do not mix.
+        if done.resync || self.history.back().is_some_and(|s| tick.t < s.t) {
+            self.history.clear();
+        }
+        let due = self.history.back().is_none_or(|s| tick.t - s.t >= SAMPLE_EVERY - 1e-9);
         if due {
-            while self
-                .history
-                .front()
-                .is_some_and(|s| tick.t - s.t > HISTORY_SECONDS || tick.t < s.t)
+            while self.history.front().is_some_and(|s| tick.t - s.t > HISTORY_SECONDS)
                 || self.history.len() >= HISTORY_CAP
             {
                 self.history.pop_front();

@@ -80,7 +80,9 @@ fn the_dashboard_follows_a_live_stream() {
     // The page is open before the first frame, as when someone watches.
     let recording = std::fs::read_to_string(Path::new(ROOT).join("examples/first_encounter.jsonl")).unwrap();
     let frames: Vec<&str> = recording.lines().collect();
-    let seconds = frames.len() as f64 / 10.0 + 1.5;
+    // Sampling starts once the page has loaded and outlasts the stream by
+    // a few seconds, however long the browser takes to start.
+    let seconds = frames.len() as f64 / 10.0 + 4.0;
     let shot = dir.path().join("dashboard.png");
     let page = Command::new("node")
         .arg(Path::new(ROOT).join("tests/browser/dashboard.mjs"))

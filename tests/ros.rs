@@ -44,9 +44,12 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
     let dir = common::tempdir();
     let trace = dir.path().join("trace.jsonl");
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let dashboard = format!("127.0.0.1:{}", free_port());
     let appraise = Command::new(env!("CARGO_BIN_EXE_appraise"))
         .args([
             "ros",
+            "--serve",
+            &dashboard,
             "--listen",
             &endpoint,
             "--duration",
@@ -62,6 +65,24 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
     std::thread::sleep(std::time::Duration::from_millis(1500));
     let first = peer(&endpoint, "encounter");
     assert_eq!(first["problems"], serde_json::json!([]), "{first:#}");
+
+    // `--serve`: the node's dashboard shows its agent, named after the node.
+    #[cfg(feature = "serve")]
+    {
+        use std::io::{Read, Write};
+        let mut s = std::net::TcpStream::connect(&dashboard).unwrap();
+        write!(
+            s,
+            "GET /api/agents/appraise HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n"
+        )
+        .unwrap();
+        let mut reply = String::new();
+        s.read_to_string(&mut reply).unwrap();
+        let body = reply.split_once("\r\n\r\n").map_or("", |(_, b)| b);
+        let board: serde_json::Value = serde_json::from_str(body).unwrap_or_else(|e| panic!("{e}: {reply}"));
+        assert!(board["ticks"].as_u64().unwrap() > 10, "{board}");
+        assert!(board["percepts"].get("human_present").is_some(), "{board}");
+    }
 
     // Liveliness: the node, its three publishers and its subscriptions, as
     // `ros2 node list` / `ros2 topic list` read them.

@@ -388,19 +388,33 @@ fn the_live_stream_sends_the_board_at_once_then_about_30_a_second_at_most() {
         .uri("/api/agents/robot/live")
         .body(Body::empty())
         .unwrap();
-    let response = rt.block_on(app.oneshot(request)).unwrap();
+    let response = rt.block_on(app.clone().oneshot(request)).unwrap();
     assert_eq!(response.headers()["content-type"], "text/event-stream");
+    // A client gets the board as it is at once, before anything ticks.
+    let request = Request::builder()
+        .uri("/api/agents/robot/live")
+        .body(Body::empty())
+        .unwrap();
+    let first = rt.block_on(app.clone().oneshot(request)).unwrap();
+    let first = rt.block_on(read_events(first.into_body(), Duration::from_secs(2), |e| {
+        !e.is_empty()
+    }));
+    assert_eq!(first.len(), 1, "no board at once");
+    assert_eq!(json(&first[0].1)["ticks"], 0);
     let reader = rt.spawn(read_events(response.into_body(), Duration::from_millis(1500), |_| {
         false
     }));
     // The engine side: ticks as fast as it can for a second, publishing
     // whenever a board is due (the publisher's own limit).
+    // Each board is sent out at once (`flush`, past the publisher's own
+    // limit): the stream alone keeps the client's rate.
     let mut session = Session::new(&model, 1000.0, 0);
     let started = Instant::now();
     let mut ticks = 0u64;
     while started.elapsed() < Duration::from_secs(1) {
         session.feed("{\"human_present\": true, \"distance\": 1.0}").unwrap();
         publisher.observe(session.last_ticked(false));
+        publisher.flush();
         ticks += 1;
     }
     publisher.flush();
@@ -416,6 +430,38 @@ fn the_live_stream_sends_the_board_at_once_then_about_30_a_second_at_most() {
     );
     let last = json(&events.last().unwrap().1);
     assert!(last["ticks"].as_u64().unwrap() > 1000, "the last board shown is recent");
+}
+
+/// The engine side keeps its own limit: however fast it ticks, the board
+/// is serialized and sent out at most about 33 times a second.
+#[test]
+fn the_publisher_sends_at_most_one_board_per_30_ms() {
+    let model = model();
+    let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
+    let mut rx = subs.board;
+    let watching = std::thread::spawn(move || {
+        let mut changes = 0;
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_millis(1200) {
+            if rx.has_changed().unwrap_or(false) {
+                rx.borrow_and_update();
+                changes += 1;
+            }
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        changes
+    });
+    let mut session = Session::new(&model, 1000.0, 0);
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_secs(1) {
+        session.feed("{\"human_present\": true, \"distance\": 1.0}").unwrap();
+        publisher.observe(session.last_ticked(false));
+    }
+    let changes = watching.join().unwrap();
+    assert!(
+        (5..=35).contains(&changes),
+        "{changes} boards sent out in a second of ticking"
+    );
 }
 
 #[test]

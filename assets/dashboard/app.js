@@ -55,7 +55,7 @@ function drawProfile(p) {
     const [tx, ty] = at(e.angle, 1.06 + 0.15 * level);
     const c = Math.cos((e.angle * Math.PI) / 180);
     const anchor = c > 0.2 ? "start" : c < -0.2 ? "end" : "middle";
-    words.append(el("svg:text", { x: tx, y: ty, "text-anchor": anchor, "data-word": e.word }, e.word.replace("_", " ")));
+    words.append(el("svg:text", { x: tx, y: ty, "text-anchor": anchor, "data-word": e.word }, e.word.replaceAll("_", " ")));
   }
   const list = $("motives");
   list.replaceChildren();
@@ -136,7 +136,7 @@ function drawCircumplex(board) {
   }
   point.setAttribute("cx", t.valence);
   point.setAttribute("cy", -t.arousal);
-  $("emotion").textContent = t.emotion.replace("_", " ");
+  $("emotion").textContent = t.emotion.replaceAll("_", " ");
   $("wedge").setAttribute("d", t.emotion === "neutral" ? "" : wedge(t.emotion));
   $("blend").textContent = Object.entries(t.blend).map(([w, x]) => `${w} ${Math.round(x * 100)}%`).join(" · ");
   $("va").textContent = `V ${fmt(t.valence)}  A ${fmt(t.arousal)}  ${fmt(t.angle_deg, 1)}°  r ${fmt(t.radius)}`;
@@ -227,32 +227,73 @@ async function draw(board) {
   }
 }
 
+// The newest board not drawn yet: a page that draws slower than boards
+// come skips to the newest, as the server does for a slow client.
+let pending = null;
+let drawing = false;
+
+async function drawPending() {
+  if (drawing) return;
+  drawing = true;
+  try {
+    while (pending) {
+      const board = pending;
+      pending = null;
+      await draw(board);
+    }
+  } catch (err) {
+    window.appraise.errors.push(String(err));
+    console.error(err);
+  } finally {
+    drawing = false;
+  }
+}
+
 function follow(agent) {
   if (source) source.close();
+  pending = null;
   const url = new URL(location.href);
   url.searchParams.set("agent", agent);
   history.replaceState(null, "", url);
   source = new EventSource(`api/agents/${encodeURIComponent(agent)}/live`);
   const status = $("status");
+  const mine = source;
   source.onopen = () => { status.textContent = "live"; status.className = "status live"; };
-  source.onerror = () => { status.textContent = "reconnecting…"; status.className = "status down"; };
-  let busy = Promise.resolve();
+  source.onerror = () => {
+    // A stream that will not come back (the agent was deleted) says so.
+    const gone = mine.readyState === EventSource.CLOSED;
+    status.textContent = gone ? `agent ${agent} is gone` : "reconnecting…";
+    status.className = "status down";
+  };
   source.addEventListener("board", (e) => {
-    const board = JSON.parse(e.data);
-    busy = busy.then(() => draw(board)).catch((err) => {
-      window.appraise.errors.push(String(err));
-      console.error(err);
-    });
+    if (source !== mine) return;
+    pending = JSON.parse(e.data);
+    drawPending();
   });
 }
 
-async function start() {
+// Agents come and go under `appraise serve`: the picker follows.
+async function listAgents() {
   const { agents } = await getJson("api/agents");
   const pick = $("agent");
-  for (const id of agents) pick.append(el("option", { value: id }, id));
+  const shown = [...pick.options].map((o) => o.value);
+  if (shown.join("\n") !== agents.join("\n")) {
+    const current = pick.value;
+    pick.replaceChildren(...agents.map((id) => el("option", { value: id }, id)));
+    if (agents.includes(current)) pick.value = current;
+  }
+  return agents;
+}
+
+async function start() {
+  const agents = await listAgents();
+  const pick = $("agent");
   const wanted = new URL(location.href).searchParams.get("agent");
   const agent = agents.includes(wanted) ? wanted : agents[0];
   pick.onchange = () => follow(pick.value);
+  setInterval(() => listAgents().then((now) => {
+    if (!source && now.length) { pick.value = now[0]; follow(now[0]); }
+  }).catch(() => {}), 5000);
   if (agent === undefined) {
     $("status").textContent = "no agents yet (create one: POST /api/agents)";
     return;

@@ -296,7 +296,9 @@ impl Driver<'_> {
         if let (Mode::Ticks(_), TimeSource::Wall) = (self.mode, self.time) {
             let Self { session, out, .. } = self;
             let r = session.advance_to(now, |done| out.tick(done));
-            return self.written(r);
+            if let Flow::Done(s) = self.written(r) {
+                return Flow::Done(s);
+            }
         }
         #[cfg(feature = "serve")]
         if let Some(l) = self.out.live.as_mut() {

@@ -66,15 +66,11 @@ pub fn announce(what: &str, server: &Server) {
 
 /// The `--allow-origin` origin, checked.
 #[cfg(feature = "serve")]
-pub fn origin(args: &ServeArgs) -> Result<Option<serve::Origin>, Status> {
-    args.allow_origin
-        .as_deref()
-        .map(serve::Origin::parse)
-        .transpose()
-        .map_err(|e| {
-            eprintln!("error: --allow-origin {e}");
-            Status::Usage
-        })
+pub fn origin(text: Option<&str>) -> Result<Option<serve::Origin>, Status> {
+    text.map(serve::Origin::parse).transpose().map_err(|e| {
+        eprintln!("error: --allow-origin {e}");
+        Status::Usage
+    })
 }
 
 /// The dashboard of a run: its server, and the publisher the run feeds.
@@ -105,7 +101,7 @@ impl Dashboard {
             eprintln!("error: --serve {e}");
             Status::Usage
         })?;
-        let allow = origin(args)?;
+        let allow = origin(args.allow_origin.as_deref())?;
         let board = crate::board::Board::new(agent, model);
         let (mut publisher, subs) = Publisher::new(board, dialect);
         let profile = publisher.profile_channel(model, origin_label);

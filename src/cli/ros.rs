@@ -193,6 +193,7 @@ pub fn run(args: &Args) -> Status {
         for reloaded in watch.as_ref().map(Watch::reloads).unwrap_or_default() {
             // The mapping is read again and checked against the new
             // profile; both are swapped in together, or neither.
+            let clean = reloaded.model.is_some();
             let model = reloaded.model.filter(|m| {
                 let Some(new_map) = load_map(args.map.as_ref(), m) else {
                     return false;
@@ -207,8 +208,16 @@ pub fn run(args: &Args) -> Status {
             });
             #[cfg(feature = "serve")]
             if let Some(l) = out.live.as_mut() {
-                l.reloaded(model.as_ref(), reloaded.diagnostics);
+                let mut diagnostics = reloaded.diagnostics;
+                if clean && model.is_none() {
+                    diagnostics.push_str(
+                        "the edited profile is clean, but the ROS mapping does not fit it (its errors are on stderr): still running the last good one\n",
+                    );
+                }
+                l.reloaded(model.as_ref(), diagnostics);
             }
+            #[cfg(not(feature = "serve"))]
+            let _ = clean;
             #[cfg(not(feature = "serve"))]
             let _ = model;
         }
@@ -250,9 +259,8 @@ pub fn run(args: &Args) -> Status {
             eprintln!("{}", report::run_summary(&summary.report()));
         }
     }
-    if let Some(d) = dashboard {
-        d.linger(&stop);
-    }
+    // A node ends by a signal or --duration: the dashboard ends with it.
+    drop(dashboard);
     status
 }
 

@@ -239,7 +239,9 @@ pub fn run(args: &Args) -> Status {
         (None, ..) => TimeSource::Frames,
     };
     if args.realtime && time == TimeSource::Wall {
-        eprintln!("error: --realtime paces frames by their `t`; with --clock wall they are already live");
+        eprintln!(
+            "error: --realtime paces a recording by its frames' `t`; this run already ticks on the wall clock (--clock wall, or a live stream with --tick-rate)"
+        );
         return Status::Usage;
     }
     let to_stdout = args.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
@@ -339,11 +341,11 @@ pub fn run(args: &Args) -> Status {
 /// live, so that speech, gesture and face leave together and at once.
 pub fn write_tick(sinks: &mut Sinks, model: &Model, tick: &Tick, resync: bool) -> io::Result<()> {
     // A long stretch of ticks (a gap at a high rate) stops at a signal.
+    sinks.action_xml.clear();
     if sinks.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
         return Err(io::Error::from(io::ErrorKind::Interrupted));
     }
     let id = tick.action.as_ref().map(xml::action_id);
-    sinks.action_xml.clear();
     if let Some(action) = tick.action.as_ref() {
         xml::write_action(&mut sinks.action_xml, model, tick, action, sinks.dialect, sinks.pretty)?;
         if let Some(w) = sinks.actions.as_mut() {

@@ -66,11 +66,7 @@ pub fn run(args: &Args) -> Status {
             return Status::Usage;
         }
     };
-    let serve_args = live::ServeArgs {
-        serve: Some(args.addr.clone()),
-        allow_origin: args.allow_origin.clone(),
-    };
-    let allow = match live::origin(&serve_args) {
+    let allow = match live::origin(args.allow_origin.as_deref()) {
         Ok(a) => a,
         Err(s) => return s,
     };

@@ -223,9 +223,7 @@ pub fn board(b: &Board) -> String {
         agent: &b.agent,
         profile_version: b.profile_version,
         ticks: b.ticks,
-        tick: b
-            .ticked
-            .then(|| trace::line(model, &b.last, b.last_action.as_deref(), b.resync)),
+        tick: last_tick(b),
         percepts: PerceptsView(model, &b.percepts),
         stimulus_source: b
             .last
@@ -298,10 +296,14 @@ pub fn fed(b: &Board, ticks: u64, actions: &[String]) -> String {
         agent: &b.agent,
         ticks,
         actions,
-        tick: b
-            .ticked
-            .then(|| trace::line(&b.model, &b.last, b.last_action.as_deref(), b.resync)),
+        tick: last_tick(b),
     })
+}
+
+/// The board's last tick as a trace line, once there is one.
+fn last_tick(b: &Board) -> Option<trace::Written<'_>> {
+    b.ticked
+        .then(|| trace::line(&b.model, &b.last, b.last_action.as_deref(), b.resync))
 }
 
 /// Serializing these types cannot fail (string keys, no maps of floats);

@@ -69,6 +69,8 @@ pub struct Registry {
     profile: watch::Receiver<Arc<str>>,
     host: Option<Host>,
     created: Mutex<u64>,
+    /// Agents whose last board is held back by the rate limit.
+    waiting: Mutex<Vec<Arc<Mutex<Hosted>>>>,
 }
 
 impl Registry {
@@ -81,6 +83,7 @@ impl Registry {
             profile,
             host: None,
             created: Mutex::new(0),
+            waiting: Mutex::default(),
         }
     }
 
@@ -98,6 +101,7 @@ impl Registry {
                 limit,
             }),
             created: Mutex::new(0),
+            waiting: Mutex::default(),
         }
     }
 
@@ -128,6 +132,9 @@ impl Registry {
             check_id(id)?;
         }
         let mut entries = self.entries.write().unwrap_or_else(PoisonError::into_inner);
+        if let Some(id) = wanted.id.as_ref().filter(|id| entries.contains_key(*id)) {
+            return Err(ApiError::new(409, &format!("agent `{id}` exists already")));
+        }
         if entries.len() >= host.limit {
             return Err(ApiError::new(
                 429,
@@ -138,9 +145,6 @@ impl Registry {
             ));
         }
         let id = match wanted.id {
-            Some(id) if entries.contains_key(&id) => {
-                return Err(ApiError::new(409, &format!("agent `{id}` exists already")));
-            }
             Some(id) => id,
             None => {
                 let mut n = self.created.lock().unwrap_or_else(PoisonError::into_inner);
@@ -231,20 +235,39 @@ impl Registry {
             }
         }
         publisher.flush_if_due(Instant::now());
-        Ok(live::fed(&publisher.board, ticks, &actions))
+        let reply = live::fed(&publisher.board, ticks, &actions);
+        if publisher.due().is_some() {
+            drop(guard);
+            self.waiting.lock().unwrap_or_else(PoisonError::into_inner).push(hosted);
+        }
+        Ok(reply)
     }
 
-    /// Send out every board with a change still waiting (the server calls
-    /// this a few times a second, so an agent's last frames are shown even
-    /// when no more come).
+    /// Send out the boards held back by the rate limit, once due (the
+    /// server calls this every 50 ms, so an agent's last frames are shown
+    /// even when no more come). Only agents fed since are looked at.
     pub fn flush_due(&self) {
         let now = Instant::now();
-        let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
-        for hosted in entries.values().filter_map(|e| e.hosted.as_ref()) {
+        let waiting = std::mem::take(&mut *self.waiting.lock().unwrap_or_else(PoisonError::into_inner));
+        let mut still = Vec::new();
+        for hosted in waiting {
             // An agent busy with a request sends its own board.
-            if let Ok(mut h) = hosted.try_lock() {
-                h.publisher.flush_if_due(now);
+            let done = match hosted.try_lock() {
+                Ok(mut h) => {
+                    h.publisher.flush_if_due(now);
+                    h.publisher.due().is_none()
+                }
+                Err(_) => true,
+            };
+            if !done {
+                still.push(hosted);
             }
+        }
+        if !still.is_empty() {
+            self.waiting
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .extend(still);
         }
     }
 }

@@ -10,7 +10,7 @@
 //!   as JSON, built only while someone listens; a client that falls behind
 //!   by more than [`EVENTS_QUEUE`] is told how many it missed.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 use tokio::sync::{broadcast, watch};
@@ -36,13 +36,27 @@ pub struct Event {
     pub data: Arc<str>,
 }
 
+/// An agent's queue of tick and action events, made on the first
+/// subscription (its [`EVENTS_QUEUE`] slots are allocated up front, and
+/// most agents are never streamed).
+pub type EventQueue = Arc<OnceLock<broadcast::Sender<Event>>>;
+
 /// What HTTP handlers hold of an agent: subscriptions, nothing to lock.
 #[derive(Debug, Clone)]
 pub struct Subscriptions {
     /// The newest board.
     pub board: watch::Receiver<Arc<str>>,
     /// Ticks and actions.
-    pub events: broadcast::Sender<Event>,
+    pub events: EventQueue,
+}
+
+impl Subscriptions {
+    /// Listen to the agent's ticks and actions from now on.
+    pub fn events(&self) -> broadcast::Receiver<Event> {
+        self.events
+            .get_or_init(|| broadcast::channel(EVENTS_QUEUE).0)
+            .subscribe()
+    }
 }
 
 /// An agent's board and where its updates go.
@@ -51,7 +65,7 @@ pub struct Publisher {
     /// What the dashboard shows.
     pub board: Board,
     board_tx: watch::Sender<Arc<str>>,
-    events: broadcast::Sender<Event>,
+    events: EventQueue,
     /// A change not yet sent out.
     dirty: bool,
     last_sent: Option<Instant>,
@@ -66,10 +80,10 @@ impl Publisher {
     /// subscriptions to hand to the server.
     pub fn new(board: Board, dialect: Dialect) -> (Publisher, Subscriptions) {
         let (board_tx, board_rx) = watch::channel(Arc::from(live::board(&board)));
-        let (events, _) = broadcast::channel(EVENTS_QUEUE);
+        let events = EventQueue::default();
         let subs = Subscriptions {
             board: board_rx,
-            events: events.clone(),
+            events: Arc::clone(&events),
         };
         let publisher = Publisher {
             board,
@@ -117,7 +131,7 @@ impl Publisher {
 
     fn take(&mut self, done: Ticked<'_>, xml: impl FnOnce() -> String) {
         self.board.observe(done, xml);
-        if self.events.receiver_count() > 0 {
+        if self.listened() {
             let action = self.board.last_action.as_deref();
             self.stream("tick", live::tick(done, action));
             if action.is_some() {
@@ -136,7 +150,7 @@ impl Publisher {
         if let (Some(model), Some((tx, origin))) = (model, &self.profile) {
             tx.send_replace(Arc::from(live::profile(model, origin, self.board.profile_version)));
         }
-        if self.events.receiver_count() > 0 {
+        if self.listened() {
             if let Some(r) = self.board.reloads.back() {
                 self.stream("reload", live::reload(r));
             }
@@ -169,12 +183,19 @@ impl Publisher {
             .then(|| self.last_sent.map_or_else(Instant::now, |t| t + PUBLISH_EVERY))
     }
 
+    /// Whether anyone streams this agent's events.
+    fn listened(&self) -> bool {
+        self.events.get().is_some_and(|tx| tx.receiver_count() > 0)
+    }
+
     fn stream(&self, kind: &'static str, data: String) {
         // No receiver left between the count and the send is fine: the
         // event was for nobody.
-        let _ = self.events.send(Event {
-            kind,
-            data: Arc::from(data),
-        });
+        if let Some(tx) = self.events.get() {
+            let _ = tx.send(Event {
+                kind,
+                data: Arc::from(data),
+            });
+        }
     }
 }

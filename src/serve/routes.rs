@@ -20,7 +20,7 @@ use std::time::Duration;
 
 use axum::Router;
 use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
+use axum::extract::rejection::{BytesRejection, PathRejection};
 use axum::extract::{DefaultBodyLimit, Path, State};
 use axum::http::{StatusCode, header};
 use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
@@ -118,6 +118,14 @@ fn text(body: Result<Bytes, BytesRejection>) -> Result<String, ApiError> {
     })
 }
 
+/// The agent id of a path, or why it is not one, as JSON.
+type Id = Result<Path<String>, PathRejection>;
+
+fn agent_id(id: Id) -> Result<String, ApiError> {
+    id.map(|Path(id)| id)
+        .map_err(|e| ApiError::new(e.status().as_u16(), &e.body_text()))
+}
+
 async fn profile(State(r): Shared) -> Response {
     reply(Ok::<_, ApiError>(r.profile().to_string()))
 }
@@ -135,20 +143,20 @@ async fn create(State(r): Shared, body: Result<Bytes, BytesRejection>) -> Respon
     response
 }
 
-async fn board(State(r): Shared, Path(id): Path<String>) -> Response {
-    reply(r.board(&id).map(|b| b.to_string()))
+async fn board(State(r): Shared, id: Id) -> Response {
+    reply(agent_id(id).and_then(|id| r.board(&id)).map(|b| b.to_string()))
 }
 
-async fn delete(State(r): Shared, Path(id): Path<String>) -> Response {
-    match r.delete(&id) {
+async fn delete(State(r): Shared, id: Id) -> Response {
+    match agent_id(id).and_then(|id| r.delete(&id)) {
         Ok(()) => StatusCode::NO_CONTENT.into_response(),
         Err(e) => reply(Err::<String, _>(e)),
     }
 }
 
-async fn feed(State(r): Shared, Path(id): Path<String>, body: Result<Bytes, BytesRejection>) -> Response {
-    let body = match text(body) {
-        Ok(b) => b,
+async fn feed(State(r): Shared, id: Id, body: Result<Bytes, BytesRejection>) -> Response {
+    let (id, body) = match agent_id(id).and_then(|id| Ok((id, text(body)?))) {
+        Ok(x) => x,
         Err(e) => return reply(Err::<String, _>(e)),
     };
     // Ticking is CPU work: off the threads that serve connections.
@@ -158,8 +166,8 @@ async fn feed(State(r): Shared, Path(id): Path<String>, body: Result<Bytes, Byte
 
 /// The board as Server-Sent Events: the current one at once, then each
 /// new one, no closer than [`PUBLISH_EVERY`] whatever the engine sends.
-async fn live(State(r): Shared, Path(id): Path<String>) -> Response {
-    let subs = match r.subscribe(&id) {
+async fn live(State(r): Shared, id: Id) -> Response {
+    let subs = match agent_id(id).and_then(|id| r.subscribe(&id)) {
         Ok(s) => s,
         Err(e) => return reply(Err::<String, _>(e)),
     };
@@ -179,12 +187,12 @@ async fn live(State(r): Shared, Path(id): Path<String>) -> Response {
 
 /// Every tick, action and reload as Server-Sent Events; a client that
 /// falls behind gets a `lagged` event with the number it missed.
-async fn events(State(r): Shared, Path(id): Path<String>) -> Response {
-    let subs = match r.subscribe(&id) {
+async fn events(State(r): Shared, id: Id) -> Response {
+    let subs = match agent_id(id).and_then(|id| r.subscribe(&id)) {
         Ok(s) => s,
         Err(e) => return reply(Err::<String, _>(e)),
     };
-    let rx = subs.events.subscribe();
+    let rx = subs.events();
     let events = stream::unfold(rx, |mut rx| async move {
         let event = match rx.recv().await {
             Ok(e) => SseEvent::default().event(e.kind).data(&*e.data),
