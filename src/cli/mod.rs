@@ -5,13 +5,16 @@ mod bench;
 mod check;
 mod classify;
 mod drive;
+mod init;
 mod live;
 mod plot;
 #[cfg(feature = "ros2")]
 mod ros;
 mod run;
+mod schema;
 #[cfg(feature = "serve")]
 mod serve;
+mod shell;
 mod summary;
 mod test;
 mod watch;
@@ -76,6 +79,18 @@ enum Command {
         after_help = "Exit status: 0 stopped by a signal, 1 a profile with errors, 2 a usage error or an address that cannot be bound."
     )]
     Serve(serve::Args),
+    /// Write a new profile to edit: the default one, with a starter scenario.
+    #[command(after_help = "Exit status: 0 written, 2 a usage or I/O error (such as a folder that is not empty).")]
+    Init(init::Args),
+    /// Print the JSON Schema of the profile's percept frames.
+    #[command(after_help = "Exit status: 0 printed, 1 a profile with errors, 2 a usage error.")]
+    Schema(schema::Args),
+    /// Print a shell's completion script (bash, zsh, fish, elvish, powershell).
+    #[command(after_help = "Exit status: 0 printed, 2 a usage error.")]
+    Completions(shell::CompletionArgs),
+    /// Print the man page (roff): `appraise man > appraise.1`.
+    #[command(after_help = "Exit status: 0 printed, 2 a usage error.")]
+    Man,
     /// Classify a point of the circumplex: emotion, angle, radius, blend.
     #[command(
         allow_negative_numbers = true,
@@ -111,6 +126,10 @@ pub fn main() -> ExitCode {
         Command::Test(args) => test::run(&args),
         Command::Plot(args) => plot::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Init(args) => init::run(&args),
+        Command::Schema(args) => schema::run(&args),
+        Command::Completions(args) => shell::completions(&args),
+        Command::Man => shell::man(),
         #[cfg(feature = "ros2")]
         Command::Ros(args) => ros::run(&args),
         #[cfg(feature = "serve")]

@@ -6,5 +6,6 @@ pub mod diagnostics;
 pub mod junit;
 pub mod live;
 pub mod report;
+pub mod schema;
 pub mod trace;
 pub mod xml;

@@ -6,7 +6,7 @@
 //! collecting every diagnostic. `check`, `run` and every other command share
 //! this one path, so what `check` accepts is exactly what `run` runs.
 
-mod embedded;
+pub mod embedded;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

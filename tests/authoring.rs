@@ -1,0 +1,136 @@
+//! What an author starts from: `init` (a profile that checks and tests
+//! clean), `schema` (what a perception bridge must send, checked by an
+//! independent JSON Schema validator against the example recordings),
+//! shell completions and the man page (generated from the CLI definition).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+
+mod common;
+
+use std::process::Command;
+
+use common::{appraise, arg, root, tempdir};
+use serde_json::Value;
+
+#[test]
+fn init_writes_a_profile_that_checks_and_tests_clean() {
+    let dir = tempdir();
+    let profile = dir.path().join("my_robot");
+    let made = appraise(&["init", arg(&profile)]);
+    assert_eq!(made.code, Some(0), "{}", made.stderr);
+    assert!(made.stderr.contains("(15 files)"), "{}", made.stderr);
+    let check = appraise(&["check", "--deny-warnings", "--profile", arg(&profile)]);
+    assert_eq!(check.code, Some(0), "{}", check.stderr);
+    let test = appraise(&["test", "--profile", arg(&profile)]);
+    assert_eq!(test.code, Some(0), "{}{}", test.stdout, test.stderr);
+    assert!(test.stdout.contains("1 passed, 0 failed"), "{}", test.stdout);
+    // The copy is the default profile, byte for byte.
+    for (rel, text) in appraise::profile::embedded::FILES {
+        assert_eq!(std::fs::read_to_string(profile.join(rel)).unwrap(), *text, "{rel}");
+    }
+    // A second init overwrites nothing.
+    std::fs::write(profile.join("motives/interact.motive"), "edited").unwrap();
+    let again = appraise(&["init", arg(&profile)]);
+    assert_eq!(again.code, Some(2));
+    assert!(again.stderr.contains("is not empty"), "{}", again.stderr);
+    assert_eq!(
+        std::fs::read_to_string(profile.join("motives/interact.motive")).unwrap(),
+        "edited"
+    );
+}
+
+#[test]
+fn the_schema_names_every_channel_and_its_values() {
+    let out = appraise(&["schema"]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let schema: Value = serde_json::from_str(&out.stdout).unwrap();
+    assert_eq!(schema["additionalProperties"], Value::Bool(false));
+    let model = appraise::profile::load(appraise::profile::ProfileSource::embedded())
+        .model
+        .unwrap();
+    let props = schema["properties"].as_object().unwrap();
+    assert_eq!(props.len(), model.channels.len() + 1, "every channel and `t`");
+    assert_eq!(
+        props["looking"]["enum"],
+        serde_json::json!(["forward", "away", "down", "back", null])
+    );
+    assert_eq!(props["distance"]["x-unit"], "m");
+    assert_eq!(props["human_present"]["type"], serde_json::json!(["boolean", "null"]));
+}
+
+/// An independent validator (Python's `jsonschema`, which `.ci/run`
+/// installs) accepts every frame of every example recording and refuses
+/// the frames the decoder refuses.
+#[test]
+fn the_example_recordings_validate_against_the_schema() {
+    let have = Command::new("python3").args(["-c", "import jsonschema"]).status();
+    if !have.is_ok_and(|s| s.success()) {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must have python3 -m pip install jsonschema"
+        );
+        eprintln!("skipped: no python3 jsonschema");
+        return;
+    }
+    let dir = tempdir();
+    let schema = dir.path().join("frame.schema.json");
+    std::fs::write(&schema, appraise(&["schema"]).stdout).unwrap();
+    let script = r#"
+import json, sys, glob, jsonschema
+schema = json.load(open(sys.argv[1]))
+jsonschema.Draft202012Validator.check_schema(schema)
+v = jsonschema.Draft202012Validator(schema)
+n = 0
+for path in sorted(glob.glob(sys.argv[2] + "/examples/*.jsonl")):
+    for i, line in enumerate(open(path), 1):
+        if line.strip():
+            errors = list(v.iter_errors(json.loads(line)))
+            assert not errors, f"{path}:{i}: {errors[0].message}"
+            n += 1
+bad = [{"looking": "sideways"}, {"distance": "far"}, {"distance": -1}, {"lookin": "forward"}, {"face": 1}]
+refused = [b for b in bad if list(v.iter_errors(b))]
+assert refused == bad, f"accepted: {[b for b in bad if b not in refused]}"
+print(n)
+"#;
+    let out = Command::new("python3")
+        .args(["-c", script, arg(&schema), arg(root())])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let frames: usize = String::from_utf8_lossy(&out.stdout).trim().parse().unwrap();
+    assert!(frames > 500, "{frames} frames validated");
+}
+
+#[test]
+fn completions_and_the_man_page_cover_every_command() {
+    let commands = [
+        "check", "run", "test", "plot", "bench", "serve", "init", "schema", "classify",
+    ];
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let out = appraise(&["completions", shell]);
+        assert_eq!(out.code, Some(0), "{shell}: {}", out.stderr);
+        for c in commands {
+            assert!(out.stdout.contains(c), "{shell} completions lack `{c}`");
+        }
+        assert!(
+            out.stdout.contains("realtime"),
+            "{shell} completions lack run's options"
+        );
+    }
+    assert_eq!(appraise(&["completions", "tcsh"]).code, Some(2));
+    let man = appraise(&["man"]);
+    assert_eq!(man.code, Some(0));
+    assert!(
+        man.stdout.starts_with(".ie") || man.stdout.contains(".TH appraise 1"),
+        "{}",
+        &man.stdout[..200]
+    );
+    for c in commands {
+        assert!(
+            man.stdout.contains(&format!(".SH \"APPRAISE {}\"", c.to_uppercase())),
+            "no section for `{c}`"
+        );
+    }
+    for option in ["\\-\\-realtime", "\\-\\-serve", "\\-\\-max\\-agents", "\\-\\-bless"] {
+        assert!(man.stdout.contains(option), "the man page lacks {option}");
+    }
+}
