@@ -5,6 +5,7 @@ mod bench;
 mod check;
 mod classify;
 mod drive;
+mod fmt;
 mod init;
 mod live;
 mod plot;
@@ -79,6 +80,11 @@ enum Command {
         after_help = "Exit status: 0 stopped by a signal, 1 a profile with errors, 2 a usage error or an address that cannot be bound."
     )]
     Serve(serve::Args),
+    /// Lay `.motive` files out the canonical way (in place, or --check).
+    #[command(
+        after_help = "Exit status: 0 every file is formatted (or was), 1 a file with syntax errors, or under --check a file to format, 2 a usage or I/O error."
+    )]
+    Fmt(fmt::Args),
     /// Write a new profile to edit: the default one, with a starter scenario.
     #[command(after_help = "Exit status: 0 written, 2 a usage or I/O error (such as a folder that is not empty).")]
     Init(init::Args),
@@ -127,6 +133,7 @@ pub fn main() -> ExitCode {
         Command::Plot(args) => plot::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Init(args) => init::run(&args),
+        Command::Fmt(args) => fmt::run(&args),
         Command::Schema(args) => schema::run(&args),
         Command::Completions(args) => shell::completions(&args),
         Command::Man => shell::man(),

@@ -36,11 +36,22 @@ pub struct Line {
 
 /// A unified diff from `golden` to `actual` with three lines of context.
 pub fn diff(golden: &str, actual: &str, name: &str) -> Vec<Line> {
-    let diff = TextDiff::from_lines(golden, actual);
+    unified(
+        golden,
+        actual,
+        &format!("{name}.golden (committed)"),
+        &format!("{name} (this run)"),
+    )
+}
+
+/// A unified diff from `old` to `new`, three lines of context, the two
+/// sides labelled.
+pub fn unified(old: &str, new: &str, old_label: &str, new_label: &str) -> Vec<Line> {
+    let diff = TextDiff::from_lines(old, new);
     let line = |kind, text: String| Line { kind, text };
     let mut out = vec![
-        line(Kind::File, format!("--- {name}.golden (committed)")),
-        line(Kind::File, format!("+++ {name} (this run)")),
+        line(Kind::File, format!("--- {old_label}")),
+        line(Kind::File, format!("+++ {new_label}")),
     ];
     for group in diff.grouped_ops(3) {
         let (first, last) = match (group.first(), group.last()) {

@@ -6,6 +6,7 @@
 
 pub mod ast;
 mod display;
+pub mod format;
 mod limits;
 mod lower;
 mod recover;

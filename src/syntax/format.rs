@@ -1,0 +1,332 @@
+//! `appraise fmt`: one canonical layout for `.motive` files.
+//!
+//! - A motive's properties one per line, indented 4, their values aligned
+//!   in one column (as in the paper's Table I): the longest key plus two,
+//!   at least 12.
+//! - A condition's tokens one space apart, none inside parentheses and
+//!   braces or before a comma (`hand_gesture in {wave_one_hand, nod}`).
+//! - One hierarchy level per line (a group and its members on one line).
+//! - Comments stay where they were: on their own line, or after the line
+//!   they end (trailing comments of one block aligned); a property whose
+//!   value holds a comment is kept as written.
+//! - No blank lines inside a block; at most one between blocks.
+//!
+//! Only a file that parses is formatted; the tree gives the places, and the
+//! text between them (whitespace and comments) is all that is rearranged,
+//! so the formatted file means exactly what the original meant.
+
+use super::ast::{Entry, MotiveDecl, Value};
+use crate::diag::Diagnostic;
+use crate::source::FileId;
+
+/// Least width of the key column.
+const KEY_WIDTH: usize = 12;
+
+/// The formatted text, or the syntax error that stops it.
+pub fn format(text: &str) -> Result<String, Diagnostic> {
+    let (tree, _) = super::parse_strict(FileId(0), text)?;
+    let mut blocks: Vec<(usize, usize, Block<'_>)> = Vec::new();
+    for m in &tree.motives {
+        blocks.push((m.span.start as usize, m.span.end as usize, Block::Motive(m)));
+    }
+    for h in &tree.hierarchies {
+        let start = h.span.start as usize;
+        let open = find_open(text, start);
+        let end = matching_close(text, open).map_or(text.len(), |c| c + 1);
+        blocks.push((start, end, Block::Hierarchy(&h.entries, open)));
+    }
+    blocks.sort_by_key(|b| b.0);
+    let mut out = Out::default();
+    let mut pos = 0;
+    for (start, end, block) in blocks {
+        out.gap(text.get(pos..start).unwrap_or(""), "", true);
+        match block {
+            Block::Motive(m) => motive(text, m, &mut out),
+            Block::Hierarchy(entries, open) => hierarchy(text, entries, open, end, &mut out),
+        }
+        pos = end;
+    }
+    out.gap(text.get(pos..).unwrap_or(""), "", true);
+    Ok(out.finish())
+}
+
+enum Block<'a> {
+    Motive(&'a MotiveDecl),
+    Hierarchy(&'a [Entry], usize),
+}
+
+/// Lines being written: code with an optional trailing comment, so that
+/// one block's trailing comments can be aligned.
+#[derive(Default)]
+struct Out {
+    done: String,
+    block: Vec<(String, Option<String>)>,
+    /// A blank line is due before the next top-level line.
+    blank: bool,
+}
+
+impl Out {
+    fn line(&mut self, code: String) {
+        self.block.push((code, None));
+    }
+
+    fn trailing(&mut self, comment: &str) {
+        match self.block.last_mut() {
+            Some((_, c @ None)) => *c = Some(comment.to_string()),
+            Some((_, Some(c))) => {
+                c.push(' ');
+                c.push_str(comment);
+            }
+            None => self.block.push((comment.to_string(), None)),
+        }
+    }
+
+    /// The whitespace and comments between two places: a comment on the
+    /// line the previous place ended becomes its trailing comment, the
+    /// others own lines at `indent`; blank lines only at the top level.
+    fn gap(&mut self, gap: &str, indent: &str, top: bool) {
+        let mut first = true;
+        let mut newlines = 0;
+        for segment in gap.split('\n') {
+            let s = segment.trim();
+            if !first {
+                newlines += 1;
+            }
+            if let Some(at) = s.find("//") {
+                let comment = s.get(at..).unwrap_or(s).trim_end();
+                if first && !self.block.is_empty() {
+                    self.trailing(comment);
+                } else {
+                    if top {
+                        self.flush();
+                        if newlines >= 2 && !self.done.is_empty() {
+                            self.blank = true;
+                        }
+                    }
+                    self.start_line();
+                    self.line(format!("{indent}{comment}"));
+                }
+                newlines = 0;
+            }
+            first = false;
+        }
+        if top {
+            self.flush();
+            if newlines >= 2 && !self.done.is_empty() {
+                self.blank = true;
+            }
+        }
+    }
+
+    /// Before a top-level line: the blank line that is due, if any.
+    fn start_line(&mut self) {
+        if self.blank && self.block.is_empty() {
+            self.done.push('\n');
+            self.blank = false;
+        }
+    }
+
+    /// Write out the block, its trailing comments aligned.
+    fn flush(&mut self) {
+        let column = self
+            .block
+            .iter()
+            .filter(|(_, c)| c.is_some())
+            .map(|(code, _)| code.chars().count())
+            .max()
+            .map_or(0, |w| w + 2);
+        for (code, comment) in self.block.drain(..) {
+            match comment {
+                Some(c) if code.is_empty() => self.done.push_str(&c),
+                Some(c) => {
+                    let pad = column.saturating_sub(code.chars().count());
+                    self.done.push_str(&code);
+                    self.done.push_str(&" ".repeat(pad));
+                    self.done.push_str(&c);
+                }
+                None => self.done.push_str(&code),
+            }
+            self.done.push('\n');
+        }
+    }
+
+    fn finish(mut self) -> String {
+        self.flush();
+        self.done
+    }
+}
+
+fn motive(text: &str, m: &MotiveDecl, out: &mut Out) {
+    out.start_line();
+    let end = m.span.end as usize;
+    let open = find_open(text, m.name.span.end as usize);
+    out.line(format!("motive {} {{", m.name.name));
+    let width = m
+        .properties
+        .iter()
+        .map(|p| p.key.name.chars().count() + 2)
+        .max()
+        .unwrap_or(0)
+        .max(KEY_WIDTH);
+    let mut pos = open + 1;
+    for p in &m.properties {
+        let start = p.span.start as usize;
+        let stop = match &p.value {
+            Value::Condition(e) => e.span.end,
+            Value::Number(_, s) | Value::Rate(_, s) | Value::Set(_, s) => s.end,
+            Value::OncePer(id) | Value::Type(id) => id.span.end,
+            Value::Unknown => p.span.end,
+        } as usize;
+        out.gap(text.get(pos..start).unwrap_or(""), "    ", false);
+        let value = text.get(p.key.span.end as usize..stop).unwrap_or("");
+        let value = if value.contains("//") {
+            kept(value, width + 4)
+        } else {
+            spaced(value, false)
+        };
+        out.line(format!("    {:<width$}{value}", p.key.name));
+        pos = stop;
+    }
+    out.gap(text.get(pos..end.saturating_sub(1)).unwrap_or(""), "    ", false);
+    out.line("}".to_string());
+}
+
+fn hierarchy(text: &str, entries: &[Entry], open: usize, end: usize, out: &mut Out) {
+    out.start_line();
+    out.line("hierarchy {".to_string());
+    let mut pos = open + 1;
+    for e in entries {
+        let (start, stop) = match e {
+            Entry::Motive(id) => (id.span.start as usize, id.span.end as usize),
+            Entry::Group(id, _) => {
+                let brace = find_open(text, id.span.end as usize);
+                let close = matching_close(text, brace).map_or(end.saturating_sub(1), |c| c + 1);
+                (id.span.start as usize, close)
+            }
+        };
+        out.gap(text.get(pos..start).unwrap_or(""), "    ", false);
+        let entry = text.get(start..stop).unwrap_or("");
+        let entry = if entry.contains("//") {
+            kept(entry, 4)
+        } else {
+            spaced(entry, true)
+        };
+        out.line(format!("    {entry}"));
+        pos = stop;
+    }
+    out.gap(text.get(pos..end.saturating_sub(1)).unwrap_or(""), "    ", false);
+    out.line("}".to_string());
+}
+
+/// A stretch holding a comment, as written: its lines trimmed, the later
+/// ones indented to `column`.
+fn kept(text: &str, column: usize) -> String {
+    let pad = " ".repeat(column);
+    let lines: Vec<&str> = text.trim().lines().map(str::trim).collect();
+    lines.join(&format!("\n{pad}"))
+}
+
+/// Tokens one space apart; inside a condition, none after `(` and `{` or
+/// before `)`, `}` and `,` (a hierarchy keeps the spaces by its braces).
+fn spaced(text: &str, hierarchy: bool) -> String {
+    let mut out = String::new();
+    let mut last = "";
+    for token in tokens(text) {
+        let tight =
+            !hierarchy && (matches!(last, "(" | "{") || matches!(token, ")" | "}")) || token == "," || last.is_empty();
+        if !tight {
+            out.push(' ');
+        }
+        out.push_str(token);
+        last = token;
+    }
+    out
+}
+
+/// The tokens of a condition or a hierarchy entry: punctuation, the
+/// comparison operators, and words (names, numbers with their units).
+fn tokens(text: &str) -> Vec<&str> {
+    let mut out = Vec::new();
+    let bytes = text.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        let b = bytes.get(i).copied().unwrap_or(b' ');
+        let next = bytes.get(i + 1).copied();
+        let len = match b {
+            b' ' | b'\t' | b'\r' | b'\n' => {
+                i += 1;
+                continue;
+            }
+            b'(' | b')' | b'{' | b'}' | b',' => 1,
+            b'<' | b'>' | b'=' | b'!' if next == Some(b'=') => 2,
+            b'<' | b'>' | b'=' | b'!' => 1,
+            _ => bytes
+                .get(i..)
+                .unwrap_or(&[])
+                .iter()
+                .position(|c| b" \t\r\n(){},<>=!".contains(c))
+                .unwrap_or(bytes.len() - i),
+        };
+        if let Some(t) = text.get(i..i + len) {
+            out.push(t);
+        }
+        i += len.max(1);
+    }
+    out
+}
+
+/// The first `{` at or after `from`, outside comments.
+fn find_open(text: &str, from: usize) -> usize {
+    let mut i = from;
+    while let Some(rest) = text.get(i..) {
+        if rest.starts_with("//") {
+            i += rest.find('\n').unwrap_or(rest.len());
+        } else if rest.starts_with('{') {
+            return i;
+        } else if let Some(c) = rest.chars().next() {
+            i += c.len_utf8();
+        } else {
+            break;
+        }
+    }
+    text.len()
+}
+
+/// The `}` closing the `{` at `open`, outside comments.
+fn matching_close(text: &str, open: usize) -> Option<usize> {
+    let mut depth = 0usize;
+    let mut i = open;
+    while let Some(rest) = text.get(i..) {
+        let c = rest.chars().next()?;
+        if rest.starts_with("//") {
+            i += rest.find('\n').unwrap_or(rest.len());
+            continue;
+        }
+        match c {
+            '{' => depth += 1,
+            '}' => {
+                depth = depth.saturating_sub(1);
+                if depth == 0 {
+                    return Some(i);
+                }
+            }
+            _ => {}
+        }
+        i += c.len_utf8();
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format;
+
+    #[test]
+    fn a_motive_and_a_hierarchy() {
+        let text = "// head\n\n\nmotive  A   {   // the A\n  type event\n\n triggering   x==1 and ( y  or not z )\n  satisfying h in { a ,b }  // hi\n  dissatisfying q for 2s\n}\nhierarchy{A\n  G {B   C}   // g\n}\n";
+        let want = "// head\n\nmotive A {                      // the A\n    type           event\n    triggering     x == 1 and (y or not z)\n    satisfying     h in {a, b}  // hi\n    dissatisfying  q for 2s\n}\nhierarchy {\n    A\n    G { B C }  // g\n}\n";
+        let got = format(text).unwrap();
+        assert_eq!(got, want, "\n{got}");
+        assert_eq!(format(&got).unwrap(), got);
+    }
+}
