@@ -16,7 +16,8 @@ use crate::syntax::format;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// `.motive` files, or folders of them (default: the `motives/` folder
-    /// of the profile, `--profile DIR` or the current directory).
+    /// of the profile, `--profile DIR` or the current directory); `-`
+    /// formats standard input to standard output (for editors).
     #[arg(value_name = "PATHS")]
     paths: Vec<PathBuf>,
     /// The profile whose motives to format, when no path is given.
@@ -30,6 +31,9 @@ pub struct Args {
 
 /// Run `fmt`.
 pub fn run(args: &Args) -> Status {
+    if args.paths.len() == 1 && args.paths.iter().all(|p| p.as_os_str() == "-") {
+        return stdin(args.check);
+    }
     let roots: Vec<PathBuf> = if args.paths.is_empty() {
         let base = args.profile.clone().unwrap_or_else(|| PathBuf::from("."));
         let motives = base.join(ProfileFolder::Motives.name());
@@ -74,6 +78,45 @@ pub fn run(args: &Args) -> Status {
         Status::Failure
     } else {
         Status::Ok
+    }
+}
+
+/// `fmt -`: standard input formatted to standard output (the input as it
+/// was if it does not parse, so an editor loses nothing); under --check
+/// only the status.
+fn stdin(check: bool) -> Status {
+    use std::io::Read;
+    let mut text = String::new();
+    let limit = MAX_FILE_BYTES as u64 + 1;
+    if let Err(e) = std::io::stdin().lock().take(limit).read_to_string(&mut text) {
+        eprintln!("error: reading standard input: {e}");
+        return Status::Usage;
+    }
+    if text.len() > MAX_FILE_BYTES {
+        eprintln!("error: standard input is larger than {MAX_FILE_BYTES} bytes");
+        return Status::Usage;
+    }
+    match format::format(&text) {
+        Ok(formatted) if check => {
+            if formatted == text {
+                Status::Ok
+            } else {
+                Status::Failure
+            }
+        }
+        Ok(formatted) => {
+            print!("{formatted}");
+            Status::Ok
+        }
+        Err(d) => {
+            let mut sources = SourceMap::default();
+            sources.add(SourceFile::new("<stdin>", text.as_str()));
+            eprintln!("{}", render::human(&d, &sources));
+            if !check {
+                print!("{text}");
+            }
+            Status::Failure
+        }
     }
 }
 
