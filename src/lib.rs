@@ -37,6 +37,7 @@ pub mod files;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod input;
+pub mod lsp;
 pub mod model;
 pub mod output;
 pub mod plot;

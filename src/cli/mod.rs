@@ -8,6 +8,7 @@ mod drive;
 mod fmt;
 mod init;
 mod live;
+mod lsp;
 mod plot;
 #[cfg(feature = "ros2")]
 mod ros;
@@ -85,6 +86,11 @@ enum Command {
         after_help = "Exit status: 0 every file is formatted (or was), 1 a file with syntax errors, or under --check a file to format, 2 a usage or I/O error."
     )]
     Fmt(fmt::Args),
+    /// A language server for `.motive` files and the profile's tables, on
+    /// stdio (for editors: diagnostics as you type, hover, completion,
+    /// definitions, references, rename, outline, formatting).
+    #[command(after_help = "Exit status: 0 the editor shut the server down, 2 the connection failed.")]
+    Lsp,
     /// Write a new profile to edit: the default one, with a starter scenario.
     #[command(after_help = "Exit status: 0 written, 2 a usage or I/O error (such as a folder that is not empty).")]
     Init(init::Args),
@@ -134,6 +140,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(&args),
         Command::Init(args) => init::run(&args),
         Command::Fmt(args) => fmt::run(&args),
+        Command::Lsp => lsp::run(),
         Command::Schema(args) => schema::run(&args),
         Command::Completions(args) => shell::completions(&args),
         Command::Man => shell::man(),
