@@ -173,6 +173,36 @@ fn an_editor_session() {
     );
     assert_eq!(c.diagnostics(&interact), Vec::<Value>::new());
 
+    // An edit in a table re-checks the motives that use it: without the
+    // symbol `forward`, interact.motive's condition is wrong.
+    let percepts_path = root.join("emotions/percepts.toml");
+    let percepts = uri(&percepts_path);
+    let table = std::fs::read_to_string(&percepts_path).unwrap();
+    let edited = table.replace(
+        r#"values = ["forward", "away", "down", "back"]"#,
+        r#"values = ["ahead", "away", "down", "back"]"#,
+    );
+    assert_ne!(edited, table);
+    c.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": percepts, "languageId": "toml", "version": 1, "text": edited}}),
+    );
+    let d = loop {
+        let d = c.diagnostics(&interact);
+        if !d.is_empty() {
+            break d;
+        }
+    };
+    assert!(d[0]["message"].as_str().unwrap().contains("forward"), "{d:#?}");
+    c.notify("textDocument/didClose", json!({"textDocument": {"uri": percepts}}));
+    let d = loop {
+        let d = c.diagnostics(&interact);
+        if d.is_empty() {
+            break d;
+        }
+    };
+    assert!(d.is_empty());
+
     // Hover: a channel, a property, a motive.
     let line = original.lines().position(|l| l.contains("looking ==")).unwrap() as u64;
     let col = original.lines().nth(line as usize).unwrap().find("looking").unwrap() as u64;
