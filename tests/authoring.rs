@@ -103,13 +103,35 @@ print(n)
 #[test]
 fn completions_and_the_man_page_cover_every_command() {
     let commands = [
-        "check", "run", "test", "plot", "bench", "serve", "init", "schema", "classify",
+        "check",
+        "run",
+        "test",
+        "plot",
+        "bench",
+        "serve",
+        "fmt",
+        "lsp",
+        "init",
+        "schema",
+        "completions",
+        "man",
+        "classify",
     ];
     for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
         let out = appraise(&["completions", shell]);
         assert_eq!(out.code, Some(0), "{shell}: {}", out.stderr);
         for c in commands {
-            assert!(out.stdout.contains(c), "{shell} completions lack `{c}`");
+            let named = [
+                format!("\"{c}\""),
+                format!("'{c}'"),
+                format!(" {c} "),
+                format!("({c})"),
+                format!("{c}:"),
+            ];
+            assert!(
+                named.iter().any(|n| out.stdout.contains(n.as_str())),
+                "{shell} completions lack `{c}`"
+            );
         }
         assert!(
             out.stdout.contains("realtime"),

@@ -301,10 +301,26 @@ fn an_editor_session() {
         changed.iter().any(|u| u.ends_with("motives/hierarchy.motive")),
         "{changed:?}"
     );
-    assert!(
-        changed.iter().any(|u| u.ends_with(".toml")),
-        "behaviours name the motive too: {changed:?}"
+    let tables: Vec<&&String> = changed.iter().filter(|u| u.ends_with(".toml")).collect();
+    assert_eq!(
+        tables.len(),
+        1,
+        "only the behaviour table that names the motive: {changed:?}"
     );
+    assert!(tables[0].ends_with("behaviours/motives.toml"), "{tables:?}");
+    let toml_text = std::fs::read_to_string(root.join("behaviours/motives.toml")).unwrap();
+    for e in edit["changes"][tables[0].as_str()].as_array().unwrap() {
+        assert_eq!(e["newText"], "Converse");
+        let line = toml_text
+            .lines()
+            .nth(e["range"]["start"]["line"].as_u64().unwrap() as usize)
+            .unwrap();
+        assert_eq!(
+            line.trim(),
+            r#"motive = "Interact""#,
+            "a rename edits only motive = \"…\" lines"
+        );
+    }
     let refused = c.request(
         "textDocument/rename",
         json!({"textDocument": {"uri": hierarchy}, "position": at(h_line, h_col), "newName": "Greeting"}),
@@ -341,7 +357,7 @@ fn an_editor_session() {
         "textDocument/hover",
         json!({"textDocument": {"uri": interact}, "position": at(9999, 9999)}),
     );
-    assert!(hover.is_null() || hover.is_object());
+    assert!(hover.is_null(), "past the end there is nothing to show: {hover}");
 
     let shutdown = c.request("shutdown", Value::Null);
     assert!(shutdown.is_null());

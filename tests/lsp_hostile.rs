@@ -107,15 +107,22 @@ proptest! {
                     "textDocument": {"uri": uri},
                     "position": position,
                     "range": {"start": position, "end": position},
-                    "context": {"includeDeclaration": true, "diagnostics": []},
+                    "context": {"includeDeclaration": true, "diagnostics": [], "triggerKind": 1},
                     "newName": name,
                     "options": {"tabSize": 4, "insertSpaces": true},
                 })
             } else {
                 json!([name, line])
             };
-            let r = ask(&c, i as i32 + 1, METHODS[m], params);
-            prop_assert!(r.result.is_some() || r.error.is_some());
+            let method = METHODS[m];
+            let r = ask(&c, i as i32 + 1, method, params);
+            let code = r.error.as_ref().map(|e| e.code);
+            if method.starts_with("textDocument/") && well_formed {
+                // Answered; only a rename may be refused (a bad name, or no motive there).
+                prop_assert!(code.is_none() || method.ends_with("rename"), "{method}: {:?}", r.error);
+            } else {
+                prop_assert!(code.is_some(), "{method} (well formed: {well_formed}): no error");
+            }
         }
         stop(c, h);
     }

@@ -66,5 +66,8 @@ fn write(dir: &Path, rel: &str, text: &str) -> std::io::Result<()> {
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent)?;
     }
-    std::fs::write(path, text)
+    // `create_new`: a file that appeared since the folder was found empty
+    // is not overwritten.
+    let mut f = std::fs::OpenOptions::new().write(true).create_new(true).open(path)?;
+    std::io::Write::write_all(&mut f, text.as_bytes())
 }

@@ -218,14 +218,34 @@ pub fn rename(server: &Server, p: RenameParams) -> Result<WorkspaceEdit, String>
     if !valid {
         return Err(format!("`{new}` is not a name a motive can have"));
     }
-    if model.motive_by_name(new).is_some() || model.channel_by_name(new).is_some() {
-        return Err(format!("`{new}` is taken"));
+    let symbol = model
+        .channels
+        .iter()
+        .any(|c| matches!(&c.kind, ChannelKind::Symbol(v) if v.iter().any(|x| x == new)));
+    let taken = model.motive_by_name(new).is_some()
+        || model.channel_by_name(new).is_some()
+        || model.groups.iter().any(|g| g.name == new)
+        || model.arousal.zones.iter().any(|z| z.name == new)
+        || model.space.id(new).is_some()
+        || symbol;
+    if taken {
+        return Err(format!(
+            "`{new}` is taken (a motive, group, channel, symbol, zone or emotion word)"
+        ));
     }
     let enc = server.encoding();
     let mut changes: HashMap<Url, Vec<TextEdit>> = HashMap::new();
     for (_, f) in loaded.sources.iter() {
-        let comment = if f.path.ends_with(".toml") { "#" } else { "//" };
-        let edits: Vec<TextEdit> = text::occurrences(&f.text, word, comment)
+        // In `.motive` files every use outside comments; in the behaviour
+        // tables only `motive = "NAME"` (never speech text or keys).
+        let places: Vec<(usize, usize)> = if f.path.ends_with(".motive") {
+            text::occurrences(&f.text, word, "//")
+        } else if f.path.contains("behaviours") {
+            motive_values(&f.text, word)
+        } else {
+            Vec::new()
+        };
+        let edits: Vec<TextEdit> = places
             .into_iter()
             .map(|(s, e)| TextEdit {
                 range: text::range(&f.text, s, e, enc),
@@ -240,6 +260,25 @@ pub fn rename(server: &Server, p: RenameParams) -> Result<WorkspaceEdit, String>
         changes: Some(changes),
         ..WorkspaceEdit::default()
     })
+}
+
+/// The places of `NAME` in `motive = "NAME"` lines of a behaviour table.
+fn motive_values(text: &str, name: &str) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut line_start = 0;
+    let quoted = format!("\"{name}\"");
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        if let Some(rest) = t.strip_prefix("motive") {
+            if rest.trim_start().strip_prefix('=').is_some_and(|v| v.trim() == quoted) {
+                if let Some(i) = line.find(&quoted) {
+                    out.push((line_start + i + 1, line_start + i + 1 + name.len()));
+                }
+            }
+        }
+        line_start += line.len();
+    }
+    out
 }
 
 /// The outline of a `.motive` file: its motives with their properties,

@@ -42,8 +42,9 @@ pub struct Server {
     conn: Connection,
     encoding: Encoding,
     docs: BTreeMap<Url, String>,
-    /// Files that were sent diagnostics, so they can be cleared.
-    published: BTreeMap<Url, bool>,
+    /// Files last sent diagnostics that were not empty, with the profile
+    /// they belong to, so they can be cleared when fixed.
+    published: BTreeMap<Url, Option<PathBuf>>,
 }
 
 /// Serve a client until it shuts down or the connection ends.
@@ -105,7 +106,14 @@ fn initialize(conn: &Connection) -> Result<Encoding, String> {
 fn capabilities(encoding: PositionEncodingKind) -> ServerCapabilities {
     ServerCapabilities {
         position_encoding: Some(encoding),
-        text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
+        text_document_sync: Some(TextDocumentSyncCapability::Options(
+            lsp_types::TextDocumentSyncOptions {
+                open_close: Some(true),
+                change: Some(TextDocumentSyncKind::FULL),
+                save: Some(lsp_types::TextDocumentSyncSaveOptions::Supported(true)),
+                ..lsp_types::TextDocumentSyncOptions::default()
+            },
+        )),
         hover_provider: Some(HoverProviderCapability::Simple(true)),
         completion_provider: Some(CompletionOptions {
             trigger_characters: Some(vec![" ".into(), "{".into(), ",".into()]),
@@ -129,10 +137,17 @@ impl Server {
                     if self.conn.handle_shutdown(&req).map_err(|e| e.to_string())? {
                         return Ok(());
                     }
-                    let response = self.request(req);
+                    let id = req.id.clone();
+                    // A bug must not take the editor's server down with it.
+                    let response = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.request(req)))
+                        .unwrap_or_else(|_| {
+                            Response::new_err(id, ErrorCode::InternalError as i32, "internal error".into())
+                        });
                     send(&self.conn, Message::Response(response));
                 }
-                Message::Notification(n) => self.notification(n),
+                Message::Notification(n) => {
+                    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.notification(n)));
+                }
                 Message::Response(_) => {}
             }
         }
@@ -229,7 +244,9 @@ impl Server {
     /// of files that have none now.
     fn publish(&mut self, uri: &Url) {
         let mut by_file: BTreeMap<Url, Vec<LspDiagnostic>> = BTreeMap::new();
-        match self.load(uri) {
+        let loaded = self.load(uri);
+        let root = loaded.as_ref().map(|(r, _)| r.clone());
+        match loaded {
             Some((_, loaded)) => {
                 for (_, file) in loaded.sources.iter() {
                     if let Ok(u) = Url::from_file_path(&file.path) {
@@ -249,7 +266,8 @@ impl Server {
                 let text = self.text(uri).unwrap_or_default();
                 let mut sources = SourceMap::default();
                 sources.add(crate::source::SourceFile::new(uri.path(), text.as_str()));
-                let list = if uri.path().ends_with(".motive") {
+                let open = self.docs.contains_key(uri);
+                let list = if open && uri.path().ends_with(".motive") {
                     crate::syntax::parse(crate::source::FileId(0), &text).1
                 } else {
                     Vec::new()
@@ -258,14 +276,18 @@ impl Server {
                 by_file.insert(uri.clone(), list);
             }
         }
-        for (u, was) in &mut self.published {
-            if *was && !by_file.contains_key(u) {
+        // Files of this profile that had problems and have none now.
+        for (u, of) in &self.published {
+            if *of == root && !by_file.contains_key(u) {
                 by_file.insert(u.clone(), Vec::new());
-                *was = false;
             }
         }
         for (u, diagnostics) in by_file {
-            self.published.insert(u.clone(), !diagnostics.is_empty());
+            if diagnostics.is_empty() {
+                self.published.remove(&u);
+            } else {
+                self.published.insert(u.clone(), root.clone());
+            }
             let params = PublishDiagnosticsParams {
                 uri: u,
                 diagnostics,
@@ -360,7 +382,11 @@ fn relative(root: &Path, path: &Path) -> Option<String> {
     let rel = path.strip_prefix(root).ok()?;
     let parts: Vec<&str> = rel.iter().filter_map(|p| p.to_str()).collect();
     match parts.as_slice() {
-        [folder, file] => Some(format!("{folder}/{file}")),
+        [folder, file] => {
+            let f = ProfileFolder::ALL.into_iter().find(|f| f.name() == *folder)?;
+            file.ends_with(&format!(".{}", f.ext()))
+                .then(|| format!("{folder}/{file}"))
+        }
         _ => None,
     }
 }

@@ -26,6 +26,7 @@ pub fn offset(text: &str, pos: Position, enc: Encoding) -> usize {
     }
     let line = text.get(start..).unwrap_or("");
     let line = line.split('\n').next().unwrap_or("");
+    let line = line.strip_suffix('\r').unwrap_or(line);
     let mut units = 0u32;
     for (i, c) in line.char_indices() {
         if units >= pos.character {
@@ -69,7 +70,12 @@ pub fn range(text: &str, start: usize, end: usize, enc: Encoding) -> Range {
 pub fn word_at(text: &str, offset: usize) -> Option<(usize, usize, &str)> {
     let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
     let offset = offset.min(text.len());
-    let start = text.get(..offset)?.rfind(|c: char| !ident(c)).map_or(0, |i| i + 1);
+    let before = text.get(..offset)?;
+    let start = before
+        .char_indices()
+        .rev()
+        .find(|(_, c)| !ident(*c))
+        .map_or(0, |(i, c)| i + c.len_utf8());
     let end = text
         .get(offset..)?
         .find(|c: char| !ident(c))

@@ -15,15 +15,21 @@
 //! text between them (whitespace and comments) is all that is rearranged,
 //! so the formatted file means exactly what the original meant.
 
-use super::ast::{Entry, MotiveDecl, Value};
-use crate::diag::Diagnostic;
+use super::ast::{Entry, MotiveDecl};
+use crate::diag::{Code, Diagnostic};
 use crate::source::FileId;
 
 /// Least width of the key column.
 const KEY_WIDTH: usize = 12;
 
-/// The formatted text, or the syntax error that stops it.
+/// The formatted text, or the syntax error that stops it. A file with
+/// CRLF line ends keeps them.
 pub fn format(text: &str) -> Result<String, Diagnostic> {
+    super::limits::check(FileId(0), text)?;
+    if text.contains("\r\n") {
+        let lf = text.replace("\r\n", "\n");
+        return format(&lf).map(|f| f.replace('\n', "\r\n"));
+    }
     let (tree, _) = super::parse_strict(FileId(0), text)?;
     let mut blocks: Vec<(usize, usize, Block<'_>)> = Vec::new();
     for m in &tree.motives {
@@ -41,13 +47,56 @@ pub fn format(text: &str) -> Result<String, Diagnostic> {
     for (start, end, block) in blocks {
         out.gap(text.get(pos..start).unwrap_or(""), "", true);
         match block {
-            Block::Motive(m) => motive(text, m, &mut out),
-            Block::Hierarchy(entries, open) => hierarchy(text, entries, open, end, &mut out),
+            Block::Motive(m) => motive(text, m, &mut out)?,
+            Block::Hierarchy(entries, open) => hierarchy(text, entries, (start, open, end), &mut out)?,
         }
         pos = end;
     }
     out.gap(text.get(pos..).unwrap_or(""), "", true);
-    Ok(out.finish())
+    let formatted = out.finish();
+    same_meaning(text, &tree, &formatted)?;
+    Ok(formatted)
+}
+
+/// The safety net: the formatted text parses to the same tree (spans
+/// aside) and holds the same comments, or the file is left alone.
+fn same_meaning(text: &str, tree: &super::ast::MotiveFile, formatted: &str) -> Result<(), Diagnostic> {
+    let comments = |t: &str| {
+        let mut c: Vec<String> = t
+            .lines()
+            .filter_map(|l| l.find("//").map(|i| l[i..].trim_end().to_string()))
+            .collect();
+        c.sort();
+        c
+    };
+    let same_tree = super::parse_strict(FileId(0), formatted)
+        .is_ok_and(|(again, _)| super::display::show_file(&again) == super::display::show_file(tree));
+    if same_tree && comments(text) == comments(formatted) {
+        return Ok(());
+    }
+    Err(refusal(
+        "the formatter cannot lay this file out without changing it; it is left as it is",
+    ))
+}
+
+fn refusal(message: &str) -> Diagnostic {
+    Diagnostic::new(Code::Syntax, message).help("please report the file; `appraise check` still reads it")
+}
+
+/// Where a value ends: after its last token before `to`, comments and
+/// whitespace after it left out (they belong to the gap that follows).
+fn code_end(text: &str, from: usize, to: usize) -> usize {
+    let mut end = from;
+    let mut line_start = from;
+    for line in text.get(from..to).unwrap_or("").split_inclusive('\n') {
+        let code = line.find("//").map_or(line, |i| line.get(..i).unwrap_or(line));
+        if let Some(i) = code.rfind(|c: char| !c.is_whitespace()) {
+            let c_len = code.get(i..).and_then(|r| r.chars().next()).map_or(1, char::len_utf8);
+            end = line_start + i + c_len;
+        }
+        line_start += line.len();
+    }
+    end
 }
 
 enum Block<'a> {
@@ -156,10 +205,15 @@ impl Out {
     }
 }
 
-fn motive(text: &str, m: &MotiveDecl, out: &mut Out) {
+fn motive(text: &str, m: &MotiveDecl, out: &mut Out) -> Result<(), Diagnostic> {
     out.start_line();
     let end = m.span.end as usize;
     let open = find_open(text, m.name.span.end as usize);
+    if text.get(m.span.start as usize..open).is_some_and(|h| h.contains("//")) {
+        return Err(refusal(
+            "a comment inside `motive NAME {`: move it above the line, then format",
+        ));
+    }
     out.line(format!("motive {} {{", m.name.name));
     let width = m
         .properties
@@ -168,17 +222,15 @@ fn motive(text: &str, m: &MotiveDecl, out: &mut Out) {
         .max()
         .unwrap_or(0)
         .max(KEY_WIDTH);
+    let close = end.saturating_sub(1);
     let mut pos = open + 1;
-    for p in &m.properties {
+    for (i, p) in m.properties.iter().enumerate() {
         let start = p.span.start as usize;
-        let stop = match &p.value {
-            Value::Condition(e) => e.span.end,
-            Value::Number(_, s) | Value::Rate(_, s) | Value::Set(_, s) => s.end,
-            Value::OncePer(id) | Value::Type(id) => id.span.end,
-            Value::Unknown => p.span.end,
-        } as usize;
+        let next = m.properties.get(i + 1).map_or(close, |n| n.span.start as usize);
+        let key_end = p.key.span.end as usize;
+        let stop = code_end(text, key_end, next);
         out.gap(text.get(pos..start).unwrap_or(""), "    ", false);
-        let value = text.get(p.key.span.end as usize..stop).unwrap_or("");
+        let value = text.get(key_end..stop).unwrap_or("");
         let value = if value.contains("//") {
             kept(value, width + 4)
         } else {
@@ -187,11 +239,22 @@ fn motive(text: &str, m: &MotiveDecl, out: &mut Out) {
         out.line(format!("    {:<width$}{value}", p.key.name));
         pos = stop;
     }
-    out.gap(text.get(pos..end.saturating_sub(1)).unwrap_or(""), "    ", false);
+    out.gap(text.get(pos..close).unwrap_or(""), "    ", false);
     out.line("}".to_string());
+    Ok(())
 }
 
-fn hierarchy(text: &str, entries: &[Entry], open: usize, end: usize, out: &mut Out) {
+fn hierarchy(
+    text: &str,
+    entries: &[Entry],
+    (start, open, end): (usize, usize, usize),
+    out: &mut Out,
+) -> Result<(), Diagnostic> {
+    if text.get(start..open).is_some_and(|h| h.contains("//")) {
+        return Err(refusal(
+            "a comment inside `hierarchy {`: move it above the line, then format",
+        ));
+    }
     out.start_line();
     out.line("hierarchy {".to_string());
     let mut pos = open + 1;
@@ -216,6 +279,7 @@ fn hierarchy(text: &str, entries: &[Entry], open: usize, end: usize, out: &mut O
     }
     out.gap(text.get(pos..end.saturating_sub(1)).unwrap_or(""), "    ", false);
     out.line("}".to_string());
+    Ok(())
 }
 
 /// A stretch holding a comment, as written: its lines trimmed, the later
@@ -328,5 +392,38 @@ mod tests {
         let got = format(text).unwrap();
         assert_eq!(got, want, "\n{got}");
         assert_eq!(format(&got).unwrap(), got);
+    }
+
+    /// The places a first version got wrong: a condition wholly in
+    /// parentheses, comments after an `and`, before the next property and
+    /// in a header, CRLF, a file of comments, a motive with no properties.
+    #[test]
+    fn edges() {
+        let ok = |text: &str, want: &str| {
+            let got = format(text).unwrap_or_else(|d| panic!("{}: {text:?}", d.message));
+            assert_eq!(got, want, "\n{got}");
+            assert_eq!(format(&got).ok().as_deref(), Some(want));
+        };
+        ok(
+            "motive A {\n triggering (a or b)\n}\n",
+            "motive A {\n    triggering  (a or b)\n}\n",
+        );
+        ok(
+            "motive A {\n triggering a and b // why\n // next\n\n type event\n}\n",
+            "motive A {\n    triggering  a and b  // why\n    // next\n    type        event\n}\n",
+        );
+        ok(
+            "motive A {\r\n  type event\r\n}\r\n",
+            "motive A {\r\n    type        event\r\n}\r\n",
+        );
+        ok("// only\n\n\n// comments\n", "// only\n\n// comments\n");
+        ok("motive A {}\n", "motive A {\n}\n");
+        ok(
+            "hierarchy {\n  A\n  G { B // b\n C }\n}\n",
+            "hierarchy {\n    A\n    G { B // b\n    C }\n}\n",
+        );
+        for refused in ["motive A // c\n{\n type event\n}\n", "hierarchy // c\n{\n A\n}\n"] {
+            assert!(format(refused).is_err(), "{refused:?}");
+        }
     }
 }
