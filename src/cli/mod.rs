@@ -202,6 +202,15 @@ pub fn human(loaded: &Loaded) -> String {
         .collect()
 }
 
+/// `--rate HZ` of `run` and `serve`: a positive number of frames a second.
+pub fn frame_rate(hz: f64) -> Result<(), Status> {
+    if hz.is_finite() && hz > 0.0 {
+        return Ok(());
+    }
+    eprintln!("error: --rate must be a positive number of frames per second, not {hz}");
+    Err(Status::Usage)
+}
+
 /// `--profile DIR`, shared by the commands that load one.
 #[derive(Debug, clap::Args)]
 pub struct ProfileArg {

@@ -155,12 +155,8 @@ pub struct Sinks {
 
 /// Run `run`.
 pub fn run(args: &Args) -> Status {
-    if !(args.rate.is_finite() && args.rate > 0.0) {
-        eprintln!(
-            "error: --rate must be a positive number of frames per second, not {}",
-            args.rate
-        );
-        return Status::Usage;
+    if let Err(s) = super::frame_rate(args.rate) {
+        return s;
     }
     if let Some(hz) = args
         .tick_rate
