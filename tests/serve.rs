@@ -30,6 +30,23 @@ fn hosting(limit: usize) -> Router {
     routes::router(Arc::new(registry), None)
 }
 
+/// A runtime whose worker reads event streams while the test thread ticks.
+fn streaming_runtime() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap()
+}
+
+/// The router of `run --serve`'s one agent, `robot`, and its publisher.
+fn run_dashboard(model: &Arc<appraise::model::Model>) -> (Publisher, Router) {
+    let (mut publisher, subs) = Publisher::new(Board::new("robot", model), Dialect::Bml);
+    let profile = publisher.profile_channel(model, "test");
+    let app = routes::router(Arc::new(Registry::single("robot", subs, profile)), None);
+    (publisher, app)
+}
+
 fn runtime() -> tokio::runtime::Runtime {
     tokio::runtime::Builder::new_current_thread()
         .enable_all()
@@ -314,9 +331,7 @@ fn bad_requests_get_4xx_with_a_message() {
 #[test]
 fn a_run_dashboard_refuses_to_host() {
     let model = model();
-    let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
-    let profile = publisher.profile_channel(&model, "test");
-    let app = routes::router(Arc::new(Registry::single("robot", subs, profile)), None);
+    let (mut publisher, app) = run_dashboard(&model);
     let (_, _, body) = call(&app, Method::GET, "/api/agents", "");
     assert_eq!(json(&body)["agents"], serde_json::json!(["robot"]));
     let (status, _, body) = call(&app, Method::POST, "/api/agents", "");
@@ -376,14 +391,8 @@ async fn read_events(
 #[test]
 fn the_live_stream_sends_the_board_at_once_then_about_30_a_second_at_most() {
     let model = model();
-    let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
-    let profile = publisher.profile_channel(&model, "test");
-    let app = routes::router(Arc::new(Registry::single("robot", subs, profile)), None);
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .unwrap();
+    let (mut publisher, app) = run_dashboard(&model);
+    let rt = streaming_runtime();
     let request = Request::builder()
         .uri("/api/agents/robot/live")
         .body(Body::empty())
@@ -468,11 +477,7 @@ fn the_publisher_sends_at_most_one_board_per_30_ms() {
 fn the_event_stream_carries_every_tick_in_order() {
     let app = hosting(10);
     call(&app, Method::POST, "/api/agents", r#"{"id": "npc"}"#);
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .unwrap();
+    let rt = streaming_runtime();
     let request = Request::builder()
         .uri("/api/agents/npc/events")
         .body(Body::empty())
