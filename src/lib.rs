@@ -33,6 +33,7 @@ pub mod cli;
 pub mod clock;
 pub mod diag;
 pub mod engine;
+pub mod explain;
 pub mod files;
 #[doc(hidden)]
 pub mod fuzzing;

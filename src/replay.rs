@@ -21,7 +21,7 @@
 use std::sync::Arc;
 
 use crate::clock::{Clock, DEFAULT_MAX_GAP, Verdict};
-use crate::engine::{self, Agent, Frame, Slot, Tick};
+use crate::engine::{self, Agent, Frame, Slot, Tick, Why};
 use crate::input::{Decoder, FrameError};
 use crate::model::{ChannelId, Model};
 
@@ -40,6 +40,8 @@ pub struct Session {
     pub agent: Agent,
     frame: Frame,
     report: Tick,
+    /// Explanations, when asked for ([`Session::explaining`]).
+    why: Option<Box<Why>>,
     rate: f64,
     /// Whether a frame has carried `t`.
     timed: bool,
@@ -97,6 +99,8 @@ pub struct Ticked<'a> {
     pub percepts: &'a [Slot],
     /// Whether the clock was resynchronised on this tick's frame.
     pub resync: bool,
+    /// Why the tick came out as it did, when the session explains.
+    pub why: Option<&'a Why>,
 }
 
 /// What one update did.
@@ -123,6 +127,7 @@ impl Session {
             agent: Agent::with_seed(&model, seed),
             frame: Frame::new(&model),
             report: Tick::new(&model),
+            why: None,
             held: Held::new(&model),
             model,
             rate,
@@ -153,6 +158,9 @@ impl Session {
         self.decoder = Decoder::new(Arc::clone(&model));
         self.frame = Frame::new(&model);
         self.report = Tick::new(&model);
+        if self.why.is_some() {
+            self.why = Some(Box::new(Why::new(&model)));
+        }
         // Held percepts carry over by channel name (a presence reported
         // once is still there after a reload).
         let mut held = Held::new(&model);
@@ -228,7 +236,7 @@ impl Session {
         let stamp = self.decoder.decode(line, &mut self.frame)?;
         let t = self.admit(stamp)?;
         self.frame.t = t;
-        engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report);
+        self.tick();
         Ok(Some(&self.report))
     }
 
@@ -242,7 +250,7 @@ impl Session {
         let t = self.clock.monotonic(now);
         self.admitted += 1;
         self.frame.t = t;
-        engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report);
+        self.tick();
         Ok(Some(&self.report))
     }
 
@@ -255,9 +263,27 @@ impl Session {
         self.held.ticks = 0;
     }
 
+    /// This session explaining every tick (see [`engine::why`]): the
+    /// ticks are the same, and [`Ticked::why`] says why.
+    pub fn explaining(mut self) -> Self {
+        self.why = Some(Box::new(Why::new(&self.model)));
+        self
+    }
+
+    /// Tick on the current frame.
+    fn tick(&mut self) {
+        match self.why.as_deref_mut() {
+            Some(why) => engine::tick_explained(&self.model, &mut self.agent, &self.frame, &mut self.report, why),
+            None => engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report),
+        }
+    }
+
     /// Run a tick on an already decoded frame (for generated input).
     pub fn feed_frame(&mut self, frame: &Frame) -> &Tick {
-        engine::tick(&self.model, &mut self.agent, frame, &mut self.report);
+        // Kept as the current frame, so that the tick handed out shows
+        // the percepts it saw.
+        self.frame.clone_from(frame);
+        self.tick();
         &self.report
     }
 
@@ -273,6 +299,7 @@ impl Session {
             tick: &self.report,
             percepts: &self.frame.slots,
             resync,
+            why: self.why.as_deref(),
         }
     }
 
@@ -401,7 +428,7 @@ impl Session {
                 continue;
             }
             self.held_frame_at(next);
-            engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report);
+            self.tick();
             // The schedule moves on before the tick is handed out, so a
             // failing `emit` never runs the same tick twice.
             self.held.pending = false;
@@ -413,6 +440,7 @@ impl Session {
                 tick: &self.report,
                 percepts: &self.frame.slots,
                 resync: resynced,
+                why: self.why.as_deref(),
             })?;
         }
         Ok(())

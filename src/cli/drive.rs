@@ -118,7 +118,7 @@ impl Outputs {
             })?;
         }
         self.summary.add(done.model, done.tick);
-        let written = write_tick(&mut self.sinks, done.model, done.tick, done.resync);
+        let written = write_tick(&mut self.sinks, &done);
         #[cfg(feature = "serve")]
         if let Some(l) = self.live.as_mut() {
             // The dashboard shows the action exactly as it was sent.

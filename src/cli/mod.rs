@@ -5,6 +5,7 @@ mod bench;
 mod check;
 mod classify;
 mod drive;
+mod explain;
 mod fmt;
 mod init;
 mod live;
@@ -103,6 +104,13 @@ enum Command {
     /// Print the man page (roff): `appraise man > appraise.1`.
     #[command(after_help = "Exit status: 0 printed, 2 a usage error.")]
     Man,
+    /// Why the robot feels what it feels at a moment: the emotion and its
+    /// angle, the winning motive and the condition that moved it, what set
+    /// arousal, the action; with --since, what changed.
+    #[command(
+        after_help = "Exit status: 0 explained, 1 the input cannot be explained (a trace without `why`, no tick at that moment, another profile's trace), 2 a usage or I/O error."
+    )]
+    Explain(explain::Args),
     /// Classify a point of the circumplex: emotion, angle, radius, blend.
     #[command(
         allow_negative_numbers = true,
@@ -134,6 +142,7 @@ pub fn main() -> ExitCode {
     let status = match cli.command {
         Command::Check(args) => check::run(&args),
         Command::Classify(args) => classify::run(&args),
+        Command::Explain(args) => explain::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Test(args) => test::run(&args),
         Command::Plot(args) => plot::run(&args),

@@ -12,13 +12,11 @@ use super::live::Dashboard;
 use super::summary::Summary;
 use super::watch::Watch;
 use super::{ProfileArg, Status, load_model};
-use crate::engine::Tick;
 use crate::input::LineReader;
-use crate::model::Model;
 use crate::output::xml::{self, Dialect};
 use crate::output::{report, trace};
 use crate::profile::Origin;
-use crate::replay::{DEFAULT_RATE_HZ, Session};
+use crate::replay::{DEFAULT_RATE_HZ, Session, Ticked};
 
 /// The dashboard's name for the one agent a run drives.
 pub const RUN_AGENT: &str = "robot";
@@ -40,6 +38,12 @@ pub struct Args {
     /// emotion, winner, each engaged motive's S, `!a3` for an action).
     #[arg(long, value_enum, default_value_t = TraceFormat::Json)]
     trace_format: TraceFormat,
+    /// Explain every tick in the JSON trace: each trace line then carries
+    /// `why` (every condition's truth and hold timer, the percepts, the
+    /// stimulus, the intensity's weights, valence's target, why an action
+    /// was or was not chosen), for `appraise explain`.
+    #[arg(long)]
+    why: bool,
     /// XML dialect of the actions.
     #[arg(long, value_enum, default_value_t = DialectArg::Bml)]
     dialect: DialectArg,
@@ -244,6 +248,11 @@ pub fn run(args: &Args) -> Status {
     if args.trace.is_none() && args.trace_format != TraceFormat::Json {
         eprintln!("warning: --trace-format has no effect without --trace FILE");
     }
+    if args.why && (args.trace.is_none() || args.trace_format != TraceFormat::Json) {
+        eprintln!(
+            "warning: --why explains the JSON trace; it has no effect without --trace FILE (and --trace-format json)"
+        );
+    }
     if to_stdout && (args.pretty || args.dialect != DialectArg::Bml) {
         eprintln!(
             "warning: --pretty and --dialect have no effect with --trace -, which writes the trace instead of the actions"
@@ -293,7 +302,11 @@ pub fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let mut driver = Driver {
-        session: Session::new(model, rate, args.seed).with_max_gap(args.max_gap),
+        session: {
+            let session = Session::new(model, rate, args.seed).with_max_gap(args.max_gap);
+            let explain = args.why && args.trace.is_some() && args.trace_format == TraceFormat::Json;
+            if explain { session.explaining() } else { session }
+        },
         out: Outputs {
             summary: Summary::new(model),
             sinks,
@@ -335,7 +348,8 @@ pub fn run(args: &Args) -> Status {
 
 /// Write the action (if any) and the trace line of a tick; flush both when
 /// live, so that speech, gesture and face leave together and at once.
-pub fn write_tick(sinks: &mut Sinks, model: &Model, tick: &Tick, resync: bool) -> io::Result<()> {
+pub fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
+    let (model, tick, resync) = (done.model, done.tick, done.resync);
     // A long stretch of ticks (a gap at a high rate) stops at a signal.
     sinks.action_xml.clear();
     if sinks.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
@@ -350,7 +364,10 @@ pub fn write_tick(sinks: &mut Sinks, model: &Model, tick: &Tick, resync: bool) -
     }
     if let Some(w) = sinks.trace.as_mut() {
         match sinks.trace_format {
-            TraceFormat::Json => trace::write_line(w, model, tick, id.as_deref(), resync)?,
+            TraceFormat::Json => match done.why {
+                Some(why) => trace::write_explained(w, model, tick, id.as_deref(), resync, why, done.percepts)?,
+                None => trace::write_line(w, model, tick, id.as_deref(), resync)?,
+            },
             TraceFormat::Text => {
                 let mark = if resync { " resync" } else { "" };
                 writeln!(w, "{}{mark}", trace::digest_line(model, tick, id.as_deref()))?;

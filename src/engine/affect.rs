@@ -1,13 +1,15 @@
 //! Arousal (Algorithm 1, or the weighted form) and valence (Algorithm 2).
 
+use super::why::Listener;
 use super::{Agent, ArousalEvent, Slot, Tick};
 use crate::model::{ChannelId, Combine, Decay, DecayWhen, IntensityForm, Model};
 
 /// Combine the stimulus channels' intensities, weight them by zone (or the
 /// weighted form), then set or decay arousal.
-pub fn arousal(model: &Model, agent: &mut Agent, slots: &[Slot], dt: f64, out: &mut Tick) {
+pub fn arousal<L: Listener>(model: &Model, agent: &mut Agent, slots: &[Slot], dt: f64, out: &mut Tick, why: &mut L) {
     let a = &model.arousal;
     let (stimulus, source) = stimulus(model, slots);
+    why.stimulus(slots, source);
     let zone = a.zones.get(out.zone.index());
     let (stimulus_weight, zone_weight, zone_intensity) = zone.map_or((0.0, 0.0, 0.0), |z| {
         (z.stimulus_weight, z.zone_weight, z.zone_intensity)
@@ -36,15 +38,16 @@ pub fn arousal(model: &Model, agent: &mut Agent, slots: &[Slot], dt: f64, out: &
     agent.arousal = agent.arousal.clamp(-1.0, 1.0);
     agent.intensity = intensity;
     out.stimulus = stimulus;
-    out.stimulus_source = source;
+    out.stimulus_source = source.map(|(c, _)| c);
     out.intensity = intensity;
     out.arousal = agent.arousal;
 }
 
 /// The stimulus intensity s of a frame: the recognised percepts' table
 /// intensities, combined by max, sum (clamped to 1) or mean; 0 with none.
-/// Also the channel whose percept was the strongest (the first of equals).
-pub fn stimulus(model: &Model, slots: &[Slot]) -> (f64, Option<ChannelId>) {
+/// Also the channel whose percept was the strongest (the first of equals),
+/// with its intensity.
+pub fn stimulus(model: &Model, slots: &[Slot]) -> (f64, Option<(ChannelId, f64)>) {
     let mut count = 0u32;
     let mut acc = 0.0f64;
     let mut strongest: Option<(ChannelId, f64)> = None;
@@ -75,7 +78,7 @@ pub fn stimulus(model: &Model, slots: &[Slot]) -> (f64, Option<ChannelId>) {
         Combine::Mean if count > 0 => acc / f64::from(count),
         Combine::Mean => 0.0,
     };
-    (s, strongest.map(|(c, _)| c))
+    (s, strongest)
 }
 
 /// Algorithm 2: move V toward the target S by at most `weight`, clamp.

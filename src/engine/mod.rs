@@ -11,8 +11,10 @@ mod affect;
 pub mod cond;
 mod motives;
 mod select;
+pub mod why;
 
-pub use select::{Action, Selector, candidates};
+pub use select::{Action, Decision, Reason, Selector, candidates};
+pub use why::Why;
 
 pub use cond::Slot;
 
@@ -333,6 +335,17 @@ pub fn tick(model: &Model, agent: &mut Agent, frame: &Frame, out: &mut Tick) {
 /// [`tick`] on a frame given as its slots and its time, so that many
 /// agents can share one frame buffer at different times.
 pub fn tick_at(model: &Model, agent: &mut Agent, slots: &[Slot], t: f64, out: &mut Tick) {
+    run(model, agent, slots, t, out, &mut why::Deaf);
+}
+
+/// [`tick`], recording in `why` what the tick saw and decided (see
+/// [`why`]): the same code runs, with a listener.
+pub fn tick_explained(model: &Model, agent: &mut Agent, frame: &Frame, out: &mut Tick, why: &mut Why) {
+    run(model, agent, &frame.slots, frame.t, out, why);
+}
+
+fn run<L: why::Listener>(model: &Model, agent: &mut Agent, slots: &[Slot], t: f64, out: &mut Tick, why: &mut L) {
+    why.before(agent);
     let dt = agent.last_t.map_or(0.0, |last| (t - last).max(0.0));
     out.tick = agent.ticks;
     out.t = t;
@@ -342,16 +355,19 @@ pub fn tick_at(model: &Model, agent: &mut Agent, slots: &[Slot], t: f64, out: &m
         _ => None,
     };
     out.zone = model.arousal.zone_of(distance);
-    out.winner = motives::step(model, agent, slots, t, out);
-    affect::arousal(model, agent, slots, dt, out);
+    out.winner = motives::step(model, agent, slots, t, out, why);
+    affect::arousal(model, agent, slots, dt, out, why);
     let target = out
         .winner
         .and_then(|w| agent.motives.get(w.index()))
         .map_or(0.0, |m| m.s);
+    why.valence_target(target);
     agent.valence = affect::valence_step(agent.valence, target, model.valence.weight);
     out.valence = agent.valence;
     out.emotion = model.space.classify(agent.valence, agent.arousal);
-    out.action = agent.selector.observe(model, t, out.emotion.emotion, out.winner);
+    let decision = agent.selector.decide(model, t, out.emotion.emotion, out.winner);
+    out.action = decision.action;
     agent.last_t = Some(t);
     agent.ticks += 1;
+    why.after(&decision, agent);
 }

@@ -2,12 +2,22 @@
 //! release, update unless inhibited, then winner-takes-all.
 
 use super::cond::{self, Env, Own};
+use super::why::{Listener, MotiveWhy};
 use super::{Agent, Event, MotiveReport, Slot, Tick};
 use crate::model::Cond;
 use crate::model::{Change, Model, Motive, MotiveId};
 
-/// Step every motive; return the winner (the highest active motive).
-pub fn step(model: &Model, agent: &mut Agent, slots: &[Slot], t: f64, out: &mut Tick) -> Option<MotiveId> {
+/// Step every motive; return the winner (the highest active motive). A
+/// listening `why` hears the truth of every condition: all are evaluated
+/// up front then, and the step decides on those very values.
+pub fn step<L: Listener>(
+    model: &Model,
+    agent: &mut Agent,
+    slots: &[Slot],
+    t: f64,
+    out: &mut Tick,
+    why: &mut L,
+) -> Option<MotiveId> {
     let env = Env {
         slots,
         zone: out.zone,
@@ -27,10 +37,12 @@ pub fn step(model: &Model, agent: &mut Agent, slots: &[Slot], t: f64, out: &mut 
         // Conditions with hold timers run every tick, so that the timers see
         // every frame; the others run only when their value is needed.
         // (`m.holds` is empty for most motives: then nothing runs early.)
-        let (pre_trig, pre_sat, pre_dis, pre_rel) = if m.holds.is_empty() {
+        // A listener needs every value: those without timers are pure, so
+        // evaluating them early gives what the lazy evaluation would.
+        let (pre_trig, pre_sat, pre_dis, pre_rel) = if m.holds.is_empty() && !L::ON {
             (None, None, None, None)
         } else {
-            let mut early = |c: Cond| c.has_holds.then(|| eval(c));
+            let mut early = |c: Cond| (c.has_holds || L::ON).then(|| eval(c));
             (
                 early(m.triggering),
                 early(m.satisfying),
@@ -38,6 +50,18 @@ pub fn step(model: &Model, agent: &mut Agent, slots: &[Slot], t: f64, out: &mut 
                 m.release.and_then(&mut early),
             )
         };
+        if L::ON {
+            why.motive(
+                i,
+                MotiveWhy {
+                    s_before: None,
+                    triggering: pre_trig.unwrap_or(false),
+                    satisfying: pre_sat.unwrap_or(false),
+                    dissatisfying: pre_dis,
+                    release: pre_rel,
+                },
+            );
+        }
         let mut value = |c: Cond, pre: Option<bool>| pre.unwrap_or_else(|| eval(c));
         if let Some(Slot::Id(h)) = m.once_per.and_then(|c| slots.get(c.index())) {
             if st.partner != Some(*h) {

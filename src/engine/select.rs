@@ -37,6 +37,60 @@ impl Action {
     }
 }
 
+/// What the selector decided at a tick, and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    /// The action, if one was chosen.
+    pub action: Option<Action>,
+    /// Why there is an action, or none.
+    pub reason: Reason,
+    /// Ticks the (emotion, motive) pair has held, this one included.
+    pub held: u32,
+    /// Seconds since the last action (`inf` before the first).
+    pub since_last: f64,
+}
+
+/// Why an action was or was not emitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reason {
+    /// Due: a candidate was chosen.
+    Chosen,
+    /// This pair was already acted on.
+    AlreadyActed,
+    /// The pair has not held `min_dwell` ticks yet.
+    Dwelling,
+    /// The cooldown since the last action has not passed.
+    CoolingDown,
+    /// Due, but no candidate fits the pair (nor neutral's).
+    NoCandidates,
+}
+
+impl Reason {
+    /// Its name in the trace.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Reason::Chosen => "chosen",
+            Reason::AlreadyActed => "already_acted",
+            Reason::Dwelling => "dwelling",
+            Reason::CoolingDown => "cooling_down",
+            Reason::NoCandidates => "no_candidates",
+        }
+    }
+
+    /// Its name as read back from a trace.
+    pub fn from_name(name: &str) -> Option<Reason> {
+        [
+            Reason::Chosen,
+            Reason::AlreadyActed,
+            Reason::Dwelling,
+            Reason::CoolingDown,
+            Reason::NoCandidates,
+        ]
+        .into_iter()
+        .find(|r| r.as_str() == name)
+    }
+}
+
 /// Per-agent selection state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Selector {
@@ -79,6 +133,11 @@ impl Selector {
 
     /// Observe this tick's pair; return an action if one is due.
     pub fn observe(&mut self, model: &Model, t: f64, emotion: EmotionId, motive: Option<MotiveId>) -> Option<Action> {
+        self.decide(model, t, emotion, motive).action
+    }
+
+    /// [`Selector::observe`], saying why it acted or did not.
+    pub fn decide(&mut self, model: &Model, t: f64, emotion: EmotionId, motive: Option<MotiveId>) -> Decision {
         let pair = (emotion, motive);
         if self.pair == Some(pair) {
             self.held = self.held.saturating_add(1);
@@ -87,22 +146,45 @@ impl Selector {
             self.held = 1;
         }
         let b = &model.behaviours;
-        let due = self.acted != Some(pair) && self.held >= b.min_dwell && t - self.last_action_t >= b.cooldown;
-        if !due {
-            return None;
+        let since_last = t - self.last_action_t;
+        let reason = if self.acted == Some(pair) {
+            Reason::AlreadyActed
+        } else if self.held < b.min_dwell {
+            Reason::Dwelling
+        } else if since_last < b.cooldown {
+            Reason::CoolingDown
+        } else {
+            Reason::Chosen
+        };
+        let decision = |action, reason| Decision {
+            action,
+            reason,
+            held: self.held,
+            since_last,
+        };
+        if reason != Reason::Chosen {
+            return decision(None, reason);
         }
         self.acted = Some(pair);
-        let range = candidates(model, emotion, motive)?;
+        let Some(range) = candidates(model, emotion, motive) else {
+            return decision(None, Reason::NoCandidates);
+        };
         let candidate = self.choose(range.start, range.end - range.start);
         self.last_candidate = Some(candidate);
         self.last_action_t = t;
         self.actions += 1;
-        Some(Action {
+        let action = Action {
             seq: self.actions,
             candidate,
             emotion,
             motive,
-        })
+        };
+        Decision {
+            action: Some(action),
+            reason,
+            held: self.held,
+            since_last,
+        }
     }
 
     /// Pick one of `n` candidates starting at `start`, avoiding the last one.

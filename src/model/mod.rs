@@ -10,6 +10,8 @@ pub mod cond;
 pub mod space;
 
 use crate::vocab::Unit;
+pub mod show;
+
 pub use cond::{Cond, Op, Program};
 pub use space::{Classification, EmotionSpace};
 

@@ -8,4 +8,5 @@ pub mod live;
 pub mod report;
 pub mod schema;
 pub mod trace;
+pub mod why;
 pub mod xml;

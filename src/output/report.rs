@@ -128,3 +128,9 @@ pub fn run_summary(s: &RunSummary<'_>) -> String {
     };
     serde_json::to_string(&out).unwrap_or_default()
 }
+
+/// Any report as one line of JSON (`explain --json`); its field names are
+/// its type's.
+pub fn object(value: &impl Serialize) -> String {
+    serde_json::to_string(value).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}

@@ -12,13 +12,15 @@ use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::engine::{ArousalEvent, Tick};
+use super::why::{WhyLine, WhyView};
+use crate::engine::{ArousalEvent, Slot, Tick, Why};
 use crate::model::Model;
 
-/// One tick of the trace. `M` holds the motives and `B` the blend: views
-/// when writing ([`Written`]), name-ordered maps when reading ([`Read`]).
+/// One tick of the trace. `M` holds the motives, `B` the blend and `W`
+/// the explanation: views when writing ([`Written`]), name-ordered maps
+/// and owned records when reading ([`Read`]).
 #[derive(Debug, Serialize, Deserialize)]
-pub struct TraceLine<'a, M, B> {
+pub struct TraceLine<'a, M, B, W> {
     /// Tick number, from 0.
     pub tick: u64,
     /// Frame time, seconds.
@@ -57,6 +59,9 @@ pub struct TraceLine<'a, M, B> {
     /// (written only when it did).
     #[serde(default, skip_serializing_if = "is_false")]
     pub resync: bool,
+    /// Why the tick came out as it did (`run --why`; written only then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub why: Option<W>,
 }
 
 fn is_false(b: &bool) -> bool {
@@ -91,9 +96,9 @@ pub struct MotiveLine<'a> {
 }
 
 /// A trace line as `run` writes it.
-pub type Written<'a> = TraceLine<'a, MotivesView<'a>, BlendView<'a>>;
-/// A trace line as `plot` reads it.
-pub type Read<'a> = TraceLine<'a, Named<MotiveLine<'a>>, Named<f64>>;
+pub type Written<'a> = TraceLine<'a, MotivesView<'a>, BlendView<'a>, WhyView<'a>>;
+/// A trace line as `plot` and `explain` read it.
+pub type Read<'a> = TraceLine<'a, Named<MotiveLine<'a>>, Named<f64>, WhyLine>;
 
 /// The motives of a tick, serialized as `{name: MotiveLine}` in priority order.
 pub struct MotivesView<'a>(&'a Model, &'a Tick);
@@ -177,7 +182,27 @@ pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>, resync: 
         blend: BlendView(model, t),
         action: action.map(Cow::Borrowed),
         resync,
+        why: None,
     }
+}
+
+/// Write one trace line with its explanation: `why` recorded by the tick,
+/// `percepts` the frame it saw.
+pub fn write_explained(
+    w: &mut impl Write,
+    model: &Model,
+    t: &Tick,
+    action: Option<&str>,
+    resync: bool,
+    why: &Why,
+    percepts: &[Slot],
+) -> io::Result<()> {
+    let line = TraceLine {
+        why: Some(WhyView::new(model, t, why, percepts)),
+        ..line(model, t, action, resync)
+    };
+    serde_json::to_writer(&mut *w, &line).map_err(io::Error::other)?;
+    w.write_all(b"\n")
 }
 
 /// Write one trace line (with its newline). `action` is the id of the
