@@ -35,6 +35,7 @@ pub mod diag;
 pub mod engine;
 pub mod explain;
 pub mod files;
+pub mod fit;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod input;

@@ -6,6 +6,7 @@ mod check;
 mod classify;
 mod drive;
 mod explain;
+mod fit;
 mod fmt;
 mod init;
 mod live;
@@ -111,6 +112,12 @@ enum Command {
         after_help = "Exit status: 0 explained, 1 the input cannot be explained (a trace without `why`, no tick at that moment, another profile's trace), 2 a usage or I/O error."
     )]
     Explain(explain::Args),
+    /// Tune a profile's numbers to annotated scenarios (CMA-ES): a tuned
+    /// copy with the values edited in place, and a report before and after.
+    #[command(
+        after_help = "Exit status: 0 every fitted expectation is met, 1 some are not (the best found is still reported and written), or the fit file or a scenario has errors, 2 a usage or I/O error."
+    )]
+    Fit(fit::Args),
     /// Classify a point of the circumplex: emotion, angle, radius, blend.
     #[command(
         allow_negative_numbers = true,
@@ -143,6 +150,7 @@ pub fn main() -> ExitCode {
         Command::Check(args) => check::run(&args),
         Command::Classify(args) => classify::run(&args),
         Command::Explain(args) => explain::run(&args),
+        Command::Fit(args) => fit::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Test(args) => test::run(&args),
         Command::Plot(args) => plot::run(&args),

@@ -3,7 +3,7 @@
 //! Codes never change meaning once released; retired codes are not reused.
 //! `E0xxx` are errors, `W0xxx` warnings. The first digit after the letter
 //! groups them: 0 files and syntax, 1 motives, 2 emotion tables, 3
-//! behaviours, 4 frames and scenarios, 9 resource limits.
+//! behaviours, 4 frames, scenarios and fit files, 9 resource limits.
 
 use super::Severity;
 
@@ -95,6 +95,8 @@ codes! {
     Frame = "E0400",
     /// A scenario that cannot be used.
     Scenario = "E0401",
+    /// A fit file that cannot be used.
+    Fit = "E0402",
     /// A resource limit was exceeded (size, nesting, count).
     Limit = "E0900",
 }

@@ -68,6 +68,89 @@ pub fn check(model: &Model, expects: &[Expect], ticks: &[Tick]) -> Vec<Failure> 
     expects.iter().filter_map(|e| check_one(model, e, ticks)).collect()
 }
 
+/// How far a run is from meeting one expectation, in [0, 1]: 0 when it is
+/// met, else the mean over the window's ticks of how far each check is
+/// (an emotion: the angle to the nearest acceptable sector over 180°; a
+/// satisfaction range: the distance to it over 2; anything else: 0 or 1).
+/// It gives a search a slope where the count of failures is flat.
+pub fn distance(model: &Model, e: &Expect, ticks: &[Tick]) -> f64 {
+    let w = window(e, ticks);
+    if w.is_empty() {
+        return 1.0;
+    }
+    let mut total = 0.0;
+    for c in &e.checks {
+        total += match c {
+            Check::Action(a) => {
+                let hit = w
+                    .iter()
+                    .any(|t| t.action.as_ref().is_some_and(|x| action_matches(model, a, x)));
+                if hit { 0.0 } else { 1.0 }
+            }
+            c => w.iter().map(|t| tick_distance(model, c, t)).sum::<f64>() / w.len() as f64,
+        };
+    }
+    (total / e.checks.len().max(1) as f64).clamp(0.0, 1.0)
+}
+
+fn tick_distance(model: &Model, c: &Check, t: &Tick) -> f64 {
+    if tick_check(model, c, t).is_none() {
+        return 0.0;
+    }
+    match c {
+        Check::Emotion(set) => {
+            let space = &model.space;
+            let neutral = space.neutral();
+            let angular = set
+                .iter()
+                .filter(|&&e| e != neutral)
+                .filter_map(|&e| {
+                    let lo = space.lower_edge(e)?;
+                    let next = crate::model::EmotionId(((e.index() + 1) % space.words().max(1)) as u16);
+                    let hi = space.lower_edge(next)?;
+                    Some(outside_arc(t.emotion.angle_deg, lo, hi) / 180.0)
+                })
+                .fold(f64::INFINITY, f64::min);
+            // A word is reached by turning (and growing out of neutral),
+            // neutral by shrinking the radius.
+            let grow = if t.emotion.emotion == neutral {
+                (space.neutral_radius - t.emotion.radius).max(0.0) / space.neutral_radius.max(1e-9) * 0.25
+            } else {
+                0.0
+            };
+            let to_word = angular + grow;
+            let to_neutral = if set.contains(&neutral) {
+                (t.emotion.radius - space.neutral_radius).max(0.0)
+            } else {
+                f64::INFINITY
+            };
+            to_word.min(to_neutral).clamp(1e-6, 1.0)
+        }
+        Check::Motive {
+            id,
+            satisfaction: Some((lo, hi)),
+            engaged: None,
+            active: None,
+        } => match t.motives.get(id.index()).and_then(|r| r.satisfaction) {
+            Some(s) => ((lo - s).max(s - hi).max(0.0) / 2.0).clamp(1e-6, 1.0),
+            None => 1.0,
+        },
+        _ => 1.0,
+    }
+}
+
+/// Degrees from `angle` to the arc [lo, hi) going counter-clockwise from lo
+/// (0 inside).
+fn outside_arc(angle: f64, lo: f64, hi: f64) -> f64 {
+    let width = (hi - lo).rem_euclid(360.0);
+    let from_lo = (angle - lo).rem_euclid(360.0);
+    if from_lo < width {
+        0.0
+    } else {
+        (from_lo - width).min(360.0 - from_lo)
+    }
+}
+
 const EPS: f64 = 1e-9;
 
 fn window<'a>(e: &Expect, ticks: &'a [Tick]) -> &'a [Tick] {
@@ -79,7 +162,8 @@ fn window<'a>(e: &Expect, ticks: &'a [Tick]) -> &'a [Tick] {
     ticks.get(start..end.max(start)).unwrap_or(&[])
 }
 
-fn check_one(model: &Model, e: &Expect, ticks: &[Tick]) -> Option<Failure> {
+/// Check one expectation: the first failure found, if any.
+pub fn check_one(model: &Model, e: &Expect, ticks: &[Tick]) -> Option<Failure> {
     let w = window(e, ticks);
     let when = match e.to {
         Some(to) => format!("from {} s to {to} s", e.from),

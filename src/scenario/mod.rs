@@ -15,4 +15,4 @@ pub mod run;
 mod table;
 
 pub use resolve::{Input, Scenario, load, load_text};
-pub use run::{Outcome, run};
+pub use run::{Outcome, run, ticks};

@@ -25,6 +25,20 @@ pub struct Outcome {
 
 /// Run a scenario on a model.
 pub fn run(model: &Arc<Model>, scenario: &Scenario) -> Outcome {
+    let (ticks, bad_lines) = ticks(model, scenario);
+    let failures = expect::check(model, &scenario.expects, &ticks);
+    let golden = golden_text(model, scenario, &ticks);
+    Outcome {
+        ticks,
+        failures,
+        golden,
+        bad_lines,
+    }
+}
+
+/// Every tick of a scenario, and the recording lines that were not valid
+/// frames: (line, error).
+pub fn ticks(model: &Arc<Model>, scenario: &Scenario) -> (Vec<Tick>, Vec<(usize, String)>) {
     let mut session = Session::new(model, scenario.rate, scenario.seed);
     let mut ticks = Vec::new();
     let mut bad_lines = Vec::new();
@@ -40,14 +54,7 @@ pub fn run(model: &Arc<Model>, scenario: &Scenario) -> Outcome {
             }
         }
     }
-    let failures = expect::check(model, &scenario.expects, &ticks);
-    let golden = golden_text(model, scenario, &ticks);
-    Outcome {
-        ticks,
-        failures,
-        golden,
-        bad_lines,
-    }
+    (ticks, bad_lines)
 }
 
 /// The golden text: a header, one digest line per tick, then each action as

@@ -1,0 +1,197 @@
+//! `appraise fit FIT.toml`: tune a profile's numbers to annotated
+//! scenarios; write the tuned copy and report before and after.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::{Status, load_model};
+use crate::diag::render;
+use crate::fit::{self, Problem, report, spec};
+use crate::output;
+use crate::profile::ProfileSource;
+use crate::source::SourceMap;
+
+/// Arguments of `fit`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The fit file: the parameters and their bounds, the scenarios to fit
+    /// on and to hold out, the seed and the budget.
+    #[arg(value_name = "FIT.toml")]
+    fit: PathBuf,
+    #[command(flatten)]
+    profile: super::ProfileArg,
+    /// Write the tuned profile (every file of it, the tuned numbers edited
+    /// in place) into this new or empty folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Let --out replace the profile files of a folder that is not empty.
+    #[arg(long)]
+    force: bool,
+    /// Threads evaluating candidates (default: every core). The result is
+    /// the same for any number.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Seed of the search (default: the fit file's `seed`, else 0).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Budget of evaluations (default: the fit file's `evaluations`, else 2000).
+    #[arg(long, value_name = "N")]
+    evaluations: Option<u64>,
+    /// Print the report as one JSON object instead of tables.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Run `fit`.
+pub fn run(args: &Args) -> Status {
+    let (loaded, _) = match load_model(args.profile.profile.as_deref()) {
+        Ok(l) => l,
+        Err(s) => return s,
+    };
+    let source = match args.profile.profile.as_deref() {
+        Some(d) => ProfileSource::from_dir(d),
+        None => ProfileSource::resolve(None),
+    };
+    drop(loaded);
+    let mut sources = SourceMap::default();
+    let mut spec = match spec::load(&args.fit, &source, &mut sources) {
+        Ok(s) => s,
+        Err(diags) => return report_diagnostics(&diags, &sources),
+    };
+    if let Some(seed) = args.seed {
+        spec.seed = seed;
+    }
+    if let Some(n) = args.evaluations {
+        spec.evaluations = n.clamp(1, spec::MAX_EVALUATIONS);
+    }
+    if let Some(out) = &args.out {
+        if let Err(s) = writable(out, args.force) {
+            return s;
+        }
+    }
+    let problem = match Problem::new(source, &spec, &mut sources) {
+        Ok(p) => p,
+        Err(diags) => return report_diagnostics(&diags, &sources),
+    };
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let population = fit::cmaes::Cmaes::new(&vec![0.5; spec.params.len()], 0.3, spec.population, 0).population();
+    let started = Instant::now();
+    let progress = !args.json && std::io::stderr().is_terminal();
+    let outcome = fit::search(&problem, &spec, threads, |evals, best| {
+        if progress {
+            eprint!("\r{evals} evaluations, best {best:.4}   ");
+        }
+    });
+    let secs = started.elapsed().as_secs_f64();
+    if progress {
+        eprintln!();
+    }
+    eprintln!(
+        "{} evaluations in {secs:.1} s on {threads} thread{} ({:.0} a minute)",
+        outcome.evaluations,
+        if threads == 1 { "" } else { "s" },
+        outcome.evaluations as f64 / secs.max(1e-9) * 60.0
+    );
+    let report = report::build(&problem, &outcome, spec.seed, population, &sources);
+    if args.json {
+        println!("{}", output::report::object(&report));
+    } else {
+        print!("{}", table(&report));
+    }
+    if let Some(out) = &args.out {
+        let tuned = problem.source_with(&outcome.after);
+        for (rel, text) in &tuned.files {
+            let path = out.join(rel);
+            let written = path
+                .parent()
+                .map_or(Ok(()), std::fs::create_dir_all)
+                .and_then(|()| std::fs::write(&path, text));
+            if let Err(e) = written {
+                eprintln!("error: cannot write `{}`: {e}", path.display());
+                return Status::Usage;
+            }
+        }
+        eprintln!("wrote the tuned profile to `{}`", out.display());
+    }
+    let met = report.fitted.passed_after == report.fitted.total;
+    if met { Status::Ok } else { Status::Failure }
+}
+
+fn report_diagnostics(diags: &[crate::diag::Diagnostic], sources: &SourceMap) -> Status {
+    for d in diags {
+        eprintln!("{}", render::human(d, sources));
+    }
+    Status::Failure
+}
+
+/// Whether `--out` may be written: new or empty, or `--force`.
+fn writable(out: &Path, force: bool) -> Result<(), Status> {
+    match std::fs::read_dir(out).map(|mut e| e.next().is_some()) {
+        Ok(true) if !force => {
+            eprintln!(
+                "error: `{}` is not empty: fit writes the tuned profile into a new or empty folder (--force replaces its profile files)",
+                out.display()
+            );
+            Err(Status::Usage)
+        }
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => {
+            eprintln!("error: cannot read `{}`: {e}", out.display());
+            Err(Status::Usage)
+        }
+    }
+}
+
+/// The report as tables for people.
+fn table(r: &report::Report) -> String {
+    let mut out = format!(
+        "CMA-ES, seed {}, population {}: {} evaluations in {} generations; {}\nobjective (failed expectations + mean distance): {:.4} -> {:.4}\n\n",
+        r.seed, r.population, r.evaluations, r.generations, r.stopped, r.objective[0], r.objective[1]
+    );
+    let width = r.params.iter().map(|p| p.name.len()).max().unwrap_or(9).max(9);
+    out.push_str(&format!(
+        "{:<width$}  {:<32}  {:>17}  {:>9}  {:>9}\n",
+        "parameter", "written at", "bounds", "before", "after"
+    ));
+    for p in &r.params {
+        let at = format!("{}:{}", p.file, p.line);
+        let bounds = format!("[{}, {}]", p.min, p.max);
+        out.push_str(&format!(
+            "{:<width$}  {at:<32}  {bounds:>17}  {:>9}  {:>9}\n",
+            p.name, p.before, p.after
+        ));
+    }
+    let mut set = |name: &str, s: &report::SetReport| {
+        out.push_str(&format!(
+            "\n{name}: {}/{} expectations met before, {}/{} after\n",
+            s.passed_before, s.total, s.passed_after, s.total
+        ));
+        for sc in &s.scenarios {
+            let n = sc.expectations.len();
+            out.push_str(&format!(
+                "  {:<28} {}/{n} -> {}/{n}\n",
+                sc.name, sc.passed_before, sc.passed_after
+            ));
+            for e in &sc.expectations {
+                let mark = |ok: bool| if ok { "met" } else { "FAILED" };
+                let failure = e.failure.as_deref().map(|f| format!(": {f}")).unwrap_or_default();
+                out.push_str(&format!(
+                    "    {:<6} -> {:<6} {}{failure}\n",
+                    mark(e.before),
+                    mark(e.after),
+                    e.at
+                ));
+            }
+        }
+    };
+    set("fitted", &r.fitted);
+    if let Some(h) = &r.holdout {
+        set("held out", h);
+    }
+    out
+}
