@@ -28,6 +28,11 @@ pub struct Args {
     /// the scenarios whose expectations hold (a failing one is left alone).
     #[arg(long)]
     bless: bool,
+    /// Check the expectations only, not the golden files: how well a
+    /// profile meets annotations written for another (e.g. the paper
+    /// profile on the lively profile's scenarios).
+    #[arg(long, conflicts_with = "bless")]
+    no_golden: bool,
     /// Also write the results as JUnit XML to FILE (for CI dashboards).
     #[arg(long, value_name = "FILE")]
     junit: Option<PathBuf>,
@@ -75,9 +80,13 @@ pub fn run(args: &Args) -> Status {
     let colour = std::io::stdout().is_terminal();
     let mut cases = Vec::new();
     let mut blessed = Vec::new();
+    // (met, all) over every scenario that loaded.
+    let mut expectations = (0usize, 0usize);
     for file in &files {
         let started = Instant::now();
-        let result = one(model, file, args.bless, colour);
+        let result = one(model, file, args, colour);
+        expectations.0 += result.expectations.0;
+        expectations.1 += result.expectations.1;
         if let Some(b) = result.blessed {
             blessed.push(b);
         }
@@ -111,7 +120,12 @@ pub fn run(args: &Args) -> Status {
             return Status::Usage;
         }
     }
-    println!("{} passed, {failed} failed", cases.len() - failed);
+    println!(
+        "{} passed, {failed} failed; {} of {} expectations met",
+        cases.len() - failed,
+        expectations.0,
+        expectations.1
+    );
     if failed > 0 { Status::Failure } else { Status::Ok }
 }
 
@@ -147,10 +161,13 @@ struct CaseResult {
     failures: Vec<String>,
     /// What `--bless` wrote, as `NAME.golden (-a +b lines)`.
     blessed: Option<String>,
+    /// Expectations (met, all).
+    expectations: (usize, usize),
 }
 
 /// Run one scenario and report on stdout.
-fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> CaseResult {
+fn one(model: &Arc<Model>, path: &Path, args: &Args, colour: bool) -> CaseResult {
+    let bless = args.bless;
     let mut sources = SourceMap::default();
     let scenario = match scenario::load(path, model, &mut sources) {
         Ok(s) => s,
@@ -163,6 +180,7 @@ fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> CaseResult
             return CaseResult {
                 failures: rendered,
                 blessed: None,
+                expectations: (0, 0),
             };
         }
     };
@@ -182,7 +200,7 @@ fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> CaseResult
         .as_deref()
         .filter(|c| *c != outcome.golden)
         .map(|c| golden::diff(c, &outcome.golden, &scenario.name));
-    let matches = committed.is_some() && diff.is_none();
+    let matches = args.no_golden || (committed.is_some() && diff.is_none());
     match (bless, matches) {
         (_, true) => {}
         // The expectations are the independent check: a golden file is
@@ -231,7 +249,12 @@ fn one(model: &Arc<Model>, path: &Path, bless: bool, colour: bool) -> CaseResult
     for line in report {
         println!("{line}");
     }
-    CaseResult { failures, blessed }
+    let all = scenario.expects.len();
+    CaseResult {
+        failures,
+        blessed,
+        expectations: (all - outcome.failures.len(), all),
+    }
 }
 
 /// A diff line, coloured on a terminal.
