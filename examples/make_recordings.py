@@ -75,6 +75,50 @@ SCENARIOS = {
         (6.0, 13.0, person("p2", (3.0, 1.4), skeleton=True, looking="forward")),
         (8.0, 9.0, {"hand_gesture": "wave_one_hand", "facial_expression": "smile"}),
     ], 13.0),
+    # Annotated sessions for the lively profile (profiles/lively/).
+    # Someone walks up, greets the robot first with one hand and a smile,
+    # nods along and keeps looking at it.
+    "greeted_back": ([
+        (0.0, 2.0, person("p3", (3.5, 1.6), looking="forward")),
+        (2.0, 15.0, person("p3", 1.6, skeleton=True, looking="forward")),
+        (3.0, 4.0, {"hand_gesture": "wave_one_hand", "facial_expression": "smile"}),
+        (7.0, 7.5, {"head_gesture": "nod"}),
+        (10.0, 11.0, {"facial_expression": "smile", "body_posture": "leaning_forward"}),
+    ], 15.0),
+    # Someone stands in front of the robot, never greets it back and looks
+    # away, arms crossed.
+    "ignored": ([
+        (0.0, 16.0, person("p4", 1.7, skeleton=True, looking="away")),
+        (5.0, 16.0, {"body_posture": "arms_crossed"}),
+    ], 16.0),
+    # Someone walks up to talk, but never greets the robot back and keeps
+    # looking down at their phone.
+    "turned_away": ([
+        (0.0, 2.0, person("p8", (3.0, 1.4), looking="down")),
+        (2.0, 22.0, person("p8", 1.4, skeleton=True, looking="down")),
+        (6.0, 6.5, {"head_gesture": "tilt"}),
+    ], 22.0),
+    # A greeted partner walks right up to the robot and stays there.
+    "crowded": ([
+        (0.0, 14.0, person("p5", 2.2, skeleton=True, looking="forward")),
+        (0.5, 1.5, {"hand_gesture": "wave_both_hands", "facial_expression": "smile"}),
+        (3.0, 4.0, {"distance": (2.2, 0.35)}),
+        (4.0, 9.0, {"distance": 0.35}),
+        (9.0, 10.0, {"distance": (0.35, 2.0)}),
+        (10.0, 14.0, {"distance": 2.0}),
+    ], 14.0),
+    # A partner says goodbye and leaves; the robot is alone for half a minute.
+    "left_alone": ([
+        (0.0, 4.0, person("p6", 1.5, skeleton=True, looking="forward")),
+        (0.5, 1.5, {"hand_gesture": "wave_one_hand", "facial_expression": "smile"}),
+        (3.0, 4.0, {"distance": (1.5, 4.5), "looking": "away"}),
+    ], 34.0),
+    # A greeted partner tells the robot to stop, with the stop sign.
+    "stop_command": ([
+        (0.0, 10.0, person("p7", 1.4, skeleton=True, looking="forward")),
+        (0.3, 1.0, {"hand_gesture": "wave_one_hand"}),
+        (4.0, 4.3, {"command": "stop", "hand_gesture": "stop_sign"}),
+    ], 10.0),
 }
 
 for name, (segments, end) in SCENARIOS.items():

@@ -150,20 +150,20 @@ fn writable(out: &Path, force: bool) -> Result<(), Status> {
 /// The report as tables for people.
 fn table(r: &report::Report) -> String {
     let mut out = format!(
-        "CMA-ES, seed {}, population {}: {} evaluations in {} generations; {}\nobjective (failed expectations + mean distance): {:.4} -> {:.4}\n\n",
+        "CMA-ES, seed {}, population {}: {} evaluations in {} generations; {}\nobjective (failed expectations + a fraction below 1: the distance while any fails, the margin once none does): {:.4} -> {:.4}\n\n",
         r.seed, r.population, r.evaluations, r.generations, r.stopped, r.objective[0], r.objective[1]
     );
     let width = r.params.iter().map(|p| p.name.len()).max().unwrap_or(9).max(9);
     out.push_str(&format!(
-        "{:<width$}  {:<32}  {:>17}  {:>9}  {:>9}\n",
-        "parameter", "written at", "bounds", "before", "after"
+        "{:<width$}  {:<36}  {:>15}  {:>9}  {:>9}  {:>9}\n",
+        "parameter", "written at", "bounds", "written", "start", "after"
     ));
     for p in &r.params {
         let at = format!("{}:{}", p.file, p.line);
         let bounds = format!("[{}, {}]", p.min, p.max);
         out.push_str(&format!(
-            "{:<width$}  {at:<32}  {bounds:>17}  {:>9}  {:>9}\n",
-            p.name, p.before, p.after
+            "{:<width$}  {at:<36}  {bounds:>15}  {:>9}  {:>9}  {:>9}\n",
+            p.name, p.written, p.before, p.after
         ));
     }
     let mut set = |name: &str, s: &report::SetReport| {

@@ -4,7 +4,8 @@
 //! profile's text exactly as the tuned copy will hold it (rounded to three
 //! significant digits), loaded through `profile::load` like any profile,
 //! and scored on the scenarios ([`score`]): the number of failed
-//! expectations plus a slope below one. [`cmaes`] searches the unit cube of
+//! expectations plus a fraction below one that gives the search a slope
+//! toward meeting them and, once met, toward meeting them with a margin. [`cmaes`] searches the unit cube of
 //! the bounds; each generation's candidates are evaluated on as many
 //! threads as asked, and the results come back by index, so the search is
 //! the same for a seed whatever the threads.
@@ -39,7 +40,7 @@ pub struct Problem {
 /// The result of a search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
-    /// The values as written in the profile.
+    /// Where the search started (the fit file's `start`, else as written).
     pub before: Vec<f64>,
     /// The best values found (as they are written into the tuned copy).
     pub after: Vec<f64>,
@@ -58,7 +59,7 @@ pub struct Outcome {
 /// Why a search stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stop {
-    /// Every expectation of the fitted scenarios is met.
+    /// Every expectation of the fitted scenarios is met, with full margin.
     AllMet,
     /// The budget of evaluations is spent.
     Budget,
@@ -117,9 +118,12 @@ impl Problem {
         &self.params
     }
 
-    /// The values as written.
-    pub fn written(&self) -> Vec<f64> {
-        self.params.iter().map(|b| b.param.value).collect()
+    /// Where the search starts, as the values would be written.
+    pub fn start(&self) -> Vec<f64> {
+        self.params
+            .iter()
+            .map(|b| params::rounded(b.start, b.param.integer))
+            .collect()
     }
 
     /// The profile with these values written in.
@@ -169,17 +173,18 @@ impl Problem {
     }
 }
 
-/// Search for the best values: CMA-ES from the values as written, each
+/// Search for the best values: CMA-ES from the start values, each
 /// generation evaluated on `threads` threads; `progress` hears the
 /// evaluations run and the best objective after each generation.
 pub fn search(problem: &Problem, spec: &Spec, threads: usize, mut progress: impl FnMut(u64, f64)) -> Outcome {
-    let before = problem.written();
+    let before = problem.start();
     let value_before = problem.evaluate(&before, false).value;
     let mut best = (value_before, before.clone());
     let mut es = cmaes::Cmaes::new(&problem.unit_of(&before), 0.3, spec.population, spec.seed);
     let mut evaluations = 1u64;
     let mut generations = 0u64;
     let stopped = loop {
+        // Every expectation met, each as deep inside as counts.
         if best.0 <= 0.0 {
             break Stop::AllMet;
         }

@@ -45,7 +45,9 @@ pub struct ParamRow {
     pub min: f64,
     /// Upper bound.
     pub max: f64,
-    /// As written.
+    /// As written in the profile fitted.
+    pub written: f64,
+    /// Where the search started.
     pub before: f64,
     /// As tuned.
     pub after: f64,
@@ -110,6 +112,7 @@ pub fn build(problem: &Problem, outcome: &Outcome, seed: u64, population: usize,
                 line,
                 min: b.min,
                 max: b.max,
+                written: b.param.value,
                 before: *before,
                 after: *after,
             }

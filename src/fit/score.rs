@@ -1,6 +1,9 @@
-//! Scoring a model on annotated scenarios: per expectation, met or not and
-//! how far; overall, the failures counted plus the mean distance (below 1),
-//! so fewer failures always win and, among equals, the nearer run.
+//! Scoring a model on annotated scenarios: per expectation, met or not,
+//! how far when not and how safely when met; overall, the failures counted
+//! plus a fraction below 1 (from the mean distance while some fail, from
+//! the mean shortfall of margin once none does), so fewer failures always
+//! win, among equals the nearer run, and once all are met the one deeper
+//! inside what is acceptable.
 
 use std::sync::Arc;
 
@@ -43,6 +46,8 @@ pub struct ExpectScore {
     pub message: Option<String>,
     /// How far the run is from it, in [0, 1].
     pub distance: f64,
+    /// How safely it is met, in [0, 1] (0 when not met).
+    pub margin: f64,
 }
 
 impl Evaluation {
@@ -62,7 +67,7 @@ impl Evaluation {
 /// Run every scenario on a model and score it.
 pub fn evaluate(model: &Arc<Model>, scenarios: &[Scenario]) -> Evaluation {
     let mut out = Vec::with_capacity(scenarios.len());
-    let (mut failed, mut total, mut distance) = (0usize, 0usize, 0.0f64);
+    let (mut failed, mut total, mut distance, mut margin) = (0usize, 0usize, 0.0f64, 0.0f64);
     for s in scenarios {
         let (ticks, _) = scenario::ticks(model, s);
         let expectations: Vec<ExpectScore> = s
@@ -78,6 +83,11 @@ pub fn evaluate(model: &Arc<Model>, scenarios: &[Scenario]) -> Evaluation {
                 ExpectScore {
                     span: e.span,
                     passed: failure.is_none(),
+                    margin: if failure.is_none() {
+                        expect::margin(model, e, &ticks)
+                    } else {
+                        0.0
+                    },
                     message: failure.map(|f| f.message),
                     distance: d,
                 }
@@ -86,14 +96,22 @@ pub fn evaluate(model: &Arc<Model>, scenarios: &[Scenario]) -> Evaluation {
         failed += expectations.iter().filter(|e| !e.passed).count();
         total += expectations.len();
         distance += expectations.iter().map(|e| e.distance).sum::<f64>();
+        margin += expectations.iter().map(|e| e.margin).sum::<f64>();
         out.push(ScenarioScore {
             name: s.name.clone(),
             expectations,
         });
     }
-    let mean = if total > 0 { distance / total as f64 } else { 0.0 };
+    let mean = |x: f64| if total > 0 { x / total as f64 } else { 0.0 };
+    // While some fail, the slope is their distance; once none does, the
+    // margin (a run that meets everything ranks above any that does not).
+    let fraction = if failed > 0 {
+        0.5 + 0.5 * mean(distance)
+    } else {
+        0.5 * (1.0 - mean(margin))
+    };
     Evaluation {
-        value: failed as f64 + mean.min(0.999),
+        value: failed as f64 + fraction.clamp(0.0, 0.999),
         failed,
         total,
         scenarios: out,

@@ -42,6 +42,8 @@ struct ParamTable {
     name: Spanned<String>,
     min: Spanned<f64>,
     max: Spanned<f64>,
+    /// Where the search starts (default: the value written).
+    start: Option<Spanned<f64>>,
 }
 
 /// A parameter to tune and its bounds.
@@ -53,6 +55,9 @@ pub struct Bounded {
     pub min: f64,
     /// Upper bound.
     pub max: f64,
+    /// Where the search starts: the fit file's `start`, else the value
+    /// written (clamped to the bounds).
+    pub start: f64,
 }
 
 /// A resolved fit file.
@@ -121,10 +126,22 @@ pub fn load(path: &Path, profile: &ProfileSource, sources: &mut SourceMap) -> Re
             );
             continue;
         }
+        let start = match &t.start {
+            Some(x) if !(min..=max).contains(x.get_ref()) => {
+                diags.push(
+                    Diagnostic::new(Code::Fit, format!("`start` {} is outside [{min}, {max}]", x.get_ref()))
+                        .at(span(x.span())),
+                );
+                continue;
+            }
+            Some(x) => *x.get_ref(),
+            None => found.value.clamp(min, max),
+        };
         params.push(Bounded {
             param: found.clone(),
             min,
             max,
+            start,
         });
     }
     if parsed.param.is_empty() {

@@ -139,6 +139,61 @@ fn tick_distance(model: &Model, c: &Check, t: &Tick) -> f64 {
     }
 }
 
+/// How safely a run meets one expectation, in [0, 1]: for each emotion
+/// check, the mean over the window of how deep inside the acceptable
+/// sectors (neighbours merged) the angle lies, over 20° (1 from 20° on);
+/// 0 if the expectation fails; 1 for checks without a geometry. A search
+/// that keeps going once everything is met moves toward the middle of
+/// what is acceptable, which carries over to sessions it has not seen.
+pub fn margin(model: &Model, e: &Expect, ticks: &[Tick]) -> f64 {
+    let w = window(e, ticks);
+    if w.is_empty() || check_one(model, e, ticks).is_some() {
+        return 0.0;
+    }
+    let mut total = 0.0;
+    let mut counted = 0usize;
+    for c in &e.checks {
+        if let Check::Emotion(set) = c {
+            let sum: f64 = w.iter().map(|t| (depth(model, set, t) / 20.0).min(1.0)).sum();
+            total += sum / w.len() as f64;
+            counted += 1;
+        }
+    }
+    if counted == 0 { 1.0 } else { total / counted as f64 }
+}
+
+/// Degrees from a tick's angle to the nearest edge of the acceptable
+/// sectors around it (0 if its word is not acceptable; 180 if all are).
+fn depth(model: &Model, set: &[EmotionId], t: &Tick) -> f64 {
+    let space = &model.space;
+    let n = space.words();
+    if !set.contains(&t.emotion.emotion) || t.emotion.emotion == space.neutral() || n == 0 {
+        return if set.contains(&t.emotion.emotion) { 20.0 } else { 0.0 };
+    }
+    let id = |i: usize| EmotionId((i % n) as u16);
+    let i = t.emotion.emotion.index();
+    let (mut up, mut down) = (i, i);
+    for _ in 0..n {
+        if !set.contains(&id(up + 1)) {
+            break;
+        }
+        up += 1;
+    }
+    for _ in 0..n {
+        if !set.contains(&id(down + n - 1)) {
+            break;
+        }
+        down += n - 1;
+    }
+    if up - i + 1 >= n {
+        return 180.0;
+    }
+    let a = t.emotion.angle_deg;
+    let upper = space.lower_edge(id(up + 1)).unwrap_or(a);
+    let lower = space.lower_edge(id(down)).unwrap_or(a);
+    (upper - a).rem_euclid(360.0).min((a - lower).rem_euclid(360.0))
+}
+
 /// Degrees from `angle` to the arc [lo, hi) going counter-clockwise from lo
 /// (0 inside).
 fn outside_arc(angle: f64, lo: f64, hi: f64) -> f64 {
