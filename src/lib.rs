@@ -31,6 +31,7 @@ pub mod board;
 #[doc(hidden)]
 pub mod cli;
 pub mod clock;
+pub mod crowd;
 pub mod diag;
 pub mod engine;
 pub mod explain;

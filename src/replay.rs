@@ -42,6 +42,8 @@ pub struct Session {
     report: Tick,
     /// Explanations, when asked for ([`Session::explaining`]).
     why: Option<Box<Why>>,
+    /// Keys the decoder passes over ([`Session::skipping`]).
+    skip: Vec<String>,
     rate: f64,
     /// Whether a frame has carried `t`.
     timed: bool,
@@ -128,6 +130,7 @@ impl Session {
             frame: Frame::new(&model),
             report: Tick::new(&model),
             why: None,
+            skip: Vec::new(),
             held: Held::new(&model),
             model,
             rate,
@@ -155,7 +158,7 @@ impl Session {
     /// behaviour seed carry over, and so do held percepts (by channel name).
     pub fn swap_model(&mut self, model: Arc<Model>) {
         let agent = self.agent.carried_to(&self.model, &model);
-        self.decoder = Decoder::new(Arc::clone(&model));
+        self.decoder = Decoder::new(Arc::clone(&model)).skipping(&self.skip);
         self.frame = Frame::new(&model);
         self.report = Tick::new(&model);
         if self.why.is_some() {
@@ -261,6 +264,14 @@ impl Session {
         self.held.next_tick = Some(t0);
         self.held.start = t0;
         self.held.ticks = 0;
+    }
+
+    /// This session passing over keys that are not percepts (the agent key
+    /// of a many-agent stream).
+    pub fn skipping(mut self, keys: &[String]) -> Self {
+        self.skip = keys.to_vec();
+        self.decoder = Decoder::new(Arc::clone(&self.model)).skipping(keys);
+        self
     }
 
     /// This session explaining every tick (see [`engine::why`]): the
@@ -465,32 +476,5 @@ impl Session {
                 .is_some_and(|h| t - updated > h + 1e-9);
             *out = if expired { Slot::Absent } else { *held };
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A stalled process (or a long gap at a high rate) catches up to now
-    /// in a bounded number of ticks, and the schedule goes on from now.
-    #[test]
-    fn catching_up_is_bounded() {
-        let Some(model) = crate::profile::load(crate::profile::ProfileSource::embedded()).model else {
-            return;
-        };
-        let mut s = Session::new(&model, 1000.0, 0);
-        s.start_ticks(0.0);
-        let mut ticks = 0u64;
-        let mut last = 0.0;
-        let r: Result<(), ()> = s.advance_to(3600.0, |done| {
-            ticks += 1;
-            last = done.tick.t;
-            Ok(())
-        });
-        assert!(r.is_ok());
-        assert!(ticks <= 3 * MAX_CATCH_UP, "{ticks} ticks to catch up an hour at 1 kHz");
-        assert!((last - 3600.0).abs() < 1e-6, "the last tick is at {last}, not now");
-        assert!(s.next_tick().is_some_and(|n| n > 3600.0));
     }
 }

@@ -93,7 +93,7 @@ const RULES: &[Only] = &[
         allowed: &["cli/", "files.rs"],
     },
     Only {
-        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `fit` (its evaluators) and `serve` (the HTTP runtime)",
+        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `crowd` (its agents' workers), `fit` (its evaluators) and `serve` (the HTTP runtime)",
         tokens: &[
             "std::thread",
             "thread::spawn",
@@ -101,7 +101,7 @@ const RULES: &[Only] = &[
             "tokio::runtime",
             "spawn_blocking",
         ],
-        allowed: &["cli/", "bench/", "fit/", "serve/"],
+        allowed: &["cli/", "bench/", "crowd.rs", "fit/", "serve/"],
     },
     Only {
         what: "HTTP is known only to `serve`",

@@ -40,7 +40,25 @@ fn recordings() -> Vec<PathBuf> {
 /// explaining: the same trace, and a `why` that agrees with the tick.
 #[test]
 fn explaining_changes_no_tick_and_why_agrees_with_each_tick() {
-    let model = model();
+    // The paper's profile, and the lively one (per-second decay, decaying
+    // only when nothing is perceived).
+    let lively = profile::load(ProfileSource::from_dir(&root().join("profiles/lively")))
+        .model
+        .unwrap();
+    assert_eq!(
+        lively.arousal.decay_when,
+        appraise::model::DecayWhen::Zero,
+        "the lively profile reads Algorithm 1 the other way"
+    );
+    for (model, scenarios) in [
+        (model(), root().join("tests/scenarios")),
+        (lively, root().join("profiles/lively/tests/scenarios")),
+    ] {
+        explaining_agrees(model, &scenarios);
+    }
+}
+
+fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
     let mut inputs: Vec<(String, Vec<String>)> = recordings()
         .iter()
         .map(|p| {
@@ -50,7 +68,7 @@ fn explaining_changes_no_tick_and_why_agrees_with_each_tick() {
         .collect();
     // The scenarios' timelines, as frame lines of their own.
     let mut timelines = Vec::new();
-    for e in std::fs::read_dir(root().join("tests/scenarios")).unwrap() {
+    for e in std::fs::read_dir(scenarios).unwrap() {
         let p = e.unwrap().path();
         if p.extension().is_some_and(|x| x == "toml") {
             let s = scenario::load(&p, &model, &mut SourceMap::default()).unwrap();
@@ -59,7 +77,13 @@ fn explaining_changes_no_tick_and_why_agrees_with_each_tick() {
             }
         }
     }
-    assert!(timelines.len() >= 5);
+    // The paper's scenarios are timelines; the lively ones recordings.
+    let timelines_expected = if scenarios.to_string_lossy().contains("lively") {
+        0
+    } else {
+        5
+    };
+    assert!(timelines.len() >= timelines_expected);
     let mut checked = 0;
     let mut events = std::collections::BTreeSet::new();
     let mut reasons = std::collections::BTreeSet::new();
@@ -101,9 +125,12 @@ fn explaining_changes_no_tick_and_why_agrees_with_each_tick() {
                 events.insert(r.event.as_str());
             }
             let eps = model.arousal.epsilon;
-            let unchanged = (b.tick.intensity - why.previous_intensity).abs() <= eps;
+            let decays = match model.arousal.decay_when {
+                appraise::model::DecayWhen::Unchanged => (b.tick.intensity - why.previous_intensity).abs() <= eps,
+                appraise::model::DecayWhen::Zero => b.tick.intensity.abs() <= eps,
+            };
             assert_eq!(
-                unchanged,
+                decays,
                 b.tick.arousal_event == appraise::engine::ArousalEvent::Decayed,
                 "{name} t={}",
                 b.tick.t
@@ -322,6 +349,24 @@ fn what_cannot_be_explained_is_said_plainly() {
     let (code, _, err) = appraise(&["explain", "examples/nobody.jsonl", "--at", "1", "--since", "2"]);
     assert_eq!(code, 2);
     assert!(err.contains("--since 2 is after --at 1"), "{err}");
+    // A trace of the lively profile explained with the paper's is refused.
+    let lively = dir.path().join("lively.trace");
+    let lively_arg = lively.to_str().unwrap();
+    let (code, _, _) = appraise(&[
+        "run",
+        "examples/nobody.jsonl",
+        "--profile",
+        "profiles/lively",
+        "--trace",
+        lively_arg,
+        "--why",
+    ]);
+    assert_eq!(code, 0);
+    let (code, _, err) = appraise(&["explain", lively_arg, "--at", "1"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("the trace was written with another profile"), "{err}");
+    let (code, _, err) = appraise(&["explain", lively_arg, "--at", "1", "--profile", "profiles/lively"]);
+    assert_eq!(code, 0, "{err}");
     let (code, _, err) = appraise(&["explain", "examples/nothing-here.jsonl", "--at", "1"]);
     assert_eq!(code, 2);
     assert!(err.contains("cannot read"), "{err}");

@@ -194,7 +194,7 @@ fn a_bad_fit_file_gets_positioned_diagnostics() {
     std::fs::write(
         &fit,
         format!(
-            "scenarios = [\"{s}\", \"nowhere\"]\nholdout = [\"{s}/annoyed.toml\"]\n\n[[param]]\nname = \"Interact.pos_stp\"\nmin = 0.0\nmax = 1.0\n\n[[param]]\nname = \"arousal.step\"\nmin = 0.5\nmax = 0.1\n",
+            "scenarios = [\"{s}\", \"nowhere\"]\nholdout = [\"{s}/annoyed.toml\"]\n\n[[param]]\nname = \"Interact.pos_stp\"\nmin = 0.0\nmax = 1.0\n\n[[param]]\nname = \"arousal.step\"\nmin = 0.5\nmax = 0.1\n\n[[param]]\nname = \"behaviour.0.candidates.0.amount\"\nmin = 0.0\nmax = 1.0\n",
             s = root().join("tests/scenarios").display()
         ),
     )
@@ -210,9 +210,14 @@ fn a_bad_fit_file_gets_positioned_diagnostics() {
         format!("{f}:11:7"),
         "error[E0402]: cannot read `nowhere`".to_string(),
         "is both fitted on and held out".to_string(),
+        "error[E0402]: `behaviour.0.candidates.0.amount` is written in more than one place".to_string(),
+        "name one: `behaviours/emotions.toml:behaviour.0.candidates.0.amount`, `behaviours/motives.toml:behaviour.0.candidates.0.amount`".to_string(),
     ] {
         assert!(err.contains(&want), "missing {want:?} in:\n{err}");
     }
     let (code, _, err) = appraise(&["check", "--explain", "E0402"]);
     assert_eq!(code, 0, "{err}");
+    // A fit file that cannot be read is an I/O error.
+    let (code, _, err) = appraise(&["fit", "no-such-fit.toml"]);
+    assert_eq!(code, 2, "{err}");
 }

@@ -234,3 +234,26 @@ fn wall_clock_silence_is_not_a_clock_jump() {
     assert!(zones.len() >= 10, "{zones:?}");
     assert!(zones.iter().skip(1).all(|z| z == "intimate"), "{zones:?}");
 }
+
+/// A stalled process (or a long gap at a high rate) catches up to now in a
+/// bounded number of ticks, and the schedule goes on from now.
+#[test]
+fn catching_up_is_bounded() {
+    let model = appraise::profile::load(appraise::profile::ProfileSource::embedded())
+        .model
+        .unwrap();
+    let mut s = appraise::replay::Session::new(&model, 1000.0, 0);
+    s.start_ticks(0.0);
+    let mut ticks = 0u64;
+    let mut last = 0.0;
+    let r: Result<(), ()> = s.advance_to(3600.0, |done| {
+        ticks += 1;
+        last = done.tick.t;
+        Ok(())
+    });
+    assert!(r.is_ok());
+    let most = 3 * appraise::replay::MAX_CATCH_UP;
+    assert!(ticks <= most, "{ticks} ticks to catch up an hour at 1 kHz");
+    assert!((last - 3600.0).abs() < 1e-6, "the last tick is at {last}, not now");
+    assert!(s.next_tick().is_some_and(|n| n > 3600.0));
+}

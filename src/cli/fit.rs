@@ -125,7 +125,12 @@ fn report_diagnostics(diags: &[crate::diag::Diagnostic], sources: &SourceMap) ->
     for d in diags {
         eprintln!("{}", render::human(d, sources));
     }
-    Status::Failure
+    // A file that cannot be read is an I/O error; anything else is wrong input.
+    if diags.iter().all(|d| d.code == crate::diag::Code::Io) {
+        Status::Usage
+    } else {
+        Status::Failure
+    }
 }
 
 /// Whether `--out` may be written: new or empty, or `--force`.

@@ -179,6 +179,13 @@ pub fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Expl
     let Some(why) = line.why.as_ref() else {
         return Err(ExplainError::NoWhy(line.tick + 1));
     };
+    if why
+        .profile
+        .as_deref()
+        .is_some_and(|p| p != format!("{:016x}", model.fingerprint))
+    {
+        return Err(ExplainError::OtherProfile);
+    }
     let percepts = why.percepts.0.clone();
     let mut motives = Vec::new();
     for (name, m) in &line.motives.0 {

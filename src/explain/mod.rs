@@ -79,6 +79,8 @@ pub enum ExplainError {
     Before(f64, Option<f64>),
     /// The trace names a motive the profile does not have.
     Mismatch(String),
+    /// The trace was written with another profile (its fingerprint differs).
+    OtherProfile,
 }
 
 impl std::fmt::Display for ExplainError {
@@ -93,6 +95,10 @@ impl std::fmt::Display for ExplainError {
             ExplainError::Before(t, Some(first)) => {
                 write!(f, "no tick at or before {t} s: the first is at {first} s")
             }
+            ExplainError::OtherProfile => write!(
+                f,
+                "the trace was written with another profile (or an edited one): give the profile it was written with (--profile), or explain the frames"
+            ),
             ExplainError::Mismatch(m) => write!(
                 f,
                 "the trace names motive `{m}`, which this profile does not have: give the profile it was written with (--profile)"

@@ -129,8 +129,17 @@ fn arousal(e: &Explanation) -> String {
         _ => format!("I is the weighted sum in the {} zone", a.zone),
     };
     let source = match &a.source {
-        Some(s) => format!(
+        // With `combine = "max"` s is the strongest percept's intensity;
+        // with sum or mean it is a combination, led by that percept.
+        Some(s) if (s.intensity - a.stimulus).abs() < 1e-12 => format!(
             "s = {} comes from {} = {} (intensity {})",
+            num(a.stimulus),
+            s.channel,
+            s.value,
+            num(s.intensity)
+        ),
+        Some(s) => format!(
+            "s = {} combines the stimulus percepts, the strongest {} = {} (intensity {})",
             num(a.stimulus),
             s.channel,
             s.value,
@@ -144,11 +153,18 @@ fn arousal(e: &Explanation) -> String {
         } else {
             format!("I changed from {} to {}", num(a.previous_intensity), num(a.intensity))
         };
-        format!(
-            "Arousal was set to {} = {} × I because {why}: {zone}, and {source}.",
-            num(a.value),
-            num(a.weight),
-        )
+        let raw = a.weight * a.intensity;
+        let set = if (raw - a.value).abs() < 1e-9 {
+            format!("Arousal was set to {} = {} × I", num(a.value), num(a.weight))
+        } else {
+            format!(
+                "Arousal was set to {} × I = {}, clamped to {}",
+                num(a.weight),
+                num(raw),
+                num(a.value)
+            )
+        };
+        format!("{set} because {why}: {zone}, and {source}.")
     } else {
         let why = if a.decay_when == "zero" {
             "I is zero".to_string()
@@ -180,7 +196,11 @@ fn valence(e: &Explanation) -> String {
         None => "0".to_string(),
     };
     if (v.value - v.before).abs() < 1e-12 {
-        format!("Valence stays at {} (the target, {toward}).", num(v.value))
+        format!(
+            "Valence stays at {} (it moves toward {toward}, at most {} per tick).",
+            num(v.value),
+            num(v.weight)
+        )
     } else {
         format!(
             "Valence moved from {} to {} toward {toward}, at most {} per tick.",
@@ -203,7 +223,9 @@ fn action(e: &Explanation) -> String {
             a.id.as_deref().unwrap_or("?"),
             a.candidates
         ),
-        "already_acted" => format!("No action: the robot has already acted on {pair}."),
+        "already_acted" => {
+            format!("No action: {pair} has already been handled (acted on, or found no behaviour to act with).")
+        }
         "dwelling" => format!(
             "No action yet: {pair} has held {} of the {} ticks it must hold.",
             a.held, a.min_dwell

@@ -170,10 +170,26 @@ impl Cmaes {
     }
 
     /// B and D of C = B D² Bᵀ (D: the square roots of the eigenvalues).
-    fn eigen(&self) -> (DMatrix<f64>, DVector<f64>) {
-        let eig = SymmetricEigen::new(self.cov.clone());
-        let d = eig.eigenvalues.map(|v| v.max(1e-20).sqrt());
-        (eig.eigenvectors, d)
+    /// The decomposition is bounded in iterations; should it fail (a
+    /// covariance gone non-finite), the search starts its shape afresh.
+    fn eigen(&mut self) -> (DMatrix<f64>, DVector<f64>) {
+        let finite = self.cov.iter().all(|x| x.is_finite());
+        let eig = if finite {
+            SymmetricEigen::try_new(self.cov.clone(), f64::EPSILON, 10_000)
+        } else {
+            None
+        };
+        match eig {
+            Some(eig) => {
+                let d = eig.eigenvalues.map(|v| v.max(1e-20).sqrt());
+                (eig.eigenvectors, d)
+            }
+            None => {
+                self.cov = DMatrix::identity(self.n, self.n);
+                self.p_c = DVector::zeros(self.n);
+                (DMatrix::identity(self.n, self.n), DVector::from_element(self.n, 1.0))
+            }
+        }
     }
 }
 

@@ -18,7 +18,7 @@ pub mod spec;
 
 use std::sync::Arc;
 
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::model::Model;
 use crate::profile::{self, ProfileSource};
 use crate::scenario::{self, Scenario};
@@ -101,6 +101,15 @@ impl Problem {
         };
         let train = load(&spec.scenarios);
         let holdout = load(&spec.holdout);
+        if diags.is_empty() && train.iter().all(|s| s.expects.is_empty()) {
+            diags.push(
+                Diagnostic::new(
+                    Code::Fit,
+                    "the scenarios to fit on have no `[[expect]]`: there is nothing to fit",
+                )
+                .help("annotate them with expectations: `from`, `to` and `emotion`, `winner` or `motive`"),
+            );
+        }
         if !diags.is_empty() {
             return Err(diags);
         }
@@ -122,7 +131,7 @@ impl Problem {
     pub fn start(&self) -> Vec<f64> {
         self.params
             .iter()
-            .map(|b| params::rounded(b.start, b.param.integer))
+            .map(|b| params::rounded_within(b.start, b.min, b.max, b.param.integer))
             .collect()
     }
 
@@ -137,7 +146,14 @@ impl Problem {
         self.params
             .iter()
             .zip(unit)
-            .map(|(b, u)| params::rounded(b.min + u.clamp(0.0, 1.0) * (b.max - b.min), b.param.integer))
+            .map(|(b, u)| {
+                params::rounded_within(
+                    b.min + u.clamp(0.0, 1.0) * (b.max - b.min),
+                    b.min,
+                    b.max,
+                    b.param.integer,
+                )
+            })
             .collect()
     }
 

@@ -167,6 +167,27 @@ pub fn rounded(x: f64, integer: bool) -> f64 {
     literal(x, integer).parse().unwrap_or(x)
 }
 
+/// [`rounded`], kept within `[min, max]` where the rounding would leave
+/// it: one unit of the last written digit inward (bounds closer than that
+/// keep the plain rounding).
+pub fn rounded_within(x: f64, min: f64, max: f64, integer: bool) -> f64 {
+    let r = rounded(x, integer);
+    if (min..=max).contains(&r) {
+        return r;
+    }
+    let unit = if integer {
+        1.0
+    } else {
+        10f64.powi(-(decimals(r) as i32))
+    };
+    let inward = if r < min {
+        rounded(r + unit, integer)
+    } else {
+        rounded(r - unit, integer)
+    };
+    if (min..=max).contains(&inward) { inward } else { r }
+}
+
 /// Significant digits of a tuned value.
 pub const SIGNIFICANT: i32 = 3;
 

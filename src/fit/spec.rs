@@ -103,21 +103,46 @@ pub fn load(path: &Path, profile: &ProfileSource, sources: &mut SourceMap) -> Re
         let t = p.get_ref();
         let name = t.name.get_ref();
         let at = span(t.name.span());
-        if params.iter().any(|b: &Bounded| b.param.name == *name) {
-            diags.push(Diagnostic::new(Code::Fit, format!("`{name}` is tuned twice")).at(at));
+        // `FILE:NAME` picks one of several files that write the same path.
+        let (file_part, bare) = match name.split_once(':') {
+            Some((f, n)) => (Some(f), n),
+            None => (None, name.as_str()),
+        };
+        let matches: Vec<&Param> = catalogue
+            .iter()
+            .filter(|c| c.name == bare)
+            .filter(|c| file_part.is_none_or(|f| profile.files.get(c.file).is_some_and(|(p, _)| p == f)))
+            .collect();
+        if matches.len() > 1 {
+            let files: Vec<String> = matches
+                .iter()
+                .filter_map(|c| profile.files.get(c.file).map(|(p, _)| format!("`{p}:{bare}`")))
+                .collect();
+            diags.push(
+                Diagnostic::new(Code::Fit, format!("`{name}` is written in more than one place"))
+                    .at(at)
+                    .help(format!("name one: {}", files.join(", "))),
+            );
             continue;
         }
-        let Some(found) = catalogue.iter().find(|c| c.name == *name) else {
+        let Some(found) = matches.first().copied() else {
             diags.push(
                 Diagnostic::new(Code::UnknownName, format!("no number `{name}` is written in the profile"))
                     .at(at)
-                    .did_you_mean(at, name, catalogue.iter().map(|c| c.name.as_str()))
+                    .did_you_mean(at, bare, catalogue.iter().map(|c| c.name.as_str()))
                     .or_help(
                         "a parameter is `MOTIVE.property` (`Interact.pos_step`) or a table path (`arousal.step`, `arousal.zones.intimate.zone_weight`), and must be written in the profile to be tuned",
                     ),
             );
             continue;
         };
+        if params
+            .iter()
+            .any(|b: &Bounded| b.param.file == found.file && b.param.range == found.range)
+        {
+            diags.push(Diagnostic::new(Code::Fit, format!("`{name}` is tuned twice")).at(at));
+            continue;
+        }
         let (min, max) = (*t.min.get_ref(), *t.max.get_ref());
         if !min.is_finite() || !max.is_finite() || min >= max {
             diags.push(

@@ -62,6 +62,9 @@ impl fmt::Display for FrameError {
 pub struct Decoder {
     model: Arc<Model>,
     by_name: HashMap<String, ChannelId, BuildHasherDefault<Fnv>>,
+    /// Keys that are not channels and are passed over (the agent key and
+    /// `end` of a stream of many agents, read by [`super::route`]).
+    skip: Vec<String>,
     /// Per channel: the generation of the frame that last set it (duplicate
     /// keys), and the field being decoded (for error messages).
     scratch: RefCell<Scratch>,
@@ -77,6 +80,7 @@ struct Scratch {
 enum Field {
     Time,
     Channel(ChannelId),
+    Skipped,
 }
 
 impl Decoder {
@@ -96,8 +100,19 @@ impl Decoder {
         Decoder {
             model,
             by_name,
+            skip: Vec::new(),
             scratch: RefCell::new(scratch),
         }
+    }
+
+    /// This decoder passing over these keys (but those that name channels).
+    pub fn skipping(mut self, keys: &[String]) -> Self {
+        self.skip = keys
+            .iter()
+            .filter(|k| !self.by_name.contains_key(*k))
+            .cloned()
+            .collect();
+        self
     }
 
     /// Decode one line into `frame`. Returns the frame's `t` if it gave one.
@@ -126,6 +141,7 @@ impl Decoder {
         let field = self.scratch.borrow().field.map(|f| match f {
             Field::Time => "t".to_string(),
             Field::Channel(c) => self.model.channel(c).map_or_else(String::new, |ch| ch.name.clone()),
+            Field::Skipped => String::new(),
         });
         let text = match e.classify() {
             serde_json::error::Category::Syntax | serde_json::error::Category::Eof => format!("not valid JSON: {e}"),
@@ -185,6 +201,9 @@ impl<'de> Visitor<'de> for FrameSeed<'_> {
                         _ => return Err(de::Error::custom("time must be a number of seconds")),
                     };
                 }
+                Field::Skipped => {
+                    map.next_value::<de::IgnoredAny>()?;
+                }
                 Field::Channel(c) => {
                     let ch = self
                         .decoder
@@ -232,6 +251,9 @@ impl<'de> Visitor<'de> for KeySeed<'_> {
     fn visit_str<E: de::Error>(self, key: &str) -> Result<Field, E> {
         if key == crate::vocab::TIME_KEY {
             return Ok(Field::Time);
+        }
+        if self.0.skip.iter().any(|k| k == key) {
+            return Ok(Field::Skipped);
         }
         let Some(&c) = self.0.by_name.get(key) else {
             let hint = suggest::did_you_mean(key, self.0.by_name.keys().map(String::as_str))

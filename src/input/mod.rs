@@ -3,6 +3,8 @@
 pub mod frames;
 pub mod lines;
 pub mod request;
+pub mod route;
 
 pub use frames::{Decoder, FrameError};
 pub use lines::{LineError, LineReader};
+pub use route::{Route, route};

@@ -66,6 +66,10 @@ pub struct Model {
     pub valence: Valence,
     /// Behaviour vocabulary and candidates.
     pub behaviours: Behaviours,
+    /// A hash of the profile's files (paths and text), set by
+    /// `profile::load`: a trace's `why` names it, so that `explain` can
+    /// tell a trace written with another profile.
+    pub fingerprint: u64,
 }
 
 impl Model {

@@ -21,6 +21,9 @@ use crate::model::Model;
 /// and owned records when reading ([`Read`]).
 #[derive(Debug, Serialize, Deserialize)]
 pub struct TraceLine<'a, M, B, W> {
+    /// The agent, in a stream of many (`run --agents`; written only then).
+    #[serde(borrow, default, skip_serializing_if = "Option::is_none")]
+    pub agent: Option<Cow<'a, str>>,
     /// Tick number, from 0.
     pub tick: u64,
     /// Frame time, seconds.
@@ -160,6 +163,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
 /// The trace line of a tick, borrowing the model's names.
 pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>, resync: bool) -> Written<'a> {
     TraceLine {
+        agent: None,
         tick: t.tick,
         t: t.t,
         winner: t
@@ -197,8 +201,23 @@ pub fn write_explained(
     why: &Why,
     percepts: &[Slot],
 ) -> io::Result<()> {
+    write_full(w, model, t, action, resync, None, Some((why, percepts)))
+}
+
+/// Write one trace line, naming its agent and carrying its explanation
+/// when given.
+pub fn write_full(
+    w: &mut impl Write,
+    model: &Model,
+    t: &Tick,
+    action: Option<&str>,
+    resync: bool,
+    agent: Option<&str>,
+    why: Option<(&Why, &[Slot])>,
+) -> io::Result<()> {
     let line = TraceLine {
-        why: Some(WhyView::new(model, t, why, percepts)),
+        agent: agent.map(Cow::Borrowed),
+        why: why.map(|(why, percepts)| WhyView::new(model, t, why, percepts)),
         ..line(model, t, action, resync)
     };
     serde_json::to_writer(&mut *w, &line).map_err(io::Error::other)?;

@@ -36,6 +36,9 @@ impl<'a> WhyView<'a> {
 /// `why` as read back.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct WhyLine {
+    /// The profile's fingerprint (hex), to tell another profile's trace.
+    #[serde(default)]
+    pub profile: Option<String>,
     /// Per motive, in priority order.
     pub motives: Named<MotiveWhyLine>,
     /// The perceived channels' values (ids as `#` and their hash).
@@ -168,7 +171,8 @@ pub struct ActionWhyLine {
 impl Serialize for WhyView<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let (model, why) = (self.model, self.why);
-        let mut map = s.serialize_map(Some(7))?;
+        let mut map = s.serialize_map(Some(8))?;
+        map.serialize_entry("profile", &format!("{:016x}", model.fingerprint))?;
         map.serialize_entry("motives", &MotivesWhy(self))?;
         map.serialize_entry("percepts", &Percepts(model, self.percepts))?;
         let stimulus = why.stimulus.and_then(|st| {

@@ -44,6 +44,21 @@ pub fn write_action(
     dialect: Dialect,
     pretty: bool,
 ) -> io::Result<()> {
+    write_action_for(out, model, tick, action, dialect, pretty, None)
+}
+
+/// [`write_action`] for one of many agents: BML's `characterId` (the
+/// ROBIN dialect's `agent`) is the agent's id instead of the profile's
+/// character.
+pub fn write_action_for(
+    out: &mut impl Write,
+    model: &Model,
+    tick: &Tick,
+    action: &Action,
+    dialect: Dialect,
+    pretty: bool,
+    agent: Option<&str>,
+) -> io::Result<()> {
     let Some(candidate) = model.behaviours.candidates.get(action.candidate as usize) else {
         return Ok(());
     };
@@ -55,8 +70,8 @@ pub fn write_action(
             Writer::new(&mut buf)
         };
         match dialect {
-            Dialect::Bml => bml(&mut w, model, tick, action, candidate)?,
-            Dialect::Robin => robin(&mut w, model, tick, action, candidate)?,
+            Dialect::Bml => bml(&mut w, model, tick, action, candidate, agent)?,
+            Dialect::Robin => robin(&mut w, model, tick, action, candidate, agent)?,
         }
     }
     buf.push(b'\n');
@@ -70,14 +85,21 @@ fn num(x: f64) -> String {
     if s == "-0" { "0".to_string() } else { s.to_string() }
 }
 
-fn bml<W: Write>(w: &mut Writer<W>, model: &Model, tick: &Tick, action: &Action, c: &Candidate) -> io::Result<()> {
+fn bml<W: Write>(
+    w: &mut Writer<W>,
+    model: &Model,
+    tick: &Tick,
+    action: &Action,
+    c: &Candidate,
+    agent: Option<&str>,
+) -> io::Result<()> {
     let id = action_id(action);
     let speech_id = format!("{id}-speech");
     let sync = format!("{speech_id}:start");
     w.create_element("bml")
         .with_attribute(("xmlns", BML_NS))
         .with_attribute(("id", id.as_str()))
-        .with_attribute(("characterId", model.behaviours.character_id.as_str()))
+        .with_attribute(("characterId", agent.unwrap_or(model.behaviours.character_id.as_str())))
         .with_attribute(("composition", "REPLACE"))
         .write_inner_content(|w| {
             if let Some(text) = &c.speech {
@@ -161,16 +183,24 @@ fn emotion<W: Write>(w: &mut Writer<W>, model: &Model, tick: &Tick, action: &Act
     Ok(())
 }
 
-fn robin<W: Write>(w: &mut Writer<W>, model: &Model, tick: &Tick, action: &Action, c: &Candidate) -> io::Result<()> {
+fn robin<W: Write>(
+    w: &mut Writer<W>,
+    model: &Model,
+    tick: &Tick,
+    action: &Action,
+    c: &Candidate,
+    agent: Option<&str>,
+) -> io::Result<()> {
     let id = action_id(action);
     let t = num(tick.t);
     let motive = action.motive.and_then(|m| model.motives.get(m.index()));
     let valence = num(tick.valence);
     let arousal = num(tick.arousal);
-    let mut b = w
-        .create_element("behaviour")
-        .with_attribute(("id", id.as_str()))
-        .with_attribute(("t", t.as_str()));
+    let mut b = w.create_element("behaviour").with_attribute(("id", id.as_str()));
+    if let Some(agent) = agent {
+        b = b.with_attribute(("agent", agent));
+    }
+    let mut b = b.with_attribute(("t", t.as_str()));
     // No winner, no `motive` attribute (as BML has no `<info>` then).
     if let Some(m) = motive {
         b = b.with_attribute(("motive", m.name.as_str()));

@@ -203,6 +203,7 @@ pub fn load(source: ProfileSource) -> Loaded {
         Origin::Dir(d) if d != Path::new(".") => Some(d.clone()),
         _ => None,
     };
+    let fingerprint = fingerprint(&source.files);
     let files: Vec<_> = source
         .files
         .into_iter()
@@ -215,11 +216,25 @@ pub fn load(source: ProfileSource) -> Loaded {
         })
         .collect();
     let model = resolve::profile(&sources, &files, &source.unreadable, &mut diags);
-    let model = if diags.has_errors() { None } else { model.map(Arc::new) };
+    let model = if diags.has_errors() {
+        None
+    } else {
+        model.map(|m| Arc::new(Model { fingerprint, ..m }))
+    };
     Loaded {
         origin: source.origin,
         sources,
         model,
         diagnostics: diags.into_sorted(),
     }
+}
+
+/// FNV-1a over the files' relative paths and texts: the same profile gives
+/// the same value wherever it is read from.
+fn fingerprint(files: &[(String, String)]) -> u64 {
+    files.iter().fold(crate::engine::cond::FNV_OFFSET, |h, (path, text)| {
+        path.bytes().chain([0]).chain(text.bytes()).chain([0]).fold(h, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(crate::engine::cond::FNV_PRIME)
+        })
+    })
 }

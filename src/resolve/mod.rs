@@ -146,6 +146,7 @@ pub fn profile(
         arousal: tables.arousal?,
         valence: tables.valence?,
         behaviours: behaviours?,
+        fingerprint: 0,
     })
 }
 

@@ -1,0 +1,358 @@
+//! Many agents in one stream (`run --agents`): each line names its agent
+//! (`"agent": "npc42"`), every agent has its own session (state, clock and
+//! seed) on the one shared model, appears with its first line and ends with
+//! `{"agent": "npc42", "end": true}`.
+//!
+//! Lines are taken in batches. The reading thread routes each line to its
+//! agent (reading only the agent key, [`crate::input::route`]); agents are
+//! dealt to the worker threads in the order they first appear, and each
+//! worker ticks its agents' lines in input order into buffers of its own.
+//! The batch's output is then written in the order of the input lines,
+//! whichever worker made it: the output is the same bytes for any number of
+//! threads, and each agent's output is what it gets replayed alone.
+
+use std::collections::HashMap;
+use std::io::{self, Write};
+use std::sync::Arc;
+
+use crate::engine::cond::fnv1a;
+use crate::input::{FrameError, route};
+use crate::model::Model;
+use crate::output::trace;
+use crate::output::xml::{self, Dialect};
+use crate::replay::Session;
+
+/// How the agents run and what is written.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The agent key of a line.
+    pub key: String,
+    /// The base seed; each agent's seed is [`agent_seed`] of it.
+    pub seed: u64,
+    /// Frame rate for lines without `t`.
+    pub rate: f64,
+    /// Largest accepted jump of `t`, seconds.
+    pub max_gap: f64,
+    /// XML dialect of the actions.
+    pub dialect: Dialect,
+    /// Indent the XML.
+    pub pretty: bool,
+    /// Write the actions.
+    pub actions: bool,
+    /// Write the trace, and how.
+    pub trace: Option<TraceKind>,
+    /// Explain each tick in the JSON trace.
+    pub why: bool,
+    /// Worker threads (at least 1).
+    pub threads: usize,
+}
+
+/// The trace's form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TraceKind {
+    /// JSON Lines, full precision.
+    Json,
+    /// The fixed-width digest, each line led by the agent's id.
+    Text,
+}
+
+/// A line that was not used.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bad {
+    /// Its number in the input, from 1.
+    pub line: u64,
+    /// Its agent, when it named one.
+    pub agent: Option<String>,
+    /// What is wrong.
+    pub error: FrameError,
+}
+
+/// Counts over the whole stream.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Agents started.
+    pub agents: u64,
+    /// Agents ended by an `end` line.
+    pub ended: u64,
+    /// Ticks run.
+    pub ticks: u64,
+    /// Actions emitted.
+    pub actions: u64,
+}
+
+/// The seed of one agent: the base seed mixed with its id (SplitMix64 of
+/// the seed xor the id's FNV-1a hash), stable across runs and versions.
+pub fn agent_seed(base: u64, id: &str) -> u64 {
+    let mut z = (base ^ fnv1a(id.as_bytes())).wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+struct Member {
+    id: String,
+    session: Session,
+}
+
+/// One worker: its agents and its output buffers for a batch.
+#[derive(Default)]
+struct Worker {
+    members: Vec<Option<Member>>,
+    /// (batch position, member, ends the agent).
+    items: Vec<(usize, usize, bool)>,
+    actions: Vec<u8>,
+    trace: Vec<u8>,
+    /// (batch position, actions end, trace end): each piece starts where
+    /// the previous ended.
+    pieces: Vec<(usize, usize, usize)>,
+    bad: Vec<(usize, FrameError)>,
+    stats: Stats,
+}
+
+/// The agents of a stream.
+pub struct Crowd {
+    model: Arc<Model>,
+    opts: Options,
+    skip: Vec<String>,
+    end_key: Option<String>,
+    ids: HashMap<String, (usize, usize)>,
+    workers: Vec<Worker>,
+    next_worker: usize,
+    stats: Stats,
+}
+
+impl Crowd {
+    /// No agents yet.
+    pub fn new(model: &Arc<Model>, opts: Options) -> Self {
+        // A channel called `end` is a percept, not the end of an agent.
+        let end_key = model.channel_by_name("end").is_none().then(|| "end".to_string());
+        let skip = std::iter::once(opts.key.clone()).chain(end_key.clone()).collect();
+        let workers = (0..opts.threads.max(1)).map(|_| Worker::default()).collect();
+        Crowd {
+            model: Arc::clone(model),
+            opts,
+            skip,
+            end_key,
+            ids: HashMap::new(),
+            workers,
+            next_worker: 0,
+            stats: Stats::default(),
+        }
+    }
+
+    /// Counts so far.
+    pub fn stats(&self) -> Stats {
+        let mut s = self.stats;
+        for w in &self.workers {
+            s.ticks += w.stats.ticks;
+            s.actions += w.stats.actions;
+        }
+        s
+    }
+
+    /// Agents alive now.
+    pub fn alive(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Run a batch of lines (`(number, text)`): write its actions and
+    /// trace in the lines' order and return the lines not used.
+    pub fn feed(
+        &mut self,
+        lines: &[(u64, String)],
+        actions: &mut impl Write,
+        trace: &mut impl Write,
+    ) -> io::Result<Vec<Bad>> {
+        let mut bad = Vec::new();
+        for w in &mut self.workers {
+            w.items.clear();
+        }
+        for (pos, (n, line)) in lines.iter().enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let r = match route(line, &self.opts.key, self.end_key.as_deref()) {
+                Ok(r) => r,
+                Err(error) => {
+                    bad.push(Bad {
+                        line: *n,
+                        agent: None,
+                        error,
+                    });
+                    continue;
+                }
+            };
+            let (worker, member) = match self.ids.get(r.agent.as_ref()) {
+                Some(&slot) => slot,
+                None if r.end => continue,
+                None => self.start(&r.agent),
+            };
+            if r.end {
+                self.ids.remove(r.agent.as_ref());
+                self.stats.ended += 1;
+            }
+            if let Some(w) = self.workers.get_mut(worker) {
+                w.items.push((pos, member, r.end));
+            }
+        }
+        let opts = &self.opts;
+        if self.workers.len() == 1 {
+            for w in &mut self.workers {
+                w.run(opts, lines);
+            }
+        } else {
+            std::thread::scope(|s| {
+                for w in &mut self.workers {
+                    s.spawn(move || w.run(opts, lines));
+                }
+            });
+        }
+        self.write(lines, actions, trace, &mut bad)?;
+        bad.sort_by_key(|b| b.line);
+        Ok(bad)
+    }
+
+    /// A new agent on the next worker in turn.
+    fn start(&mut self, id: &str) -> (usize, usize) {
+        let worker = self.next_worker;
+        self.next_worker = (self.next_worker + 1) % self.workers.len().max(1);
+        let session = Session::new(&self.model, self.opts.rate, agent_seed(self.opts.seed, id))
+            .with_max_gap(self.opts.max_gap)
+            .skipping(&self.skip);
+        let session = if self.opts.why { session.explaining() } else { session };
+        let member = Member {
+            id: id.to_string(),
+            session,
+        };
+        let index = match self.workers.get_mut(worker) {
+            Some(w) => {
+                w.members.push(Some(member));
+                w.members.len() - 1
+            }
+            None => 0,
+        };
+        self.ids.insert(id.to_string(), (worker, index));
+        self.stats.agents += 1;
+        (worker, index)
+    }
+
+    /// The workers' pieces, in the lines' order.
+    fn write(
+        &mut self,
+        lines: &[(u64, String)],
+        actions: &mut impl Write,
+        trace: &mut impl Write,
+        bad: &mut Vec<Bad>,
+    ) -> io::Result<()> {
+        // Each worker's pieces are in line order: merge them.
+        let mut heads = vec![0usize; self.workers.len()];
+        let mut starts = vec![(0usize, 0usize); self.workers.len()];
+        loop {
+            let next = self
+                .workers
+                .iter()
+                .enumerate()
+                .filter_map(|(i, w)| {
+                    w.pieces
+                        .get(heads.get(i).copied().unwrap_or(usize::MAX))
+                        .map(|p| (p.0, i))
+                })
+                .min();
+            let Some((_, i)) = next else { break };
+            let (Some(w), Some(head), Some(start)) = (self.workers.get(i), heads.get_mut(i), starts.get_mut(i)) else {
+                break;
+            };
+            if let Some(&(_, a_end, t_end)) = w.pieces.get(*head) {
+                actions.write_all(w.actions.get(start.0..a_end).unwrap_or(&[]))?;
+                trace.write_all(w.trace.get(start.1..t_end).unwrap_or(&[]))?;
+                *start = (a_end, t_end);
+            }
+            *head += 1;
+        }
+        for w in &mut self.workers {
+            for (pos, error) in w.bad.drain(..) {
+                let line = lines.get(pos).map_or(0, |l| l.0);
+                let agent = w
+                    .items
+                    .iter()
+                    .find(|it| it.0 == pos)
+                    .and_then(|it| w.members.get(it.1))
+                    .and_then(|m| m.as_ref().map(|m| m.id.clone()));
+                bad.push(Bad { line, agent, error });
+            }
+            // Ended agents' sessions go once their lines are done.
+            for &(_, member, end) in &w.items {
+                if end {
+                    if let Some(slot) = w.members.get_mut(member) {
+                        *slot = None;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Worker {
+    /// Tick this worker's lines of a batch.
+    fn run(&mut self, opts: &Options, lines: &[(u64, String)]) {
+        self.actions.clear();
+        self.trace.clear();
+        self.pieces.clear();
+        for &(pos, member, end) in &self.items {
+            let (Some(Some(m)), Some((_, line))) = (self.members.get_mut(member), lines.get(pos)) else {
+                continue;
+            };
+            if end {
+                continue;
+            }
+            match m.session.feed(line) {
+                Ok(Some(_)) => {}
+                Ok(None) => continue,
+                Err(e) => {
+                    self.bad.push((pos, e));
+                    continue;
+                }
+            }
+            let resync = m.session.take_resynced();
+            let done = m.session.last_ticked(resync);
+            self.stats.ticks += 1;
+            let id = done.tick.action.as_ref().map(xml::action_id);
+            if let Some(action) = done.tick.action.as_ref() {
+                self.stats.actions += 1;
+                if opts.actions {
+                    let _ = xml::write_action_for(
+                        &mut self.actions,
+                        done.model,
+                        done.tick,
+                        action,
+                        opts.dialect,
+                        opts.pretty,
+                        Some(&m.id),
+                    );
+                }
+            }
+            match opts.trace {
+                Some(TraceKind::Json) => {
+                    let why = done.why.map(|w| (w, done.percepts));
+                    let _ = trace::write_full(
+                        &mut self.trace,
+                        done.model,
+                        done.tick,
+                        id.as_deref(),
+                        resync,
+                        Some(&m.id),
+                        why,
+                    );
+                }
+                Some(TraceKind::Text) => {
+                    let mark = if resync { " resync" } else { "" };
+                    let digest = trace::digest_line(done.model, done.tick, id.as_deref());
+                    let _ = writeln!(self.trace, "{} {digest}{mark}", m.id);
+                }
+                None => {}
+            }
+            self.pieces.push((pos, self.actions.len(), self.trace.len()));
+        }
+    }
+}

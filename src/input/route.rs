@@ -1,0 +1,110 @@
+//! Which agent a line of a many-agent stream is for: its agent key (a
+//! string, `"agent": "npc42"` by default), and whether it ends the agent
+//! (`"end": true`). Only those two keys are read; the rest of the line is
+//! the agent's frame, decoded by its own session.
+
+use std::borrow::Cow;
+use std::fmt;
+
+use serde::de::{self, DeserializeSeed, IgnoredAny, MapAccess, Visitor};
+
+use super::FrameError;
+
+/// Where a line goes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route<'a> {
+    /// The agent's id.
+    pub agent: Cow<'a, str>,
+    /// The line ends the agent (its state is dropped; the id may start afresh).
+    pub end: bool,
+}
+
+/// Longest agent id, in bytes.
+pub const MAX_AGENT_ID: usize = 256;
+
+/// Read the agent key (and `end`) of a line. `end_key` is `None` when a
+/// channel of the profile is called `end`: then the line cannot end its agent.
+pub fn route<'a>(line: &'a str, key: &str, end_key: Option<&str>) -> Result<Route<'a>, FrameError> {
+    let mut de = serde_json::Deserializer::from_str(line);
+    let found = RouteSeed { key, end_key }
+        .deserialize(&mut de)
+        .and_then(|r| de.end().map(|()| r))
+        .map_err(|e| {
+            let text = e.to_string();
+            let text = text
+                .rfind(" at line ")
+                .map_or(text.as_str(), |i| text.get(..i).unwrap_or(""));
+            FrameError::new(Some(key.to_string()), text.to_string())
+        })?;
+    match found {
+        (Some(agent), end) if !agent.is_empty() && agent.len() <= MAX_AGENT_ID => Ok(Route { agent, end }),
+        (Some(_), _) => Err(FrameError::new(
+            Some(key.to_string()),
+            format!("an agent id is 1 to {MAX_AGENT_ID} bytes"),
+        )),
+        (None, _) => Err(FrameError::new(
+            Some(key.to_string()),
+            format!("no `{key}`: with --agents every line names its agent"),
+        )),
+    }
+}
+
+struct RouteSeed<'k> {
+    key: &'k str,
+    end_key: Option<&'k str>,
+}
+
+impl<'de> DeserializeSeed<'de> for RouteSeed<'_> {
+    type Value = (Option<Cow<'de, str>>, bool);
+    fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        d.deserialize_map(self)
+    }
+}
+
+impl<'de> Visitor<'de> for RouteSeed<'_> {
+    type Value = (Option<Cow<'de, str>>, bool);
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a JSON object of percepts")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+        let (mut agent, mut end) = (None, false);
+        while let Some(Id(k)) = map.next_key::<Id<'de>>()? {
+            if k == self.key {
+                if agent.is_some() {
+                    return Err(de::Error::custom("given twice"));
+                }
+                agent = Some(map.next_value::<Id<'de>>()?.0);
+            } else if Some(k.as_ref()) == self.end_key {
+                end = map.next_value::<bool>()?;
+            } else {
+                map.next_value::<IgnoredAny>()?;
+            }
+        }
+        Ok((agent, end))
+    }
+}
+
+/// A string, borrowed from the line when it has no escapes (serde's own
+/// `Cow<str>` always copies).
+struct Id<'de>(Cow<'de, str>);
+
+impl<'de> serde::Deserialize<'de> for Id<'de> {
+    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Id<'de>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an agent id string")
+            }
+            fn visit_borrowed_str<E: de::Error>(self, v: &'de str) -> Result<Id<'de>, E> {
+                Ok(Id(Cow::Borrowed(v)))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Id<'de>, E> {
+                Ok(Id(Cow::Owned(v.to_string())))
+            }
+        }
+        d.deserialize_str(V)
+    }
+}
