@@ -1,6 +1,7 @@
 //! The command line: one module per subcommand, clap derive, doc comments
 //! as help. Only this module knows terminals, stdout/stderr and exit codes.
 
+mod agents;
 mod bench;
 mod check;
 mod classify;

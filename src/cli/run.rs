@@ -12,7 +12,9 @@ use super::live::Dashboard;
 use super::summary::Summary;
 use super::watch::Watch;
 use super::{ProfileArg, Status, load_model};
+use crate::crowd::{Options, TraceKind};
 use crate::input::LineReader;
+use crate::model::Model;
 use crate::output::xml::{self, Dialect};
 use crate::output::{report, trace};
 use crate::profile::Origin;
@@ -96,6 +98,19 @@ pub struct Args {
     realtime: bool,
     #[command(flatten)]
     serve: super::live::ServeArgs,
+    /// Many agents in one stream: every line names its agent (`"agent":
+    /// "npc42"`), each agent has its own state and seed, appears with its
+    /// first line and ends with `{"agent": "npc42", "end": true}`; actions
+    /// and trace lines carry the agent's id.
+    #[arg(long)]
+    agents: bool,
+    /// The key that names a line's agent (implies --agents).
+    #[arg(long, value_name = "KEY")]
+    agent_key: Option<String>,
+    /// With --agents: threads to tick the agents on. Each agent's output,
+    /// and the whole output, is the same for any number.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    threads: usize,
 }
 
 /// `--clock` values.
@@ -181,6 +196,9 @@ pub fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let model = &model;
+    if args.agents || args.agent_key.is_some() {
+        return agents(args, model);
+    }
     let watch = match (&loaded.origin, args.watch) {
         (_, false) => None,
         (Origin::Embedded, true) => {
@@ -380,4 +398,62 @@ pub fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
         }
     }
     Ok(())
+}
+
+/// `run --agents`.
+fn agents(args: &Args, model: &Arc<Model>) -> Status {
+    let others = [
+        (args.watch, "--watch"),
+        (args.realtime, "--realtime"),
+        (args.tick_rate.is_some(), "--tick-rate"),
+        (args.clock == Some(ClockArg::Wall), "--clock wall"),
+        (args.serve.serve.is_some(), "--serve"),
+        (args.summary == SummaryFormat::Json, "--summary json"),
+    ];
+    if let Some((_, flag)) = others.iter().find(|(on, _)| *on) {
+        eprintln!(
+            "error: {flag} is not available with --agents yet: many agents replay one frame per tick, from a file or a pipe"
+        );
+        return Status::Usage;
+    }
+    let key = args.agent_key.clone().unwrap_or_else(|| "agent".to_string());
+    if key.is_empty() || key == crate::vocab::TIME_KEY {
+        eprintln!("error: --agent-key must name a key other than `t`");
+        return Status::Usage;
+    }
+    if model.channel_by_name(&key).is_some() {
+        eprintln!("error: `{key}` is a channel of the profile; name the agent key otherwise (--agent-key)");
+        return Status::Usage;
+    }
+    if args.threads == 0 || args.threads > 256 {
+        eprintln!("error: --threads must be between 1 and 256");
+        return Status::Usage;
+    }
+    let trace = match (args.trace.is_some(), args.trace_format) {
+        (false, _) => None,
+        (true, TraceFormat::Json) => Some(TraceKind::Json),
+        (true, TraceFormat::Text) => Some(TraceKind::Text),
+    };
+    let options = Options {
+        key,
+        seed: args.seed,
+        rate: args.rate,
+        max_gap: args.max_gap,
+        dialect: Dialect::from(args.dialect),
+        pretty: args.pretty,
+        actions: true,
+        trace,
+        why: args.why && trace == Some(TraceKind::Json),
+        threads: args.threads,
+    };
+    super::agents::run(
+        super::agents::Request {
+            input: args.input.clone(),
+            trace: args.trace.clone(),
+            strict: args.strict,
+            quiet: args.quiet,
+            options,
+        },
+        model,
+    )
 }
