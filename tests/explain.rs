@@ -141,6 +141,11 @@ fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
             let v = if target >= v0 { v0 + step } else { v0 - step };
             assert_eq!(v.clamp(-1.0, 1.0), b.tick.valence, "{name} t={}", b.tick.t);
             assert_eq!(why.decision.action, b.tick.action);
+            // A choice never repeats the previous action's candidate.
+            if let (Some(chosen), Some(excluded)) = (w.action.chosen, w.action.excluded) {
+                assert_ne!(chosen, excluded, "{name} t={}", b.tick.t);
+            }
+            assert_eq!(w.action.chosen.is_some(), b.tick.action.is_some());
             assert_eq!(why.decision.reason == Reason::Chosen, b.tick.action.is_some());
             match (why.stimulus, b.tick.stimulus_source) {
                 (Some(s), Some(c)) => {

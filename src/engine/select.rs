@@ -48,6 +48,9 @@ pub struct Decision {
     pub held: u32,
     /// Seconds since the last action (`inf` before the first).
     pub since_last: f64,
+    /// The candidate left out of the draw (the previous action's, when
+    /// another exists): a choice never repeats itself.
+    pub excluded: Option<u32>,
 }
 
 /// Why an action was or was not emitted.
@@ -161,6 +164,7 @@ impl Selector {
             reason,
             held: self.held,
             since_last,
+            excluded: None,
         };
         if reason != Reason::Chosen {
             return decision(None, reason);
@@ -169,7 +173,11 @@ impl Selector {
         let Some(range) = candidates(model, emotion, motive) else {
             return decision(None, Reason::NoCandidates);
         };
-        let candidate = self.choose(range.start, range.end - range.start);
+        let n = range.end - range.start;
+        let excluded = self
+            .last_candidate
+            .filter(|&c| n > 1 && c >= range.start && c < range.end);
+        let candidate = self.choose(range.start, n);
         self.last_candidate = Some(candidate);
         self.last_action_t = t;
         self.actions += 1;
@@ -184,6 +192,7 @@ impl Selector {
             reason,
             held: self.held,
             since_last,
+            excluded,
         }
     }
 

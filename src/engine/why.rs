@@ -79,6 +79,7 @@ impl Why {
                 reason: Reason::Dwelling,
                 held: 0,
                 since_last: f64::INFINITY,
+                excluded: None,
             },
         }
     }

@@ -168,6 +168,12 @@ pub struct ActionCause {
     pub min_dwell: u32,
     /// Candidates for the pair.
     pub candidates: u32,
+    /// Whose candidates: `motive`, `emotion` or `neutral`.
+    pub pool: Option<String>,
+    /// The chosen one's place among them, from 1.
+    pub chosen: Option<u32>,
+    /// The one left out of the draw (the previous action's), by place.
+    pub excluded: Option<u32>,
     /// Seconds since the last action.
     pub since_last: Option<f64>,
     /// Seconds between actions.
@@ -293,6 +299,9 @@ pub fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Expl
             held: why.action.held,
             min_dwell: why.action.min_dwell,
             candidates: why.action.candidates,
+            pool: why.action.pool.clone(),
+            chosen: why.action.chosen,
+            excluded: why.action.excluded,
             since_last: why.action.since_last,
             cooldown: why.action.cooldown,
         },

@@ -218,11 +218,23 @@ fn action(e: &Explanation) -> String {
         None => format!("{} with no winner", e.emotion),
     };
     match a.reason.as_str() {
-        "chosen" => format!(
-            "Action {} was emitted: one of {} candidates for {pair}, chosen by the seeded draw.",
-            a.id.as_deref().unwrap_or("?"),
-            a.candidates
-        ),
+        "chosen" => {
+            let whose = match a.pool.as_deref() {
+                Some("motive") => "the winner's own for this emotion",
+                Some("emotion") => "the emotion's general ones",
+                _ => "neutral's, as the emotion has none",
+            };
+            let excluded = a
+                .excluded
+                .map(|x| format!(", leaving out #{x}, the previous action's"))
+                .unwrap_or_default();
+            format!(
+                "Action {} was emitted: candidate #{} of {} for {pair} ({whose}), drawn by the seeded stream{excluded}.",
+                a.id.as_deref().unwrap_or("?"),
+                a.chosen.unwrap_or(0),
+                a.candidates
+            )
+        }
         "already_acted" => {
             format!("No action: {pair} has already been handled (acted on, or found no behaviour to act with).")
         }

@@ -166,6 +166,17 @@ pub struct ActionWhyLine {
     pub cooldown: f64,
     /// Candidates for the pair.
     pub candidates: u32,
+    /// Whose candidates they are: `motive` (the winner's own for this
+    /// emotion), `emotion` (the emotion's general ones) or `neutral`
+    /// (neutral's, when the emotion has none); null with none at all.
+    #[serde(default)]
+    pub pool: Option<String>,
+    /// The chosen candidate's place among them, from 1 (null: no action).
+    #[serde(default)]
+    pub chosen: Option<u32>,
+    /// The candidate left out of the draw (the previous action's), by place.
+    #[serde(default)]
+    pub excluded: Option<u32>,
 }
 
 impl Serialize for WhyView<'_> {
@@ -222,7 +233,25 @@ impl Serialize for WhyView<'_> {
             },
         )?;
         let d = &why.decision;
-        let pool = candidates(model, self.tick.emotion.emotion, self.tick.winner).map_or(0, |r| r.end - r.start);
+        let range = candidates(model, self.tick.emotion.emotion, self.tick.winner);
+        let pool = range.as_ref().map_or(0, |r| r.end - r.start);
+        let whose = range.as_ref().map(|r| {
+            let b = &model.behaviours;
+            let n = model.motives.len();
+            let specific = self
+                .tick
+                .winner
+                .and_then(|m| b.specific.get(self.tick.emotion.emotion.index() * n + m.index()));
+            if specific.is_some_and(|s| s == r) {
+                "motive"
+            } else if b.general.get(self.tick.emotion.emotion.index()) == Some(r) {
+                "emotion"
+            } else {
+                "neutral"
+            }
+            .to_string()
+        });
+        let place = |c: u32| range.as_ref().and_then(|r| c.checked_sub(r.start)).map(|i| i + 1);
         map.serialize_entry(
             "action",
             &ActionWhyLine {
@@ -232,6 +261,9 @@ impl Serialize for WhyView<'_> {
                 since_last: d.since_last.is_finite().then_some(d.since_last),
                 cooldown: model.behaviours.cooldown,
                 candidates: pool,
+                pool: whose,
+                chosen: d.action.and_then(|a| place(a.candidate)),
+                excluded: d.excluded.and_then(place),
             },
         )?;
         map.end()
