@@ -18,6 +18,7 @@ use std::sync::Arc;
 use crate::engine::cond::fnv1a;
 use crate::input::{FrameError, route};
 use crate::model::Model;
+use crate::output::fast_trace::FastTrace;
 use crate::output::trace;
 use crate::output::xml::{self, Dialect};
 use crate::replay::Session;
@@ -113,6 +114,7 @@ struct Worker {
 pub struct Crowd {
     model: Arc<Model>,
     opts: Options,
+    fast: FastTrace,
     skip: Vec<String>,
     end_key: Option<String>,
     ids: HashMap<String, (usize, usize)>,
@@ -130,6 +132,7 @@ impl Crowd {
         let workers = (0..opts.threads.max(1)).map(|_| Worker::default()).collect();
         Crowd {
             model: Arc::clone(model),
+            fast: FastTrace::new(model),
             opts,
             skip,
             end_key,
@@ -195,15 +198,15 @@ impl Crowd {
                 w.items.push((pos, member, r.end));
             }
         }
-        let opts = &self.opts;
+        let (opts, fast) = (&self.opts, &self.fast);
         if self.workers.len() == 1 {
             for w in &mut self.workers {
-                w.run(opts, lines);
+                w.run(opts, fast, lines);
             }
         } else {
             std::thread::scope(|s| {
                 for w in &mut self.workers {
-                    s.spawn(move || w.run(opts, lines));
+                    s.spawn(move || w.run(opts, fast, lines));
                 }
             });
         }
@@ -295,7 +298,7 @@ impl Crowd {
 
 impl Worker {
     /// Tick this worker's lines of a batch.
-    fn run(&mut self, opts: &Options, lines: &[(u64, String)]) {
+    fn run(&mut self, opts: &Options, fast: &FastTrace, lines: &[(u64, String)]) {
         self.actions.clear();
         self.trace.clear();
         self.pieces.clear();
@@ -334,16 +337,18 @@ impl Worker {
             }
             match opts.trace {
                 Some(TraceKind::Json) => {
-                    let why = done.why.map(|w| (w, done.percepts));
-                    let _ = trace::write_full(
-                        &mut self.trace,
-                        done.model,
-                        done.tick,
-                        id.as_deref(),
-                        resync,
-                        Some(&m.id),
-                        why,
-                    );
+                    let _ = match done.why {
+                        Some(w) => trace::write_full(
+                            &mut self.trace,
+                            done.model,
+                            done.tick,
+                            id.as_deref(),
+                            resync,
+                            Some(&m.id),
+                            Some((w, done.percepts)),
+                        ),
+                        None => fast.write(&mut self.trace, done.tick, id.as_deref(), resync, Some(&m.id)),
+                    };
                 }
                 Some(TraceKind::Text) => {
                     let mark = if resync { " resync" } else { "" };

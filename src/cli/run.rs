@@ -15,6 +15,7 @@ use super::{ProfileArg, Status, load_model};
 use crate::crowd::{Options, TraceKind};
 use crate::input::LineReader;
 use crate::model::Model;
+use crate::output::fast_trace::FastTrace;
 use crate::output::xml::{self, Dialect};
 use crate::output::{report, trace};
 use crate::profile::Origin;
@@ -170,6 +171,13 @@ pub struct Sinks {
     pretty: bool,
     /// The last action's XML, as written (kept for the dashboard).
     pub action_xml: Vec<u8>,
+    /// The trace line being written: serialized into this reused buffer,
+    /// then handed to the writer in one call (the writer is a trait
+    /// object: a call per JSON token through it cost three times more).
+    trace_line: Vec<u8>,
+    /// The fast writer's pieces, for the model of this fingerprint (made
+    /// again after a reload).
+    fast: Option<(u64, FastTrace)>,
 }
 
 /// Run `run`.
@@ -303,6 +311,8 @@ pub fn run(args: &Args) -> Status {
         dialect,
         pretty: args.pretty,
         action_xml: Vec::new(),
+        trace_line: Vec::with_capacity(2048),
+        fast: None,
     };
     // The tick rate is the frame period when ticks are scheduled.
     let rate = args.tick_rate.unwrap_or(args.rate);
@@ -382,10 +392,26 @@ pub fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
     }
     if let Some(w) = sinks.trace.as_mut() {
         match sinks.trace_format {
-            TraceFormat::Json => match done.why {
-                Some(why) => trace::write_explained(w, model, tick, id.as_deref(), resync, why, done.percepts)?,
-                None => trace::write_line(w, model, tick, id.as_deref(), resync)?,
-            },
+            TraceFormat::Json => {
+                let line = &mut sinks.trace_line;
+                line.clear();
+                match done.why {
+                    Some(why) => trace::write_explained(line, model, tick, id.as_deref(), resync, why, done.percepts)?,
+                    None => {
+                        let stale = sinks
+                            .fast
+                            .as_ref()
+                            .is_none_or(|(f, w)| *f != model.fingerprint || !w.fits(model));
+                        if stale {
+                            sinks.fast = Some((model.fingerprint, FastTrace::new(model)));
+                        }
+                        if let Some((_, fast)) = &sinks.fast {
+                            fast.write(line, tick, id.as_deref(), resync, None)?;
+                        }
+                    }
+                }
+                w.write_all(line)?;
+            }
             TraceFormat::Text => {
                 let mark = if resync { " resync" } else { "" };
                 writeln!(w, "{}{mark}", trace::digest_line(model, tick, id.as_deref()))?;

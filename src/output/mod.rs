@@ -3,6 +3,7 @@
 //! module knows how anything looks on the wire.
 
 pub mod diagnostics;
+pub mod fast_trace;
 pub mod junit;
 pub mod live;
 pub mod report;
