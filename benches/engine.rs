@@ -1,5 +1,8 @@
 //! Criterion benchmarks: one agent's tick, 10,000 agents' ticks, profile
-//! load + check, frame decoding, XML encoding. Run with `cargo bench`.
+//! load + check, frame decoding, XML encoding, a trace line (serde's and
+//! the fast writer's), and `run --agents` over a batch of 1,000 agents'
+//! lines on one thread and two. Run with `cargo bench --bench engine`;
+//! `python3 benches/compare.py` compares a run with `benches/baseline.json`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // benches may panic
 #![allow(missing_docs)]
@@ -7,6 +10,9 @@
 use std::hint::black_box;
 
 use appraise::bench;
+use appraise::crowd::{Crowd, Options, TraceKind};
+use appraise::output::fast_trace::FastTrace;
+use appraise::output::trace;
 use appraise::engine::{self, Action, Agent, Frame, Tick};
 use appraise::input::Decoder;
 use appraise::output::xml::{self, Dialect};
@@ -72,6 +78,65 @@ fn benches(c: &mut Criterion) {
         motive: interact,
     };
     let mut buf = Vec::with_capacity(4096);
+    // A trace line of a busy tick (six motives, an action).
+    let mut session = appraise::replay::Session::new(&model, 10.0, 0);
+    let busy = session.feed(LINE).unwrap().unwrap().clone();
+    let fast = FastTrace::new(&model);
+    let mut g = c.benchmark_group("trace");
+    g.bench_function("serde_line", |b| {
+        b.iter(|| {
+            buf.clear();
+            trace::write_line(&mut buf, &model, black_box(&busy), Some("a1"), false).unwrap();
+            black_box(buf.len())
+        })
+    });
+    g.bench_function("fast_line", |b| {
+        b.iter(|| {
+            buf.clear();
+            fast.write(&mut buf, black_box(&busy), Some("a1"), false, None).unwrap();
+            black_box(buf.len())
+        })
+    });
+    g.finish();
+
+    // `run --agents`: 1,000 agents, 4 lines each, in one batch, with the
+    // actions and the JSON trace written; the agents live on from batch to
+    // batch (the lines carry no `t`: each is the agent's next frame).
+    let lines: Vec<(u64, String)> = (0..4096u64)
+        .map(|i| {
+            let line = LINE.replace("\"t\":1.5,", "");
+            (i + 1, line.replacen('{', &format!("{{\"agent\":\"npc{}\",", i % 1000), 1))
+        })
+        .collect();
+    let mut g = c.benchmark_group("agents");
+    g.throughput(Throughput::Elements(lines.len() as u64));
+    for threads in [1usize, 2] {
+        let opts = Options {
+            key: "agent".into(),
+            seed: 0,
+            rate: 10.0,
+            max_gap: appraise::clock::DEFAULT_MAX_GAP,
+            dialect: Dialect::Bml,
+            pretty: false,
+            actions: true,
+            trace: Some(TraceKind::Json),
+            why: false,
+            threads,
+        };
+        let mut crowd = Crowd::new(&model, opts);
+        let (mut actions, mut trace) = (Vec::new(), Vec::new());
+        g.bench_function(format!("batch_4096_lines_{threads}_threads"), |b| {
+            b.iter(|| {
+                actions.clear();
+                trace.clear();
+                let bad = crowd.feed(&lines, &mut actions, &mut trace).unwrap();
+                assert!(bad.is_empty());
+                black_box((actions.len(), trace.len()))
+            })
+        });
+    }
+    g.finish();
+
     for (name, dialect) in [("xml_bml", Dialect::Bml), ("xml_robin", Dialect::Robin)] {
         c.bench_function(name, |b| {
             b.iter(|| {
