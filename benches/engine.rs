@@ -11,10 +11,10 @@ use std::hint::black_box;
 
 use appraise::bench;
 use appraise::crowd::{Crowd, Options, TraceKind};
-use appraise::output::fast_trace::FastTrace;
-use appraise::output::trace;
 use appraise::engine::{self, Action, Agent, Frame, Tick};
 use appraise::input::Decoder;
+use appraise::output::fast_trace::FastTrace;
+use appraise::output::trace;
 use appraise::output::xml::{self, Dialect};
 use appraise::profile::{self, ProfileSource};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -105,7 +105,10 @@ fn benches(c: &mut Criterion) {
     let lines: Vec<(u64, String)> = (0..4096u64)
         .map(|i| {
             let line = LINE.replace("\"t\":1.5,", "");
-            (i + 1, line.replacen('{', &format!("{{\"agent\":\"npc{}\",", i % 1000), 1))
+            (
+                i + 1,
+                line.replacen('{', &format!("{{\"agent\":\"npc{}\",", i % 1000), 1),
+            )
         })
         .collect();
     let mut g = c.benchmark_group("agents");

@@ -5,16 +5,15 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use appraise::crowd::{Crowd, Options, TraceKind, agent_seed};
 use appraise::output::xml::Dialect;
 use appraise::profile::{self, ProfileSource};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
-}
+mod common;
+
+use common::root;
 
 const AGENTS: usize = 1000;
 

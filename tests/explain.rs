@@ -6,7 +6,6 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::Arc;
 
 use appraise::engine::{Event, Reason};
@@ -17,8 +16,13 @@ use appraise::replay::Session;
 use appraise::scenario::{self, Input};
 use appraise::source::SourceMap;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
+mod common;
+
+use common::root;
+
+/// The binary in the repository root: (status, stdout, stderr).
+fn appraise(args: &[&str]) -> (i32, String, String) {
+    common::appraise(args).parts()
 }
 
 fn model() -> Arc<Model> {
@@ -198,19 +202,6 @@ fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
     for r in ["chosen", "already_acted", "dwelling", "cooling_down"] {
         assert!(reasons.contains(r), "no `{r}` among {reasons:?}");
     }
-}
-
-fn appraise(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
 }
 
 fn json(text: &str) -> serde_json::Value {

@@ -7,26 +7,17 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use appraise::fit::params;
 use appraise::profile::ProfileSource;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
-}
+mod common;
 
+use common::root;
+
+/// The binary in the repository root: (status, stdout, stderr).
 fn appraise(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_appraise"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    common::appraise(args).parts()
 }
 
 /// A copy of the default profile with Interact's steps far off, and a fit

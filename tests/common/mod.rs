@@ -157,6 +157,13 @@ pub fn appraise_in(cwd: &Path, args: &[&str], stdin: Option<&[u8]>) -> Out {
     }
 }
 
+impl Out {
+    /// (exit status, or -1 if killed; stdout; stderr).
+    pub fn parts(self) -> (i32, String, String) {
+        (self.code.unwrap_or(-1), self.stdout, self.stderr)
+    }
+}
+
 /// Run the binary in the repository root.
 pub fn appraise(args: &[&str]) -> Out {
     appraise_in(root(), args, None)
