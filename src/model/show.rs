@@ -7,7 +7,7 @@
 //! (`looking != away` may come back as `not looking == away`).
 
 use super::{ChannelId, ChannelKind, Cond, Model, Op};
-use crate::vocab::{CmpOp, Unit};
+use crate::vocab::Unit;
 
 /// Binding strength, loosest first.
 #[derive(Clone, Copy, PartialEq, PartialOrd)]
@@ -105,11 +105,11 @@ fn leaf_text(model: &Model, op: Op) -> String {
                 }) => "m",
                 _ => "",
             };
-            format!("{} {} {}{unit}", name(c), cmp_text(cmp), number(v))
+            format!("{} {} {}{unit}", name(c), cmp.as_str(), number(v))
         }
         Op::Zone(cmp, z) => format!(
             "zone {} {}",
-            cmp_text(cmp),
+            cmp.as_str(),
             model.arousal.zones.get(z.index()).map_or("?", |z| z.name.as_str())
         ),
         Op::Satisfied => "satisfied".to_string(),
@@ -120,17 +120,6 @@ fn leaf_text(model: &Model, op: Op) -> String {
             .map_or("?", |m| m.name.as_str())
             .to_string(),
         Op::Not | Op::And | Op::Or | Op::Hold(..) => "?".to_string(),
-    }
-}
-
-fn cmp_text(op: CmpOp) -> &'static str {
-    match op {
-        CmpOp::Lt => "<",
-        CmpOp::Le => "<=",
-        CmpOp::Gt => ">",
-        CmpOp::Ge => ">=",
-        CmpOp::Eq => "==",
-        CmpOp::Ne => "!=",
     }
 }
 
