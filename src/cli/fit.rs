@@ -78,7 +78,7 @@ pub fn run(args: &Args) -> Status {
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
-    let population = fit::cmaes::Cmaes::new(&vec![0.5; spec.params.len()], 0.3, spec.population, 0).population();
+    let population = fit::cmaes::population(spec.params.len(), spec.population);
     let started = Instant::now();
     let progress = !args.json && std::io::stderr().is_terminal();
     let outcome = fit::search(&problem, &spec, threads, |evals, best| {

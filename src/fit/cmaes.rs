@@ -50,9 +50,7 @@ impl Cmaes {
     pub fn new(start: &[f64], sigma: f64, lambda: Option<usize>, seed: u64) -> Self {
         let n = start.len().max(1);
         let nf = n as f64;
-        let lambda = lambda
-            .unwrap_or_else(|| (4.0 + (3.0 * nf.ln()).floor()) as usize)
-            .max(if lambda.is_some() { 4 } else { 8 });
+        let lambda = population(n, lambda);
         let mu = lambda / 2;
         let raw: Vec<f64> = (0..mu)
             .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - ((i + 1) as f64).ln())
@@ -190,6 +188,15 @@ impl Cmaes {
                 (DMatrix::identity(self.n, self.n), DVector::from_element(self.n, 1.0))
             }
         }
+    }
+}
+
+/// Candidates per generation for `n` parameters: `lambda` if given (at
+/// least 4), else 4 + 3 ln n (at least 8, so that both cores have work).
+pub fn population(n: usize, lambda: Option<usize>) -> usize {
+    match lambda {
+        Some(l) => l.max(4),
+        None => ((4.0 + (3.0 * (n.max(1) as f64).ln()).floor()) as usize).max(8),
     }
 }
 
