@@ -1,12 +1,15 @@
 //! Evaluating compiled conditions: postfix programs over a bit stack.
 //!
-//! Evaluation pushes and pops booleans on a `u64` used as a stack (depth is
-//! bounded at compile time), so it needs no allocation and no name lookup.
-//! An evaluated condition runs all of its ops, without short-circuit, and
+//! A condition with a truth table (see `model::cond`) is a lookup in this
+//! tick's atom mask, computed once for all motives by [`atoms`]. Any other
+//! runs its program: booleans pushed and popped on a `u64` used as a stack
+//! (depth is bounded at compile time), so it needs no allocation and no
+//! name lookup. A program runs all of its ops, without short-circuit, and
 //! a condition with hold timers (`... for 2s`) is evaluated on every tick
 //! (see `engine::motives`): the timers must see every frame to know how long
 //! something has held.
 
+use crate::model::cond::{ABANDONED_BIT, SATISFIED_BIT, postfix};
 use crate::model::{ChannelId, Cond, Op, Program, ZoneId};
 use crate::vocab::CmpOp;
 
@@ -70,33 +73,51 @@ pub struct Own {
     pub min: f64,
 }
 
-/// Evaluate a condition. `holds` is the agent's hold-timer state: the time
-/// each hold started to be true, `+inf` while false.
+/// Evaluate a condition by running its program. `holds` is the agent's
+/// hold-timer state: the time each hold started to be true, `+inf` while
+/// false.
 pub fn eval(program: &Program, cond: Cond, env: &Env<'_>, own: Own, holds: &mut [f64]) -> bool {
     let ops = program.ops(cond);
     // Most conditions are one test (`human_present`, `looking == forward`).
     if let [leaf] = ops {
         return leaf_value(*leaf, env, &own);
     }
-    let mut stack: u64 = 0;
-    for op in ops {
-        match *op {
-            Op::Not => stack ^= 1,
-            // Bit 0 is the top. `and`: drop the top (>> 1) and clear the
-            // new top unless the old top was set (`stack | !1` keeps every
-            // bit above 0 and bit 0 = old top).
-            Op::And => stack = (stack >> 1) & (stack | !1),
-            // `or`: drop the top and set the new top if the old top was set.
-            Op::Or => stack = (stack >> 1) | (stack & 1),
-            Op::Hold(id, secs) => {
-                let top = stack & 1 == 1;
-                let held = hold(holds.get_mut(id.index()), top, env.t, secs);
-                stack = (stack & !1) | u64::from(held);
-            }
-            leaf => stack = (stack << 1) | u64::from(leaf_value(leaf, env, &own)),
-        }
+    postfix(
+        ops,
+        |leaf| leaf_value(leaf, env, &own),
+        |id, secs, now_true| hold(holds.get_mut(id.index()), now_true, env.t, secs),
+    )
+}
+
+/// This tick's atom mask: bit i is the value of the program's atom i (see
+/// [`Program::atoms`]). Atoms are pure tests of the frame, the zone and the
+/// previous tick's active motives, so one mask serves every motive.
+#[inline]
+pub fn atoms(program: &Program, env: &Env<'_>) -> u64 {
+    let nobody = Own {
+        s: f64::NAN,
+        max: f64::NAN,
+        min: f64::NAN,
+    };
+    program.atoms.iter().enumerate().fold(0, |mask, (i, &atom)| {
+        mask | u64::from(leaf_value(atom, env, &nobody)) << i
+    })
+}
+
+/// The atom mask with a motive's own bits (`satisfied`, `abandoned`).
+#[inline]
+pub fn with_own(mask: u64, own: Own) -> u64 {
+    mask | u64::from(own.s >= own.max) << SATISFIED_BIT | u64::from(own.s <= own.min) << ABANDONED_BIT
+}
+
+/// Evaluate a condition: by its truth table over `mask` (this tick's atoms
+/// with the motive's own bits) when it has one, else by its program.
+#[inline(always)]
+pub fn eval_masked(program: &Program, cond: Cond, mask: u64, env: &Env<'_>, own: Own, holds: &mut [f64]) -> bool {
+    match cond.table {
+        Some(table) => table.eval(mask),
+        None => eval(program, cond, env, own, holds),
     }
-    stack & 1 == 1
 }
 
 fn hold(slot: Option<&mut f64>, now_true: bool, t: f64, secs: f64) -> bool {
@@ -143,5 +164,91 @@ pub fn compare(x: f64, op: CmpOp, v: f64) -> bool {
         CmpOp::Ge => x >= v,
         CmpOp::Eq => x == v,
         CmpOp::Ne => x != v,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::MotiveId;
+
+    /// Tabled conditions give what their programs give, on every frame of
+    /// a small exhaustive set, with the motive's own S on either side of
+    /// its thresholds.
+    #[test]
+    fn tables_agree_with_programs() {
+        let (a, b, n) = (ChannelId(0), ChannelId(1), ChannelId(2));
+        let programs: &[&[Op]] = &[
+            &[Op::Bool(a)],
+            &[Op::Bool(a), Op::Bool(b), Op::Not, Op::And],
+            &[
+                Op::Present(a),
+                Op::Number(n, CmpOp::Lt, 0.5),
+                Op::Or,
+                Op::Bool(b),
+                Op::And,
+            ],
+            &[Op::Satisfied, Op::Abandoned, Op::Or, Op::Bool(a), Op::Not, Op::Or],
+            &[Op::Const(true), Op::Bool(b), Op::And, Op::Const(false), Op::Or],
+            &[
+                Op::Zone(CmpOp::Eq, ZoneId(0)),
+                Op::Active(MotiveId(1)),
+                Op::Not,
+                Op::And,
+            ],
+            &[Op::InSet(n, 0b101), Op::Bool(a), Op::Bool(a), Op::And, Op::Or],
+        ];
+        let mut program = Program::default();
+        let conds: Vec<Cond> = programs.iter().map(|ops| program.push(ops)).collect();
+        assert!(conds.iter().all(|c| c.table.is_some()), "all of these are tabled");
+        let values = [
+            Slot::Absent,
+            Slot::Bool(false),
+            Slot::Bool(true),
+            Slot::Number(0.2),
+            Slot::Number(0.9),
+            Slot::Symbol(0),
+            Slot::Symbol(1),
+        ];
+        let mut checked = 0;
+        for &x in &values {
+            for &y in &values {
+                for &z in &values {
+                    for (zone, prev_active) in [(ZoneId(0), 0b10), (ZoneId(1), 0)] {
+                        let slots = [x, y, z];
+                        let env = Env {
+                            slots: &slots,
+                            zone,
+                            t: 0.0,
+                            prev_active,
+                        };
+                        for s in [f64::NAN, -0.9, 0.0, 0.95] {
+                            let own = Own { s, max: 0.9, min: -0.8 };
+                            let mask = with_own(atoms(&program, &env), own);
+                            for &c in &conds {
+                                let by_program = eval(&program, Cond { table: None, ..c }, &env, own, &mut []);
+                                assert_eq!(eval_masked(&program, c, mask, &env, own, &mut []), by_program);
+                                checked += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 7 * 7 * 7 * 2 * 4 * programs.len());
+    }
+
+    /// A condition with more distinct tests than a table holds runs as a
+    /// program, and one with a hold timer always does.
+    #[test]
+    fn wide_and_timed_conditions_run_as_programs() {
+        let mut program = Program::default();
+        let wide: Vec<Op> = (0..7)
+            .flat_map(|i| [Op::Bool(ChannelId(i))])
+            .chain(std::iter::repeat_n(Op::And, 6))
+            .collect();
+        assert!(program.push(&wide).table.is_none());
+        let timed = [Op::Bool(ChannelId(0)), Op::Hold(crate::model::HoldId(0), 2.0)];
+        assert!(program.push(&timed).table.is_none());
     }
 }

@@ -24,6 +24,7 @@ pub fn step<L: Listener>(
         t,
         prev_active: agent.active,
     };
+    let atoms = cond::atoms(&model.program, &env);
     let mut active_mask = 0u64;
     let mut winner = None;
     for (i, (m, st)) in model.motives.iter().zip(agent.motives.iter_mut()).enumerate() {
@@ -33,7 +34,8 @@ pub fn step<L: Listener>(
             min: m.min,
         };
         let holds = &mut agent.holds;
-        let mut eval = |c: Cond| cond::eval(&model.program, c, &env, own, holds);
+        let mask = cond::with_own(atoms, own);
+        let mut eval = |c: Cond| cond::eval_masked(&model.program, c, mask, &env, own, holds);
         // Conditions with hold timers run every tick, so that the timers see
         // every frame; the others run only when their value is needed.
         // (`m.holds` is empty for most motives: then nothing runs early.)

@@ -1,7 +1,12 @@
-//! Compiled conditions: postfix programs over a bit stack.
+//! Compiled conditions: postfix programs over a bit stack, and truth tables.
 //!
 //! A condition compiles to a slice of [`Op`]s in one shared [`Program`];
-//! `engine::cond` evaluates them.
+//! `engine::cond` evaluates them. At load time a condition without hold
+//! timers over at most [`TABLE_ATOMS`] distinct tests is also compiled to a
+//! [`Table`]: the program's value for each truth assignment of its tests.
+//! The tests themselves (the program's *atoms*: `human_present`,
+//! `looking == forward`, ...) are then evaluated once per tick and shared by
+//! every motive, and such a condition costs a few shifts and one lookup.
 
 use super::{ChannelId, HoldId, MotiveId, ZoneId};
 use crate::vocab::CmpOp;
@@ -51,6 +56,44 @@ pub struct Cond {
     /// Whether it uses hold timers: such a condition must run every tick;
     /// any other may be skipped when its value is not needed.
     pub has_holds: bool,
+    /// The same condition as a truth table, when it has one.
+    pub table: Option<Table>,
+}
+
+/// Most distinct tests a [`Table`] covers (64 assignments fill a `u64`).
+pub const TABLE_ATOMS: usize = 6;
+
+/// Atoms a program may number: bits 0..=60 of an atom mask. Bit 61 is never
+/// set (unused table inputs read it), 62 and 63 are the motive's own
+/// `satisfied` and `abandoned`.
+pub const MAX_ATOMS: usize = 61;
+/// The atom bit that is always 0.
+pub const ZERO_BIT: u8 = 61;
+/// The atom bit of the evaluating motive's `satisfied`.
+pub const SATISFIED_BIT: u8 = 62;
+/// The atom bit of the evaluating motive's `abandoned`.
+pub const ABANDONED_BIT: u8 = 63;
+
+/// A condition's value for every truth assignment of its atoms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Table {
+    /// Bit `i`: the value when atom `j` is bit `j` of `i`.
+    pub bits: u64,
+    /// Which bit of the atom mask is input `j` ([`ZERO_BIT`] when unused).
+    pub inputs: [u8; TABLE_ATOMS],
+}
+
+impl Table {
+    /// The condition's value, given the atom mask of this tick (with the
+    /// motive's own bits).
+    #[inline(always)]
+    pub fn eval(&self, mask: u64) -> bool {
+        let mut index = 0u32;
+        for (j, &bit) in self.inputs.iter().enumerate() {
+            index |= (((mask >> bit) & 1) as u32) << j;
+        }
+        (self.bits >> index) & 1 == 1
+    }
 }
 
 /// All compiled conditions of a model.
@@ -58,6 +101,9 @@ pub struct Cond {
 pub struct Program {
     /// The ops, condition after condition.
     pub ops: Vec<Op>,
+    /// The distinct tests of tabled conditions (no `satisfied`, `abandoned`
+    /// or `Const`): atom `i` is bit `i` of the atom mask.
+    pub atoms: Vec<Op>,
 }
 
 impl Program {
@@ -65,11 +111,55 @@ impl Program {
     pub fn push(&mut self, ops: &[Op]) -> Cond {
         let start = self.ops.len() as u32;
         self.ops.extend_from_slice(ops);
+        let has_holds = ops.iter().any(|op| matches!(op, Op::Hold(..)));
         Cond {
             start,
             len: ops.len() as u32,
-            has_holds: ops.iter().any(|op| matches!(op, Op::Hold(..))),
+            has_holds,
+            table: if has_holds { None } else { self.table(ops) },
         }
+    }
+
+    /// The truth table of a hold-free condition, numbering its tests as
+    /// atoms; None when it has too many tests (it then runs as a program).
+    fn table(&mut self, ops: &[Op]) -> Option<Table> {
+        let mut inputs = [ZERO_BIT; TABLE_ATOMS];
+        let mut used = 0;
+        let mut added = Vec::new();
+        for op in ops.iter().filter(|op| is_test(op)) {
+            let bit = match op {
+                Op::Satisfied => SATISFIED_BIT,
+                Op::Abandoned => ABANDONED_BIT,
+                _ => match self.atoms.iter().chain(&added).position(|a| a == op) {
+                    Some(i) => i as u8,
+                    None if self.atoms.len() + added.len() < MAX_ATOMS => {
+                        added.push(*op);
+                        (self.atoms.len() + added.len() - 1) as u8
+                    }
+                    None => return None,
+                },
+            };
+            if inputs.get(..used).is_some_and(|u| u.contains(&bit)) {
+                continue;
+            }
+            *inputs.get_mut(used)? = bit;
+            used += 1;
+        }
+        let mut bits = 0u64;
+        for assignment in 0..1u64 << used {
+            let value = postfix(
+                ops,
+                |op| {
+                    let bit = test_bit(&inputs, &self.atoms, &added, op);
+                    let j = bit.and_then(|b| inputs.iter().position(|&i| i == b));
+                    j.is_some_and(|j| (assignment >> j) & 1 == 1)
+                },
+                |_, _, _| false,
+            );
+            bits |= u64::from(value) << assignment;
+        }
+        self.atoms.extend(added);
+        Some(Table { bits, inputs })
     }
 
     /// The ops of a condition.
@@ -77,4 +167,48 @@ impl Program {
         let start = cond.start as usize;
         self.ops.get(start..start + cond.len as usize).unwrap_or(&[])
     }
+}
+
+/// Whether an op is a test (a leaf whose value a table takes as an input).
+fn is_test(op: &Op) -> bool {
+    !matches!(op, Op::Const(_) | Op::Not | Op::And | Op::Or | Op::Hold(..))
+}
+
+/// The atom-mask bit of a test while a table is built.
+fn test_bit(inputs: &[u8], atoms: &[Op], added: &[Op], op: Op) -> Option<u8> {
+    let bit = match op {
+        Op::Satisfied => SATISFIED_BIT,
+        Op::Abandoned => ABANDONED_BIT,
+        _ => atoms.iter().chain(added).position(|a| *a == op)? as u8,
+    };
+    inputs.contains(&bit).then_some(bit)
+}
+
+/// Run a postfix program over a bit stack: `leaf` gives each test's value
+/// (and a `Const`'s), `hold(id, secs, now_true)` a hold timer's.
+///
+/// The stack is a `u64` with bit 0 on top; the compiler bounds its depth
+/// to [`MAX_STACK`]. Every op runs (no short-circuit), so hold timers see
+/// every evaluation.
+#[inline]
+pub fn postfix(ops: &[Op], mut leaf: impl FnMut(Op) -> bool, mut hold: impl FnMut(HoldId, f64, bool) -> bool) -> bool {
+    let mut stack: u64 = 0;
+    for op in ops {
+        match *op {
+            Op::Const(b) => stack = (stack << 1) | u64::from(b),
+            Op::Not => stack ^= 1,
+            // `and`: drop the top (>> 1) and clear the new top unless the
+            // old top was set (`stack | !1` keeps every bit above 0 and bit
+            // 0 = old top).
+            Op::And => stack = (stack >> 1) & (stack | !1),
+            // `or`: drop the top and set the new top if the old top was set.
+            Op::Or => stack = (stack >> 1) | (stack & 1),
+            Op::Hold(id, secs) => {
+                let held = hold(id, secs, stack & 1 == 1);
+                stack = (stack & !1) | u64::from(held);
+            }
+            test => stack = (stack << 1) | u64::from(leaf(test)),
+        }
+    }
+    stack & 1 == 1
 }
