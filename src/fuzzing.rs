@@ -105,10 +105,10 @@ pub fn tick_invariants(model: &Model, t: &Tick) -> Result<(), String> {
             t.arousal, t.valence
         ));
     }
-    if !(t.emotion.angle_deg.is_finite() && (0.0..360.0).contains(&t.emotion.angle_deg)) {
-        return Err(format!("angle {} outside [0, 360)", t.emotion.angle_deg));
+    if !(t.emotion.angle_deg().is_finite() && (0.0..360.0).contains(&t.emotion.angle_deg())) {
+        return Err(format!("angle {} outside [0, 360)", t.emotion.angle_deg()));
     }
-    let [(_, a), (_, b)] = t.emotion.blend;
+    let [(_, a), (_, b)] = model.space.blend(&t.emotion);
     if !((a + b - 1.0).abs() < 1e-9 && (0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b)) {
         return Err(format!("blend weights {a} and {b}"));
     }

@@ -50,8 +50,8 @@ fn papers_example_is_annoyed() {
     let rad = 127.52f64.to_radians();
     let c = space.classify(0.5 * rad.cos(), 0.5 * rad.sin());
     assert_eq!(space.name(c.emotion), "annoyed");
-    assert!((c.angle_deg - 127.52).abs() < 1e-9);
-    let [(a, wa), (b, wb)] = c.blend;
+    assert!((c.angle_deg() - 127.52).abs() < 1e-9);
+    let [(a, wa), (b, wb)] = space.blend(&c);
     assert_eq!((space.name(a), space.name(b)), ("annoyed", "distressed"));
     assert!((wa - (138.0 - 127.52) / 15.0).abs() < 1e-9 && (wa + wb - 1.0).abs() < 1e-12);
 }
@@ -89,6 +89,51 @@ fn every_sector_at_its_angle_and_on_both_edges() {
     assert_eq!(at(0.4999), "pleased");
     assert_eq!(at(16.3499), "happy");
     assert_eq!(at(16.35), "delighted");
+}
+
+/// `classify` finds the sector without `atan2`: it must agree with the
+/// sector of the exact angle everywhere, and most of all next to the edges,
+/// on the axes, and at every radius.
+#[test]
+fn classify_finds_the_sector_of_the_exact_angle() {
+    let space = model().space.clone();
+    let exact = |v: f64, a: f64| {
+        let c = space.classify(v, a);
+        (c.sector, space.sector(c.angle_deg()))
+    };
+    let mut points = Vec::new();
+    for i in 0..space.words() {
+        let edge = space.lower_edge(EmotionId(i as u16)).unwrap();
+        for offset in [0.0, 1e-15, 1e-13, 1e-11, 1e-9, 1e-7, 1e-5, 1e-3] {
+            for deg in [edge - offset, edge + offset] {
+                let r = deg.to_radians();
+                for radius in [1e-300, 1e-9, 0.05, 0.5, 1.0, 1.414] {
+                    points.push((radius * r.cos(), radius * r.sin()));
+                }
+            }
+        }
+    }
+    // The axes, signed zeros and a dense sweep of the circle.
+    for (v, a) in [
+        (0.0, 0.0),
+        (-0.0, 0.0),
+        (0.0, -0.0),
+        (-0.0, -0.0),
+        (0.5, 0.0),
+        (-0.5, 0.0),
+        (0.0, 0.5),
+        (0.0, -0.5),
+    ] {
+        points.push((v, a));
+    }
+    for k in 0..100_000 {
+        let r = (k as f64 * 0.0036).to_radians();
+        points.push((0.7 * r.cos(), 0.7 * r.sin()));
+    }
+    for (v, a) in points {
+        let (fast, by_angle) = exact(v, a);
+        assert_eq!(fast, by_angle, "at ({v:e}, {a:e})");
+    }
 }
 
 #[test]

@@ -36,12 +36,12 @@ pub fn run(args: &Args) -> Status {
     let model = &model;
     let space = &model.space;
     let c = space.classify(args.valence, args.arousal);
-    let [(a, wa), (b, wb)] = c.blend;
+    let [(a, wa), (b, wb)] = space.blend(&c);
     if args.json {
         println!("{}", report::classification(space, args.valence, args.arousal, &c));
     } else {
         println!("emotion  {}", space.name(c.emotion));
-        println!("angle    {:.2}°", c.angle_deg);
+        println!("angle    {:.2}°", c.angle_deg());
         println!("radius   {:.3}", c.radius);
         println!("blend    {:.2} {} / {:.2} {}", wa, space.name(a), wb, space.name(b));
     }

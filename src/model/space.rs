@@ -24,6 +24,11 @@ pub struct EmotionSpace {
     /// For each whole degree, the number of words at or below it (the
     /// blend's lower word is found from there the same way).
     below_lut: Vec<u8>,
+    /// The sectors' lower edges as pseudo-angles, ascending, with the word
+    /// each one starts.
+    pseudo_edges: Vec<(f64, EmotionId)>,
+    /// For each pseudo-angle bucket, the number of edges below its start.
+    pseudo_lut: Vec<u8>,
     /// Below this radius the state is neutral.
     pub neutral_radius: f64,
     /// The URI of the vocabulary the words belong to (EmotionML's
@@ -70,20 +75,56 @@ pub const RUSSELL_VOCABULARY: &str = "urn:appraise:vocabulary:russell-circumplex
 pub const UNDECLARED_VOCABULARY: &str = "urn:appraise:vocabulary:undeclared";
 
 /// Where a (valence, arousal) point falls.
+///
+/// The engine classifies every tick but few ticks are read at full detail,
+/// so the angle and the blend are computed when asked for
+/// ([`Classification::angle_deg`], [`EmotionSpace::blend`]): the sector is
+/// found without trigonometry (see [`EmotionSpace::classify`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Classification {
     /// The emotion (neutral inside the neutral radius).
     pub emotion: EmotionId,
     /// The word whose sector holds the angle (even when neutral).
     pub sector: EmotionId,
-    /// atan2(arousal, valence) in degrees on [0, 360).
-    pub angle_deg: f64,
+    /// The point's valence.
+    pub valence: f64,
+    /// The point's arousal.
+    pub arousal: f64,
     /// sqrt(V^2 + A^2): the intensity.
     pub radius: f64,
-    /// The two words whose angles bracket the angle, with linear weights
-    /// summing to 1 (first is the one at or below the angle).
-    pub blend: [(EmotionId, f64); 2],
 }
+
+impl Classification {
+    /// atan2(arousal, valence) in degrees on [0, 360).
+    pub fn angle_deg(&self) -> f64 {
+        angle_deg(self.valence, self.arousal)
+    }
+}
+
+/// atan2(arousal, valence) in degrees on [0, 360).
+fn angle_deg(valence: f64, arousal: f64) -> f64 {
+    wrap(arousal.atan2(valence).to_degrees())
+}
+
+/// A pseudo-angle of a point: in [0, 4), growing with the true angle on
+/// [0, 360) (one unit per quadrant), and costing one division instead of an
+/// `atan2`. Only for points off both axes.
+fn pseudo_angle(x: f64, y: f64) -> f64 {
+    match (x > 0.0, y > 0.0) {
+        (true, true) => y / (x + y),
+        (false, true) => 1.0 + -x / (y - x),
+        (false, false) => 2.0 + -y / (-x - y),
+        (true, false) => 3.0 + x / (x - y),
+    }
+}
+
+/// How close (in pseudo-angle) a point may come to a sector edge before the
+/// sector is taken from the exact angle instead: far above the round-off of
+/// either computation (~1e-15), far below any sector's width.
+const EDGE_MARGIN: f64 = 1e-9;
+
+/// Buckets of the pseudo-angle lookup: 256 per quadrant.
+const PSEUDO_BUCKETS: usize = 1024;
 
 impl EmotionSpace {
     /// Build from (name, angle) pairs, which must be non-empty with distinct
@@ -111,6 +152,21 @@ impl EmotionSpace {
         let below_lut = (0..360)
             .map(|d| angles.partition_point(|&a| a <= f64::from(d)) as u8)
             .collect();
+        let mut pseudo_edges: Vec<(f64, EmotionId)> = lower
+            .iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let r = e.to_radians();
+                (edge_pseudo_angle(*e, r.cos(), r.sin()), EmotionId(i as u16))
+            })
+            .collect();
+        pseudo_edges.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let pseudo_lut = (0..PSEUDO_BUCKETS)
+            .map(|b| {
+                let start = b as f64 * 4.0 / PSEUDO_BUCKETS as f64;
+                pseudo_edges.partition_point(|&(e, _)| e < start) as u8
+            })
+            .collect();
         let mut names: Vec<String> = words.into_iter().map(|w| w.0).collect();
         names.push("neutral".to_string());
         EmotionSpace {
@@ -120,6 +176,8 @@ impl EmotionSpace {
             rel_lower,
             sector_lut,
             below_lut,
+            pseudo_edges,
+            pseudo_lut,
             neutral_radius,
             vocabulary: RUSSELL_VOCABULARY.to_string(),
         }
@@ -171,11 +229,18 @@ impl EmotionSpace {
     }
 
     /// Classify a point of the circumplex.
+    ///
+    /// The sector is the one [`EmotionSpace::sector`] gives for the point's
+    /// angle, found from its pseudo-angle (one division, no `atan2`): the
+    /// pseudo-angle orders points exactly as the angle does. Within
+    /// [`EDGE_MARGIN`] of an edge, on an axis, or for non-finite input, the
+    /// sector comes from the angle itself, so a point on the boundary falls
+    /// where the angle says.
     pub fn classify(&self, valence: f64, arousal: f64) -> Classification {
-        let point = Vector2::new(valence, arousal);
-        let radius = point.norm();
-        let angle_deg = wrap(arousal.atan2(valence).to_degrees());
-        let sector = self.sector(angle_deg);
+        let radius = Vector2::new(valence, arousal).norm();
+        let sector = self
+            .sector_by_pseudo_angle(valence, arousal)
+            .unwrap_or_else(|| self.sector(angle_deg(valence, arousal)));
         let emotion = if radius < self.neutral_radius {
             self.neutral()
         } else {
@@ -184,10 +249,36 @@ impl EmotionSpace {
         Classification {
             emotion,
             sector,
-            angle_deg,
+            valence,
+            arousal,
             radius,
-            blend: self.blend(angle_deg),
         }
+    }
+
+    /// The sector of a point off the axes and away from every edge.
+    fn sector_by_pseudo_angle(&self, x: f64, y: f64) -> Option<EmotionId> {
+        if !(x.is_finite() && y.is_finite() && x != 0.0 && y != 0.0) {
+            return None;
+        }
+        let q = pseudo_angle(x, y);
+        let n = self.pseudo_edges.len();
+        let bucket = ((q * (PSEUDO_BUCKETS as f64 / 4.0)) as usize).min(PSEUDO_BUCKETS - 1);
+        let mut above = usize::from(*self.pseudo_lut.get(bucket)?);
+        while self.pseudo_edges.get(above).is_some_and(|&(e, _)| e <= q) {
+            above += 1;
+        }
+        // The edges on either side, the lower one wrapping below 0 and the
+        // upper one above 4.
+        let (lower, sector) = match above.checked_sub(1) {
+            Some(i) => *self.pseudo_edges.get(i)?,
+            None => self.pseudo_edges.last().map(|&(e, id)| (e - 4.0, id))?,
+        };
+        let upper = match self.pseudo_edges.get(above) {
+            Some(&(e, _)) => e,
+            None => self.pseudo_edges.first()?.0 + 4.0,
+        };
+        let clear = n > 0 && q - lower > EDGE_MARGIN && upper - q > EDGE_MARGIN;
+        clear.then_some(sector)
     }
 
     /// The word whose half-open sector [lower, next lower) holds `angle`.
@@ -203,7 +294,14 @@ impl EmotionSpace {
         EmotionId(i as u16)
     }
 
-    fn blend(&self, angle: f64) -> [(EmotionId, f64); 2] {
+    /// The two words whose angles bracket a point's angle, with linear
+    /// weights summing to 1 (first is the one at or below the angle).
+    pub fn blend(&self, c: &Classification) -> [(EmotionId, f64); 2] {
+        self.blend_at(c.angle_deg())
+    }
+
+    /// [`EmotionSpace::blend`] of an angle in degrees on [0, 360).
+    pub fn blend_at(&self, angle: f64) -> [(EmotionId, f64); 2] {
         let n = self.angles.len();
         let neutral = (self.neutral(), 0.0);
         if n == 0 {
@@ -222,6 +320,18 @@ impl EmotionSpace {
         let from_lo = wrap(angle - a_lo);
         let w_lo = if width > 0.0 { 1.0 - from_lo / width } else { 1.0 };
         [(EmotionId(lo as u16), w_lo), (EmotionId(hi as u16), 1.0 - w_lo)]
+    }
+}
+
+/// An edge's pseudo-angle from its angle in degrees and its unit vector;
+/// edges on an axis take the quadrant boundary exactly.
+fn edge_pseudo_angle(deg: f64, x: f64, y: f64) -> f64 {
+    match deg {
+        0.0 => 0.0,
+        90.0 => 1.0,
+        180.0 => 2.0,
+        270.0 => 3.0,
+        _ => pseudo_angle(x, y),
     }
 }
 

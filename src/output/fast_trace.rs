@@ -13,7 +13,7 @@
 use std::io::{self, Write};
 
 use crate::engine::{ArousalEvent, Tick};
-use crate::model::Model;
+use crate::model::{EmotionSpace, Model};
 
 /// The pieces of a model's trace lines.
 #[derive(Debug, Clone)]
@@ -28,6 +28,8 @@ pub struct FastTrace {
     emotion: Vec<Vec<u8>>,
     /// How many motives, zones and emotions the model had.
     shape: (usize, usize, usize),
+    /// The emotion space, for each line's blend.
+    space: EmotionSpace,
 }
 
 fn quoted(s: &str) -> Vec<u8> {
@@ -57,6 +59,7 @@ impl FastTrace {
             zone: model.arousal.zones.iter().map(|z| quoted(&z.name)).collect(),
             emotion: model.space.names().map(quoted).collect(),
             shape: (model.motives.len(), model.arousal.zones.len(), model.space.len()),
+            space: model.space.clone(),
         }
     }
 
@@ -124,13 +127,14 @@ impl FastTrace {
         });
         number(out, t.valence)?;
         out.extend_from_slice(b",\"angle_deg\":");
-        number(out, t.emotion.angle_deg)?;
+        let angle = t.emotion.angle_deg();
+        number(out, angle)?;
         out.extend_from_slice(b",\"radius\":");
         number(out, t.emotion.radius)?;
         out.extend_from_slice(b",\"emotion\":");
         self.emotion_name(out, t.emotion.emotion.index());
         out.extend_from_slice(b",\"blend\":{");
-        for (i, (id, w)) in t.emotion.blend.iter().enumerate() {
+        for (i, (id, w)) in self.space.blend_at(angle).iter().enumerate() {
             if i > 0 {
                 out.push(b',');
             }

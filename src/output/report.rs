@@ -36,9 +36,9 @@ pub fn classification(space: &EmotionSpace, valence: f64, arousal: f64, c: &Clas
         arousal,
         emotion: space.name(c.emotion),
         sector: space.name(c.sector),
-        angle_deg: c.angle_deg,
+        angle_deg: c.angle_deg(),
         radius: c.radius,
-        blend: Blend(space, c.blend),
+        blend: Blend(space, space.blend(c)),
     };
     serde_json::to_string(&out).unwrap_or_default()
 }

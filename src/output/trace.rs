@@ -129,7 +129,7 @@ pub struct BlendView<'a>(&'a Model, &'a Tick);
 impl Serialize for BlendView<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let mut map = s.serialize_map(Some(2))?;
-        for (id, w) in self.1.emotion.blend {
+        for (id, w) in self.0.space.blend(&self.1.emotion) {
             map.serialize_entry(self.0.space.name(id), &w)?;
         }
         map.end()
@@ -180,7 +180,7 @@ pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>, resync: 
             ArousalEvent::Decayed => ArousalName::Decayed,
         },
         valence: t.valence,
-        angle_deg: t.emotion.angle_deg,
+        angle_deg: t.emotion.angle_deg(),
         radius: t.emotion.radius,
         emotion: Cow::Borrowed(model.space.name(t.emotion.emotion)),
         blend: BlendView(model, t),

@@ -108,7 +108,7 @@ fn tick_distance(model: &Model, c: &Check, t: &Tick) -> f64 {
                     let lo = space.lower_edge(e)?;
                     let next = crate::model::EmotionId(((e.index() + 1) % space.words().max(1)) as u16);
                     let hi = space.lower_edge(next)?;
-                    Some(outside_arc(t.emotion.angle_deg, lo, hi) / 180.0)
+                    Some(outside_arc(t.emotion.angle_deg(), lo, hi) / 180.0)
                 })
                 .fold(f64::INFINITY, f64::min);
             // A word is reached by turning (and growing out of neutral),
@@ -188,7 +188,7 @@ fn depth(model: &Model, set: &[EmotionId], t: &Tick) -> f64 {
     if up - i + 1 >= n {
         return 180.0;
     }
-    let a = t.emotion.angle_deg;
+    let a = t.emotion.angle_deg();
     let upper = space.lower_edge(id(up + 1)).unwrap_or(a);
     let lower = space.lower_edge(id(down)).unwrap_or(a);
     (upper - a).rem_euclid(360.0).min((a - lower).rem_euclid(360.0))
