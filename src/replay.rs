@@ -257,6 +257,25 @@ impl Session {
         Ok(Some(&self.report))
     }
 
+    /// A decoder like this session's own (same model, same skipped keys),
+    /// to decode lines elsewhere for [`Session::feed_decoded`].
+    pub fn decoder(&self) -> Decoder {
+        Decoder::new(Arc::clone(&self.model)).skipping(&self.skip)
+    }
+
+    /// [`Session::feed`] on a line already decoded by [`Session::decoder`]:
+    /// its `t` (if it gave one) and its slots. The same admission and tick,
+    /// so the same output.
+    pub fn feed_decoded(&mut self, stamp: Option<f64>, slots: &[Slot]) -> Result<&Tick, FrameError> {
+        let t = self.admit(stamp)?;
+        for (to, from) in self.frame.slots.iter_mut().zip(slots) {
+            *to = *from;
+        }
+        self.frame.t = t;
+        self.tick();
+        Ok(&self.report)
+    }
+
     /// Start the fixed-rate schedule at engine time `t0` (a live robot
     /// ticks from the start, perceiving or not); otherwise it starts at the
     /// first update.

@@ -14,10 +14,11 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
 use std::time::{Duration, Instant};
 
 use super::Status;
+use super::ahead;
 use super::run::{Sinks, write_tick};
 use super::summary::Summary;
 use super::watch::Watch;
-use crate::input::{LineError, LineReader};
+use crate::input::{FrameError, LineError, LineReader};
 use crate::replay::{Session, Ticked};
 #[cfg(feature = "serve")]
 use crate::serve::Publisher;
@@ -84,8 +85,9 @@ pub fn spawn_reader(input: Box<dyn BufRead + Send>) -> Receiver<Msg> {
 
 /// The input of a run.
 pub enum Input {
-    /// A file, read on this thread.
-    File(LineReader<Box<dyn BufRead>>),
+    /// A file, read on this thread, or decoded ahead on another
+    /// ([`super::ahead`]).
+    File(LineReader<Box<dyn BufRead + Send>>),
     /// A live stream, read by [`spawn_reader`].
     Live(Receiver<Msg>),
 }
@@ -211,6 +213,10 @@ impl Driver<'_> {
             self.session.start_ticks(0.0);
         }
         match input {
+            Input::File(lines) if self.decodes_ahead() => {
+                let channels = self.session.model().channels.len();
+                self.ahead(ahead::spawn(lines, self.session.decoder(), channels), channels)
+            }
             Input::File(mut lines) => loop {
                 if self.stop.load(Ordering::Relaxed) {
                     return self.end(Status::Ok, "stopped by a signal");
@@ -267,6 +273,55 @@ impl Driver<'_> {
                 }
             },
         }
+    }
+
+    /// Whether to decode on a second core: one frame one tick, by the
+    /// frames' time, on a machine with a core to spare. A watched profile
+    /// decodes on this thread, since a reload changes the decoder between
+    /// two lines.
+    fn decodes_ahead(&self) -> bool {
+        self.mode == Mode::PerFrame
+            && self.time == TimeSource::Frames
+            && self.watch.is_none()
+            && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1)
+    }
+
+    /// The loop over lines decoded ahead: each is admitted, ticked and
+    /// written as [`Driver::line`] would.
+    fn ahead(&mut self, ahead: ahead::Ahead, channels: usize) -> Status {
+        for msg in ahead.batches.iter() {
+            let batch = match msg {
+                ahead::Msg::Batch(batch) => batch,
+                ahead::Msg::End(None) => return self.finish(),
+                ahead::Msg::End(Some(e)) => {
+                    eprintln!("error: reading frames: {e}");
+                    return Status::Usage;
+                }
+            };
+            for (number, decoded) in &batch.lines {
+                if self.stop.load(Ordering::Relaxed) {
+                    return self.end(Status::Ok, "stopped by a signal");
+                }
+                let flow = match decoded {
+                    ahead::Decoded::Blank => Flow::Go,
+                    ahead::Decoded::BadLine(e) => self.bad(*number, &e.to_string(), false),
+                    ahead::Decoded::BadFrame(e) => self.bad(*number, &e.to_string(), e.quiet),
+                    ahead::Decoded::Frame { stamp, slots } => {
+                        let fed = self
+                            .session
+                            .feed_decoded(*stamp, batch.frame(*slots, channels))
+                            .map(|_| true);
+                        self.fed(*number, fed)
+                    }
+                };
+                if let Flow::Done(s) = flow {
+                    return s;
+                }
+            }
+            // The decoder may have ended: then the batch is dropped.
+            let _ = ahead.recycle.try_send(batch);
+        }
+        self.finish()
     }
 
     /// One message of the reader thread; `Some` ends the run.
@@ -332,19 +387,9 @@ impl Driver<'_> {
                 let fed = match now {
                     Some(t) => self.session.feed_at(text, t),
                     None => self.session.feed(text),
-                };
-                match fed {
-                    Ok(Some(_)) => {
-                        let resync = self.session.take_resynced();
-                        if resync {
-                            eprintln!("line {number}: the clock was resynchronised on this frame's `t`");
-                        }
-                        let r = self.out.tick(self.session.last_ticked(resync));
-                        self.written(r)
-                    }
-                    Ok(None) => Flow::Go,
-                    Err(e) => self.bad(number, &e.to_string(), e.quiet),
                 }
+                .map(|tick| tick.is_some());
+                self.fed(number, fed)
             }
             Mode::Ticks(_) => {
                 let Self { session, out, .. } = self;
@@ -360,6 +405,23 @@ impl Driver<'_> {
                     Err(e) => self.written(Err(e)),
                 }
             }
+        }
+    }
+
+    /// After a frame was fed (`Ok(false)`: a blank line): write its tick,
+    /// or report why it was refused.
+    fn fed(&mut self, number: u64, fed: Result<bool, FrameError>) -> Flow {
+        match fed {
+            Ok(true) => {
+                let resync = self.session.take_resynced();
+                if resync {
+                    eprintln!("line {number}: the clock was resynchronised on this frame's `t`");
+                }
+                let r = self.out.tick(self.session.last_ticked(resync));
+                self.written(r)
+            }
+            Ok(false) => Flow::Go,
+            Err(e) => self.bad(number, &e.to_string(), e.quiet),
         }
     }
 

@@ -2,6 +2,7 @@
 //! as help. Only this module knows terminals, stdout/stderr and exit codes.
 
 mod agents;
+mod ahead;
 mod bench;
 mod check;
 mod classify;

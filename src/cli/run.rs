@@ -225,7 +225,7 @@ pub fn run(args: &Args) -> Status {
     let (input, live) = match args.input.as_deref() {
         Some(p) if p.as_os_str() != "-" => match File::open(p) {
             Ok(f) => {
-                let reader: Box<dyn BufRead> = Box::new(BufReader::with_capacity(1 << 16, f));
+                let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, f));
                 (Input::File(LineReader::new(reader)), false)
             }
             Err(e) => {
@@ -247,7 +247,7 @@ pub fn run(args: &Args) -> Status {
             )
         }
         _ => {
-            let reader: Box<dyn BufRead> = Box::new(io::stdin().lock());
+            let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, io::stdin()));
             (Input::File(LineReader::new(reader)), false)
         }
     };
