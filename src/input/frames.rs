@@ -8,15 +8,12 @@
 //! scratch space).
 
 use std::cell::RefCell;
-use std::collections::HashMap;
 use std::fmt;
-use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::Arc;
 
 use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
 
 use crate::diag::suggest;
-use crate::engine::cond::{FNV_OFFSET, FNV_PRIME};
 use crate::engine::{Frame, Slot};
 use crate::model::{ChannelId, ChannelKind, Model};
 
@@ -61,10 +58,9 @@ impl fmt::Display for FrameError {
 /// Decodes frames for one model.
 pub struct Decoder {
     model: Arc<Model>,
-    by_name: HashMap<String, ChannelId, BuildHasherDefault<Fnv>>,
-    /// Keys that are not channels and are passed over (the agent key and
-    /// `end` of a stream of many agents, read by [`super::route`]).
-    skip: Vec<String>,
+    /// What each key is: `t`, a channel, or a key passed over (the agent
+    /// key and `end` of a stream of many agents, read by [`super::route`]).
+    keys: Keys,
     /// Per channel: the generation of the frame that last set it (duplicate
     /// keys), and the field being decoded (for error messages).
     scratch: RefCell<Scratch>,
@@ -86,12 +82,11 @@ enum Field {
 impl Decoder {
     /// A decoder for a model's channels.
     pub fn new(model: Arc<Model>) -> Self {
-        let by_name = model
-            .channels
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (c.name.clone(), ChannelId(i as u16)))
-            .collect();
+        let mut keys = Keys::default();
+        keys.insert(crate::vocab::TIME_KEY, Field::Time);
+        for (i, c) in model.channels.iter().enumerate() {
+            keys.insert(&c.name, Field::Channel(ChannelId(i as u16)));
+        }
         let scratch = Scratch {
             seen: vec![0; model.channels.len()],
             generation: 0,
@@ -99,19 +94,16 @@ impl Decoder {
         };
         Decoder {
             model,
-            by_name,
-            skip: Vec::new(),
+            keys,
             scratch: RefCell::new(scratch),
         }
     }
 
     /// This decoder passing over these keys (but those that name channels).
     pub fn skipping(mut self, keys: &[String]) -> Self {
-        self.skip = keys
-            .iter()
-            .filter(|k| !self.by_name.contains_key(*k))
-            .cloned()
-            .collect();
+        for k in keys {
+            self.keys.insert(k, Field::Skipped);
+        }
         self
     }
 
@@ -249,17 +241,16 @@ impl<'de> Visitor<'de> for KeySeed<'_> {
     }
 
     fn visit_str<E: de::Error>(self, key: &str) -> Result<Field, E> {
-        if key == crate::vocab::TIME_KEY {
-            return Ok(Field::Time);
-        }
-        if self.0.skip.iter().any(|k| k == key) {
-            return Ok(Field::Skipped);
-        }
-        let Some(&c) = self.0.by_name.get(key) else {
-            let hint = suggest::did_you_mean(key, self.0.by_name.keys().map(String::as_str))
-                .map(|h| format!("; {h}"))
-                .unwrap_or_default();
-            return Err(E::custom(format!("unknown channel `{key}`{hint}")));
+        let c = match self.0.keys.get(key) {
+            Some(Field::Channel(c)) => c,
+            Some(other) => return Ok(other),
+            None => {
+                let channels = self.0.model.channels.iter().map(|c| c.name.as_str());
+                let hint = suggest::did_you_mean(key, channels)
+                    .map(|h| format!("; {h}"))
+                    .unwrap_or_default();
+                return Err(E::custom(format!("unknown channel `{key}`{hint}")));
+            }
         };
         let mut s = self.0.scratch.borrow_mut();
         let generation = s.generation;
@@ -373,24 +364,33 @@ impl<'de> Visitor<'de> for ValueSeed<'_> {
     }
 }
 
-/// FNV-1a as a `Hasher`: channel names are short and trusted (they come
-/// from the profile), so a fast hash beats SipHash's DoS resistance here.
-struct Fnv(u64);
-
-impl Default for Fnv {
-    fn default() -> Self {
-        Fnv(FNV_OFFSET)
-    }
+/// The keys of a frame by length: a few names share a length, so a key is
+/// found with one length test and a comparison or two, cheaper than hashing
+/// it (keys are looked up once per field of every frame).
+#[derive(Default)]
+struct Keys {
+    by_len: Vec<Vec<(Box<[u8]>, Field)>>,
 }
 
-impl Hasher for Fnv {
-    fn finish(&self) -> u64 {
-        self.0
+impl Keys {
+    /// Add a key unless it is already there (the first meaning wins).
+    fn insert(&mut self, key: &str, field: Field) {
+        if self.get(key).is_some() {
+            return;
+        }
+        if self.by_len.len() <= key.len() {
+            self.by_len.resize_with(key.len() + 1, Vec::new);
+        }
+        if let Some(same_length) = self.by_len.get_mut(key.len()) {
+            same_length.push((key.as_bytes().into(), field));
+        }
     }
 
-    fn write(&mut self, bytes: &[u8]) {
-        self.0 = bytes
+    fn get(&self, key: &str) -> Option<Field> {
+        let same_length = self.by_len.get(key.len())?;
+        same_length
             .iter()
-            .fold(self.0, |h, &b| (h ^ u64::from(b)).wrapping_mul(FNV_PRIME));
+            .find(|(k, _)| **k == *key.as_bytes())
+            .map(|(_, f)| *f)
     }
 }
