@@ -113,10 +113,10 @@ pub fn with_own(mask: u64, own: Own) -> u64 {
 /// Evaluate a condition: by its truth table over `mask` (this tick's atoms
 /// with the motive's own bits) when it has one, else by its program.
 #[inline(always)]
-pub fn eval_masked(program: &Program, cond: Cond, mask: u64, env: &Env<'_>, own: Own, holds: &mut [f64]) -> bool {
-    match cond.table {
+pub fn eval_masked(program: &Program, cond: &Cond, mask: u64, env: &Env<'_>, own: Own, holds: &mut [f64]) -> bool {
+    match &cond.table {
         Some(table) => table.eval(mask),
-        None => eval(program, cond, env, own, holds),
+        None => eval(program, *cond, env, own, holds),
     }
 }
 
@@ -227,7 +227,7 @@ mod tests {
                             let mask = with_own(atoms(&program, &env), own);
                             for &c in &conds {
                                 let by_program = eval(&program, Cond { table: None, ..c }, &env, own, &mut []);
-                                assert_eq!(eval_masked(&program, c, mask, &env, own, &mut []), by_program);
+                                assert_eq!(eval_masked(&program, &c, mask, &env, own, &mut []), by_program);
                                 checked += 1;
                             }
                         }

@@ -35,7 +35,7 @@ pub fn step<L: Listener>(
         };
         let holds = &mut agent.holds;
         let mask = cond::with_own(atoms, own);
-        let mut eval = |c: Cond| cond::eval_masked(&model.program, c, mask, &env, own, holds);
+        let mut eval = |c: &Cond| cond::eval_masked(&model.program, c, mask, &env, own, holds);
         // Conditions with hold timers run every tick, so that the timers see
         // every frame; the others run only when their value is needed.
         // (`m.holds` is empty for most motives: then nothing runs early.)
@@ -44,12 +44,12 @@ pub fn step<L: Listener>(
         let (pre_trig, pre_sat, pre_dis, pre_rel) = if m.holds.is_empty() && !L::ON {
             (None, None, None, None)
         } else {
-            let mut early = |c: Cond| (c.has_holds || L::ON).then(|| eval(c));
+            let mut early = |c: &Cond| (c.has_holds || L::ON).then(|| eval(c));
             (
-                early(m.triggering),
-                early(m.satisfying),
-                m.dissatisfying.and_then(&mut early),
-                m.release.and_then(&mut early),
+                early(&m.triggering),
+                early(&m.satisfying),
+                m.dissatisfying.as_ref().and_then(&mut early),
+                m.release.as_ref().and_then(&mut early),
             )
         };
         if L::ON {
@@ -64,7 +64,7 @@ pub fn step<L: Listener>(
                 },
             );
         }
-        let mut value = |c: Cond, pre: Option<bool>| pre.unwrap_or_else(|| eval(c));
+        let mut value = |c: &Cond, pre: Option<bool>| pre.unwrap_or_else(|| eval(c));
         if let Some(Slot::Id(h)) = m.once_per.and_then(|c| slots.get(c.index())) {
             if st.partner != Some(*h) {
                 st.partner = Some(*h);
@@ -75,7 +75,7 @@ pub fn step<L: Listener>(
         let was_engaged = st.engaged;
         let mut event = Event::None;
         if !was_engaged {
-            if value(m.triggering, pre_trig) {
+            if value(&m.triggering, pre_trig) {
                 if st.done {
                     event = Event::Blocked;
                 } else {
@@ -84,17 +84,17 @@ pub fn step<L: Listener>(
                     event = Event::Engaged;
                 }
             }
-        } else if match m.release {
+        } else if match &m.release {
             Some(r) => value(r, pre_rel),
-            None => !value(m.triggering, pre_trig),
+            None => !value(&m.triggering, pre_trig),
         } {
             st.engaged = false;
             event = Event::Released;
         } else if inhibited {
             event = Event::Inhibited;
         } else {
-            let satisfying = value(m.satisfying, pre_sat);
-            let dissatisfying = match m.dissatisfying {
+            let satisfying = value(&m.satisfying, pre_sat);
+            let dissatisfying = match &m.dissatisfying {
                 Some(d) if !satisfying => Some(value(d, pre_dis)),
                 Some(_) => Some(false),
                 None => None,

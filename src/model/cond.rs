@@ -81,6 +81,8 @@ pub struct Table {
     pub bits: u64,
     /// Which bit of the atom mask is input `j` ([`ZERO_BIT`] when unused).
     pub inputs: [u8; TABLE_ATOMS],
+    /// How many inputs are used.
+    pub arity: u8,
 }
 
 impl Table {
@@ -88,8 +90,10 @@ impl Table {
     /// motive's own bits).
     #[inline(always)]
     pub fn eval(&self, mask: u64) -> bool {
+        // Most conditions test one or two atoms: read just those.
+        let used = self.inputs.get(..usize::from(self.arity)).unwrap_or(&self.inputs);
         let mut index = 0u32;
-        for (j, &bit) in self.inputs.iter().enumerate() {
+        for (j, &bit) in used.iter().enumerate() {
             index |= (((mask >> bit) & 1) as u32) << j;
         }
         (self.bits >> index) & 1 == 1
@@ -159,7 +163,11 @@ impl Program {
             bits |= u64::from(value) << assignment;
         }
         self.atoms.extend(added);
-        Some(Table { bits, inputs })
+        Some(Table {
+            bits,
+            inputs,
+            arity: used as u8,
+        })
     }
 
     /// The ops of a condition.
