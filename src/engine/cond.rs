@@ -111,12 +111,17 @@ pub fn with_own(mask: u64, own: Own) -> u64 {
 }
 
 /// Evaluate a condition: by its truth table over `mask` (this tick's atoms
-/// with the motive's own bits) when it has one, else by its program.
+/// with the motive's own bits) when it has one, then through its hold timer
+/// if it is held as a whole; else by its program.
 #[inline(always)]
 pub fn eval_masked(program: &Program, cond: &Cond, mask: u64, env: &Env<'_>, own: Own, holds: &mut [f64]) -> bool {
-    match &cond.table {
-        Some(table) => table.eval(mask),
-        None => eval(program, *cond, env, own, holds),
+    match (&cond.table, cond.held_by) {
+        (Some(table), None) => table.eval(mask),
+        (Some(table), Some(at)) => match program.ops.get(at as usize) {
+            Some(Op::Hold(id, secs)) => hold(holds.get_mut(id.index()), table.eval(mask), env.t, *secs),
+            _ => false,
+        },
+        (None, _) => eval(program, *cond, env, own, holds),
     }
 }
 
@@ -226,7 +231,17 @@ mod tests {
                             let own = Own { s, max: 0.9, min: -0.8 };
                             let mask = with_own(atoms(&program, &env), own);
                             for &c in &conds {
-                                let by_program = eval(&program, Cond { table: None, ..c }, &env, own, &mut []);
+                                let by_program = eval(
+                                    &program,
+                                    Cond {
+                                        table: None,
+                                        held_by: None,
+                                        ..c
+                                    },
+                                    &env,
+                                    own,
+                                    &mut [],
+                                );
                                 assert_eq!(eval_masked(&program, &c, mask, &env, own, &mut []), by_program);
                                 checked += 1;
                             }
@@ -238,8 +253,55 @@ mod tests {
         assert_eq!(checked, 7 * 7 * 7 * 2 * 4 * programs.len());
     }
 
+    /// A condition held as a whole (`not human_present for 3s`) reads its
+    /// table, then its timer, as its program would, through a run of frames
+    /// that hold and break.
+    #[test]
+    fn held_conditions_agree_with_programs() {
+        let a = ChannelId(0);
+        let mut program = Program::default();
+        let held = program.push(&[Op::Bool(a), Op::Not, Op::Hold(crate::model::HoldId(0), 0.25)]);
+        assert!(held.table.is_some() && held.held_by.is_some());
+        let mut by_table = [f64::INFINITY];
+        let mut by_program = [f64::INFINITY];
+        let mut held_ticks = 0;
+        for k in 0..400u32 {
+            let slots = [Slot::Bool(k * 7919 % 23 < 5)];
+            let env = Env {
+                slots: &slots,
+                zone: ZoneId(0),
+                t: f64::from(k) * 0.05,
+                prev_active: 0,
+            };
+            let own = Own {
+                s: f64::NAN,
+                max: 0.9,
+                min: -0.8,
+            };
+            let mask = with_own(atoms(&program, &env), own);
+            let fast = eval_masked(&program, &held, mask, &env, own, &mut by_table);
+            let slow = eval(
+                &program,
+                Cond {
+                    table: None,
+                    held_by: None,
+                    ..held
+                },
+                &env,
+                own,
+                &mut by_program,
+            );
+            assert_eq!((fast, by_table), (slow, by_program), "frame {k}");
+            held_ticks += u32::from(fast);
+        }
+        assert!(
+            held_ticks > 10 && held_ticks < 390,
+            "the timer both held and broke: {held_ticks}"
+        );
+    }
+
     /// A condition with more distinct tests than a table holds runs as a
-    /// program, and one with a hold timer always does.
+    /// program, and so does one with a timer that is not around the whole.
     #[test]
     fn wide_and_timed_conditions_run_as_programs() {
         let mut program = Program::default();
@@ -248,7 +310,16 @@ mod tests {
             .chain(std::iter::repeat_n(Op::And, 6))
             .collect();
         assert!(program.push(&wide).table.is_none());
-        let timed = [Op::Bool(ChannelId(0)), Op::Hold(crate::model::HoldId(0), 2.0)];
-        assert!(program.push(&timed).table.is_none());
+        let hold = |i| Op::Hold(crate::model::HoldId(i), 2.0);
+        let two_timers = [
+            Op::Bool(ChannelId(0)),
+            hold(0),
+            Op::Bool(ChannelId(1)),
+            hold(1),
+            Op::And,
+        ];
+        assert!(program.push(&two_timers).table.is_none());
+        let timer_inside = [Op::Bool(ChannelId(0)), hold(2), Op::Not];
+        assert!(program.push(&timer_inside).table.is_none());
     }
 }

@@ -56,8 +56,12 @@ pub struct Cond {
     /// Whether it uses hold timers: such a condition must run every tick;
     /// any other may be skipped when its value is not needed.
     pub has_holds: bool,
-    /// The same condition as a truth table, when it has one.
+    /// The same condition as a truth table, when it has one. For a
+    /// condition held as a whole (`X for 3s`), the table of `X`, and
+    /// `held_by` is the index of its one `Hold` op, the last.
     pub table: Option<Table>,
+    /// See `table`.
+    pub held_by: Option<u32>,
 }
 
 /// Most distinct tests a [`Table`] covers (64 assignments fill a `u64`).
@@ -115,12 +119,21 @@ impl Program {
     pub fn push(&mut self, ops: &[Op]) -> Cond {
         let start = self.ops.len() as u32;
         self.ops.extend_from_slice(ops);
-        let has_holds = ops.iter().any(|op| matches!(op, Op::Hold(..)));
+        let holds = ops.iter().filter(|op| matches!(op, Op::Hold(..))).count();
+        let (table, held_by) = match ops.split_last() {
+            _ if holds == 0 => (self.table(ops), None),
+            Some((Op::Hold(..), inner)) if holds == 1 => match self.table(inner) {
+                Some(t) => (Some(t), Some(start + inner.len() as u32)),
+                None => (None, None),
+            },
+            _ => (None, None),
+        };
         Cond {
             start,
             len: ops.len() as u32,
-            has_holds,
-            table: if has_holds { None } else { self.table(ops) },
+            has_holds: holds > 0,
+            table,
+            held_by,
         }
     }
 
