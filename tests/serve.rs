@@ -530,3 +530,76 @@ fn cors_only_when_asked() {
     assert_eq!(header(with).as_deref(), Some("http://localhost:3000"));
     assert_eq!(header(without), None);
 }
+
+/// An agent `appraise serve` creates without a seed gets the seed and the
+/// name `run --agents` gives it: fed the same frames, it sends the very
+/// actions that agent sends in a many-agent run with the same base seed.
+#[test]
+fn a_served_agent_acts_as_in_a_many_agent_run() {
+    use appraise::crowd::{Crowd, Options};
+    let model = model();
+    let registry = Registry::hosting(&model, "the embedded profile", Dialect::Bml, 10.0, 10).seeded(5);
+    let app = routes::router(Arc::new(registry), None);
+    assert_eq!(
+        call(&app, Method::POST, "/api/agents", r#"{"id": "npc7"}"#).0,
+        StatusCode::CREATED
+    );
+    let frames: Vec<String> = ["first_encounter", "two_partners", "command"]
+        .iter()
+        .flat_map(|name| {
+            let path = format!("{}/examples/{name}.jsonl", env!("CARGO_MANIFEST_DIR"));
+            std::fs::read_to_string(path)
+                .unwrap()
+                .lines()
+                .map(str::to_string)
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    // The recordings' clocks restart: give them one running time.
+    let timed: Vec<String> = frames
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut v: serde_json::Map<String, Value> = serde_json::from_str(l).unwrap();
+            v.insert("t".into(), serde_json::json!(i as f64 * 0.1));
+            Value::Object(v).to_string()
+        })
+        .collect();
+    let (status, _, body) = call(&app, Method::POST, "/api/agents/npc7/frames", &timed.join("\n"));
+    assert_eq!(status, StatusCode::OK, "{body}");
+    let served: Vec<String> = json(&body)["actions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap().to_string())
+        .collect();
+
+    let options = Options {
+        key: "agent".into(),
+        seed: 5,
+        rate: 10.0,
+        max_gap: appraise::clock::DEFAULT_MAX_GAP,
+        dialect: Dialect::Bml,
+        pretty: false,
+        actions: true,
+        trace: None,
+        why: false,
+        threads: 1,
+    };
+    let mut crowd = Crowd::new(&model, options);
+    let lines: Vec<(u64, String)> = timed
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (i as u64 + 1, format!("{{\"agent\": \"npc7\", {}", &l[1..])))
+        .collect();
+    let (mut actions, mut trace) = (Vec::new(), Vec::new());
+    assert!(crowd.feed(&lines, &mut actions, &mut trace).unwrap().is_empty());
+    let crowd_actions: Vec<String> = String::from_utf8(actions)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert!(served.len() > 5, "{served:?}");
+    assert!(served[0].contains("characterId=\"npc7\""), "{}", served[0]);
+    assert_eq!(served, crowd_actions);
+}

@@ -28,6 +28,10 @@ pub struct Args {
     /// Frame rate in Hz for frames that carry no `t`.
     #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ")]
     rate: f64,
+    /// Base seed: an agent created without a seed gets this one mixed with
+    /// its id, as `run --agents --seed N` gives it.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    seed: u64,
     /// Most agents at once; creating one more answers 429.
     #[arg(long, default_value_t = DEFAULT_MAX_AGENTS, value_name = "N")]
     max_agents: usize,
@@ -70,13 +74,16 @@ pub fn run(args: &Args) -> Status {
         Ok(l) => l,
         Err(s) => return s,
     };
-    let registry = Arc::new(Registry::hosting(
-        &model,
-        &loaded.origin.to_string(),
-        args.dialect.into(),
-        args.rate,
-        args.max_agents,
-    ));
+    let registry = Arc::new(
+        Registry::hosting(
+            &model,
+            &loaded.origin.to_string(),
+            args.dialect.into(),
+            args.rate,
+            args.max_agents,
+        )
+        .seeded(args.seed),
+    );
     let server = match Server::start(addr, registry, allow, args.threads) {
         Ok(s) => s,
         Err(e) => {

@@ -15,6 +15,7 @@ use tokio::sync::watch;
 
 use super::publish::{Publisher, Subscriptions};
 use crate::board::Board;
+use crate::crowd;
 use crate::input::request;
 use crate::model::Model;
 use crate::output::live;
@@ -61,6 +62,8 @@ struct Host {
     dialect: Dialect,
     rate: f64,
     limit: usize,
+    /// The base of the seeds of agents created without one.
+    seed: u64,
 }
 
 /// The agents of one server.
@@ -74,6 +77,16 @@ pub struct Registry {
 }
 
 impl Registry {
+    /// This registry seeding an agent created without a seed from `base`
+    /// and its id ([`crowd::agent_seed`]), as `run --agents` does, so that
+    /// an agent behaves alike in either.
+    pub fn seeded(mut self, base: u64) -> Registry {
+        if let Some(host) = self.host.as_mut() {
+            host.seed = base;
+        }
+        self
+    }
+
     /// The single agent that `run --serve` (or `ros --serve`) drives.
     pub fn single(id: &str, subs: Subscriptions, profile: watch::Receiver<Arc<str>>) -> Registry {
         let mut entries = BTreeMap::new();
@@ -99,6 +112,7 @@ impl Registry {
                 dialect,
                 rate,
                 limit,
+                seed: 0,
             }),
             created: Mutex::new(0),
             waiting: Mutex::default(),
@@ -157,8 +171,10 @@ impl Registry {
                 }
             }
         };
-        let session = Session::new(&host.model, host.rate, wanted.seed.unwrap_or(0));
-        let (publisher, subs) = Publisher::new(Board::new(&id, &host.model), host.dialect);
+        let seed = wanted.seed.unwrap_or_else(|| crowd::agent_seed(host.seed, &id));
+        let session = Session::new(&host.model, host.rate, seed);
+        let (mut publisher, subs) = Publisher::new(Board::new(&id, &host.model), host.dialect);
+        publisher.name_actions(&id);
         let hosted = Arc::new(Mutex::new(Hosted { session, publisher }));
         entries.insert(
             id.clone(),

@@ -73,6 +73,9 @@ pub struct Publisher {
     dialect: Dialect,
     /// The profile's shape, sent again on a reload, and its origin.
     profile: Option<(watch::Sender<Arc<str>>, String)>,
+    /// The agent named in its actions (BML `characterId`), when it is one
+    /// of many; else the profile's character.
+    character: Option<String>,
 }
 
 impl Publisher {
@@ -93,8 +96,15 @@ impl Publisher {
             last_sent: None,
             dialect,
             profile: None,
+            character: None,
         };
         (publisher, subs)
+    }
+
+    /// Name the agent in its actions (BML `characterId`, ROBIN `agent`), as
+    /// `run --agents` does for each of its agents.
+    pub fn name_actions(&mut self, agent: &str) {
+        self.character = Some(agent.to_string());
     }
 
     /// The profile's shape as a channel that this publisher updates when a
@@ -110,15 +120,18 @@ impl Publisher {
     /// is written here, in the publisher's dialect.
     pub fn observe(&mut self, done: Ticked<'_>) {
         let dialect = self.dialect;
+        let character = self.character.take();
         self.take(done, || {
             let mut doc = Vec::new();
             if let Some(action) = &done.tick.action {
                 // Writing into memory cannot fail; an empty document would
                 // only hide the XML, not the action.
-                let _ = xml::write_action(&mut doc, done.model, done.tick, action, dialect, false);
+                let agent = character.as_deref();
+                let _ = xml::write_action_for(&mut doc, done.model, done.tick, action, dialect, false, agent);
             }
             String::from_utf8_lossy(doc.trim_ascii_end()).into_owned()
         });
+        self.character = character;
     }
 
     /// [`Publisher::observe`] for a tick whose action the caller has written
