@@ -13,6 +13,7 @@ use std::sync::Arc;
 
 use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
 
+use super::scan::{self, Value};
 use crate::diag::suggest;
 use crate::engine::{Frame, Slot};
 use crate::model::{ChannelId, ChannelKind, Model};
@@ -109,6 +110,15 @@ impl Decoder {
 
     /// Decode one line into `frame`. Returns the frame's `t` if it gave one.
     pub fn decode(&self, line: &str, frame: &mut Frame) -> Result<Option<f64>, FrameError> {
+        match self.decode_plain(line, frame) {
+            Some(t) => Ok(t),
+            None => self.decode_general(line, frame),
+        }
+    }
+
+    /// [`Decoder::decode`] through serde alone, without the plain-frame
+    /// path: the definition that path is held to.
+    pub fn decode_general(&self, line: &str, frame: &mut Frame) -> Result<Option<f64>, FrameError> {
         frame.clear();
         {
             let mut s = self.scratch.borrow_mut();
@@ -120,6 +130,54 @@ impl Decoder {
             .deserialize(&mut de)
             .and_then(|t| de.end().map(|()| t));
         result.map_err(|e| self.error(&e))
+    }
+
+    /// A plain frame ([`scan`]) decoded as serde would; `None` leaves the
+    /// line to serde, which decides anything unusual, errors included.
+    fn decode_plain(&self, line: &str, frame: &mut Frame) -> Option<Option<f64>> {
+        frame.clear();
+        let mut s = self.scratch.borrow_mut();
+        s.generation += 1;
+        s.field = None;
+        let generation = s.generation;
+        let mut t = None;
+        let plain = scan::members(line, |key, value| match self.keys.get(key) {
+            Some(Field::Time) => match value {
+                Value::Number(x) if t.is_none() && x.is_finite() => {
+                    t = Some(x);
+                    true
+                }
+                _ => false,
+            },
+            Some(Field::Skipped) => true,
+            Some(Field::Channel(c)) => {
+                let (Some(seen), Some(ch)) = (s.seen.get_mut(c.index()), self.model.channel(c)) else {
+                    return false;
+                };
+                if *seen == generation {
+                    return false;
+                }
+                *seen = generation;
+                let slot = match (value, &ch.kind) {
+                    (Value::Null, _) => Slot::Absent,
+                    (Value::Bool(b), ChannelKind::Bool) => Slot::Bool(b),
+                    (Value::Number(x), ChannelKind::Number { min, max, .. })
+                        if x.is_finite() && *min <= x && x <= *max =>
+                    {
+                        Slot::Number(x)
+                    }
+                    (Value::Str(v), ChannelKind::Symbol(values)) => match values.iter().position(|w| w == v) {
+                        Some(i) => Slot::Symbol(i as u8),
+                        None => return false,
+                    },
+                    (Value::Str(v), ChannelKind::Id) => Slot::id(v),
+                    _ => return false,
+                };
+                frame.slots.get_mut(c.index()).map(|to| *to = slot).is_some()
+            }
+            None => false,
+        });
+        plain.then_some(t)
     }
 
     /// Whether the last decoded line gave channel `c` (a value or `null`):

@@ -4,6 +4,7 @@ pub mod frames;
 pub mod lines;
 pub mod request;
 pub mod route;
+mod scan;
 
 pub use frames::{Decoder, FrameError};
 pub use lines::{LineError, LineReader};
