@@ -113,7 +113,8 @@ fn classify_finds_the_sector_of_the_exact_angle() {
             }
         }
     }
-    // The axes, signed zeros and a dense sweep of the circle.
+    // The axes, signed zeros, points too far out for the pseudo-angle's
+    // sums, and a dense sweep of the circle.
     for (v, a) in [
         (0.0, 0.0),
         (-0.0, 0.0),
@@ -123,6 +124,11 @@ fn classify_finds_the_sector_of_the_exact_angle() {
         (-0.5, 0.0),
         (0.0, 0.5),
         (0.0, -0.5),
+        (1e308, 1e308),
+        (-1e308, 1.7e308),
+        (f64::MAX, -f64::MAX),
+        (f64::NAN, 0.5),
+        (f64::INFINITY, 1.0),
     ] {
         points.push((v, a));
     }

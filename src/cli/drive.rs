@@ -85,9 +85,9 @@ pub fn spawn_reader(input: Box<dyn BufRead + Send>) -> Receiver<Msg> {
 
 /// The input of a run.
 pub enum Input {
-    /// A file, read on this thread, or decoded ahead on another
-    /// ([`super::ahead`]).
-    File(LineReader<Box<dyn BufRead + Send>>),
+    /// A file, read on this thread; a regular one (`true`: not a FIFO that
+    /// may pause) is decoded ahead on another ([`super::ahead`]).
+    File(LineReader<Box<dyn BufRead + Send>>, bool),
     /// A live stream, read by [`spawn_reader`].
     Live(Receiver<Msg>),
 }
@@ -213,11 +213,11 @@ impl Driver<'_> {
             self.session.start_ticks(0.0);
         }
         match input {
-            Input::File(lines) if self.decodes_ahead() => {
+            Input::File(lines, true) if self.decodes_ahead() => {
                 let channels = self.session.model().channels.len();
                 self.ahead(ahead::spawn(lines, self.session.decoder(), channels), channels)
             }
-            Input::File(mut lines) => loop {
+            Input::File(mut lines, _) => loop {
                 if self.stop.load(Ordering::Relaxed) {
                     return self.end(Status::Ok, "stopped by a signal");
                 }
@@ -276,7 +276,8 @@ impl Driver<'_> {
     }
 
     /// Whether to decode on a second core: one frame one tick, by the
-    /// frames' time, on a machine with a core to spare. A watched profile
+    /// frames' time, on a machine with a core to spare (and a regular
+    /// file: lines of a FIFO that pauses would wait for a whole batch). A watched profile
     /// decodes on this thread, since a reload changes the decoder between
     /// two lines.
     fn decodes_ahead(&self) -> bool {
@@ -292,6 +293,10 @@ impl Driver<'_> {
         for msg in ahead.batches.iter() {
             let batch = match msg {
                 ahead::Msg::Batch(batch) => batch,
+                // As the line-by-line loop, a signal wins over the end.
+                ahead::Msg::End(_) if self.stop.load(Ordering::Relaxed) => {
+                    return self.end(Status::Ok, "stopped by a signal");
+                }
                 ahead::Msg::End(None) => return self.finish(),
                 ahead::Msg::End(Some(e)) => {
                     eprintln!("error: reading frames: {e}");

@@ -225,8 +225,9 @@ pub fn run(args: &Args) -> Status {
     let (input, live) = match args.input.as_deref() {
         Some(p) if p.as_os_str() != "-" => match File::open(p) {
             Ok(f) => {
+                let regular = f.metadata().is_ok_and(|m| m.is_file());
                 let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, f));
-                (Input::File(LineReader::new(reader)), false)
+                (Input::File(LineReader::new(reader), regular), false)
             }
             Err(e) => {
                 eprintln!("error: cannot open `{}`: {e}", p.display());
@@ -248,7 +249,8 @@ pub fn run(args: &Args) -> Status {
         }
         _ => {
             let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, io::stdin()));
-            (Input::File(LineReader::new(reader)), false)
+            // `stdin_live` said it is a regular file.
+            (Input::File(LineReader::new(reader), true), false)
         }
     };
     let mode = args.tick_rate.map_or(Mode::PerFrame, Mode::Ticks);

@@ -108,7 +108,7 @@ fn angle_deg(valence: f64, arousal: f64) -> f64 {
 
 /// A pseudo-angle of a point: in [0, 4), growing with the true angle on
 /// [0, 360) (one unit per quadrant), and costing one division instead of an
-/// `atan2`. Only for points off both axes.
+/// `atan2`. Only for points off both axes, and not near `f64::MAX`.
 fn pseudo_angle(x: f64, y: f64) -> f64 {
     match (x > 0.0, y > 0.0) {
         (true, true) => y / (x + y),
@@ -255,9 +255,11 @@ impl EmotionSpace {
         }
     }
 
-    /// The sector of a point off the axes and away from every edge.
+    /// The sector of a point off the axes and away from every edge (and
+    /// not so far out that the pseudo-angle's sums overflow).
     fn sector_by_pseudo_angle(&self, x: f64, y: f64) -> Option<EmotionId> {
-        if !(x.is_finite() && y.is_finite() && x != 0.0 && y != 0.0) {
+        const HUGE: f64 = 1e300;
+        if !(x.abs() < HUGE && y.abs() < HUGE && x != 0.0 && y != 0.0) {
             return None;
         }
         let q = pseudo_angle(x, y);
