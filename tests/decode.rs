@@ -180,3 +180,26 @@ fn recordings_decode_alike() {
     }
     assert!(lines > 1000, "{lines}");
 }
+
+/// Routing a line of a many-agent stream (`run --agents`) goes through the
+/// same scanner first: it must find the same agent and `end`, and refuse
+/// the same lines with the same words.
+#[test]
+fn the_plain_path_routes_as_serde_does() {
+    use appraise::input::route::{route, route_general};
+    let mut keys = vec!["agent", "agent", "end", "t", "human_present", "looking"];
+    keys.push("distance");
+    let symbols = ["npc1", "npc-2", "", "forward", "away"];
+    let mut rng = Rng(11);
+    let mut routed = 0;
+    for i in 0..50_000 {
+        let text = line(&mut rng, &keys, &symbols);
+        for end_key in [Some("end"), None] {
+            let a = route(&text, "agent", end_key);
+            let b = route_general(&text, "agent", end_key);
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "line {i}: {text}");
+            routed += usize::from(b.is_ok());
+        }
+    }
+    assert!(routed > 5_000, "enough lines named an agent: {routed}");
+}

@@ -9,6 +9,7 @@ use std::fmt;
 use serde::de::{self, DeserializeSeed, IgnoredAny, MapAccess, Visitor};
 
 use super::FrameError;
+use super::scan::{self, Value};
 
 /// Where a line goes.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +26,15 @@ pub const MAX_AGENT_ID: usize = 256;
 /// Read the agent key (and `end`) of a line. `end_key` is `None` when a
 /// channel of the profile is called `end`: then the line cannot end its agent.
 pub fn route<'a>(line: &'a str, key: &str, end_key: Option<&str>) -> Result<Route<'a>, FrameError> {
+    match plain(line, key, end_key) {
+        Some(found) => checked(found, key),
+        None => route_general(line, key, end_key),
+    }
+}
+
+/// [`route`] through serde alone, without the plain-line path: the
+/// definition that path is held to.
+pub fn route_general<'a>(line: &'a str, key: &str, end_key: Option<&str>) -> Result<Route<'a>, FrameError> {
     let mut de = serde_json::Deserializer::from_str(line);
     let found = RouteSeed { key, end_key }
         .deserialize(&mut de)
@@ -36,6 +46,31 @@ pub fn route<'a>(line: &'a str, key: &str, end_key: Option<&str>) -> Result<Rout
                 .map_or(text.as_str(), |i| text.get(..i).unwrap_or(""));
             FrameError::new(Some(key.to_string()), text.to_string())
         })?;
+    checked(found, key)
+}
+
+/// The agent and `end` of a plain line ([`scan`]), as serde reads them;
+/// `None` leaves the line to serde, which decides anything unusual.
+fn plain<'a>(line: &'a str, key: &str, end_key: Option<&str>) -> Option<(Option<Cow<'a, str>>, bool)> {
+    let (mut agent, mut end) = (None, false);
+    let plain = scan::members(line, |k, v| {
+        if k == key {
+            match v {
+                Value::Str(id) if agent.is_none() => agent = Some(Cow::Borrowed(id)),
+                _ => return false,
+            }
+        } else if Some(k) == end_key {
+            match v {
+                Value::Bool(b) => end = b,
+                _ => return false,
+            }
+        }
+        true
+    });
+    plain.then_some((agent, end))
+}
+
+fn checked<'a>(found: (Option<Cow<'a, str>>, bool), key: &str) -> Result<Route<'a>, FrameError> {
     match found {
         (Some(agent), end) if !agent.is_empty() && agent.len() <= MAX_AGENT_ID => Ok(Route { agent, end }),
         (Some(_), _) => Err(FrameError::new(
