@@ -209,7 +209,7 @@ fn lines_without_an_agent_and_unusable_options_are_refused() {
     let (code, _, err) = run(&["--trace", "-"]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        err.contains("line 1: field `agent`: no `agent`: with --agents every line names its agent"),
+        err.contains("line 1: field `agent`: no `agent`: in a stream of many agents every line names its agent"),
         "{err}"
     );
     assert!(

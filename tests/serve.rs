@@ -603,3 +603,88 @@ fn a_served_agent_acts_as_in_a_many_agent_run() {
     assert!(served[0].contains("characterId=\"npc7\""), "{}", served[0]);
     assert_eq!(served, crowd_actions);
 }
+
+/// `POST /api/frames` takes the many-agent stream of `run --agents`: agents
+/// appear on their first line and end with `"end": true`, and the actions
+/// are the very bytes `run --agents` writes for the same lines.
+#[test]
+fn a_many_agent_stream_is_served_as_run_agents_runs_it() {
+    use appraise::crowd::{Crowd, Options};
+    let model = model();
+    let registry = Registry::hosting(&model, "the embedded profile", Dialect::Bml, 10.0, 10).seeded(3);
+    let app = routes::router(Arc::new(registry), None);
+    let read = |name: &str| -> Vec<String> {
+        let path = format!("{}/examples/{name}.jsonl", env!("CARGO_MANIFEST_DIR"));
+        std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .map(str::to_string)
+            .collect()
+    };
+    let tagged = |agent: &str, line: &str| format!("{{\"agent\": \"{agent}\", {}", &line[1..]);
+    let (a, b, c) = (read("first_encounter"), read("two_partners"), read("command"));
+    let mut lines = Vec::new();
+    for i in 0..a.len().max(b.len()).max(c.len()) {
+        for (agent, rec) in [("npc1", &a), ("npc2", &b), ("npc3", &c)] {
+            if let Some(l) = rec.get(i) {
+                lines.push(tagged(agent, l));
+            }
+        }
+        if i == 60 {
+            // npc2 ends, and comes back as a new agent.
+            lines.push(r#"{"agent": "npc2", "end": true}"#.to_string());
+        }
+    }
+    let (status, _, body) = call(&app, Method::POST, "/api/frames", &lines.join("\n"));
+    assert_eq!(status, StatusCode::OK, "{body}");
+    let fed = json(&body);
+    let served: Vec<String> = fed["actions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(fed["ticks"].as_u64(), Some((a.len() + b.len() + c.len()) as u64));
+    let (_, _, agents) = call(&app, Method::GET, "/api/agents", "");
+    assert_eq!(json(&agents)["agents"], serde_json::json!(["npc1", "npc2", "npc3"]));
+
+    let options = Options {
+        key: "agent".into(),
+        seed: 3,
+        rate: 10.0,
+        max_gap: appraise::clock::DEFAULT_MAX_GAP,
+        dialect: Dialect::Bml,
+        pretty: false,
+        actions: true,
+        trace: None,
+        why: false,
+        threads: 1,
+    };
+    let mut crowd = Crowd::new(&model, options);
+    let numbered: Vec<(u64, String)> = lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (i as u64 + 1, l.clone()))
+        .collect();
+    let (mut actions, mut trace) = (Vec::new(), Vec::new());
+    assert!(crowd.feed(&numbered, &mut actions, &mut trace).unwrap().is_empty());
+    let expected: Vec<String> = String::from_utf8(actions)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert!(served.len() > 10, "{}", served.len());
+    assert_eq!(served, expected);
+
+    // A bad line stops there, saying which and how many ticks ran.
+    let bad = format!("{}\n{{\"t\": 1}}", tagged("npc9", r#"{"t": 0}"#));
+    let (status, _, body) = call(&app, Method::POST, "/api/frames", &bad);
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    let err = json(&body);
+    assert_eq!(
+        (err["line"].as_u64(), err["applied"].as_u64()),
+        (Some(2), Some(1)),
+        "{body}"
+    );
+    assert!(err["error"].as_str().unwrap().contains("no `agent`"), "{body}");
+}

@@ -79,7 +79,7 @@ fn checked<'a>(found: (Option<Cow<'a, str>>, bool), key: &str) -> Result<Route<'
         )),
         (None, _) => Err(FrameError::new(
             Some(key.to_string()),
-            format!("no `{key}`: with --agents every line names its agent"),
+            format!("no `{key}`: in a stream of many agents every line names its agent"),
         )),
     }
 }

@@ -300,6 +300,19 @@ pub fn fed(b: &Board, ticks: u64, actions: &[String]) -> String {
     })
 }
 
+#[derive(Serialize)]
+struct FedStream<'a> {
+    /// Lines that were frames and ran a tick, over all agents.
+    ticks: u64,
+    /// The actions those ticks sent, in line order (each names its agent).
+    actions: &'a [String],
+}
+
+/// The reply to a posted many-agent stream.
+pub fn fed_stream(ticks: u64, actions: &[String]) -> String {
+    to_string(&FedStream { ticks, actions })
+}
+
 /// The board's last tick as a trace line, once there is one.
 fn last_tick(b: &Board) -> Option<trace::Written<'_>> {
     b.ticked

@@ -16,7 +16,7 @@ use tokio::sync::watch;
 use super::publish::{Publisher, Subscriptions};
 use crate::board::Board;
 use crate::crowd;
-use crate::input::request;
+use crate::input::{request, route};
 use crate::model::Model;
 use crate::output::live;
 use crate::output::xml::Dialect;
@@ -24,6 +24,12 @@ use crate::replay::Session;
 
 /// Longest agent id.
 pub const MAX_ID_LEN: usize = 64;
+
+/// The key naming a line's agent in a many-agent stream.
+pub const AGENT_KEY: &str = "agent";
+
+/// The key ending an agent in a many-agent stream (unless it is a channel).
+const END_KEY: &str = "end";
 
 /// An error for a client: an HTTP status and a JSON body.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -150,13 +156,7 @@ impl Registry {
             return Err(ApiError::new(409, &format!("agent `{id}` exists already")));
         }
         if entries.len() >= host.limit {
-            return Err(ApiError::new(
-                429,
-                &format!(
-                    "there are already {} agents, the most this server hosts (--max-agents): delete one first",
-                    host.limit
-                ),
-            ));
+            return Err(full(host.limit));
         }
         let id = match wanted.id {
             Some(id) => id,
@@ -171,19 +171,74 @@ impl Registry {
                 }
             }
         };
-        let seed = wanted.seed.unwrap_or_else(|| crowd::agent_seed(host.seed, &id));
-        let session = Session::new(&host.model, host.rate, seed);
-        let (mut publisher, subs) = Publisher::new(Board::new(&id, &host.model), host.dialect);
-        publisher.name_actions(&id);
-        let hosted = Arc::new(Mutex::new(Hosted { session, publisher }));
-        entries.insert(
-            id.clone(),
-            Entry {
-                subs,
-                hosted: Some(hosted),
-            },
-        );
+        host.add(&mut entries, &id, wanted.seed);
         Ok(live::agents(std::iter::once(id.as_str()), host.limit))
+    }
+
+    /// Feed a many-agent stream (`POST /api/frames`): each line names its
+    /// agent by `agent`, as `run --agents` reads it; an agent not hosted yet
+    /// is created on its first line (with `--seed` and its id), and
+    /// `{"agent": ID, "end": true}` deletes it. A bad line stops there, as
+    /// for one agent's frames; the reply lists every action in line order.
+    pub fn feed_stream(&self, body: &str) -> Result<String, ApiError> {
+        let Some(host) = &self.host else {
+            return Err(not_hosting());
+        };
+        let end_key = host.model.channel_by_name(END_KEY).is_none().then_some(END_KEY);
+        let (mut ticks, mut actions, mut touched) = (0u64, Vec::new(), Vec::<Arc<Mutex<Hosted>>>::new());
+        for (i, line) in body.lines().enumerate() {
+            let number = i as u64 + 1;
+            let stop = |status: u16, message: String, field: Option<&str>| ApiError {
+                status,
+                body: live::error(&format!("line {number}: {message}"), Some(number), field, Some(ticks)),
+            };
+            if line.trim().is_empty() {
+                continue;
+            }
+            let to = route::route(line, AGENT_KEY, end_key).map_err(|e| stop(400, e.to_string(), Some(AGENT_KEY)))?;
+            check_id(&to.agent).map_err(|_| stop(400, bad_id(&to.agent), Some(AGENT_KEY)))?;
+            let mut entries = self.entries.write().unwrap_or_else(PoisonError::into_inner);
+            if to.end {
+                entries.remove(to.agent.as_ref());
+                continue;
+            }
+            let hosted = match entries.get(to.agent.as_ref()).and_then(|e| e.hosted.clone()) {
+                Some(h) => h,
+                None if entries.len() >= host.limit => return Err(stop(429, full_message(host.limit), None)),
+                None => host.add(&mut entries, &to.agent, None),
+            };
+            drop(entries);
+            let mut guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
+            let Hosted { session, publisher } = &mut *guard;
+            match session.feed(line) {
+                Ok(Some(_)) => {
+                    let resync = session.take_resynced();
+                    publisher.observe(session.last_ticked(resync));
+                    ticks += 1;
+                    if let (Some(_), Some(sent)) = (&publisher.board.last_action, publisher.board.actions.back()) {
+                        actions.push(sent.xml.clone());
+                    }
+                }
+                Ok(None) => {}
+                Err(e) => {
+                    publisher.flush();
+                    return Err(stop(400, e.to_string(), e.field.as_deref()));
+                }
+            }
+            drop(guard);
+            if !touched.iter().any(|t| Arc::ptr_eq(t, &hosted)) {
+                touched.push(hosted);
+            }
+        }
+        for hosted in touched {
+            let mut guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
+            guard.publisher.flush_if_due(Instant::now());
+            if guard.publisher.due().is_some() {
+                drop(guard);
+                self.waiting.lock().unwrap_or_else(PoisonError::into_inner).push(hosted);
+            }
+        }
+        Ok(live::fed_stream(ticks, &actions))
     }
 
     /// Delete an agent; its streams end.
@@ -292,12 +347,41 @@ impl Registry {
 fn check_id(id: &str) -> Result<(), ApiError> {
     let plain = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
     if id.is_empty() || id.len() > MAX_ID_LEN || !id.chars().all(plain) {
-        return Err(ApiError::new(
-            400,
-            &format!("bad agent id {id:?}: 1 to {MAX_ID_LEN} letters, digits, `-`, `_` or `.`"),
-        ));
+        return Err(ApiError::new(400, &bad_id(id)));
     }
     Ok(())
+}
+
+fn bad_id(id: &str) -> String {
+    format!("bad agent id {id:?}: 1 to {MAX_ID_LEN} letters, digits, `-`, `_` or `.`")
+}
+
+fn full_message(limit: usize) -> String {
+    format!("there are already {limit} agents, the most this server hosts (--max-agents): delete one first")
+}
+
+fn full(limit: usize) -> ApiError {
+    ApiError::new(429, &full_message(limit))
+}
+
+impl Host {
+    /// Host a new agent: its seed given or mixed from `--seed` and its id,
+    /// its actions naming it, its session passing over the keys of a
+    /// many-agent stream.
+    fn add(&self, entries: &mut BTreeMap<String, Entry>, id: &str, seed: Option<u64>) -> Arc<Mutex<Hosted>> {
+        let seed = seed.unwrap_or_else(|| crowd::agent_seed(self.seed, id));
+        let session =
+            Session::new(&self.model, self.rate, seed).skipping(&[AGENT_KEY.to_string(), END_KEY.to_string()]);
+        let (mut publisher, subs) = Publisher::new(Board::new(id, &self.model), self.dialect);
+        publisher.name_actions(id);
+        let hosted = Arc::new(Mutex::new(Hosted { session, publisher }));
+        let entry = Entry {
+            subs,
+            hosted: Some(Arc::clone(&hosted)),
+        };
+        entries.insert(id.to_string(), entry);
+        hosted
+    }
 }
 
 fn no_agent(id: &str) -> ApiError {

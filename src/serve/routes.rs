@@ -11,6 +11,7 @@
 //! | `GET /api/agents/{id}` | its board: last tick, percepts, history, actions |
 //! | `DELETE /api/agents/{id}` | delete it |
 //! | `POST /api/agents/{id}/frames` | frames, one JSON object per line |
+//! | `POST /api/frames` | many agents' frames, each line naming its agent (`"agent"`), as `run --agents` reads them |
 //! | `GET /api/agents/{id}/live` | Server-Sent Events: the board, at most about 33 a second |
 //! | `GET /api/agents/{id}/events` | Server-Sent Events: every tick, action and reload |
 
@@ -56,6 +57,7 @@ pub fn router(registry: Arc<Registry>, allow_origin: Option<Origin>) -> Router {
         .route("/api/agents", get(list).post(create))
         .route("/api/agents/{id}", get(board).delete(delete))
         .route("/api/agents/{id}/frames", axum::routing::post(feed))
+        .route("/api/frames", axum::routing::post(feed_stream))
         .route("/api/agents/{id}/live", get(live))
         .route("/api/agents/{id}/events", get(events))
         .fallback(|| async {
@@ -161,6 +163,15 @@ async fn feed(State(r): Shared, id: Id, body: Result<Bytes, BytesRejection>) -> 
     };
     // Ticking is CPU work: off the threads that serve connections.
     let fed = tokio::task::spawn_blocking(move || r.feed(&id, &body)).await;
+    reply(fed.unwrap_or_else(|_| Err(ApiError::new(500, "the request's work was lost"))))
+}
+
+async fn feed_stream(State(r): Shared, body: Result<Bytes, BytesRejection>) -> Response {
+    let body = match text(body) {
+        Ok(b) => b,
+        Err(e) => return reply(Err::<String, _>(e)),
+    };
+    let fed = tokio::task::spawn_blocking(move || r.feed_stream(&body)).await;
     reply(fed.unwrap_or_else(|_| Err(ApiError::new(500, "the request's work was lost"))))
 }
 
