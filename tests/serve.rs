@@ -531,12 +531,42 @@ fn cors_only_when_asked() {
     assert_eq!(header(without), None);
 }
 
+/// The actions `run --agents --seed SEED` writes for these lines, one
+/// document a line (in process, through `Crowd`).
+fn run_agents(model: &Arc<appraise::model::Model>, seed: u64, lines: &[String]) -> Vec<String> {
+    use appraise::crowd::{Crowd, Options};
+    let options = Options {
+        key: "agent".into(),
+        seed,
+        rate: 10.0,
+        max_gap: appraise::clock::DEFAULT_MAX_GAP,
+        dialect: Dialect::Bml,
+        pretty: false,
+        actions: true,
+        trace: None,
+        why: false,
+        threads: 1,
+    };
+    let mut crowd = Crowd::new(model, options);
+    let numbered: Vec<(u64, String)> = lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (i as u64 + 1, l.clone()))
+        .collect();
+    let (mut actions, mut trace) = (Vec::new(), Vec::new());
+    assert!(crowd.feed(&numbered, &mut actions, &mut trace).unwrap().is_empty());
+    String::from_utf8(actions)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
 /// An agent `appraise serve` creates without a seed gets the seed and the
 /// name `run --agents` gives it: fed the same frames, it sends the very
 /// actions that agent sends in a many-agent run with the same base seed.
 #[test]
 fn a_served_agent_acts_as_in_a_many_agent_run() {
-    use appraise::crowd::{Crowd, Options};
     let model = model();
     let registry = Registry::hosting(&model, "the embedded profile", Dialect::Bml, 10.0, 10).seeded(5);
     let app = routes::router(Arc::new(registry), None);
@@ -574,31 +604,11 @@ fn a_served_agent_acts_as_in_a_many_agent_run() {
         .map(|a| a.as_str().unwrap().to_string())
         .collect();
 
-    let options = Options {
-        key: "agent".into(),
-        seed: 5,
-        rate: 10.0,
-        max_gap: appraise::clock::DEFAULT_MAX_GAP,
-        dialect: Dialect::Bml,
-        pretty: false,
-        actions: true,
-        trace: None,
-        why: false,
-        threads: 1,
-    };
-    let mut crowd = Crowd::new(&model, options);
-    let lines: Vec<(u64, String)> = timed
+    let tagged: Vec<String> = timed
         .iter()
-        .enumerate()
-        .map(|(i, l)| (i as u64 + 1, format!("{{\"agent\": \"npc7\", {}", &l[1..])))
+        .map(|l| format!("{{\"agent\": \"npc7\", {}", &l[1..]))
         .collect();
-    let (mut actions, mut trace) = (Vec::new(), Vec::new());
-    assert!(crowd.feed(&lines, &mut actions, &mut trace).unwrap().is_empty());
-    let crowd_actions: Vec<String> = String::from_utf8(actions)
-        .unwrap()
-        .lines()
-        .map(str::to_string)
-        .collect();
+    let crowd_actions = run_agents(&model, 5, &tagged);
     assert!(served.len() > 5, "{served:?}");
     assert!(served[0].contains("characterId=\"npc7\""), "{}", served[0]);
     assert_eq!(served, crowd_actions);
@@ -609,7 +619,6 @@ fn a_served_agent_acts_as_in_a_many_agent_run() {
 /// are the very bytes `run --agents` writes for the same lines.
 #[test]
 fn a_many_agent_stream_is_served_as_run_agents_runs_it() {
-    use appraise::crowd::{Crowd, Options};
     let model = model();
     let registry = Registry::hosting(&model, "the embedded profile", Dialect::Bml, 10.0, 10).seeded(3);
     let app = routes::router(Arc::new(registry), None);
@@ -648,31 +657,7 @@ fn a_many_agent_stream_is_served_as_run_agents_runs_it() {
     let (_, _, agents) = call(&app, Method::GET, "/api/agents", "");
     assert_eq!(json(&agents)["agents"], serde_json::json!(["npc1", "npc2", "npc3"]));
 
-    let options = Options {
-        key: "agent".into(),
-        seed: 3,
-        rate: 10.0,
-        max_gap: appraise::clock::DEFAULT_MAX_GAP,
-        dialect: Dialect::Bml,
-        pretty: false,
-        actions: true,
-        trace: None,
-        why: false,
-        threads: 1,
-    };
-    let mut crowd = Crowd::new(&model, options);
-    let numbered: Vec<(u64, String)> = lines
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (i as u64 + 1, l.clone()))
-        .collect();
-    let (mut actions, mut trace) = (Vec::new(), Vec::new());
-    assert!(crowd.feed(&numbered, &mut actions, &mut trace).unwrap().is_empty());
-    let expected: Vec<String> = String::from_utf8(actions)
-        .unwrap()
-        .lines()
-        .map(str::to_string)
-        .collect();
+    let expected = run_agents(&model, 3, &lines);
     assert!(served.len() > 10, "{}", served.len());
     assert_eq!(served, expected);
 
@@ -687,4 +672,19 @@ fn a_many_agent_stream_is_served_as_run_agents_runs_it() {
         "{body}"
     );
     assert!(err["error"].as_str().unwrap().contains("no `agent`"), "{body}");
+
+    // Past --max-agents, the first line of one more agent stops the stream.
+    let small = routes::router(
+        Arc::new(Registry::hosting(&model, "the embedded profile", Dialect::Bml, 10.0, 2)),
+        None,
+    );
+    let three: Vec<String> = ["x", "y", "z"].iter().map(|a| tagged(a, r#"{"t": 0}"#)).collect();
+    let (status, _, body) = call(&small, Method::POST, "/api/frames", &three.join("\n"));
+    assert_eq!(status, StatusCode::TOO_MANY_REQUESTS, "{body}");
+    let err = json(&body);
+    assert_eq!(
+        (err["line"].as_u64(), err["applied"].as_u64()),
+        (Some(3), Some(2)),
+        "{body}"
+    );
 }

@@ -275,11 +275,11 @@ impl Driver<'_> {
         }
     }
 
-    /// Whether to decode on a second core: one frame one tick, by the
-    /// frames' time, on a machine with a core to spare (and a regular
-    /// file: lines of a FIFO that pauses would wait for a whole batch). A watched profile
-    /// decodes on this thread, since a reload changes the decoder between
-    /// two lines.
+    /// Whether to decode a regular file on a second core (the caller checks
+    /// it is one: a FIFO that pauses would hold lines for a whole batch):
+    /// one frame one tick, by the frames' time, on a machine with a core to
+    /// spare. A watched profile decodes on this thread, since a reload
+    /// changes the decoder between two lines.
     fn decodes_ahead(&self) -> bool {
         self.mode == Mode::PerFrame
             && self.time == TimeSource::Frames

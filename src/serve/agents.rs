@@ -16,7 +16,7 @@ use tokio::sync::watch;
 use super::publish::{Publisher, Subscriptions};
 use crate::board::Board;
 use crate::crowd;
-use crate::input::{request, route};
+use crate::input::{FrameError, request, route};
 use crate::model::Model;
 use crate::output::live;
 use crate::output::xml::Dialect;
@@ -184,61 +184,71 @@ impl Registry {
         let Some(host) = &self.host else {
             return Err(not_hosting());
         };
+        let (mut ticks, mut actions, mut touched) = (0u64, Vec::new(), Vec::new());
+        let fed = self.stream_lines(host, body, &mut ticks, &mut actions, &mut touched);
+        // Every agent fed shows its board, whether or not a line was bad.
+        for hosted in touched {
+            self.settle(hosted);
+        }
+        fed.map(|()| live::fed_stream(ticks, &actions))
+    }
+
+    fn stream_lines(
+        &self,
+        host: &Host,
+        body: &str,
+        ticks: &mut u64,
+        actions: &mut Vec<String>,
+        touched: &mut Vec<Arc<Mutex<Hosted>>>,
+    ) -> Result<(), ApiError> {
         let end_key = host.model.channel_by_name(END_KEY).is_none().then_some(END_KEY);
-        let (mut ticks, mut actions, mut touched) = (0u64, Vec::new(), Vec::<Arc<Mutex<Hosted>>>::new());
         for (i, line) in body.lines().enumerate() {
             let number = i as u64 + 1;
-            let stop = |status: u16, message: String, field: Option<&str>| ApiError {
-                status,
-                body: live::error(&format!("line {number}: {message}"), Some(number), field, Some(ticks)),
-            };
             if line.trim().is_empty() {
                 continue;
             }
-            let to = route::route(line, AGENT_KEY, end_key).map_err(|e| stop(400, e.to_string(), Some(AGENT_KEY)))?;
-            check_id(&to.agent).map_err(|_| stop(400, bad_id(&to.agent), Some(AGENT_KEY)))?;
-            let mut entries = self.entries.write().unwrap_or_else(PoisonError::into_inner);
-            if to.end {
-                entries.remove(to.agent.as_ref());
-                continue;
-            }
-            let hosted = match entries.get(to.agent.as_ref()).and_then(|e| e.hosted.clone()) {
+            let bad = |message: &str, field: Option<&str>| bad_line(number, message, field, *ticks);
+            let to = route::route(line, AGENT_KEY, end_key).map_err(|e| bad(&e.to_string(), Some(AGENT_KEY)))?;
+            check_id(&to.agent).map_err(|_| bad(&bad_id(&to.agent), Some(AGENT_KEY)))?;
+            let id = to.agent.as_ref();
+            let known = (!to.end).then(|| self.hosted(id)).flatten();
+            let hosted = match known {
                 Some(h) => h,
-                None if entries.len() >= host.limit => return Err(stop(429, full_message(host.limit), None)),
-                None => host.add(&mut entries, &to.agent, None),
-            };
-            drop(entries);
-            let mut guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
-            let Hosted { session, publisher } = &mut *guard;
-            match session.feed(line) {
-                Ok(Some(_)) => {
-                    let resync = session.take_resynced();
-                    publisher.observe(session.last_ticked(resync));
-                    ticks += 1;
-                    if let (Some(_), Some(sent)) = (&publisher.board.last_action, publisher.board.actions.back()) {
-                        actions.push(sent.xml.clone());
+                None => {
+                    let mut entries = self.entries.write().unwrap_or_else(PoisonError::into_inner);
+                    if to.end {
+                        entries.remove(id);
+                        continue;
+                    }
+                    match entries.get(id).and_then(|e| e.hosted.clone()) {
+                        // Created meanwhile, by another request.
+                        Some(h) => h,
+                        None if entries.len() >= host.limit => {
+                            return Err(ApiError {
+                                status: 429,
+                                ..bad(&full_message(host.limit), None)
+                            });
+                        }
+                        None => host.add(&mut entries, id, None),
                     }
                 }
-                Ok(None) => {}
-                Err(e) => {
-                    publisher.flush();
-                    return Err(stop(400, e.to_string(), e.field.as_deref()));
-                }
-            }
-            drop(guard);
+            };
+            let fed = hosted
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .feed_line(line, ticks, actions);
             if !touched.iter().any(|t| Arc::ptr_eq(t, &hosted)) {
                 touched.push(hosted);
             }
+            fed.map_err(|e| bad_line(number, &e.to_string(), e.field.as_deref(), *ticks))?;
         }
-        for hosted in touched {
-            let mut guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
-            guard.publisher.flush_if_due(Instant::now());
-            if guard.publisher.due().is_some() {
-                drop(guard);
-                self.waiting.lock().unwrap_or_else(PoisonError::into_inner).push(hosted);
-            }
-        }
-        Ok(live::fed_stream(ticks, &actions))
+        Ok(())
+    }
+
+    /// A hosted agent, if there is one by this id.
+    fn hosted(&self, id: &str) -> Option<Arc<Mutex<Hosted>>> {
+        let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
+        entries.get(id).and_then(|e| e.hosted.clone())
     }
 
     /// Delete an agent; its streams end.
@@ -278,40 +288,28 @@ impl Registry {
             entry.hosted.clone().ok_or_else(not_hosting)?
         };
         let mut guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
-        let Hosted { session, publisher } = &mut *guard;
-        let mut ticks = 0u64;
-        let mut actions = Vec::new();
+        let (mut ticks, mut actions) = (0u64, Vec::new());
         for (i, line) in body.lines().enumerate() {
             let number = i as u64 + 1;
-            match session.feed(line) {
-                Ok(Some(_)) => {
-                    let resync = session.take_resynced();
-                    publisher.observe(session.last_ticked(resync));
-                    ticks += 1;
-                    if publisher.board.last_action.is_some() {
-                        if let Some(sent) = publisher.board.actions.back() {
-                            actions.push(sent.xml.clone());
-                        }
-                    }
-                }
-                Ok(None) => {}
-                Err(e) => {
-                    publisher.flush();
-                    let message = format!("line {number}: {e}");
-                    return Err(ApiError {
-                        status: 400,
-                        body: live::error(&message, Some(number), e.field.as_deref(), Some(ticks)),
-                    });
-                }
+            if let Err(e) = guard.feed_line(line, &mut ticks, &mut actions) {
+                return Err(bad_line(number, &e.to_string(), e.field.as_deref(), ticks));
             }
         }
-        publisher.flush_if_due(Instant::now());
-        let reply = live::fed(&publisher.board, ticks, &actions);
-        if publisher.due().is_some() {
+        let reply = live::fed(&guard.publisher.board, ticks, &actions);
+        drop(guard);
+        self.settle(hosted);
+        Ok(reply)
+    }
+
+    /// After a request fed an agent: its board goes out now if it is due,
+    /// else it waits for [`Registry::flush_due`].
+    fn settle(&self, hosted: Arc<Mutex<Hosted>>) {
+        let mut guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
+        guard.publisher.flush_if_due(Instant::now());
+        if guard.publisher.due().is_some() {
             drop(guard);
             self.waiting.lock().unwrap_or_else(PoisonError::into_inner).push(hosted);
         }
-        Ok(reply)
     }
 
     /// Send out the boards held back by the rate limit, once due (the
@@ -350,6 +348,39 @@ fn check_id(id: &str) -> Result<(), ApiError> {
         return Err(ApiError::new(400, &bad_id(id)));
     }
     Ok(())
+}
+
+/// A bad line of a request: 400, saying which line, which field, and how
+/// many ticks ran before it.
+fn bad_line(number: u64, message: &str, field: Option<&str>, ticks: u64) -> ApiError {
+    ApiError {
+        status: 400,
+        body: live::error(&format!("line {number}: {message}"), Some(number), field, Some(ticks)),
+    }
+}
+
+impl Hosted {
+    /// One line of frames: a tick, its action (if any) added to `actions`;
+    /// a bad line is the error, with the board sent out as it stands.
+    fn feed_line(&mut self, line: &str, ticks: &mut u64, actions: &mut Vec<String>) -> Result<(), FrameError> {
+        let Hosted { session, publisher } = self;
+        match session.feed(line) {
+            Ok(Some(_)) => {
+                let resync = session.take_resynced();
+                publisher.observe(session.last_ticked(resync));
+                *ticks += 1;
+                if let (Some(_), Some(sent)) = (&publisher.board.last_action, publisher.board.actions.back()) {
+                    actions.push(sent.xml.clone());
+                }
+                Ok(())
+            }
+            Ok(None) => Ok(()),
+            Err(e) => {
+                publisher.flush();
+                Err(e)
+            }
+        }
+    }
 }
 
 fn bad_id(id: &str) -> String {
