@@ -138,44 +138,43 @@ impl Program {
     }
 
     /// The truth table of a hold-free condition, numbering its tests as
-    /// atoms; None when it has too many tests (it then runs as a program).
+    /// atoms; None when it has too many tests (it then runs as a program,
+    /// and the atoms stay as they were).
     fn table(&mut self, ops: &[Op]) -> Option<Table> {
+        let before = self.atoms.len();
+        let table = self.tabulate(ops);
+        if table.is_none() {
+            self.atoms.truncate(before);
+        }
+        table
+    }
+
+    fn tabulate(&mut self, ops: &[Op]) -> Option<Table> {
         let mut inputs = [ZERO_BIT; TABLE_ATOMS];
         let mut used = 0;
-        let mut added = Vec::new();
-        for op in ops.iter().filter(|op| is_test(op)) {
-            let bit = match op {
-                Op::Satisfied => SATISFIED_BIT,
-                Op::Abandoned => ABANDONED_BIT,
-                _ => match self.atoms.iter().chain(&added).position(|a| a == op) {
-                    Some(i) => i as u8,
-                    None if self.atoms.len() + added.len() < MAX_ATOMS => {
-                        added.push(*op);
-                        (self.atoms.len() + added.len() - 1) as u8
-                    }
-                    None => return None,
-                },
-            };
-            if inputs.get(..used).is_some_and(|u| u.contains(&bit)) {
-                continue;
+        for &op in ops.iter().filter(|op| is_test(op)) {
+            if bit_of(&self.atoms, op).is_none() && self.atoms.len() < MAX_ATOMS {
+                self.atoms.push(op);
             }
-            *inputs.get_mut(used)? = bit;
-            used += 1;
+            let bit = bit_of(&self.atoms, op)?;
+            if !inputs.get(..used).is_some_and(|u| u.contains(&bit)) {
+                *inputs.get_mut(used)? = bit;
+                used += 1;
+            }
         }
+        let input_of = |op| {
+            let bit = bit_of(&self.atoms, op)?;
+            inputs.get(..used)?.iter().position(|&i| i == bit)
+        };
         let mut bits = 0u64;
         for assignment in 0..1u64 << used {
             let value = postfix(
                 ops,
-                |op| {
-                    let bit = test_bit(&inputs, &self.atoms, &added, op);
-                    let j = bit.and_then(|b| inputs.iter().position(|&i| i == b));
-                    j.is_some_and(|j| (assignment >> j) & 1 == 1)
-                },
+                |op| input_of(op).is_some_and(|j| (assignment >> j) & 1 == 1),
                 |_, _, _| false,
             );
             bits |= u64::from(value) << assignment;
         }
-        self.atoms.extend(added);
         Some(Table {
             bits,
             inputs,
@@ -195,14 +194,14 @@ fn is_test(op: &Op) -> bool {
     !matches!(op, Op::Const(_) | Op::Not | Op::And | Op::Or | Op::Hold(..))
 }
 
-/// The atom-mask bit of a test while a table is built.
-fn test_bit(inputs: &[u8], atoms: &[Op], added: &[Op], op: Op) -> Option<u8> {
-    let bit = match op {
-        Op::Satisfied => SATISFIED_BIT,
-        Op::Abandoned => ABANDONED_BIT,
-        _ => atoms.iter().chain(added).position(|a| *a == op)? as u8,
-    };
-    inputs.contains(&bit).then_some(bit)
+/// The atom-mask bit of a test: the motive's own bits, or the atom's
+/// number (None while it is not an atom).
+fn bit_of(atoms: &[Op], op: Op) -> Option<u8> {
+    match op {
+        Op::Satisfied => Some(SATISFIED_BIT),
+        Op::Abandoned => Some(ABANDONED_BIT),
+        _ => atoms.iter().position(|a| *a == op).map(|i| i as u8),
+    }
 }
 
 /// Run a postfix program over a bit stack: `leaf` gives each test's value

@@ -119,19 +119,16 @@ impl Publisher {
     /// send the board out if the last one is old enough. An action's XML
     /// is written here, in the publisher's dialect.
     pub fn observe(&mut self, done: Ticked<'_>) {
-        let dialect = self.dialect;
-        let character = self.character.take();
-        self.take(done, || {
+        // Only a tick with an action has a document to write.
+        let doc = done.tick.action.as_ref().map(|action| {
             let mut doc = Vec::new();
-            if let Some(action) = &done.tick.action {
-                // Writing into memory cannot fail; an empty document would
-                // only hide the XML, not the action.
-                let agent = character.as_deref();
-                let _ = xml::write_action_for(&mut doc, done.model, done.tick, action, dialect, false, agent);
-            }
+            // Writing into memory cannot fail; an empty document would only
+            // hide the XML, not the action.
+            let agent = self.character.as_deref();
+            let _ = xml::write_action_for(&mut doc, done.model, done.tick, action, self.dialect, false, agent);
             String::from_utf8_lossy(doc.trim_ascii_end()).into_owned()
         });
-        self.character = character;
+        self.take(done, || doc.unwrap_or_default());
     }
 
     /// [`Publisher::observe`] for a tick whose action the caller has written
