@@ -118,6 +118,16 @@ fn fit_brings_every_expectation_back_deterministically() {
     assert_eq!(code, 0, "{err}");
     // The tuned profile meets the expectations when run by `test` (the
     // goldens are the paper profile's, so only expectations are asked).
+    let scenarios = root().join("tests/scenarios");
+    let (code, stdout, err) = appraise(&[
+        "test",
+        "--profile",
+        out.to_str().unwrap(),
+        "--no-golden",
+        scenarios.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}{err}");
+    assert!(stdout.ends_with("29 of 29 expectations met\n"), "{stdout}");
     // Same seed, one thread: the same report and the same files.
     let (again, out1) = run("1", "tuned1");
     assert_eq!(report, again);
