@@ -9,9 +9,9 @@
 //! (see `engine::motives`): the timers must see every frame to know how long
 //! something has held.
 
+use crate::model::atoms::compare;
 use crate::model::cond::{ABANDONED_BIT, SATISFIED_BIT, postfix};
 use crate::model::{ChannelId, Cond, Op, Program, ZoneId};
-use crate::vocab::CmpOp;
 
 /// What a condition can see while it is evaluated. Values are passed in as
 /// plain slices so the engine owns the frame layout.
@@ -91,17 +91,27 @@ pub fn eval(program: &Program, cond: Cond, env: &Env<'_>, own: Own, holds: &mut 
 
 /// This tick's atom mask: bit i is the value of the program's atom i (see
 /// [`Program::atoms`]). Atoms are pure tests of the frame, the zone and the
-/// previous tick's active motives, so one mask serves every motive.
+/// previous tick's active motives, so one mask serves every motive. It is
+/// read through the program's [`AtomPlan`](crate::model::atoms::AtomPlan): each slot once, and a lookup.
 #[inline]
 pub fn atoms(program: &Program, env: &Env<'_>) -> u64 {
-    let nobody = Own {
-        s: f64::NAN,
-        max: f64::NAN,
-        min: f64::NAN,
-    };
-    program.atoms.iter().enumerate().fold(0, |mask, (i, &atom)| {
-        mask | u64::from(leaf_value(atom, env, &nobody)) << i
-    })
+    let plan = &program.plan;
+    let mut mask = plan.zones.get(usize::from(env.zone.0)).copied().unwrap_or(0);
+    for ch in &plan.channels {
+        mask |= match env.slots.get(ch.channel.index()).copied().unwrap_or_default() {
+            Slot::Absent | Slot::Bool(false) => 0,
+            Slot::Bool(true) => ch.present | ch.truthy,
+            Slot::Symbol(i) => ch.present | ch.symbols.get(usize::from(i)).copied().unwrap_or(0),
+            Slot::Number(x) => ch.numbers.iter().fold(ch.present, |mask, &(bit, op, v)| {
+                mask | u64::from(compare(x, op, v)) << bit
+            }),
+            Slot::Id(_) => ch.present,
+        };
+    }
+    for &(bit, m) in &plan.active {
+        mask |= u64::from(m.0 < 64 && (env.prev_active >> m.0) & 1 == 1) << bit;
+    }
+    mask
 }
 
 /// The atom mask with a motive's own bits (`satisfied`, `abandoned`).
@@ -160,22 +170,11 @@ fn leaf_value(op: Op, env: &Env<'_>, own: &Own) -> bool {
     }
 }
 
-/// `x OP v`.
-pub fn compare(x: f64, op: CmpOp, v: f64) -> bool {
-    match op {
-        CmpOp::Lt => x < v,
-        CmpOp::Le => x <= v,
-        CmpOp::Gt => x > v,
-        CmpOp::Ge => x >= v,
-        CmpOp::Eq => x == v,
-        CmpOp::Ne => x != v,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::MotiveId;
+    use crate::vocab::CmpOp;
 
     /// Tabled conditions give what their programs give, on every frame of
     /// a small exhaustive set, with the motive's own S on either side of
@@ -214,6 +213,9 @@ mod tests {
             Slot::Number(0.9),
             Slot::Symbol(0),
             Slot::Symbol(1),
+            Slot::Symbol(2),
+            Slot::Symbol(70),
+            Slot::Id(7),
         ];
         let mut checked = 0;
         for &x in &values {
@@ -250,7 +252,7 @@ mod tests {
                 }
             }
         }
-        assert_eq!(checked, 7 * 7 * 7 * 2 * 4 * programs.len());
+        assert_eq!(checked, values.len().pow(3) * 2 * 4 * programs.len());
     }
 
     /// A condition held as a whole (`not human_present for 3s`) reads its

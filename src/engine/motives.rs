@@ -3,7 +3,7 @@
 
 use super::cond::{self, Env, Own};
 use super::why::{Listener, MotiveWhy};
-use super::{Agent, Event, MotiveReport, Slot, Tick};
+use super::{Agent, Event, MotiveReport, MotiveState, Slot, Tick};
 use crate::model::Cond;
 use crate::model::{Change, Model, Motive, MotiveId};
 
@@ -28,84 +28,75 @@ pub fn step<L: Listener>(
     let mut active_mask = 0u64;
     let mut winner = None;
     for (i, (m, st)) in model.motives.iter().zip(agent.motives.iter_mut()).enumerate() {
-        let own = Own {
-            s: if st.engaged { st.s } else { f64::NAN },
-            max: m.max,
-            min: m.min,
-        };
-        let holds = &mut agent.holds;
-        let mask = cond::with_own(atoms, own);
-        let mut eval = |c: &Cond| cond::eval_masked(&model.program, c, mask, &env, own, holds);
-        // Conditions with hold timers run every tick, so that the timers see
-        // every frame; the others run only when their value is needed.
-        // (`m.holds` is empty for most motives: then nothing runs early.)
-        // A listener needs every value: those without timers are pure, so
-        // evaluating them early gives what the lazy evaluation would.
-        let (pre_trig, pre_sat, pre_dis, pre_rel) = if m.holds.is_empty() && !L::ON {
-            (None, None, None, None)
-        } else {
-            let mut early = |c: &Cond| (c.has_holds || L::ON).then(|| eval(c));
-            (
-                early(&m.triggering),
-                early(&m.satisfying),
-                m.dissatisfying.as_ref().and_then(&mut early),
-                m.release.as_ref().and_then(&mut early),
-            )
-        };
-        if L::ON {
-            why.motive(
-                i,
-                MotiveWhy {
-                    s_before: None,
-                    triggering: pre_trig.unwrap_or(false),
-                    satisfying: pre_sat.unwrap_or(false),
-                    dissatisfying: pre_dis,
-                    release: pre_rel,
-                },
-            );
-        }
-        let mut value = |c: &Cond, pre: Option<bool>| pre.unwrap_or_else(|| eval(c));
         if let Some(Slot::Id(h)) = m.once_per.and_then(|c| slots.get(c.index())) {
             if st.partner != Some(*h) {
                 st.partner = Some(*h);
                 st.done = false;
             }
         }
+        let own = Own {
+            s: if st.engaged { st.s } else { f64::NAN },
+            max: m.max,
+            min: m.min,
+        };
         let inhibited = active_mask != 0;
-        let was_engaged = st.engaged;
-        let mut event = Event::None;
-        if !was_engaged {
-            if value(&m.triggering, pre_trig) {
-                if st.done {
-                    event = Event::Blocked;
-                } else {
-                    st.engaged = true;
-                    st.s = m.initial;
-                    event = Event::Engaged;
+        let event = match &m.tabled {
+            // The fast path: every condition is a lookup in the atom mask,
+            // evaluated only when its value is needed.
+            Some(tables) if !L::ON => {
+                let mask = if tables.own { cond::with_own(atoms, own) } else { atoms };
+                decide(m, st, inhibited, out.dt, |which| {
+                    match which {
+                        Which::Triggering => tables.triggering,
+                        Which::Satisfying => tables.satisfying,
+                        Which::Dissatisfying => tables.dissatisfying,
+                        Which::Release => tables.release,
+                    }
+                    .eval(mask)
+                })
+            }
+            _ => {
+                let holds = &mut agent.holds;
+                let mask = cond::with_own(atoms, own);
+                let mut eval = |c: &Cond| cond::eval_masked(&model.program, c, mask, &env, own, holds);
+                // Conditions with hold timers run every tick, so that the
+                // timers see every frame; the others run only when their
+                // value is needed. A listener needs every value: those
+                // without timers are pure, so evaluating them early gives
+                // what the lazy evaluation would.
+                let mut early = |c: &Cond| (c.has_holds || L::ON).then(|| eval(c));
+                let pre = [
+                    early(&m.triggering),
+                    early(&m.satisfying),
+                    m.dissatisfying.as_ref().and_then(&mut early),
+                    m.release.as_ref().and_then(&mut early),
+                ];
+                if L::ON {
+                    let [triggering, satisfying, dissatisfying, release] = pre;
+                    why.motive(
+                        i,
+                        MotiveWhy {
+                            s_before: None,
+                            triggering: triggering.unwrap_or(false),
+                            satisfying: satisfying.unwrap_or(false),
+                            dissatisfying,
+                            release,
+                        },
+                    );
                 }
+                let mut value =
+                    |c: &Cond, which: Which| pre.get(which as usize).copied().flatten().unwrap_or_else(|| eval(c));
+                decide(m, st, inhibited, out.dt, |which| match which {
+                    Which::Triggering => value(&m.triggering, which),
+                    Which::Satisfying => value(&m.satisfying, which),
+                    Which::Dissatisfying => m.dissatisfying.as_ref().is_none_or(|d| value(d, which)),
+                    Which::Release => match &m.release {
+                        Some(r) => value(r, which),
+                        None => !value(&m.triggering, Which::Triggering),
+                    },
+                })
             }
-        } else if match &m.release {
-            Some(r) => value(r, pre_rel),
-            None => !value(&m.triggering, pre_trig),
-        } {
-            st.engaged = false;
-            event = Event::Released;
-        } else if inhibited {
-            event = Event::Inhibited;
-        } else {
-            let satisfying = value(&m.satisfying, pre_sat);
-            let dissatisfying = match &m.dissatisfying {
-                Some(d) if !satisfying => Some(value(d, pre_dis)),
-                Some(_) => Some(false),
-                None => None,
-            };
-            event = update(m, &mut st.s, satisfying, dissatisfying, out.dt);
-            if m.once_per.is_some() && st.s >= m.max {
-                st.engaged = false;
-                st.done = true;
-                event = Event::Completed;
-            }
-        }
+        };
         let active = st.engaged && m.min < st.s && st.s < m.max;
         if active {
             active_mask |= 1u64.checked_shl(i as u32).unwrap_or(0);
@@ -125,11 +116,53 @@ pub fn step<L: Listener>(
     winner
 }
 
+/// A motive's conditions, with the defaults made explicit: no
+/// `dissatisfying` always holds, no `release` is `not triggering`.
+#[derive(Debug, Clone, Copy)]
+enum Which {
+    Triggering = 0,
+    Satisfying = 1,
+    Dissatisfying = 2,
+    Release = 3,
+}
+
+/// One motive's step: engage, release, keep while inhibited, or update S;
+/// `holds` tells a condition's value, asked only when it is needed.
+fn decide(m: &Motive, st: &mut MotiveState, inhibited: bool, dt: f64, mut holds: impl FnMut(Which) -> bool) -> Event {
+    if !st.engaged {
+        if !holds(Which::Triggering) {
+            Event::None
+        } else if st.done {
+            Event::Blocked
+        } else {
+            st.engaged = true;
+            st.s = m.initial;
+            Event::Engaged
+        }
+    } else if holds(Which::Release) {
+        st.engaged = false;
+        Event::Released
+    } else if inhibited {
+        Event::Inhibited
+    } else {
+        let satisfying = holds(Which::Satisfying);
+        let dissatisfying = !satisfying && holds(Which::Dissatisfying);
+        let event = update(m, &mut st.s, satisfying, dissatisfying, dt);
+        if m.once_per.is_some() && st.s >= m.max {
+            st.engaged = false;
+            st.done = true;
+            Event::Completed
+        } else {
+            event
+        }
+    }
+}
+
 /// Apply the satisfying or dissatisfying change to S and clamp it.
-fn update(m: &Motive, s: &mut f64, satisfying: bool, dissatisfying: Option<bool>, dt: f64) -> Event {
+fn update(m: &Motive, s: &mut f64, satisfying: bool, dissatisfying: bool, dt: f64) -> Event {
     let (change, event) = if satisfying {
         (m.on_satisfy, Event::Satisfying)
-    } else if dissatisfying.unwrap_or(true) {
+    } else if dissatisfying {
         (m.on_dissatisfy, Event::Dissatisfying)
     } else {
         return Event::Steady;

@@ -8,6 +8,7 @@
 //! `looking == forward`, ...) are then evaluated once per tick and shared by
 //! every motive, and such a condition costs a few shifts and one lookup.
 
+use super::atoms::AtomPlan;
 use super::{ChannelId, HoldId, MotiveId, ZoneId};
 use crate::vocab::CmpOp;
 
@@ -90,6 +91,28 @@ pub struct Table {
 }
 
 impl Table {
+    /// The table that always holds (no inputs).
+    pub const ALWAYS: Table = Table {
+        bits: 1,
+        inputs: [ZERO_BIT; TABLE_ATOMS],
+        arity: 0,
+    };
+
+    /// The table of the negation: the same inputs, every value flipped
+    /// (the bits past `2^arity` are never read).
+    pub fn complement(self) -> Table {
+        Table {
+            bits: !self.bits,
+            ..self
+        }
+    }
+
+    /// Whether it reads the motive's own `satisfied` or `abandoned` bit.
+    pub fn reads_own(&self) -> bool {
+        let used = self.inputs.get(..usize::from(self.arity)).unwrap_or(&self.inputs);
+        used.iter().any(|&b| b == SATISFIED_BIT || b == ABANDONED_BIT)
+    }
+
     /// The condition's value, given the atom mask of this tick (with the
     /// motive's own bits).
     #[inline(always)]
@@ -112,12 +135,15 @@ pub struct Program {
     /// The distinct tests of tabled conditions (no `satisfied`, `abandoned`
     /// or `Const`): atom `i` is bit `i` of the atom mask.
     pub atoms: Vec<Op>,
+    /// The same atoms as lookups, kept up to date by [`Program::push`].
+    pub plan: AtomPlan,
 }
 
 impl Program {
     /// Append a condition's ops and return its handle.
     pub fn push(&mut self, ops: &[Op]) -> Cond {
         let start = self.ops.len() as u32;
+        let atoms_before = self.atoms.len();
         self.ops.extend_from_slice(ops);
         let holds = ops.iter().filter(|op| matches!(op, Op::Hold(..))).count();
         let (table, held_by) = match ops.split_last() {
@@ -128,6 +154,9 @@ impl Program {
             },
             _ => (None, None),
         };
+        for (i, &atom) in self.atoms.iter().enumerate().skip(atoms_before) {
+            self.plan.add(i, atom);
+        }
         Cond {
             start,
             len: ops.len() as u32,

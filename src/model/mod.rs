@@ -6,6 +6,7 @@
 //! hierarchy order so that a motive's index is its priority (0 = highest).
 //! Names are kept only for output.
 
+pub mod atoms;
 pub mod cond;
 pub mod space;
 
@@ -192,6 +193,56 @@ pub struct Motive {
     pub group: Option<usize>,
     /// The hold timers its conditions use (contiguous ids).
     pub holds: std::ops::Range<u16>,
+    /// Its four conditions as truth tables, when each has one and none
+    /// has a hold timer ([`Motive::tabulate`]): the tick's fast path.
+    pub tabled: Option<Tabled>,
+}
+
+/// A motive's conditions as truth tables over the atom mask, defaults made
+/// explicit: no `dissatisfying` is a table that always holds, no `release`
+/// the complement of `triggering`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tabled {
+    /// When an idle motive engages.
+    pub triggering: cond::Table,
+    /// When S rises.
+    pub satisfying: cond::Table,
+    /// When S falls (unless it rises).
+    pub dissatisfying: cond::Table,
+    /// When an engaged motive disengages.
+    pub release: cond::Table,
+    /// Whether a table reads the motive's own `satisfied` or `abandoned`.
+    pub own: bool,
+}
+
+impl Motive {
+    /// Its conditions as tables, when all of them are tabled without a
+    /// hold timer.
+    pub fn tabulate(&self) -> Option<Tabled> {
+        let plain = |c: &Cond| c.table.filter(|_| !c.has_holds);
+        let triggering = plain(&self.triggering)?;
+        let table = |c: &Option<Cond>, default| match c {
+            Some(c) => plain(c),
+            None => Some(default),
+        };
+        let tabled = Tabled {
+            triggering,
+            satisfying: plain(&self.satisfying)?,
+            dissatisfying: table(&self.dissatisfying, cond::Table::ALWAYS)?,
+            release: table(&self.release, triggering.complement())?,
+            own: false,
+        };
+        let tables = [
+            tabled.triggering,
+            tabled.satisfying,
+            tabled.dissatisfying,
+            tabled.release,
+        ];
+        Some(Tabled {
+            own: tables.iter().any(cond::Table::reads_own),
+            ..tabled
+        })
+    }
 }
 
 /// A named run of motives in the hierarchy.

@@ -31,6 +31,7 @@ pub fn resolve(cx: &mut Cx<'_>, tables: &Tables, order: &Order<'_>) -> Option<(V
             Some(mut m) => {
                 m.group = group;
                 m.holds = first_hold..compiler.holds as u16;
+                m.tabled = m.tabulate();
                 out.push(m);
             }
             None => ok = false,
@@ -199,6 +200,7 @@ fn motive(
         once_per: once_per?,
         group: None,
         holds: 0..0,
+        tabled: None,
     })
 }
 
