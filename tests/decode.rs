@@ -89,15 +89,23 @@ fn value(rng: &mut Rng, symbols: &[&str]) -> String {
 }
 
 fn line(rng: &mut Rng, keys: &[&str], symbols: &[&str]) -> String {
-    let ws = |rng: &mut Rng| rng.pick(&["", "", " ", "  ", "\t"]).to_string();
     let n = rng.below(7);
-    let mut members = Vec::new();
-    for _ in 0..n {
-        let key = match rng.below(20) {
+    let chosen: Vec<&str> = (0..n)
+        .map(|_| match rng.below(20) {
             0 => "bogus",
             1 => r"hu\u006dan_present",
             _ => rng.pick(keys),
-        };
+        })
+        .collect();
+    line_of(rng, &chosen, symbols)
+}
+
+/// A line with these keys in this order (a recording's shape), and
+/// values at random.
+fn line_of(rng: &mut Rng, keys: &[&str], symbols: &[&str]) -> String {
+    let ws = |rng: &mut Rng| rng.pick(&["", "", " ", "  ", "\t"]).to_string();
+    let mut members = Vec::new();
+    for &key in keys {
         members.push(format!(
             "{}\"{key}\"{}:{}{}",
             ws(rng),
@@ -129,8 +137,43 @@ fn the_plain_path_decodes_as_serde_does() {
     let mut rng = Rng(7);
     let (mut plain, mut general) = (Frame::new(&model), Frame::new(&model));
     let mut accepted = 0;
+    // Half the lines keep the keys of a recording-like shape, in order, so
+    // that the scanner's expected keys are met, and missed by a key one
+    // byte longer or shorter, escaped, or another.
+    let shapes: [&[&str]; 3] = [
+        &[
+            "t",
+            "human_present",
+            "partner",
+            "face",
+            "distance",
+            "skeleton",
+            "looking",
+        ],
+        &["t", "human_present", "distance", "hand_gesture", "agent"],
+        &["t", "human_presentx", "human_presen", r"hu\u006dan_present", "t"],
+    ];
     for i in 0..50_000 {
-        let text = line(&mut rng, &keys, &symbols);
+        let text = match rng.below(4) {
+            0 | 1 => {
+                let shape = shapes[rng.below(2)];
+                line_of(&mut rng, shape, &symbols)
+            }
+            2 if rng.below(3) == 0 => line_of(&mut rng, shapes[2], &symbols),
+            _ => line(&mut rng, &keys, &symbols),
+        };
+        // Now and then a byte goes missing (a quote, a colon, a digit):
+        // the line must then decode exactly as serde decodes it, if at all.
+        let text = if rng.below(6) == 0 && !text.is_empty() {
+            let at = rng.below(text.len());
+            let mut bytes = text.into_bytes();
+            if bytes[at].is_ascii() {
+                bytes.remove(at);
+            }
+            String::from_utf8(bytes).unwrap_or_default()
+        } else {
+            text
+        };
         let a = decoder.decode(&text, &mut plain);
         let set_a: Vec<bool> = (0..model.channels.len())
             .map(|c| decoder.set_in_last(appraise::model::ChannelId(c as u16)))
@@ -150,7 +193,7 @@ fn the_plain_path_decodes_as_serde_does() {
             assert_eq!(set_a, set_b, "line {i}: {text}");
         }
     }
-    assert!(accepted > 5_000, "enough lines were frames: {accepted}");
+    assert!(accepted > 3_000, "enough lines were frames: {accepted}");
 }
 
 /// The shipped recordings decode alike both ways, line by line.
@@ -192,8 +235,43 @@ fn the_plain_path_routes_as_serde_does() {
     let symbols = ["npc1", "npc-2", "", "forward", "away"];
     let mut rng = Rng(11);
     let mut routed = 0;
+    // Half the lines keep the keys of a recording-like shape, in order, so
+    // that the scanner's expected keys are met, and missed by a key one
+    // byte longer or shorter, escaped, or another.
+    let shapes: [&[&str]; 3] = [
+        &[
+            "t",
+            "human_present",
+            "partner",
+            "face",
+            "distance",
+            "skeleton",
+            "looking",
+        ],
+        &["t", "human_present", "distance", "hand_gesture", "agent"],
+        &["t", "human_presentx", "human_presen", r"hu\u006dan_present", "t"],
+    ];
     for i in 0..50_000 {
-        let text = line(&mut rng, &keys, &symbols);
+        let text = match rng.below(4) {
+            0 | 1 => {
+                let shape = shapes[rng.below(2)];
+                line_of(&mut rng, shape, &symbols)
+            }
+            2 if rng.below(3) == 0 => line_of(&mut rng, shapes[2], &symbols),
+            _ => line(&mut rng, &keys, &symbols),
+        };
+        // Now and then a byte goes missing (a quote, a colon, a digit):
+        // the line must then decode exactly as serde decodes it, if at all.
+        let text = if rng.below(6) == 0 && !text.is_empty() {
+            let at = rng.below(text.len());
+            let mut bytes = text.into_bytes();
+            if bytes[at].is_ascii() {
+                bytes.remove(at);
+            }
+            String::from_utf8(bytes).unwrap_or_default()
+        } else {
+            text
+        };
         for end_key in [Some("end"), None] {
             let a = route(&text, "agent", end_key);
             let b = route_general(&text, "agent", end_key);

@@ -5,7 +5,8 @@
 //! symbols against their channel's values, ids are hashed; nothing is
 //! allocated per frame unless a key or string contains escapes. Any problem
 //! names the field and leaves the caller's state untouched (the frame is
-//! scratch space).
+//! scratch space). A plain frame, nearly every recorded one, is first
+//! scanned without serde (`input::plain`), to the same result.
 
 use std::cell::RefCell;
 use std::fmt;
@@ -13,7 +14,7 @@ use std::sync::Arc;
 
 use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
 
-use super::scan::{self, Value};
+use super::plain::Keys;
 use crate::diag::suggest;
 use crate::engine::{Frame, Slot};
 use crate::model::{ChannelId, ChannelKind, Model};
@@ -58,23 +59,27 @@ impl fmt::Display for FrameError {
 
 /// Decodes frames for one model.
 pub struct Decoder {
-    model: Arc<Model>,
+    pub(super) model: Arc<Model>,
     /// What each key is: `t`, a channel, or a key passed over (the agent
     /// key and `end` of a stream of many agents, read by [`super::route`]).
-    keys: Keys,
+    pub(super) keys: Keys,
     /// Per channel: the generation of the frame that last set it (duplicate
     /// keys), and the field being decoded (for error messages).
-    scratch: RefCell<Scratch>,
+    pub(super) scratch: RefCell<Scratch>,
 }
 
-struct Scratch {
-    seen: Vec<u64>,
-    generation: u64,
-    field: Option<Field>,
+pub(super) struct Scratch {
+    pub(super) seen: Vec<u64>,
+    pub(super) generation: u64,
+    pub(super) field: Option<Field>,
+    /// The key entries of the last plain frame, member by member
+    /// ([`NO_ENTRY`] for a key not in the table): the keys the scanner
+    /// expects in the next.
+    pub(super) order: Vec<u16>,
 }
 
 #[derive(Clone, Copy)]
-enum Field {
+pub(super) enum Field {
     Time,
     Channel(ChannelId),
     Skipped,
@@ -92,6 +97,7 @@ impl Decoder {
             seen: vec![0; model.channels.len()],
             generation: 0,
             field: None,
+            order: Vec::new(),
         };
         Decoder {
             model,
@@ -130,54 +136,6 @@ impl Decoder {
             .deserialize(&mut de)
             .and_then(|t| de.end().map(|()| t));
         result.map_err(|e| self.error(&e))
-    }
-
-    /// A plain frame ([`scan`]) decoded as serde would; `None` leaves the
-    /// line to serde, which decides anything unusual, errors included.
-    fn decode_plain(&self, line: &str, frame: &mut Frame) -> Option<Option<f64>> {
-        frame.clear();
-        let mut s = self.scratch.borrow_mut();
-        s.generation += 1;
-        s.field = None;
-        let generation = s.generation;
-        let mut t = None;
-        let plain = scan::members(line, |key, value| match self.keys.get(key) {
-            Some(Field::Time) => match value {
-                Value::Number(x) if t.is_none() && x.is_finite() => {
-                    t = Some(x);
-                    true
-                }
-                _ => false,
-            },
-            Some(Field::Skipped) => true,
-            Some(Field::Channel(c)) => {
-                let (Some(seen), Some(ch)) = (s.seen.get_mut(c.index()), self.model.channel(c)) else {
-                    return false;
-                };
-                if *seen == generation {
-                    return false;
-                }
-                *seen = generation;
-                let slot = match (value, &ch.kind) {
-                    (Value::Null, _) => Slot::Absent,
-                    (Value::Bool(b), ChannelKind::Bool) => Slot::Bool(b),
-                    (Value::Number(x), ChannelKind::Number { min, max, .. })
-                        if x.is_finite() && *min <= x && x <= *max =>
-                    {
-                        Slot::Number(x)
-                    }
-                    (Value::Str(v), ChannelKind::Symbol(values)) => match values.iter().position(|w| w == v) {
-                        Some(i) => Slot::Symbol(i as u8),
-                        None => return false,
-                    },
-                    (Value::Str(v), ChannelKind::Id) => Slot::id(v),
-                    _ => return false,
-                };
-                frame.slots.get_mut(c.index()).map(|to| *to = slot).is_some()
-            }
-            None => false,
-        });
-        plain.then_some(t)
     }
 
     /// Whether the last decoded line gave channel `c` (a value or `null`):
@@ -419,36 +377,5 @@ impl<'de> Visitor<'de> for ValueSeed<'_> {
 
     fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<Slot, A::Error> {
         Err(self.wrong("an object"))
-    }
-}
-
-/// The keys of a frame by length: a few names share a length, so a key is
-/// found with one length test and a comparison or two, cheaper than hashing
-/// it (keys are looked up once per field of every frame).
-#[derive(Default)]
-struct Keys {
-    by_len: Vec<Vec<(Box<[u8]>, Field)>>,
-}
-
-impl Keys {
-    /// Add a key unless it is already there (the first meaning wins).
-    fn insert(&mut self, key: &str, field: Field) {
-        if self.get(key).is_some() {
-            return;
-        }
-        if self.by_len.len() <= key.len() {
-            self.by_len.resize_with(key.len() + 1, Vec::new);
-        }
-        if let Some(same_length) = self.by_len.get_mut(key.len()) {
-            same_length.push((key.as_bytes().into(), field));
-        }
-    }
-
-    fn get(&self, key: &str) -> Option<Field> {
-        let same_length = self.by_len.get(key.len())?;
-        same_length
-            .iter()
-            .find(|(k, _)| **k == *key.as_bytes())
-            .map(|(_, f)| *f)
     }
 }

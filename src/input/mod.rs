@@ -2,6 +2,7 @@
 
 pub mod frames;
 pub mod lines;
+mod plain;
 pub mod request;
 pub mod route;
 mod scan;

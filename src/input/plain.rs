@@ -1,0 +1,183 @@
+//! The decoder's plain-frame path: a flat object scanned without serde
+//! ([`scan`]) straight into the frame, as serde would decode it, or left to
+//! serde (which then decides, errors included).
+//!
+//! The keys of a frame are looked up by length ([`Keys`]), and the keys of
+//! the last plain frame are remembered in order: the lines of a recording
+//! repeat them, so the scanner checks each against the one expected there
+//! instead of scanning and looking it up.
+
+use super::frames::{Decoder, Field, Scratch};
+use super::scan::{self, Value};
+use crate::engine::{Frame, Slot};
+use crate::model::ChannelKind;
+
+/// An unknown key in `Scratch::order`.
+const NO_ENTRY: u16 = u16::MAX;
+
+/// Most members `Scratch::order` remembers.
+const MAX_ORDER: usize = 256;
+
+/// A plain frame being scanned into a frame.
+struct PlainFrame<'d, 's, 'f> {
+    decoder: &'d Decoder,
+    scratch: &'s mut Scratch,
+    frame: &'f mut Frame,
+    t: Option<f64>,
+}
+
+impl<'a> scan::Members<'a> for PlainFrame<'_, '_, '_> {
+    fn expected(&self, k: usize) -> Option<&[u8]> {
+        self.decoder.keys.expectable(*self.scratch.order.get(k)?)
+    }
+
+    fn member(&mut self, k: usize, key: scan::Key<'a>, value: Value<'a>) -> bool {
+        let keys = &self.decoder.keys;
+        let entry = match key {
+            scan::Key::Expected => self.scratch.order.get(k).copied(),
+            scan::Key::Text(text) => {
+                let entry = keys.find(text);
+                let order = &mut self.scratch.order;
+                // Recordings have a few dozen keys; a line of thousands
+                // (one key passed over again and again) is not learnt.
+                if order.len() <= k && k < MAX_ORDER {
+                    order.resize(k + 1, NO_ENTRY);
+                }
+                if let Some(at) = order.get_mut(k) {
+                    *at = entry.unwrap_or(NO_ENTRY);
+                }
+                entry
+            }
+        };
+        let Some(field) = entry.and_then(|e| keys.field(e)) else {
+            return false;
+        };
+        self.decoder
+            .plain_member(field, value, self.scratch, self.frame, &mut self.t)
+    }
+}
+
+impl Decoder {
+    /// A plain frame ([`scan`]) decoded as serde would; `None` leaves the
+    /// line to serde, which decides anything unusual, errors included.
+    pub(super) fn decode_plain(&self, line: &str, frame: &mut Frame) -> Option<Option<f64>> {
+        frame.clear();
+        let mut s = self.scratch.borrow_mut();
+        s.generation += 1;
+        s.field = None;
+        let mut plain = PlainFrame {
+            decoder: self,
+            scratch: &mut s,
+            frame,
+            t: None,
+        };
+        let ok = scan::visit(line, &mut plain);
+        let t = plain.t;
+        ok.then_some(t)
+    }
+
+    /// One member of a plain frame into the frame, as serde would take it;
+    /// `false` leaves the line to serde.
+    fn plain_member(
+        &self,
+        field: Field,
+        value: Value<'_>,
+        s: &mut Scratch,
+        frame: &mut Frame,
+        t: &mut Option<f64>,
+    ) -> bool {
+        match field {
+            Field::Time => match value {
+                Value::Number(x) if t.is_none() && x.is_finite() => {
+                    *t = Some(x);
+                    true
+                }
+                _ => false,
+            },
+            Field::Skipped => true,
+            Field::Channel(c) => {
+                let generation = s.generation;
+                let (Some(seen), Some(ch)) = (s.seen.get_mut(c.index()), self.model.channel(c)) else {
+                    return false;
+                };
+                if *seen == generation {
+                    return false;
+                }
+                *seen = generation;
+                let slot = match (value, &ch.kind) {
+                    (Value::Null, _) => Slot::Absent,
+                    (Value::Bool(b), ChannelKind::Bool) => Slot::Bool(b),
+                    (Value::Number(x), ChannelKind::Number { min, max, .. })
+                        if x.is_finite() && *min <= x && x <= *max =>
+                    {
+                        Slot::Number(x)
+                    }
+                    (Value::Str(v), ChannelKind::Symbol(values)) => {
+                        match values.iter().position(|w| scan::same(w.as_bytes(), v.as_bytes())) {
+                            Some(i) => Slot::Symbol(i as u8),
+                            None => return false,
+                        }
+                    }
+                    (Value::Str(v), ChannelKind::Id) => Slot::id(v),
+                    _ => return false,
+                };
+                frame.slots.get_mut(c.index()).map(|to| *to = slot).is_some()
+            }
+        }
+    }
+}
+
+/// The keys of a frame by length: a few names share a length, so a key is
+/// found with one length test and a comparison or two, cheaper than hashing
+/// it (keys are looked up once per field of every frame).
+#[derive(Default)]
+pub(super) struct Keys {
+    /// Every key: its bytes, its meaning, and whether it may be expected
+    /// by the scanner (no quote, backslash or control character).
+    entries: Vec<(Box<[u8]>, Field, bool)>,
+    /// Entries by key length.
+    by_len: Vec<Vec<u16>>,
+}
+
+impl Keys {
+    /// Add a key unless it is already there (the first meaning wins).
+    pub(super) fn insert(&mut self, key: &str, field: Field) {
+        if self.find(key).is_some() {
+            return;
+        }
+        if self.by_len.len() <= key.len() {
+            self.by_len.resize_with(key.len() + 1, Vec::new);
+        }
+        if let Some(same_length) = self.by_len.get_mut(key.len()) {
+            same_length.push(self.entries.len() as u16);
+            let plain = !key.bytes().any(|b| b == b'"' || b == b'\\' || b < 0x20);
+            self.entries.push((key.as_bytes().into(), field, plain));
+        }
+    }
+
+    /// The entry of a key.
+    fn find(&self, key: &str) -> Option<u16> {
+        let same_length = self.by_len.get(key.len())?;
+        same_length.iter().copied().find(|&i| {
+            self.entries
+                .get(usize::from(i))
+                .is_some_and(|(k, _, _)| scan::same(k, key.as_bytes()))
+        })
+    }
+
+    fn field(&self, entry: u16) -> Option<Field> {
+        self.entries.get(usize::from(entry)).map(|(_, f, _)| *f)
+    }
+
+    pub(super) fn get(&self, key: &str) -> Option<Field> {
+        self.field(self.find(key)?)
+    }
+
+    /// The bytes of an entry the scanner may expect.
+    fn expectable(&self, entry: u16) -> Option<&[u8]> {
+        match self.entries.get(usize::from(entry))? {
+            (k, _, true) => Some(k),
+            _ => None,
+        }
+    }
+}
