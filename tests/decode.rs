@@ -121,22 +121,9 @@ fn line_of(rng: &mut Rng, keys: &[&str], symbols: &[&str]) -> String {
     text
 }
 
-#[test]
-fn the_plain_path_decodes_as_serde_does() {
-    let loaded = profile::load(ProfileSource::embedded());
-    let model = Arc::new(loaded.model.unwrap());
-    let decoder = Decoder::new(Arc::clone(&model)).skipping(&["agent".to_string()]);
-    let mut keys: Vec<&str> = model.channels.iter().map(|c| c.name.as_str()).collect();
-    keys.extend(["t", "t", "agent"]);
-    let mut symbols: Vec<&str> = vec!["someone", "nobody"];
-    for c in &model.channels {
-        if let appraise::model::ChannelKind::Symbol(values) = &c.kind {
-            symbols.extend(values.iter().map(String::as_str));
-        }
-    }
-    let mut rng = Rng(7);
-    let (mut plain, mut general) = (Frame::new(&model), Frame::new(&model));
-    let mut accepted = 0;
+/// The next generated line: half of them keep the keys of a recording-like
+/// shape, now and then one byte goes missing.
+fn generated(rng: &mut Rng, keys: &[&str], symbols: &[&str]) -> String {
     // Half the lines keep the keys of a recording-like shape, in order, so
     // that the scanner's expected keys are met, and missed by a key one
     // byte longer or shorter, escaped, or another.
@@ -153,27 +140,46 @@ fn the_plain_path_decodes_as_serde_does() {
         &["t", "human_present", "distance", "hand_gesture", "agent"],
         &["t", "human_presentx", "human_presen", r"hu\u006dan_present", "t"],
     ];
+    let text = match rng.below(4) {
+        0 | 1 => {
+            let shape = shapes[rng.below(2)];
+            line_of(rng, shape, symbols)
+        }
+        2 if rng.below(3) == 0 => line_of(rng, shapes[2], symbols),
+        _ => line(rng, keys, symbols),
+    };
+    // Now and then a byte goes missing (a quote, a colon, a digit):
+    // the line must then decode exactly as serde decodes it, if at all.
+    if rng.below(6) == 0 && !text.is_empty() {
+        let at = rng.below(text.len());
+        let mut bytes = text.into_bytes();
+        if bytes[at].is_ascii() {
+            bytes.remove(at);
+        }
+        String::from_utf8(bytes).unwrap_or_default()
+    } else {
+        text
+    }
+}
+
+#[test]
+fn the_plain_path_decodes_as_serde_does() {
+    let loaded = profile::load(ProfileSource::embedded());
+    let model = Arc::new(loaded.model.unwrap());
+    let decoder = Decoder::new(Arc::clone(&model)).skipping(&["agent".to_string()]);
+    let mut keys: Vec<&str> = model.channels.iter().map(|c| c.name.as_str()).collect();
+    keys.extend(["t", "t", "agent"]);
+    let mut symbols: Vec<&str> = vec!["someone", "nobody"];
+    for c in &model.channels {
+        if let appraise::model::ChannelKind::Symbol(values) = &c.kind {
+            symbols.extend(values.iter().map(String::as_str));
+        }
+    }
+    let mut rng = Rng(7);
+    let (mut plain, mut general) = (Frame::new(&model), Frame::new(&model));
+    let mut accepted = 0;
     for i in 0..50_000 {
-        let text = match rng.below(4) {
-            0 | 1 => {
-                let shape = shapes[rng.below(2)];
-                line_of(&mut rng, shape, &symbols)
-            }
-            2 if rng.below(3) == 0 => line_of(&mut rng, shapes[2], &symbols),
-            _ => line(&mut rng, &keys, &symbols),
-        };
-        // Now and then a byte goes missing (a quote, a colon, a digit):
-        // the line must then decode exactly as serde decodes it, if at all.
-        let text = if rng.below(6) == 0 && !text.is_empty() {
-            let at = rng.below(text.len());
-            let mut bytes = text.into_bytes();
-            if bytes[at].is_ascii() {
-                bytes.remove(at);
-            }
-            String::from_utf8(bytes).unwrap_or_default()
-        } else {
-            text
-        };
+        let text = generated(&mut rng, &keys, &symbols);
         let a = decoder.decode(&text, &mut plain);
         let set_a: Vec<bool> = (0..model.channels.len())
             .map(|c| decoder.set_in_last(appraise::model::ChannelId(c as u16)))
@@ -235,43 +241,8 @@ fn the_plain_path_routes_as_serde_does() {
     let symbols = ["npc1", "npc-2", "", "forward", "away"];
     let mut rng = Rng(11);
     let mut routed = 0;
-    // Half the lines keep the keys of a recording-like shape, in order, so
-    // that the scanner's expected keys are met, and missed by a key one
-    // byte longer or shorter, escaped, or another.
-    let shapes: [&[&str]; 3] = [
-        &[
-            "t",
-            "human_present",
-            "partner",
-            "face",
-            "distance",
-            "skeleton",
-            "looking",
-        ],
-        &["t", "human_present", "distance", "hand_gesture", "agent"],
-        &["t", "human_presentx", "human_presen", r"hu\u006dan_present", "t"],
-    ];
     for i in 0..50_000 {
-        let text = match rng.below(4) {
-            0 | 1 => {
-                let shape = shapes[rng.below(2)];
-                line_of(&mut rng, shape, &symbols)
-            }
-            2 if rng.below(3) == 0 => line_of(&mut rng, shapes[2], &symbols),
-            _ => line(&mut rng, &keys, &symbols),
-        };
-        // Now and then a byte goes missing (a quote, a colon, a digit):
-        // the line must then decode exactly as serde decodes it, if at all.
-        let text = if rng.below(6) == 0 && !text.is_empty() {
-            let at = rng.below(text.len());
-            let mut bytes = text.into_bytes();
-            if bytes[at].is_ascii() {
-                bytes.remove(at);
-            }
-            String::from_utf8(bytes).unwrap_or_default()
-        } else {
-            text
-        };
+        let text = generated(&mut rng, &keys, &symbols);
         for end_key in [Some("end"), None] {
             let a = route(&text, "agent", end_key);
             let b = route_general(&text, "agent", end_key);
