@@ -4,7 +4,7 @@
 //! both ways and must give the same time, the same slots bit for bit, the
 //! same "set in this line" marks and the same errors.
 
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing)] // tests may panic
 
 use std::sync::Arc;
 
