@@ -32,8 +32,9 @@ pub enum Decoded {
     Frame { stamp: Option<f64>, slots: usize },
     /// The line could not be read as text.
     BadLine(LineError),
-    /// The line is not a frame of the profile.
-    BadFrame(FrameError),
+    /// The line is not a frame of the profile (boxed: a batch entry stays
+    /// small, and bad lines are rare).
+    BadFrame(Box<FrameError>),
 }
 
 /// Decoded lines, in order, with their line numbers.
@@ -125,6 +126,6 @@ fn decode(decoder: &Decoder, line: Result<&str, LineError>, frame: &mut Frame, s
             slots.extend_from_slice(&frame.slots);
             Decoded::Frame { stamp, slots: start }
         }
-        Err(e) => Decoded::BadFrame(e),
+        Err(e) => Decoded::BadFrame(Box::new(e)),
     }
 }
