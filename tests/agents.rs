@@ -221,6 +221,14 @@ fn lines_without_an_agent_and_unusable_options_are_refused() {
         "{err}"
     );
     assert!(err.contains("1 agents (0 ended, 1 still running), 1 ticks"), "{err}");
+    // The same counts as one JSON object, the last line on stderr.
+    let (code, _, err) = run(&["--summary", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let summary: serde_json::Value = serde_json::from_str(err.lines().last().unwrap()).unwrap();
+    assert_eq!(
+        summary,
+        serde_json::json!({"agents": 1, "ended": 0, "running": 1, "ticks": 1, "actions": 0, "bad_lines": 3})
+    );
     let (code, _, err) = run(&["--strict"]);
     assert_eq!(code, 1, "{err}");
     let (code, _, err) = run(&["--watch"]);

@@ -10,6 +10,7 @@ use super::Status;
 use crate::crowd::{Crowd, Options};
 use crate::input::LineReader;
 use crate::model::Model;
+use crate::output::report::{self, CrowdSummary};
 
 /// Lines ticked together: enough to keep every thread busy, few enough
 /// that output leaves often.
@@ -25,6 +26,8 @@ pub struct Request {
     pub strict: bool,
     /// No summary.
     pub quiet: bool,
+    /// The summary as one JSON object (`--summary json`).
+    pub summary_json: bool,
     /// How the agents run.
     pub options: Options,
 }
@@ -124,14 +127,22 @@ pub fn run(req: Request, model: &Arc<Model>) -> Status {
     }
     if !req.quiet {
         let s = crowd.stats();
-        eprintln!(
-            "{} agents ({} ended, {} still running), {} ticks, {} actions, {bad_lines} bad lines",
-            s.agents,
-            s.ended,
-            crowd.alive(),
-            s.ticks,
-            s.actions
-        );
+        let summary = CrowdSummary {
+            agents: s.agents,
+            ended: s.ended,
+            running: crowd.alive() as u64,
+            ticks: s.ticks,
+            actions: s.actions,
+            bad_lines,
+        };
+        if req.summary_json {
+            eprintln!("{}", report::crowd_summary(&summary));
+        } else {
+            eprintln!(
+                "{} agents ({} ended, {} still running), {} ticks, {} actions, {} bad lines",
+                summary.agents, summary.ended, summary.running, summary.ticks, summary.actions, summary.bad_lines
+            );
+        }
     }
     status
 }

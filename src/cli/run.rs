@@ -436,7 +436,6 @@ fn agents(args: &Args, model: &Arc<Model>) -> Status {
         (args.tick_rate.is_some(), "--tick-rate"),
         (args.clock == Some(ClockArg::Wall), "--clock wall"),
         (args.serve.serve.is_some(), "--serve"),
-        (args.summary == SummaryFormat::Json, "--summary json"),
     ];
     if let Some((_, flag)) = others.iter().find(|(on, _)| *on) {
         eprintln!(
@@ -480,6 +479,7 @@ fn agents(args: &Args, model: &Arc<Model>) -> Status {
             trace: args.trace.clone(),
             strict: args.strict,
             quiet: args.quiet,
+            summary_json: args.summary == SummaryFormat::Json,
             options,
         },
         model,

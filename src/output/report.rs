@@ -1,5 +1,6 @@
 //! One-object JSON reports: `classify --json`, `bench --json` and
-//! `run --summary json`. Field names are part of the interface.
+//! `run --summary json` (one agent, or `--agents`). Field names are part
+//! of the interface.
 
 use serde::Serialize;
 use serde::ser::SerializeMap;
@@ -87,6 +88,28 @@ pub struct RunSummary<'a> {
     pub winners: Vec<(Option<&'a str>, f64)>,
     /// Ticks spent in each emotion, in order of first visit.
     pub emotions: Vec<(&'a str, u64)>,
+}
+
+/// `run --agents --summary json`: the counts the text summary gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct CrowdSummary {
+    /// Agents started (an id started again after its `end` counts again).
+    pub agents: u64,
+    /// Agents ended by an `end` line.
+    pub ended: u64,
+    /// Agents still running at the end of the input.
+    pub running: u64,
+    /// Ticks run, all agents together.
+    pub ticks: u64,
+    /// Actions emitted, all agents together.
+    pub actions: u64,
+    /// Lines rejected as bad input.
+    pub bad_lines: u64,
+}
+
+/// [`CrowdSummary`] as one JSON object, without the line break.
+pub fn crowd_summary(s: &CrowdSummary) -> String {
+    serde_json::to_string(s).unwrap_or_default()
 }
 
 /// One JSON object, without the line break.
