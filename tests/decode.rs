@@ -202,6 +202,22 @@ fn the_plain_path_decodes_as_serde_does() {
     assert!(accepted > 3_000, "enough lines were frames: {accepted}");
 }
 
+/// Keys passed over are many, not few: past 65,536 of them, each is still
+/// found (entries are not numbered in 16 bits).
+#[test]
+fn a_decoder_passes_over_any_number_of_keys() {
+    let loaded = profile::load(ProfileSource::embedded());
+    let model = Arc::new(loaded.model.unwrap());
+    // Of many lengths, so that building the table stays quick.
+    let keys: Vec<String> = (0..70_000).map(|i| format!("{}{i}", "k".repeat(i % 64))).collect();
+    let decoder = Decoder::new(Arc::clone(&model)).skipping(&keys);
+    let mut frame = Frame::new(&model);
+    for i in [69_999, 0, 65_537] {
+        let line = format!(r#"{{"{}": 1, "t": 2}}"#, keys[i]);
+        assert_eq!(decoder.decode(&line, &mut frame), Ok(Some(2.0)), "{line}");
+    }
+}
+
 /// The shipped recordings decode alike both ways, line by line.
 #[test]
 fn recordings_decode_alike() {

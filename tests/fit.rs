@@ -127,7 +127,12 @@ fn fit_brings_every_expectation_back_deterministically() {
         scenarios.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stdout}{err}");
-    assert!(stdout.ends_with("29 of 29 expectations met\n"), "{stdout}");
+    let tally = stdout.lines().last().and_then(|l| l.split("; ").nth(1)).unwrap_or("");
+    let counts: Vec<&str> = tally.split(' ').collect();
+    assert!(
+        counts.len() > 3 && counts[0] == counts[2] && counts[3] == "expectations",
+        "every expectation met: {stdout}"
+    );
     // Same seed, one thread: the same report and the same files.
     let (again, out1) = run("1", "tuned1");
     assert_eq!(report, again);

@@ -103,13 +103,15 @@ pub fn atoms(program: &Program, env: &Env<'_>) -> u64 {
             Slot::Bool(true) => ch.present | ch.truthy,
             Slot::Symbol(i) => ch.present | ch.symbols.get(usize::from(i)).copied().unwrap_or(0),
             Slot::Number(x) => ch.numbers.iter().fold(ch.present, |mask, &(bit, op, v)| {
-                mask | u64::from(compare(x, op, v)) << bit
+                mask | u64::from(compare(x, op, v)).checked_shl(u32::from(bit)).unwrap_or(0)
             }),
             Slot::Id(_) => ch.present,
         };
     }
     for &(bit, m) in &plan.active {
-        mask |= u64::from(m.0 < 64 && (env.prev_active >> m.0) & 1 == 1) << bit;
+        mask |= u64::from(m.0 < 64 && (env.prev_active >> m.0) & 1 == 1)
+            .checked_shl(u32::from(bit))
+            .unwrap_or(0);
     }
     mask
 }

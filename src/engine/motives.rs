@@ -117,7 +117,8 @@ pub fn step<L: Listener>(
 }
 
 /// A motive's conditions, with the defaults made explicit: no
-/// `dissatisfying` always holds, no `release` is `not triggering`.
+/// `dissatisfying` always holds, no `release` is `not triggering`. The
+/// discriminants are the places of the early values (`pre`) in `step`.
 #[derive(Debug, Clone, Copy)]
 enum Which {
     Triggering = 0,
@@ -127,10 +128,10 @@ enum Which {
 }
 
 /// One motive's step: engage, release, keep while inhibited, or update S;
-/// `holds` tells a condition's value, asked only when it is needed.
-fn decide(m: &Motive, st: &mut MotiveState, inhibited: bool, dt: f64, mut holds: impl FnMut(Which) -> bool) -> Event {
+/// `truth` tells a condition's value, asked only when it is needed.
+fn decide(m: &Motive, st: &mut MotiveState, inhibited: bool, dt: f64, mut truth: impl FnMut(Which) -> bool) -> Event {
     if !st.engaged {
-        if !holds(Which::Triggering) {
+        if !truth(Which::Triggering) {
             Event::None
         } else if st.done {
             Event::Blocked
@@ -139,14 +140,14 @@ fn decide(m: &Motive, st: &mut MotiveState, inhibited: bool, dt: f64, mut holds:
             st.s = m.initial;
             Event::Engaged
         }
-    } else if holds(Which::Release) {
+    } else if truth(Which::Release) {
         st.engaged = false;
         Event::Released
     } else if inhibited {
         Event::Inhibited
     } else {
-        let satisfying = holds(Which::Satisfying);
-        let dissatisfying = !satisfying && holds(Which::Dissatisfying);
+        let satisfying = truth(Which::Satisfying);
+        let dissatisfying = !satisfying && truth(Which::Dissatisfying);
         let event = update(m, &mut st.s, satisfying, dissatisfying, dt);
         if m.once_per.is_some() && st.s >= m.max {
             st.engaged = false;

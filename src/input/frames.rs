@@ -72,10 +72,11 @@ pub(super) struct Scratch {
     pub(super) seen: Vec<u64>,
     pub(super) generation: u64,
     pub(super) field: Option<Field>,
-    /// The key entries of the last plain frame, member by member
-    /// ([`NO_ENTRY`] for a key not in the table): the keys the scanner
-    /// expects in the next.
-    pub(super) order: Vec<u16>,
+    /// The key entries met at each place of the plain frames scanned
+    /// (`NO_ENTRY` in `input::plain` for a key not in the table): the keys
+    /// the scanner expects there next. A stale or partly learnt place only
+    /// costs a miss.
+    pub(super) order: Vec<u32>,
 }
 
 #[derive(Clone, Copy)]

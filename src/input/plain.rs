@@ -13,7 +13,7 @@ use crate::engine::{Frame, Slot};
 use crate::model::ChannelKind;
 
 /// An unknown key in `Scratch::order`.
-const NO_ENTRY: u16 = u16::MAX;
+const NO_ENTRY: u32 = u32::MAX;
 
 /// Most members `Scratch::order` remembers.
 const MAX_ORDER: usize = 256;
@@ -136,7 +136,7 @@ pub(super) struct Keys {
     /// by the scanner (no quote, backslash or control character).
     entries: Vec<(Box<[u8]>, Field, bool)>,
     /// Entries by key length.
-    by_len: Vec<Vec<u16>>,
+    by_len: Vec<Vec<u32>>,
 }
 
 impl Keys {
@@ -149,24 +149,24 @@ impl Keys {
             self.by_len.resize_with(key.len() + 1, Vec::new);
         }
         if let Some(same_length) = self.by_len.get_mut(key.len()) {
-            same_length.push(self.entries.len() as u16);
+            same_length.push(self.entries.len() as u32);
             let plain = !key.bytes().any(|b| b == b'"' || b == b'\\' || b < 0x20);
             self.entries.push((key.as_bytes().into(), field, plain));
         }
     }
 
     /// The entry of a key.
-    fn find(&self, key: &str) -> Option<u16> {
+    fn find(&self, key: &str) -> Option<u32> {
         let same_length = self.by_len.get(key.len())?;
         same_length.iter().copied().find(|&i| {
             self.entries
-                .get(usize::from(i))
+                .get(i as usize)
                 .is_some_and(|(k, _, _)| scan::same(k, key.as_bytes()))
         })
     }
 
-    fn field(&self, entry: u16) -> Option<Field> {
-        self.entries.get(usize::from(entry)).map(|(_, f, _)| *f)
+    fn field(&self, entry: u32) -> Option<Field> {
+        self.entries.get(entry as usize).map(|(_, f, _)| *f)
     }
 
     pub(super) fn get(&self, key: &str) -> Option<Field> {
@@ -174,8 +174,8 @@ impl Keys {
     }
 
     /// The bytes of an entry the scanner may expect.
-    fn expectable(&self, entry: u16) -> Option<&[u8]> {
-        match self.entries.get(usize::from(entry))? {
+    fn expectable(&self, entry: u32) -> Option<&[u8]> {
+        match self.entries.get(entry as usize)? {
             (k, _, true) => Some(k),
             _ => None,
         }

@@ -6,10 +6,11 @@
 //! is several times cheaper than serde_json's general machinery. Anything
 //! else (an escape, a nested value, a negative number, a syntax error) is
 //! declined, and the caller decodes the line with serde, which then also
-//! says what is wrong: this path never decides an error. Numbers parse with
-//! the standard library's correctly rounded `f64` parser, which is what
-//! serde_json's `float_roundtrip` gives, so either path yields the same
-//! bits (`input::frames` tests compare them on generated lines).
+//! says what is wrong: this path never decides an error. Numbers are
+//! correctly rounded, as serde_json's `float_roundtrip` gives: short ones
+//! by one exact division, any other by the standard library's parser, so
+//! either path yields the same bits (`tests/decode.rs` compares them on
+//! generated lines).
 
 /// A value of the plain frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +34,7 @@ pub fn members<'a>(line: &'a str, each: impl FnMut(&'a str, Value<'a>) -> bool) 
         fn member(&mut self, _: usize, key: Key<'a>, value: Value<'a>) -> bool {
             match key {
                 Key::Text(key) => (self.0)(key, value),
+                // Never: this visitor expects no key.
                 Key::Expected => false,
             }
         }
@@ -237,7 +239,7 @@ impl<'a> Scanner<'a> {
             if *digits < 15 {
                 *mantissa = *mantissa * 10 + u64::from(d - b'0');
             }
-            *digits += 1;
+            *digits = digits.saturating_add(1);
             self.at += 1;
         }
         (self.at > start).then_some(())

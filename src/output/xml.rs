@@ -1,7 +1,9 @@
 //! XML actions for a dialog system: BML 1.0 with embedded EmotionML 1.0,
 //! or the ROBIN dialect of the paper. Written as events through quick-xml's
 //! writer (which indents and escapes text), each start tag built in one
-//! reused buffer with its attribute values escaped by quick-xml's `escape`;
+//! reused buffer, every value that comes from the profile escaped by
+//! quick-xml's `escape` (this module's constants, ids and numbers have
+//! nothing to escape);
 //! speech text cannot hold control characters (the checker refuses them),
 //! so every document is well-formed. One document per line unless
 //! pretty-printed.
@@ -176,10 +178,10 @@ impl<W: Write> Doc<W> {
 
 /// A number for an attribute: at most 4 decimals, no trailing zeros, as
 /// `format!("{x:.4}")` trimmed ([`num_by_format`]). When x·10⁴ is small
-/// enough to be within 2⁻²³ of its true value and clear of a rounding
+/// enough to be within 2⁻²⁴ of its true value and clear of a rounding
 /// tie, its nearest integer is the correctly rounded one and is written
 /// directly; any other goes through the formatter.
-pub fn push_num(out: &mut String, x: f64) {
+fn push_num(out: &mut String, x: f64) {
     let scaled = x * 1e4;
     let rounded = scaled.round();
     if !(scaled.abs() < 1e9 && (scaled - rounded).abs() < 0.5 - 1e-6) {
@@ -226,7 +228,7 @@ fn push_u64(out: &mut String, mut n: u64) {
 }
 
 /// [`push_num`] by the formatter: the definition.
-pub fn num_by_format(x: f64) -> String {
+fn num_by_format(x: f64) -> String {
     let s = format!("{:.4}", x);
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" { "0".to_string() } else { s.to_string() }
