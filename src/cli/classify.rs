@@ -42,7 +42,7 @@ pub fn run(args: &Args) -> Status {
     } else {
         println!("emotion  {}", space.name(c.emotion));
         println!("angle    {:.2}°", c.angle_deg());
-        println!("radius   {:.3}", c.radius);
+        println!("radius   {:.3}", c.radius());
         println!("blend    {:.2} {} / {:.2} {}", wa, space.name(a), wb, space.name(b));
     }
     Status::Ok

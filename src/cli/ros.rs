@@ -353,7 +353,7 @@ impl Outputs<'_> {
                 .unwrap_or_else(|| "neutral".to_string()),
             valence: t.valence as f32,
             arousal: t.arousal as f32,
-            confidence: t.emotion.radius.min(1.0) as f32,
+            confidence: t.emotion.radius().min(1.0) as f32,
         };
         self.node.publish_expression(&expression, now_ns)
     }

@@ -282,7 +282,7 @@ pub fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Expl
         valence: line.valence,
         arousal: line.arousal,
         sector,
-        neutral_radius: model.space.neutral_radius,
+        neutral_radius: model.space.neutral_radius(),
         blend: line.blend.0.clone(),
         winner,
         motives: motives.into_iter().map(|(m, _, _)| m).collect(),

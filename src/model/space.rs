@@ -30,7 +30,11 @@ pub struct EmotionSpace {
     /// For each pseudo-angle bucket, the number of edges below its start.
     pseudo_lut: Vec<u8>,
     /// Below this radius the state is neutral.
-    pub neutral_radius: f64,
+    neutral_radius: f64,
+    /// The smallest V² + A² whose square root is not below the neutral
+    /// radius ([`neutral_threshold`]): a tick tests the squared radius
+    /// against it, with no square root.
+    neutral_below: f64,
     /// The URI of the vocabulary the words belong to (EmotionML's
     /// `category-set`).
     pub vocabulary: String,
@@ -90,11 +94,15 @@ pub struct Classification {
     pub valence: f64,
     /// The point's arousal.
     pub arousal: f64,
-    /// sqrt(V^2 + A^2): the intensity.
-    pub radius: f64,
 }
 
 impl Classification {
+    /// sqrt(V^2 + A^2): the intensity (computed when read: a tick needs
+    /// only to know whether it is below the neutral radius).
+    pub fn radius(&self) -> f64 {
+        Vector2::new(self.valence, self.arousal).norm()
+    }
+
     /// atan2(arousal, valence) in degrees on [0, 360).
     pub fn angle_deg(&self) -> f64 {
         angle_deg(self.valence, self.arousal)
@@ -122,6 +130,40 @@ fn pseudo_angle(x: f64, y: f64) -> f64 {
 /// sector is taken from the exact angle instead: far above the round-off of
 /// either computation (~1e-15), far below any sector's width.
 const EDGE_MARGIN: f64 = 1e-9;
+
+/// The smallest `x` with `sqrt(x) >= radius`. The correctly rounded square
+/// root never decreases, so for any `x`, `sqrt(x) < radius` exactly when
+/// `x` is below it (NaN on both sides for a NaN radius).
+pub fn neutral_threshold(radius: f64) -> f64 {
+    if radius.is_nan() {
+        return f64::NAN;
+    }
+    if radius <= 0.0 {
+        return 0.0;
+    }
+    let mut t = radius * radius;
+    while t > 0.0 && below(t).sqrt() >= radius {
+        t = below(t);
+    }
+    while t.sqrt() < radius {
+        t = above(t);
+    }
+    t
+}
+
+/// The float just above a non-negative `x` (infinity for infinity).
+fn above(x: f64) -> f64 {
+    if x == f64::INFINITY {
+        x
+    } else {
+        f64::from_bits(x.abs().to_bits() + 1)
+    }
+}
+
+/// The float just below a positive `x` (0 for 0).
+fn below(x: f64) -> f64 {
+    if x > 0.0 { f64::from_bits(x.to_bits() - 1) } else { 0.0 }
+}
 
 /// Buckets of the pseudo-angle lookup: 256 per quadrant.
 const PSEUDO_BUCKETS: usize = 1024;
@@ -179,8 +221,14 @@ impl EmotionSpace {
             pseudo_edges,
             pseudo_lut,
             neutral_radius,
+            neutral_below: neutral_threshold(neutral_radius),
             vocabulary: RUSSELL_VOCABULARY.to_string(),
         }
+    }
+
+    /// Below this radius the state is neutral.
+    pub fn neutral_radius(&self) -> f64 {
+        self.neutral_radius
     }
 
     /// Number of words (without neutral).
@@ -236,12 +284,13 @@ impl EmotionSpace {
     /// [`EDGE_MARGIN`] of an edge, on an axis, or for non-finite input, the
     /// sector comes from the angle itself, so a point on the boundary falls
     /// where the angle says.
+    #[inline]
     pub fn classify(&self, valence: f64, arousal: f64) -> Classification {
-        let radius = Vector2::new(valence, arousal).norm();
         let sector = self
             .sector_by_pseudo_angle(valence, arousal)
             .unwrap_or_else(|| self.sector(angle_deg(valence, arousal)));
-        let emotion = if radius < self.neutral_radius {
+        // `radius() < neutral_radius`, without the square root.
+        let emotion = if Vector2::new(valence, arousal).norm_squared() < self.neutral_below {
             self.neutral()
         } else {
             sector
@@ -251,7 +300,6 @@ impl EmotionSpace {
             sector,
             valence,
             arousal,
-            radius,
         }
     }
 
@@ -342,4 +390,42 @@ fn edge_pseudo_angle(deg: f64, x: f64, y: f64) -> f64 {
 fn wrap(d: f64) -> f64 {
     let d = if d < 0.0 { d + 360.0 } else { d };
     if d >= 360.0 { d - 360.0 } else { d }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{above, below, neutral_threshold};
+
+    /// Below the threshold is below the radius, for squared radii on both
+    /// sides of it, at every scale, and for the odd ones.
+    #[test]
+    fn the_squared_radius_decides_as_the_radius_does() {
+        let mut radii = vec![0.1, 0.2, 0.05, 1.5, 1.0, 0.3, 1e-300, 5e-324, 1e200, 1.7e308, 0.0, -0.1];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..2_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            radii.push((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0);
+        }
+        for r in radii {
+            let t = neutral_threshold(r);
+            let mut xs = vec![0.0, -0.0, f64::INFINITY, f64::NAN, r * r];
+            let (mut up, mut down) = (t, t);
+            for _ in 0..4 {
+                xs.extend([up, down]);
+                up = above(up);
+                down = below(down);
+            }
+            // A squared radius is never negative.
+            for x in xs.into_iter().filter(|x| x.is_nan() || *x >= 0.0) {
+                assert_eq!(
+                    x.sqrt() < r,
+                    x < t,
+                    "radius {r:e}, squared radius {x:e}, threshold {t:e}"
+                );
+            }
+        }
+        assert!(neutral_threshold(f64::NAN).is_nan());
+    }
 }

@@ -130,7 +130,7 @@ impl FastTrace {
         let angle = t.emotion.angle_deg();
         number(out, angle)?;
         out.extend_from_slice(b",\"radius\":");
-        number(out, t.emotion.radius)?;
+        number(out, t.emotion.radius())?;
         out.extend_from_slice(b",\"emotion\":");
         self.emotion_name(out, t.emotion.emotion.index());
         out.extend_from_slice(b",\"blend\":{");

@@ -88,7 +88,7 @@ pub fn profile(model: &Model, origin: &str, version: u64) -> String {
                 })
             })
             .collect(),
-        neutral_radius: model.space.neutral_radius,
+        neutral_radius: model.space.neutral_radius(),
         zones: model.arousal.zones.iter().map(|z| z.name.as_str()).collect(),
         channels: model
             .channels

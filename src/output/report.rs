@@ -38,7 +38,7 @@ pub fn classification(space: &EmotionSpace, valence: f64, arousal: f64, c: &Clas
         emotion: space.name(c.emotion),
         sector: space.name(c.sector),
         angle_deg: c.angle_deg(),
-        radius: c.radius,
+        radius: c.radius(),
         blend: Blend(space, space.blend(c)),
     };
     serde_json::to_string(&out).unwrap_or_default()

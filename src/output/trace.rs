@@ -181,7 +181,7 @@ pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>, resync: 
         },
         valence: t.valence,
         angle_deg: t.emotion.angle_deg(),
-        radius: t.emotion.radius,
+        radius: t.emotion.radius(),
         emotion: Cow::Borrowed(model.space.name(t.emotion.emotion)),
         blend: BlendView(model, t),
         action: action.map(Cow::Borrowed),

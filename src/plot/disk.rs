@@ -75,7 +75,7 @@ where
             RGBColor(235, 235, 235),
         ))
         .map_err(err)?;
-    let nr = model.space.neutral_radius;
+    let nr = model.space.neutral_radius();
     chart
         .draw_series(LineSeries::new(circle(nr), grey.stroke_width(1)))
         .map_err(err)?;

@@ -114,13 +114,13 @@ fn tick_distance(model: &Model, c: &Check, t: &Tick) -> f64 {
             // A word is reached by turning (and growing out of neutral),
             // neutral by shrinking the radius.
             let grow = if t.emotion.emotion == neutral {
-                (space.neutral_radius - t.emotion.radius).max(0.0) / space.neutral_radius.max(1e-9) * 0.25
+                (space.neutral_radius() - t.emotion.radius()).max(0.0) / space.neutral_radius().max(1e-9) * 0.25
             } else {
                 0.0
             };
             let to_word = angular + grow;
             let to_neutral = if set.contains(&neutral) {
-                (t.emotion.radius - space.neutral_radius).max(0.0)
+                (t.emotion.radius() - space.neutral_radius()).max(0.0)
             } else {
                 f64::INFINITY
             };
