@@ -92,11 +92,7 @@ fn replay(
     threads: usize,
 ) -> (Vec<u8>, Vec<u8>, usize) {
     let mut crowd = Crowd::new(model, options(threads));
-    let numbered: Vec<(u64, String)> = lines
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (i as u64 + 1, l.clone()))
-        .collect();
+    let numbered = common::numbered(lines);
     let (mut actions, mut trace) = (Vec::new(), Vec::new());
     let mut bad = 0;
     for chunk in numbered.chunks(4096) {

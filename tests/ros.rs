@@ -86,12 +86,7 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
 
     // Liveliness: the node, its three publishers and its subscriptions, as
     // `ros2 node list` / `ros2 topic list` read them.
-    let tokens: Vec<String> = first["tokens"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|t| t.as_str().unwrap().to_string())
-        .collect();
+    let tokens = common::strings(&first["tokens"]);
     let has = |part: &str| tokens.iter().any(|t| t.contains(part));
     assert!(has("/NN/%/%/appraise"), "{tokens:#?}");
     let expression_hash = first["hashes"]["hri_msgs/msg/Expression"].as_str().unwrap();
@@ -107,12 +102,7 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
     ));
     assert!(has("/MS/%/%/appraise/%tf/tf2_msgs::msg::dds_::TFMessage_/RIHS01_"));
     // Per-id subscriptions follow `tracked`: there while b1 is, gone after.
-    let middle: Vec<String> = first["tokens_while_tracked"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|t| t.as_str().unwrap().to_string())
-        .collect();
+    let middle = common::strings(&first["tokens_while_tracked"]);
     for per_id in [
         "%humans%bodies%b1%gesture",
         "%humans%faces%f1%expression",

@@ -18,6 +18,8 @@ use axum::Router;
 use axum::body::Body;
 use axum::http::{Method, Request, StatusCode};
 use http_body_util::BodyExt;
+
+mod common;
 use serde_json::Value;
 use tower::ServiceExt;
 
@@ -548,11 +550,7 @@ fn run_agents(model: &Arc<appraise::model::Model>, seed: u64, lines: &[String]) 
         threads: 1,
     };
     let mut crowd = Crowd::new(model, options);
-    let numbered: Vec<(u64, String)> = lines
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (i as u64 + 1, l.clone()))
-        .collect();
+    let numbered = common::numbered(lines);
     let (mut actions, mut trace) = (Vec::new(), Vec::new());
     assert!(crowd.feed(&numbered, &mut actions, &mut trace).unwrap().is_empty());
     String::from_utf8(actions)
@@ -597,12 +595,7 @@ fn a_served_agent_acts_as_in_a_many_agent_run() {
         .collect();
     let (status, _, body) = call(&app, Method::POST, "/api/agents/npc7/frames", &timed.join("\n"));
     assert_eq!(status, StatusCode::OK, "{body}");
-    let served: Vec<String> = json(&body)["actions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|a| a.as_str().unwrap().to_string())
-        .collect();
+    let served = common::strings(&json(&body)["actions"]);
 
     let tagged: Vec<String> = timed
         .iter()
@@ -647,12 +640,7 @@ fn a_many_agent_stream_is_served_as_run_agents_runs_it() {
     let (status, _, body) = call(&app, Method::POST, "/api/frames", &lines.join("\n"));
     assert_eq!(status, StatusCode::OK, "{body}");
     let fed = json(&body);
-    let served: Vec<String> = fed["actions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|a| a.as_str().unwrap().to_string())
-        .collect();
+    let served = common::strings(&fed["actions"]);
     assert_eq!(fed["ticks"].as_u64(), Some((a.len() + b.len() + c.len()) as u64));
     let (_, _, agents) = call(&app, Method::GET, "/api/agents", "");
     assert_eq!(json(&agents)["agents"], serde_json::json!(["npc1", "npc2", "npc3"]));

@@ -31,9 +31,12 @@ pub struct Action {
 }
 
 impl Action {
+    /// What an action's id starts with; the sequence number follows.
+    pub const ID_PREFIX: char = 'a';
+
     /// Its id in the output: `a{seq}`.
     pub fn id(&self) -> String {
-        format!("a{}", self.seq)
+        format!("{}{}", Self::ID_PREFIX, self.seq)
     }
 }
 

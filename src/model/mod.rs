@@ -225,22 +225,18 @@ impl Motive {
             Some(c) => plain(c),
             None => Some(default),
         };
-        let tabled = Tabled {
-            triggering,
-            satisfying: plain(&self.satisfying)?,
-            dissatisfying: table(&self.dissatisfying, cond::Table::ALWAYS)?,
-            release: table(&self.release, triggering.complement())?,
-            own: false,
-        };
-        let tables = [
-            tabled.triggering,
-            tabled.satisfying,
-            tabled.dissatisfying,
-            tabled.release,
-        ];
+        let satisfying = plain(&self.satisfying)?;
+        let dissatisfying = table(&self.dissatisfying, cond::Table::ALWAYS)?;
+        let release = table(&self.release, triggering.complement())?;
+        let own = [triggering, satisfying, dissatisfying, release]
+            .iter()
+            .any(cond::Table::reads_own);
         Some(Tabled {
-            own: tables.iter().any(cond::Table::reads_own),
-            ..tabled
+            triggering,
+            satisfying,
+            dissatisfying,
+            release,
+            own,
         })
     }
 }

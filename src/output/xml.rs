@@ -135,10 +135,11 @@ impl<W: Write> Doc<W> {
         self
     }
 
-    /// An id attribute: `a{seq}` and a suffix (nothing to escape).
+    /// An id attribute: [`Action::id`] and a suffix (nothing to escape),
+    /// written without a `String` of its own.
     fn id(&mut self, key: &str, action: &Action, suffix: &str) -> &mut Self {
         self.key(key);
-        self.tag.push('a');
+        self.tag.push(Action::ID_PREFIX);
         push_u64(&mut self.tag, action.seq);
         self.tag.push_str(suffix);
         self.tag.push('"');

@@ -183,3 +183,22 @@ pub fn arg(p: &Path) -> &str {
 pub fn join(dir: &Path, rel: &str) -> PathBuf {
     dir.join(rel)
 }
+
+/// Lines numbered from 1, as `Crowd::feed` takes them.
+pub fn numbered(lines: &[String]) -> Vec<(u64, String)> {
+    lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (i as u64 + 1, l.clone()))
+        .collect()
+}
+
+/// A JSON array of strings (`null` or anything else panics: a test helper).
+pub fn strings(value: &serde_json::Value) -> Vec<String> {
+    value
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect()
+}
