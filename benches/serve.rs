@@ -13,10 +13,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use appraise::board::Board;
 use appraise::output::xml::{self, Dialect};
 use appraise::profile::{self, ProfileSource};
 use appraise::replay::Session;
+use appraise::serve::board::Board;
 use appraise::serve::publish::Publisher;
 use appraise::serve::{Registry, routes};
 use axum::body::Body;

@@ -1,4 +1,8 @@
-//! appraise: a data-driven emotion-appraisal engine for social robots.
+//! appraise: a data-driven emotion-appraisal engine for social robots: the
+//! tools and hosts around [`appraise_core`] (the command line, the language
+//! server, the HTTP server and dashboard, ROS 2, plots, fitting, scenarios).
+//! The core's modules are re-exported under their own names, so
+//! `appraise::engine` is `appraise_core::engine`.
 //!
 //! The pipeline runs one way: [`syntax`] (the motive language) and [`tables`]
 //! (the TOML schema) are read, [`resolve`] turns them into a [`model::Model`]
@@ -25,34 +29,26 @@
 //! assert_eq!(model.space.name(tick.emotion.emotion), "sleepy");
 //! ```
 
+pub use appraise_core::{
+    clock, crowd, diag, engine, files, input, model, output, profile, replay, resolve, source, syntax, tables, vocab,
+};
+
 #[doc(hidden)]
 pub mod bench;
-pub mod board;
 #[doc(hidden)]
 pub mod cli;
-pub mod clock;
-pub mod crowd;
-pub mod diag;
-pub mod engine;
 pub mod explain;
-pub mod files;
+#[cfg(feature = "fit")]
 pub mod fit;
 #[doc(hidden)]
 pub mod fuzzing;
-pub mod input;
+pub mod host;
+#[cfg(feature = "lsp")]
 pub mod lsp;
-pub mod model;
-pub mod output;
+#[cfg(feature = "plot")]
 pub mod plot;
-pub mod profile;
-pub mod replay;
-pub mod resolve;
 #[cfg(feature = "ros2")]
 pub mod ros;
 pub mod scenario;
 #[cfg(feature = "serve")]
 pub mod serve;
-pub mod source;
-pub mod syntax;
-pub mod tables;
-pub mod vocab;

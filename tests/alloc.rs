@@ -67,11 +67,12 @@ fn decoding_a_frame_and_feeding_a_session_allocate_nothing() {
 
 /// A dashboard's board keeps the last tick, its percepts and a history
 /// sample without allocating (only an action, a few a minute, allocates).
+#[cfg(feature = "serve")]
 #[test]
 fn observing_a_tick_on_a_board_allocates_nothing() {
     let model = profile::load(ProfileSource::embedded()).model.unwrap();
     let mut session = Session::new(&model, 10.0, 0);
-    let mut board = appraise::board::Board::new("robot", &model);
+    let mut board = appraise::serve::board::Board::new("robot", &model);
     // Nobody there and nothing happening: no action is chosen for a while
     // after the first ones.
     let lines: Vec<String> = (0..2_000).map(|i| format!(r#"{{"t":{}}}"#, i as f64 / 10.0)).collect();

@@ -1,18 +1,49 @@
 //! The architecture as ARCHITECTURE.md states it, checked on the source
-//! (in the spirit of rust-analyzer's tidy tests): which module may know
-//! which outside thing, the layering of the top-level modules, file sizes,
-//! and no pointer to a document outside the repository. A violation names
-//! the file and line.
+//! (in the spirit of rust-analyzer's tidy tests, but on the parsed Rust,
+//! not its text): which module may know which outside thing, the layering
+//! of the modules, the core's independence and crate budget, file sizes,
+//! and no pointer to a document outside the repository. Items under
+//! `#[cfg(test)]` are skipped, exactly those. A violation names the file
+//! and line; `each_rule_catches_a_planted_violation` shows every rule
+//! failing before the real tree is held to it.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+use syn::spanned::Spanned;
+use syn::visit::{self, Visit};
+
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// Every `.rs` file under `src/`, as (path relative to `src/`, text).
-fn sources() -> Vec<(String, String)> {
+/// Which crate of the workspace a file is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Krate {
+    /// `crates/appraise-core`: the engine an embedder takes alone.
+    Core,
+    /// The root crate: the CLI, the tools and the hosts.
+    App,
+}
+
+impl Krate {
+    fn dir(self) -> &'static str {
+        match self {
+            Krate::Core => "crates/appraise-core/src",
+            Krate::App => "src",
+        }
+    }
+}
+
+/// A source file: its crate, its path inside the crate's `src/`, its text.
+struct Source {
+    krate: Krate,
+    rel: String,
+    text: String,
+}
+
+/// Every `.rs` file of both crates.
+fn sources() -> Vec<Source> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
         for e in std::fs::read_dir(dir).unwrap() {
             let p = e.unwrap().path();
@@ -23,201 +54,436 @@ fn sources() -> Vec<(String, String)> {
             }
         }
     }
-    let src = Path::new(ROOT).join("src");
-    let mut paths = Vec::new();
-    walk(&src, &mut paths);
-    paths.sort();
-    paths
-        .into_iter()
-        .map(|p| {
+    let mut all = Vec::new();
+    for krate in [Krate::Core, Krate::App] {
+        let src = Path::new(ROOT).join(krate.dir());
+        let mut paths = Vec::new();
+        walk(&src, &mut paths);
+        paths.sort();
+        for p in paths {
             let rel = p.strip_prefix(&src).unwrap().to_string_lossy().replace('\\', "/");
-            (rel, std::fs::read_to_string(&p).unwrap())
-        })
-        .collect()
+            all.push(Source {
+                krate,
+                rel,
+                text: std::fs::read_to_string(&p).unwrap(),
+            });
+        }
+    }
+    all
 }
 
-/// The top-level module a file belongs to (`engine/motives.rs` -> `engine`).
-fn module_of(rel: &str) -> &str {
-    rel.split('/').next().unwrap().trim_end_matches(".rs")
+/// One thing a file names, where: a path (imports resolved to their full
+/// path), a macro (`println!`), a method (`.exists()`) or an escape in a
+/// string literal.
+#[derive(Debug, Clone)]
+struct Named {
+    what: String,
+    line: usize,
 }
 
-/// Code lines (comments and the `#[cfg(test)]` tail dropped), numbered.
-fn code_lines(text: &str) -> Vec<(usize, &str)> {
-    let end = text.find("#[cfg(test)]").unwrap_or(text.len());
-    text[..end]
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.split("//").next().unwrap_or("")))
-        .filter(|(_, l)| !l.trim().is_empty())
-        .collect()
+/// What a parsed file names outside its `#[cfg(test)]` items.
+#[derive(Default)]
+struct Names {
+    /// The last segment (or rename) of each `use` -> its full path.
+    aliases: BTreeMap<String, String>,
+    /// Module path of the file, for `super::` (`["engine", "motives"]`).
+    module: Vec<String>,
+    found: Vec<Named>,
 }
 
-/// Whether `line` uses `token` as a whole path or macro (not inside a
-/// longer name: `SourceFile::` is not `File::`).
-fn uses(line: &str, token: &str) -> bool {
-    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
-    let ends_in_ident = token.chars().next_back().is_some_and(ident);
-    line.match_indices(token).any(|(i, _)| {
-        let before = line[..i].chars().next_back().is_some_and(ident);
-        let after = ends_in_ident && line[i + token.len()..].chars().next().is_some_and(ident);
-        !before && !after
+fn is_cfg_test(attrs: &[syn::Attribute]) -> bool {
+    attrs.iter().any(|a| {
+        a.path().is_ident("cfg")
+            && a.meta
+                .require_list()
+                .is_ok_and(|l| l.tokens.to_string().trim() == "test")
     })
 }
 
-/// A rule: these tokens only in files whose path starts with one of these.
+impl Names {
+    fn line(span: proc_macro2::Span) -> usize {
+        span.start().line
+    }
+
+    /// `super::x` and `self::x` as `crate::…`; a first segment imported by
+    /// a `use` as the path it names.
+    fn absolute(&self, segments: &[String]) -> String {
+        let mut out: Vec<String> = Vec::new();
+        let mut rest = segments;
+        match segments.first().map(String::as_str) {
+            Some("super") => {
+                let mut base = self.module.clone();
+                while rest.first().is_some_and(|s| s == "super") {
+                    base.pop();
+                    rest = &rest[1..];
+                }
+                out.push("crate".into());
+                out.extend(base);
+            }
+            Some("self") => {
+                out.push("crate".into());
+                out.extend(self.module.iter().cloned());
+                rest = &rest[1..];
+            }
+            Some(first) => {
+                if let Some(full) = self.aliases.get(first) {
+                    out.extend(full.split("::").map(String::from));
+                    rest = &rest[1..];
+                }
+            }
+            None => {}
+        }
+        out.extend(rest.iter().cloned());
+        out.join("::")
+    }
+
+    fn push(&mut self, what: String, span: proc_macro2::Span) {
+        self.found.push(Named {
+            what,
+            line: Self::line(span),
+        });
+    }
+
+    /// Flatten a `use` tree into full paths, recording each as named.
+    fn use_tree(&mut self, prefix: &mut Vec<String>, tree: &syn::UseTree) {
+        match tree {
+            syn::UseTree::Path(p) => {
+                prefix.push(p.ident.to_string());
+                self.use_tree(prefix, &p.tree);
+                prefix.pop();
+            }
+            syn::UseTree::Name(n) => {
+                let name = n.ident.to_string();
+                let mut full = prefix.clone();
+                if name != "self" {
+                    full.push(name.clone());
+                }
+                let alias = if name == "self" {
+                    prefix.last().cloned().unwrap_or_default()
+                } else {
+                    name
+                };
+                self.record_use(full, alias, n.span());
+            }
+            syn::UseTree::Rename(r) => {
+                let mut full = prefix.clone();
+                if r.ident != "self" {
+                    full.push(r.ident.to_string());
+                }
+                self.record_use(full, r.rename.to_string(), r.span());
+            }
+            syn::UseTree::Glob(g) => {
+                let full = self.absolute(prefix);
+                self.push(full, g.span());
+            }
+            syn::UseTree::Group(g) => {
+                for t in &g.items {
+                    self.use_tree(prefix, t);
+                }
+            }
+        }
+    }
+
+    fn record_use(&mut self, full: Vec<String>, alias: String, span: proc_macro2::Span) {
+        let full = self.absolute(&full);
+        self.aliases.insert(alias, full.clone());
+        self.push(full, span);
+    }
+}
+
+impl<'ast> Visit<'ast> for Names {
+    fn visit_item(&mut self, item: &'ast syn::Item) {
+        let attrs = match item {
+            syn::Item::Mod(m) => &m.attrs,
+            syn::Item::Fn(f) => &f.attrs,
+            syn::Item::Impl(i) => &i.attrs,
+            syn::Item::Use(u) => &u.attrs,
+            syn::Item::Struct(s) => &s.attrs,
+            syn::Item::Enum(e) => &e.attrs,
+            syn::Item::Const(c) => &c.attrs,
+            syn::Item::Static(s) => &s.attrs,
+            syn::Item::Trait(t) => &t.attrs,
+            syn::Item::Macro(m) => &m.attrs,
+            _ => return visit::visit_item(self, item),
+        };
+        if is_cfg_test(attrs) {
+            return;
+        }
+        if let syn::Item::Use(u) = item {
+            let mut prefix = Vec::new();
+            if u.leading_colon.is_some() {
+                prefix.push(String::new());
+            }
+            return self.use_tree(&mut prefix, &u.tree);
+        }
+        visit::visit_item(self, item);
+    }
+
+    fn visit_impl_item(&mut self, item: &'ast syn::ImplItem) {
+        if let syn::ImplItem::Fn(f) = item {
+            if is_cfg_test(&f.attrs) {
+                return;
+            }
+        }
+        visit::visit_impl_item(self, item);
+    }
+
+    fn visit_path(&mut self, path: &'ast syn::Path) {
+        let segments: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
+        if segments.len() > 1 || self.aliases.contains_key(&segments[0]) {
+            let full = self.absolute(&segments);
+            self.push(full, path.span());
+        }
+        visit::visit_path(self, path);
+    }
+
+    fn visit_macro(&mut self, mac: &'ast syn::Macro) {
+        if let Some(last) = mac.path.segments.last() {
+            self.push(format!("{}!", last.ident), mac.path.span());
+        }
+        // Arguments of format-like macros are expressions: look inside.
+        if let Ok(args) =
+            mac.parse_body_with(syn::punctuated::Punctuated::<syn::Expr, syn::Token![,]>::parse_terminated)
+        {
+            for e in &args {
+                self.visit_expr(e);
+            }
+        }
+        visit::visit_macro(self, mac);
+    }
+
+    fn visit_expr_method_call(&mut self, call: &'ast syn::ExprMethodCall) {
+        self.push(format!(".{}()", call.method), call.method.span());
+        visit::visit_expr_method_call(self, call);
+    }
+
+    fn visit_lit_str(&mut self, lit: &'ast syn::LitStr) {
+        if lit.value().contains('\x1b') {
+            self.push("\"\\x1b\"".into(), lit.span());
+        }
+    }
+}
+
+/// Everything a file names outside its `#[cfg(test)]` items.
+fn names_in(rel: &str, text: &str) -> Result<Vec<Named>, String> {
+    let file = syn::parse_file(text).map_err(|e| format!("{rel}: {e}"))?;
+    let mut module: Vec<String> = rel.trim_end_matches(".rs").split('/').map(String::from).collect();
+    if module.last().is_some_and(|m| m == "mod" || m == "lib" || m == "main") {
+        module.pop();
+    }
+    let mut names = Names {
+        module,
+        ..Names::default()
+    };
+    names.visit_file(&file);
+    Ok(names.found)
+}
+
+/// Whether a named thing is `pattern`: a path that starts with the
+/// pattern's segments, or the macro, method or literal itself.
+fn matches(named: &str, pattern: &str) -> bool {
+    named == pattern || named.starts_with(&format!("{pattern}::"))
+}
+
+/// A rule: what it says, the named things it forbids, and where (crate,
+/// path prefix) they are allowed anyway.
 struct Only {
     what: &'static str,
-    tokens: &'static [&'static str],
-    allowed: &'static [&'static str],
+    names: &'static [&'static str],
+    allowed: &'static [(Krate, &'static str)],
 }
+
+const STD_STREAMS: &[&str] = &[
+    "println!",
+    "eprintln!",
+    "print!",
+    "eprint!",
+    "dbg!",
+    "std::io::stdout",
+    "std::io::stderr",
+    "std::io::stdin",
+    "std::io::IsTerminal",
+    "\"\\x1b\"",
+];
 
 const RULES: &[Only] = &[
     Only {
         what: "terminals and standard streams are known only to `cli`",
-        tokens: &[
-            "println!",
-            "eprintln!",
-            "print!",
-            "eprint!",
-            "stdout()",
-            "stderr()",
-            "stdin()",
-            "IsTerminal",
-            "\\x1b[",
-        ],
-        allowed: &["cli/", "main.rs"],
+        names: STD_STREAMS,
+        allowed: &[(Krate::App, "cli/"), (Krate::App, "main.rs")],
     },
     Only {
-        what: "the file system is touched only by `files` (bounded reads) and `cli`",
-        tokens: &["std::fs", "fs::", "File::", "OpenOptions"],
-        allowed: &["cli/", "files.rs"],
+        what: "the file system is touched only by the core's `files` (bounded reads) and `cli`",
+        names: &[
+            "std::fs",
+            ".exists()",
+            ".is_dir()",
+            ".is_file()",
+            ".metadata()",
+            ".symlink_metadata()",
+            ".read_dir()",
+            ".canonicalize()",
+            ".try_exists()",
+        ],
+        allowed: &[(Krate::Core, "files.rs"), (Krate::App, "cli/")],
+    },
+    Only {
+        what: "the clock is read only by `host` (the replaceable clock), `cli` and `bench` (it measures)",
+        names: &[
+            "std::time::Instant::now",
+            "std::time::SystemTime",
+            "std::time::UNIX_EPOCH",
+            "tokio::time::Instant::now",
+        ],
+        allowed: &[(Krate::App, "host.rs"), (Krate::App, "cli/"), (Krate::App, "bench/")],
     },
     Only {
         what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `crowd` (its agents' workers), `fit` (its evaluators) and `serve` (the HTTP runtime)",
-        tokens: &[
-            "std::thread",
-            "thread::spawn",
-            "thread::scope",
-            "tokio::runtime",
-            "spawn_blocking",
+        names: &["std::thread", "tokio::runtime", "tokio::task::spawn_blocking"],
+        allowed: &[
+            (Krate::App, "cli/"),
+            (Krate::App, "bench/"),
+            (Krate::Core, "crowd.rs"),
+            (Krate::App, "fit/"),
+            (Krate::App, "serve/"),
         ],
-        allowed: &["cli/", "bench/", "crowd.rs", "fit/", "serve/"],
     },
     Only {
         what: "HTTP is known only to `serve`",
-        tokens: &["axum", "tower_http", "hyper"],
-        allowed: &["serve/"],
+        names: &["axum", "tower_http", "hyper", "http_body_util"],
+        allowed: &[(Krate::App, "serve/")],
     },
     Only {
-        what: "JSON is a wire format: only `output` writes it and `input` reads frames",
-        tokens: &["serde_json"],
-        allowed: &["output/", "input/"],
+        what: "JSON is a wire format: the core's `output` writes it and `input` reads frames; `serve/json.rs` writes the dashboard's",
+        names: &["serde_json"],
+        allowed: &[
+            (Krate::Core, "output/"),
+            (Krate::Core, "input/"),
+            (Krate::App, "serve/json.rs"),
+        ],
     },
     Only {
         what: "exit codes are known only to `cli`",
-        tokens: &["ExitCode", "process::exit"],
-        allowed: &["cli/", "main.rs"],
+        names: &["std::process::ExitCode", "std::process::exit"],
+        allowed: &[(Krate::App, "cli/"), (Krate::App, "main.rs")],
     },
     Only {
         what: "pest pairs never leave `syntax`",
-        tokens: &["pest::", "pest_derive"],
-        allowed: &["syntax/"],
+        names: &["pest", "pest_derive"],
+        allowed: &[(Krate::Core, "syntax/")],
+    },
+    Only {
+        what: "the language server's transport is known only to `lsp` and `cli`",
+        names: &["lsp_server"],
+        allowed: &[(Krate::App, "lsp/"), (Krate::App, "cli/lsp.rs")],
+    },
+    Only {
+        what: "zenoh is known only to `ros`",
+        names: &["zenoh"],
+        allowed: &[(Krate::App, "ros/")],
+    },
+    Only {
+        what: "the core names nothing of the tools and hosts around it (the crate boundary holds it; this says so where a path could)",
+        names: &[
+            "appraise",
+            "crate::cli",
+            "crate::serve",
+            "crate::lsp",
+            "crate::ros",
+            "crate::fit",
+            "crate::plot",
+        ],
+        allowed: &[(Krate::App, "")],
     },
 ];
 
-/// Tokens never to appear under these paths.
-const NEVER: &[(&str, &[&str], &[&str])] = &[(
+/// Places: a crate and a path prefix inside its `src/`.
+type Places = &'static [(Krate, &'static str)];
+
+/// Paths never to be named under these places.
+const NEVER: &[(&str, &[&str], Places)] = &[(
     "`model` and `engine` know neither the syntax nor the TOML schema nor the resolver",
     &["crate::syntax", "crate::tables", "crate::resolve"],
-    &["model/", "engine/"],
+    &[(Krate::Core, "model/"), (Krate::Core, "engine/")],
 )];
 
-#[test]
-fn each_outside_thing_is_known_where_the_architecture_says() {
-    let mut violations = Vec::new();
-    for (rel, text) in sources() {
-        for (what, tokens, paths) in NEVER {
-            if !paths.iter().any(|p| rel.starts_with(p)) {
-                continue;
-            }
-            for (n, line) in code_lines(&text) {
-                if let Some(t) = tokens.iter().find(|t| uses(line, t)) {
-                    violations.push(format!("src/{rel}:{n}: `{t}`: {what}"));
-                }
-            }
-        }
-        for rule in RULES {
-            if rule.allowed.iter().any(|a| rel.starts_with(a)) {
-                continue;
-            }
-            for (n, line) in code_lines(&text) {
-                if let Some(t) = rule.tokens.iter().find(|t| uses(line, t)) {
-                    violations.push(format!("src/{rel}:{n}: `{t}`: {}", rule.what));
-                }
-            }
-        }
-    }
-    assert!(violations.is_empty(), "\n{}\n", violations.join("\n"));
+fn under(krate: Krate, rel: &str, places: &[(Krate, &str)]) -> bool {
+    places.iter().any(|(k, p)| *k == krate && rel.starts_with(p))
 }
 
-/// Top-level module -> the top-level modules it names (`crate::x`).
-fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
-    let files = sources();
-    let modules: BTreeSet<String> = files.iter().map(|(r, _)| module_of(r).to_string()).collect();
-    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for (rel, text) in &files {
-        let from = module_of(rel).to_string();
-        let deps = graph.entry(from.clone()).or_default();
-        for (_, line) in code_lines(text) {
-            for (i, _) in line.match_indices("crate::") {
-                let rest = &line[i + "crate::".len()..];
-                let name: String = rest
-                    .chars()
-                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                    .collect();
-                let braced = rest.starts_with('{');
-                let names: Vec<String> = if braced {
-                    rest[1..rest.find('}').unwrap_or(rest.len())]
-                        .split(',')
-                        .map(|s| s.trim().split("::").next().unwrap_or("").to_string())
-                        .collect()
-                } else {
-                    vec![name]
-                };
-                for n in names {
-                    if modules.contains(&n) && n != from {
-                        deps.insert(n);
-                    }
+/// The violations of the rules above in these files.
+fn violations_of_rules(files: &[Source]) -> Vec<String> {
+    let mut out = Vec::new();
+    for f in files {
+        let names = match names_in(&f.rel, &f.text) {
+            Ok(n) => n,
+            Err(e) => {
+                out.push(format!("cannot parse {e}"));
+                continue;
+            }
+        };
+        let place = format!("{}/{}", f.krate.dir(), f.rel);
+        for n in &names {
+            for rule in RULES {
+                if !under(f.krate, &f.rel, rule.allowed) && rule.names.iter().any(|p| matches(&n.what, p)) {
+                    out.push(format!("{place}:{}: `{}`: {}", n.line, n.what, rule.what));
+                }
+            }
+            for (what, paths, places) in NEVER {
+                if under(f.krate, &f.rel, places) && paths.iter().any(|p| matches(&n.what, p)) {
+                    out.push(format!("{place}:{}: `{}`: {what}", n.line, n.what));
                 }
             }
         }
     }
-    graph.remove("lib");
-    graph.remove("main");
+    out
+}
+
+/// (crate, top-level module) -> the top-level modules of the same crate it
+/// names through `crate::` (imports, paths and `super::` included).
+fn module_graph(files: &[Source]) -> BTreeMap<(Krate, String), BTreeSet<String>> {
+    let top = |rel: &str| rel.split('/').next().unwrap().trim_end_matches(".rs").to_string();
+    let modules: BTreeSet<(Krate, String)> = files.iter().map(|f| (f.krate, top(&f.rel))).collect();
+    let mut graph: BTreeMap<(Krate, String), BTreeSet<String>> = BTreeMap::new();
+    for f in files {
+        let from = top(&f.rel);
+        let deps = graph.entry((f.krate, from.clone())).or_default();
+        for n in names_in(&f.rel, &f.text).unwrap_or_default() {
+            let Some(rest) = n.what.strip_prefix("crate::") else {
+                continue;
+            };
+            let to = rest.split("::").next().unwrap_or("").to_string();
+            if to != from && modules.contains(&(f.krate, to.clone())) {
+                deps.insert(to);
+            }
+        }
+    }
+    for root in ["lib", "main"] {
+        graph.remove(&(Krate::Core, root.to_string()));
+        graph.remove(&(Krate::App, root.to_string()));
+    }
     graph
 }
 
-#[test]
-fn the_top_level_modules_form_no_cycle() {
-    let graph = module_graph();
-    // Depth-first search; a back edge is a cycle.
-    fn visit<'g>(
-        m: &'g str,
-        graph: &'g BTreeMap<String, BTreeSet<String>>,
-        path: &mut Vec<&'g str>,
-        done: &mut BTreeSet<&'g str>,
+/// An import cycle between the top-level modules of one crate, if any.
+fn cycle(graph: &BTreeMap<(Krate, String), BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        node: &(Krate, String),
+        graph: &BTreeMap<(Krate, String), BTreeSet<String>>,
+        path: &mut Vec<(Krate, String)>,
+        done: &mut BTreeSet<(Krate, String)>,
     ) -> Option<Vec<String>> {
-        if let Some(i) = path.iter().position(|p| *p == m) {
-            let mut cycle: Vec<String> = path[i..].iter().map(|s| s.to_string()).collect();
-            cycle.push(m.to_string());
-            return Some(cycle);
+        if let Some(i) = path.iter().position(|p| p == node) {
+            let mut c: Vec<String> = path[i..].iter().map(|(_, m)| m.clone()).collect();
+            c.push(node.1.clone());
+            return Some(c);
         }
-        if !done.insert(m) {
+        if !done.insert(node.clone()) {
             return None;
         }
-        path.push(m);
-        for d in graph.get(m).into_iter().flatten() {
-            if let Some(c) = visit(d, graph, path, done) {
+        path.push(node.clone());
+        for d in graph.get(node).into_iter().flatten() {
+            if let Some(c) = visit(&(node.0, d.clone()), graph, path, done) {
                 return Some(c);
             }
         }
@@ -225,40 +491,269 @@ fn the_top_level_modules_form_no_cycle() {
         None
     }
     let mut done = BTreeSet::new();
-    for m in graph.keys() {
-        if let Some(cycle) = visit(m, &graph, &mut Vec::new(), &mut done) {
-            panic!("import cycle between top-level modules: {}", cycle.join(" -> "));
+    graph.keys().find_map(|m| visit(m, graph, &mut Vec::new(), &mut done))
+}
+
+/// Files over 500 lines, or without a `//!` opening.
+fn violations_of_shape(files: &[Source]) -> Vec<String> {
+    let mut out = Vec::new();
+    for f in files {
+        let n = f.text.lines().count();
+        if n > 500 {
+            out.push(format!(
+                "{}/{} has {n} lines; split it (at most 500)",
+                f.krate.dir(),
+                f.rel
+            ));
         }
+        if !f.text.starts_with("//!") {
+            out.push(format!("{}/{} does not open with a `//!` doc", f.krate.dir(), f.rel));
+        }
+    }
+    out
+}
+
+/// Every violation of every rule in these files.
+fn all_violations(files: &[Source]) -> Vec<String> {
+    let mut out = violations_of_rules(files);
+    out.extend(violations_of_shape(files));
+    if let Some(c) = cycle(&module_graph(files)) {
+        out.push(format!("import cycle between top-level modules: {}", c.join(" -> ")));
+    }
+    out
+}
+
+#[test]
+fn the_tree_holds_every_rule() {
+    let violations = all_violations(&sources());
+    assert!(violations.is_empty(), "\n{}\n", violations.join("\n"));
+}
+
+/// A small tree that keeps every rule, to plant one violation into.
+fn clean_tree() -> Vec<Source> {
+    let file = |krate, rel: &str, text: &str| Source {
+        krate,
+        rel: rel.into(),
+        text: text.into(),
+    };
+    vec![
+        file(
+            Krate::Core,
+            "engine/mod.rs",
+            "//! The tick.\nuse crate::model::Model;\npub fn tick(_: &Model) {}\n",
+        ),
+        file(Krate::Core, "model/mod.rs", "//! The model.\npub struct Model;\n"),
+        file(
+            Krate::Core,
+            "files.rs",
+            "//! Reads.\npub fn read() { let _ = std::fs::read(\"x\"); }\n",
+        ),
+        file(
+            Krate::App,
+            "cli/mod.rs",
+            "//! The CLI.\npub fn main() { println!(\"hi\"); }\n",
+        ),
+    ]
+}
+
+#[test]
+fn each_rule_catches_a_planted_violation() {
+    assert_eq!(
+        all_violations(&clean_tree()),
+        Vec::<String>::new(),
+        "the clean tree is clean"
+    );
+    let plants: &[(&str, Krate, &str, &str, &str)] = &[
+        (
+            "std::fs in the engine",
+            Krate::Core,
+            "engine/read.rs",
+            "//! x\nfn f() { let _ = std::fs::read_to_string(\"p\"); }\n",
+            "engine/read.rs:2: `std::fs::read_to_string`: the file system",
+        ),
+        (
+            "an imported File in the engine",
+            Krate::Core,
+            "engine/read.rs",
+            "//! x\nuse std::fs::File;\nfn f() { let _ = File::open(\"p\"); }\n",
+            "engine/read.rs:2: `std::fs::File`: the file system",
+        ),
+        (
+            "a Path query in the profile",
+            Krate::Core,
+            "profile/mod.rs",
+            "//! x\nfn f(p: &std::path::Path) -> bool { p.is_dir() }\n",
+            "profile/mod.rs:2: `.is_dir()`: the file system",
+        ),
+        (
+            "Instant::now() in the model",
+            Krate::Core,
+            "model/clock.rs",
+            "//! x\nuse std::time::Instant;\nfn f() { let _ = Instant::now(); }\n",
+            "model/clock.rs:3: `std::time::Instant::now`: the clock",
+        ),
+        (
+            "println! in the engine",
+            Krate::Core,
+            "engine/say.rs",
+            "//! x\nfn f() { println!(\"{}\", 1); }\n",
+            "engine/say.rs:2: `println!`: terminals",
+        ),
+        (
+            "stderr through an imported io in serve",
+            Krate::App,
+            "serve/x.rs",
+            "//! x\nuse std::io::{self, Write};\nfn f() { let _ = writeln!(io::stderr(), \"x\"); }\n",
+            "serve/x.rs:3: `std::io::stderr`: terminals",
+        ),
+        (
+            "std::fs after a #[cfg(test)] module in an engine file",
+            Krate::Core,
+            "engine/late.rs",
+            "//! x\n#[cfg(test)]\nmod tests {\n    fn t() { let _ = std::fs::read(\"p\"); }\n}\nfn f() { let _ = std::fs::read(\"q\"); }\n",
+            "engine/late.rs:6: `std::fs::read`: the file system",
+        ),
+        (
+            "an engine use of the CLI",
+            Krate::Core,
+            "engine/cli.rs",
+            "//! x\nuse crate::cli::run;\n",
+            "engine/cli.rs:2: `crate::cli::run`: the core names nothing",
+        ),
+        (
+            "the core naming the app crate",
+            Krate::Core,
+            "engine/app.rs",
+            "//! x\nfn f() { appraise::cli::main(); }\n",
+            "engine/app.rs:2: `appraise::cli::main`: the core names nothing",
+        ),
+        (
+            "the engine reaching the resolver through super",
+            Krate::Core,
+            "engine/deep.rs",
+            "//! x\nuse super::super::resolve::Folder;\n",
+            "engine/deep.rs:2: `crate::resolve::Folder`: `model` and `engine` know neither",
+        ),
+        (
+            "serde_json in the engine",
+            Krate::Core,
+            "engine/json.rs",
+            "//! x\nfn f() -> String { serde_json::to_string(&1).unwrap() }\n",
+            "engine/json.rs:2: `serde_json::to_string`: JSON is a wire format",
+        ),
+        (
+            "an escape sequence outside the CLI",
+            Krate::App,
+            "explain/x.rs",
+            "//! x\nconst RED: &str = \"\\x1b[31m\";\n",
+            "explain/x.rs:2: `\"\\x1b\"`: terminals",
+        ),
+        (
+            "a file over 500 lines",
+            Krate::Core,
+            "engine/long.rs",
+            &format!("//! x\n{}", "fn f() {}\n".repeat(500)),
+            "engine/long.rs has 501 lines",
+        ),
+        (
+            "a file without a //! doc",
+            Krate::Core,
+            "engine/bare.rs",
+            "fn f() {}\n",
+            "engine/bare.rs does not open with a `//!` doc",
+        ),
+        (
+            "an import cycle (model -> engine -> model)",
+            Krate::Core,
+            "model/back.rs",
+            "//! x\nuse crate::engine::tick;\n",
+            "import cycle between top-level modules: engine -> model -> engine",
+        ),
+    ];
+    for (name, krate, rel, text, expected) in plants {
+        let mut tree = clean_tree();
+        tree.push(Source {
+            krate: *krate,
+            rel: (*rel).into(),
+            text: (*text).into(),
+        });
+        let found = all_violations(&tree);
+        assert!(
+            found.iter().any(|v| v.contains(expected)),
+            "planted {name}: expected a violation containing {expected:?}, got {found:#?}"
+        );
     }
 }
 
 #[test]
 fn the_leaves_import_nothing_of_the_crate() {
-    let graph = module_graph();
+    let graph = module_graph(&sources());
+    let deps = |m: &str| graph.get(&(Krate::Core, m.to_string())).cloned().unwrap_or_default();
     for leaf in ["vocab", "source"] {
-        assert!(graph[leaf].is_empty(), "`{leaf}` imports {:?}", graph[leaf]);
+        assert!(deps(leaf).is_empty(), "`{leaf}` imports {:?}", deps(leaf));
     }
     // The engine runs on the model alone (and the vocabulary).
-    let engine: BTreeSet<&str> = graph["engine"].iter().map(String::as_str).collect();
+    let engine = deps("engine");
     assert!(
-        engine.is_subset(&BTreeSet::from(["model", "vocab"])),
+        engine.iter().all(|m| m == "model" || m == "vocab"),
         "engine imports {engine:?}"
     );
 }
 
+/// `cargo tree -p appraise-core -e normal`: the crates an embedder builds.
 #[test]
-fn no_source_file_is_over_500_lines_and_each_says_what_it_is() {
-    for (rel, text) in sources() {
-        let n = text.lines().count();
-        assert!(n <= 500, "src/{rel} has {n} lines; split it (at most 500)");
-        assert!(text.starts_with("//!"), "src/{rel} does not open with a `//!` doc");
+fn the_core_stays_within_its_crate_budget() {
+    let out = std::process::Command::new(env!("CARGO"))
+        .args([
+            "tree",
+            "-p",
+            "appraise-core",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+            "--offline",
+            "--locked",
+        ])
+        .current_dir(ROOT)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let crates: BTreeSet<String> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .collect();
+    assert!(
+        crates.len() <= 50,
+        "appraise-core pulls {} crates (at most 50): {crates:?}",
+        crates.len()
+    );
+    for heavy in [
+        "clap",
+        "axum",
+        "tokio",
+        "lsp-types",
+        "plotters",
+        "notify",
+        "zenoh",
+        "nalgebra",
+    ] {
+        assert!(!crates.contains(heavy), "appraise-core depends on {heavy}");
     }
 }
 
 #[test]
 fn nothing_points_at_documents_outside_the_repository() {
-    let mut texts = sources();
-    for f in ["README.md", "ARCHITECTURE.md", "grammar/motive.pest"] {
+    let mut texts: Vec<(String, String)> = sources()
+        .into_iter()
+        .map(|f| (format!("{}/{}", f.krate.dir(), f.rel), f.text))
+        .collect();
+    for f in [
+        "README.md",
+        "ARCHITECTURE.md",
+        "crates/appraise-core/grammar/motive.pest",
+    ] {
         texts.push((f.to_string(), std::fs::read_to_string(Path::new(ROOT).join(f)).unwrap()));
     }
     for (rel, text) in texts {

@@ -44,7 +44,7 @@ fn the_embedded_profile_is_the_shipped_one() {
     assert!(disk.problems.is_empty());
     assert_eq!(
         disk.files, embedded.files,
-        "src/profile/embedded.rs must list exactly the shipped files"
+        "crates/appraise-core/src/profile/embedded.rs must list exactly the shipped files"
     );
 }
 

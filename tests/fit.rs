@@ -4,6 +4,7 @@
 //! differs only in the tuned literals; bad fit files get positioned
 //! diagnostics.
 
+#![cfg(feature = "fit")]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
 use std::path::{Path, PathBuf};

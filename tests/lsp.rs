@@ -1,5 +1,6 @@
 //! `appraise lsp` end to end: the binary driven over stdio with framed
 //! JSON-RPC, as an editor drives it, on a copy of the default profile.
+#![cfg(feature = "lsp")]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;

@@ -2,6 +2,7 @@
 //! past every end, parameters of the wrong shape and unknown methods all
 //! get an answer, and the server still shuts down cleanly. In process,
 //! over `lsp-server`'s in-memory connection.
+#![cfg(feature = "lsp")]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;

@@ -90,7 +90,11 @@ fn the_grammar_reserves_exactly_the_vocabulary_keywords() {
         assert!(parses(word), "`{word}` does not parse as a name");
     }
     // Every property key is a key of the grammar: a line of it is no unknown property.
-    let grammar = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/grammar/motive.pest")).unwrap();
+    let grammar = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/crates/appraise-core/grammar/motive.pest"
+    ))
+    .unwrap();
     let keyword_rule = grammar.split("keyword = _{").nth(1).unwrap().split('}').next().unwrap();
     let listed: Vec<&str> = keyword_rule.split('"').skip(1).step_by(2).collect();
     let mut vocab: Vec<&str> = appraise::vocab::grammar_keywords().collect();

@@ -1,6 +1,7 @@
 //! `appraise plot` through the binary: both formats with the bundled font,
 //! the options, and the traces it must refuse.
 
+#![cfg(feature = "plot")]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
 mod common;

@@ -7,10 +7,10 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use appraise::board::Board;
 use appraise::output::xml::Dialect;
 use appraise::profile::{self, ProfileSource};
 use appraise::replay::Session;
+use appraise::serve::board::Board;
 use appraise::serve::publish::Publisher;
 use appraise::serve::routes::{self, MAX_BODY};
 use appraise::serve::{Origin, Registry};
@@ -210,7 +210,7 @@ fn an_agent_over_http_is_the_session_alone() {
     }
     let (_, _, body) = call(&app, Method::GET, "/api/agents/a", "");
     let over_http = json(&body);
-    let expected = json(&appraise::output::live::board(&board));
+    let expected = json(&appraise::serve::json::board(&board));
     assert_eq!(over_http["tick"], expected["tick"]);
     assert_eq!(over_http["history"], expected["history"]);
 }

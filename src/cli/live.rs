@@ -102,7 +102,7 @@ impl Dashboard {
             Status::Usage
         })?;
         let allow = origin(args.allow_origin.as_deref())?;
-        let board = crate::board::Board::new(agent, model);
+        let board = crate::serve::board::Board::new(agent, model);
         let (mut publisher, subs) = Publisher::new(board, dialect);
         let profile = publisher.profile_channel(model, origin_label);
         let registry = Arc::new(Registry::single(agent, subs, profile));

@@ -8,11 +8,14 @@ mod check;
 mod classify;
 mod drive;
 mod explain;
+#[cfg(feature = "fit")]
 mod fit;
 mod fmt;
 mod init;
 mod live;
+#[cfg(feature = "lsp")]
 mod lsp;
+#[cfg(feature = "plot")]
 mod plot;
 #[cfg(feature = "ros2")]
 mod ros;
@@ -68,7 +71,11 @@ enum Command {
     #[command(
         after_help = "Exit status: 0 the picture was written, 1 the trace does not fit the profile or a profile with errors, 2 a usage or I/O error."
     )]
+    #[cfg(feature = "plot")]
     Plot(plot::Args),
+    /// Plot a trace (not in this build: it needs the `plot` feature).
+    #[cfg(not(feature = "plot"))]
+    Plot(Missing),
     /// Measure engine throughput: many agents, one shared profile.
     #[command(after_help = "Exit status: 0 measured, 1 a profile with errors, 2 a usage error.")]
     Bench(bench::Args),
@@ -79,12 +86,18 @@ enum Command {
         after_help = "Exit status: 0 the run ended (a signal, or --duration), 1 a profile or mapping with errors, 2 a usage error or a session that cannot be opened."
     )]
     Ros(ros::Args),
+    /// Run as a ROS 2 node (not in this build: it needs the `ros2` feature).
+    #[cfg(not(feature = "ros2"))]
+    Ros(Missing),
     /// Serve many agents over HTTP on one profile, with the live dashboard.
     #[cfg(feature = "serve")]
     #[command(
         after_help = "Exit status: 0 stopped by a signal, 1 a profile with errors, 2 a usage error or an address that cannot be bound."
     )]
     Serve(serve::Args),
+    /// Serve many agents over HTTP (not in this build: it needs the `serve` feature).
+    #[cfg(not(feature = "serve"))]
+    Serve(Missing),
     /// Lay `.motive` files out the canonical way (in place, or --check).
     #[command(
         after_help = "Exit status: 0 every file is formatted (or was), 1 a file with syntax errors, or under --check a file to format, 2 a usage or I/O error."
@@ -93,8 +106,12 @@ enum Command {
     /// A language server for `.motive` files and the profile's tables, on
     /// stdio (for editors: diagnostics as you type, hover, completion,
     /// definitions, references, rename, outline, formatting).
+    #[cfg(feature = "lsp")]
     #[command(after_help = "Exit status: 0 the editor shut the server down, 2 the connection failed.")]
     Lsp,
+    /// A language server for editors (not in this build: it needs the `lsp` feature).
+    #[cfg(not(feature = "lsp"))]
+    Lsp(Missing),
     /// Write a new profile to edit: the default one, with a starter scenario.
     #[command(after_help = "Exit status: 0 written, 2 a usage or I/O error (such as a folder that is not empty).")]
     Init(init::Args),
@@ -119,7 +136,11 @@ enum Command {
     #[command(
         after_help = "Exit status: 0 every fitted expectation is met, 1 some are not (the best found is still reported and written), or the fit file or a scenario has errors, 2 a usage or I/O error."
     )]
+    #[cfg(feature = "fit")]
     Fit(fit::Args),
+    /// Tune a profile's numbers (not in this build: it needs the `fit` feature).
+    #[cfg(not(feature = "fit"))]
+    Fit(Missing),
     /// Classify a point of the circumplex: emotion, angle, radius, blend.
     #[command(
         allow_negative_numbers = true,
@@ -152,23 +173,55 @@ pub fn main() -> ExitCode {
         Command::Check(args) => check::run(&args),
         Command::Classify(args) => classify::run(&args),
         Command::Explain(args) => explain::run(&args),
+        #[cfg(feature = "fit")]
         Command::Fit(args) => fit::run(&args),
+        #[cfg(not(feature = "fit"))]
+        Command::Fit(_) => missing("fit", "fit"),
         Command::Run(args) => run::run(&args),
         Command::Test(args) => test::run(&args),
+        #[cfg(feature = "plot")]
         Command::Plot(args) => plot::run(&args),
+        #[cfg(not(feature = "plot"))]
+        Command::Plot(_) => missing("plot", "plot"),
         Command::Bench(args) => bench::run(&args),
         Command::Init(args) => init::run(&args),
         Command::Fmt(args) => fmt::run(&args),
+        #[cfg(feature = "lsp")]
         Command::Lsp => lsp::run(),
+        #[cfg(not(feature = "lsp"))]
+        Command::Lsp(_) => missing("lsp", "lsp"),
         Command::Schema(args) => schema::run(&args),
         Command::Completions(args) => shell::completions(&args),
         Command::Man => shell::man(),
         #[cfg(feature = "ros2")]
         Command::Ros(args) => ros::run(&args),
+        #[cfg(not(feature = "ros2"))]
+        Command::Ros(_) => missing("ros", "ros2"),
         #[cfg(feature = "serve")]
         Command::Serve(args) => serve::run(&args),
+        #[cfg(not(feature = "serve"))]
+        Command::Serve(_) => missing("serve", "serve"),
     };
     status.into()
+}
+
+/// The arguments of a command this build leaves out: taken as they come,
+/// so that the answer names the feature instead of the first flag.
+#[derive(Debug, clap::Args)]
+#[allow(dead_code)] // only the cfg-selected variants hold one
+struct Missing {
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+    args: Vec<String>,
+}
+
+/// A command left out of this build: say which feature brings it.
+#[allow(dead_code)] // called only when a feature is off
+fn missing(command: &str, feature: &str) -> Status {
+    eprintln!(
+        "error: `appraise {command}` is not in this build: it needs the `{feature}` feature\n\n  \
+         cargo install appraise --features {feature}"
+    );
+    Status::Usage
 }
 
 /// Choose and load the profile, saying on stderr which one is used. A

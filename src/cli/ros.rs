@@ -15,7 +15,6 @@ use super::{ProfileArg, Status, load_model};
 use crate::diag::render;
 use crate::model::Model;
 use crate::output::{report, trace, xml};
-use crate::profile::Origin;
 use crate::replay::{Session, Ticked};
 use crate::ros::keys::Scheme;
 use crate::ros::map::{self, Map};
@@ -101,19 +100,9 @@ pub fn run(args: &Args) -> Status {
     let Some(mut map) = load_map(args.map.as_ref(), &model) else {
         return Status::Failure;
     };
-    let watch = match (&loaded.origin, args.watch) {
-        (Origin::Dir(dir), true) => match Watch::start(dir) {
-            Ok(w) => Some(w),
-            Err(e) => {
-                eprintln!("error: cannot watch `{}`: {e}", dir.display());
-                return Status::Usage;
-            }
-        },
-        (Origin::Embedded, true) => {
-            eprintln!("error: --watch needs a profile directory (--profile DIR, or run inside one)");
-            return Status::Usage;
-        }
-        (_, false) => None,
+    let watch = match super::watch::start_for(&loaded.origin, args.watch) {
+        Ok(w) => w,
+        Err(status) => return status,
     };
     let scheme = match (args.humble, args.bridge) {
         (true, _) => Scheme::Humble,

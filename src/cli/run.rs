@@ -10,7 +10,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::drive::{self, Driver, Input, Mode, Outputs, Pace, TimeSource};
 use super::live::Dashboard;
 use super::summary::Summary;
-use super::watch::Watch;
 use super::{ProfileArg, Status, load_model};
 use crate::crowd::{Options, TraceKind};
 use crate::input::LineReader;
@@ -18,7 +17,6 @@ use crate::model::Model;
 use crate::output::fast_trace::FastTrace;
 use crate::output::xml::{self, Dialect};
 use crate::output::{report, trace};
-use crate::profile::Origin;
 use crate::replay::{DEFAULT_RATE_HZ, Session, Ticked};
 
 /// The dashboard's name for the one agent a run drives.
@@ -207,19 +205,9 @@ pub fn run(args: &Args) -> Status {
     if args.agents || args.agent_key.is_some() {
         return agents(args, model);
     }
-    let watch = match (&loaded.origin, args.watch) {
-        (_, false) => None,
-        (Origin::Embedded, true) => {
-            eprintln!("error: --watch needs a profile directory (--profile DIR, or run inside one)");
-            return Status::Usage;
-        }
-        (Origin::Dir(dir), true) => match Watch::start(dir) {
-            Ok(w) => Some(w),
-            Err(e) => {
-                eprintln!("error: cannot watch `{}`: {e}", dir.display());
-                return Status::Usage;
-            }
-        },
+    let watch = match super::watch::start_for(&loaded.origin, args.watch) {
+        Ok(w) => w,
+        Err(status) => return status,
     };
     let stdin_live = || io::stdin().is_terminal() || !std::fs::metadata("/dev/stdin").is_ok_and(|m| m.is_file());
     let (input, live) = match args.input.as_deref() {

@@ -5,21 +5,16 @@
 //! thread waits for changes, lets a burst of events settle, then loads and
 //! checks the whole profile: a clean one is handed to the replay loop,
 //! which swaps it in between two frames; a broken one is reported on
-//! stderr and the running profile stays.
+//! stderr and the running profile stays. Without the `watch` feature
+//! `--watch` is refused, naming the feature.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
-use std::sync::mpsc::{Receiver, channel};
-use std::time::Duration;
+use std::sync::mpsc::Receiver;
 
-use notify::{RecursiveMode, Watcher};
-
-use super::human;
+use super::Status;
 use crate::model::Model;
-use crate::profile::{self, ProfileFolder, ProfileSource};
-
-/// How long a burst of file events may take before the profile is rebuilt.
-const SETTLE: Duration = Duration::from_millis(100);
+use crate::profile::Origin;
 
 /// One rebuild of the profile after an edit.
 pub struct Reloaded {
@@ -35,19 +30,56 @@ pub struct Reloaded {
 /// A running watch.
 pub struct Watch {
     models: Receiver<Reloaded>,
+    #[cfg(feature = "watch")]
     _watcher: notify::RecommendedWatcher,
 }
 
+/// `--watch` of `run` and `ros`: the watch of the profile's directory if
+/// asked for; a usage error for the embedded profile, a folder that cannot
+/// be watched, or a build without the `watch` feature.
+pub fn start_for(origin: &Origin, wanted: bool) -> Result<Option<Watch>, Status> {
+    match (origin, wanted) {
+        (_, false) => Ok(None),
+        (Origin::Embedded, true) => {
+            eprintln!("error: --watch needs a profile directory (--profile DIR, or run inside one)");
+            Err(Status::Usage)
+        }
+        (Origin::Dir(dir), true) => match Watch::start(dir) {
+            Ok(w) => Ok(Some(w)),
+            Err(e) => {
+                eprintln!("error: cannot watch `{}`: {e}", dir.display());
+                Err(Status::Usage)
+            }
+        },
+    }
+}
+
 impl Watch {
+    /// Without the `watch` feature there is no watcher to start.
+    #[cfg(not(feature = "watch"))]
+    fn start(_: &Path) -> Result<Watch, &'static str> {
+        Err("this build has no `watch` feature (cargo install appraise --features watch)")
+    }
+
     /// Watch a profile directory.
-    pub fn start(root: &Path) -> notify::Result<Watch> {
+    #[cfg(feature = "watch")]
+    fn start(root: &Path) -> notify::Result<Watch> {
+        use super::human;
+        use crate::profile::{self, ProfileFolder, ProfileSource};
+        use notify::{RecursiveMode, Watcher};
+        use std::sync::mpsc::channel;
+        use std::time::Duration;
+
+        /// How long a burst of file events may take before the profile is rebuilt.
+        const SETTLE: Duration = Duration::from_millis(100);
+
         let (events_tx, events) = channel();
         let mut watcher = notify::recommended_watcher(events_tx)?;
         for folder in ProfileFolder::ALL.map(ProfileFolder::name) {
             watcher.watch(&root.join(folder), RecursiveMode::NonRecursive)?;
         }
         let (models_tx, models) = channel();
-        let root: PathBuf = root.to_path_buf();
+        let root = root.to_path_buf();
         std::thread::spawn(move || {
             while let Ok(first) = events.recv() {
                 if !relevant(&first) {
@@ -84,6 +116,7 @@ impl Watch {
 }
 
 /// Whether an event can change the profile (not a mere read or an error).
+#[cfg(feature = "watch")]
 fn relevant(event: &notify::Result<notify::Event>) -> bool {
     match event {
         Ok(e) => !matches!(e.kind, notify::EventKind::Access(_)),

@@ -249,9 +249,9 @@ pub fn load(path: &Path, profile: &ProfileSource, sources: &mut SourceMap) -> Re
 
 /// A scenario file, or the `.toml` files of a folder, sorted.
 fn scenario_files(path: &Path) -> std::io::Result<Vec<PathBuf>> {
-    if path.is_dir() {
+    if crate::files::is_dir(path) {
         crate::files::list(path, "toml")
-    } else if path.extension().is_some_and(|e| e == "toml") && path.is_file() {
+    } else if path.extension().is_some_and(|e| e == "toml") && crate::files::is_file(path) {
         Ok(vec![path.to_path_buf()])
     } else {
         Err(std::io::Error::new(

@@ -9,18 +9,18 @@
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, PoisonError, RwLock};
-use std::time::Instant;
 
 use tokio::sync::watch;
 
+use super::json;
 use super::publish::{Publisher, Subscriptions};
-use crate::board::Board;
 use crate::crowd;
+use crate::host::{self, Clock};
 use crate::input::{FrameError, request, route};
 use crate::model::Model;
-use crate::output::live;
 use crate::output::xml::Dialect;
 use crate::replay::Session;
+use crate::serve::board::Board;
 
 /// Longest agent id.
 pub const MAX_ID_LEN: usize = 64;
@@ -45,7 +45,7 @@ impl ApiError {
     pub fn new(status: u16, message: &str) -> ApiError {
         ApiError {
             status,
-            body: live::error(message, None, None, None),
+            body: json::error(message, None, None, None),
         }
     }
 }
@@ -80,6 +80,8 @@ pub struct Registry {
     created: Mutex<u64>,
     /// Agents whose last board is held back by the rate limit.
     waiting: Mutex<Vec<Arc<Mutex<Hosted>>>>,
+    /// "Now" for that rate limit, and for the publishers of hosted agents.
+    clock: Arc<dyn Clock>,
 }
 
 impl Registry {
@@ -103,13 +105,14 @@ impl Registry {
             host: None,
             created: Mutex::new(0),
             waiting: Mutex::default(),
+            clock: host::wall(),
         }
     }
 
     /// Agents created by clients on `model`, at most `limit` at once;
     /// frames without `t` are `rate` Hz apart.
     pub fn hosting(model: &Arc<Model>, origin: &str, dialect: Dialect, rate: f64, limit: usize) -> Registry {
-        let (_, profile) = watch::channel(Arc::from(live::profile(model, origin, 1)));
+        let (_, profile) = watch::channel(Arc::from(json::profile(model, origin, 1)));
         Registry {
             entries: RwLock::new(BTreeMap::new()),
             profile,
@@ -122,7 +125,14 @@ impl Registry {
             }),
             created: Mutex::new(0),
             waiting: Mutex::default(),
+            clock: host::wall(),
         }
+    }
+
+    /// This registry on a clock of the caller's (a test's manual one).
+    pub fn on_clock(mut self, clock: Arc<dyn Clock>) -> Registry {
+        self.clock = clock;
+        self
     }
 
     /// Whether clients may create, feed and delete agents.
@@ -139,7 +149,7 @@ impl Registry {
     pub fn list(&self) -> String {
         let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
         let limit = self.host.as_ref().map_or(entries.len(), |h| h.limit);
-        live::agents(entries.keys().map(String::as_str), limit)
+        json::agents(entries.keys().map(String::as_str), limit)
     }
 
     /// Create an agent from a `POST /api/agents` body; its id as JSON.
@@ -171,8 +181,8 @@ impl Registry {
                 }
             }
         };
-        host.add(&mut entries, &id, wanted.seed);
-        Ok(live::agents(std::iter::once(id.as_str()), host.limit))
+        host.add(&mut entries, &id, wanted.seed, &self.clock);
+        Ok(json::agents(std::iter::once(id.as_str()), host.limit))
     }
 
     /// Feed a many-agent stream (`POST /api/frames`): each line names its
@@ -190,7 +200,7 @@ impl Registry {
         for hosted in touched {
             self.settle(hosted);
         }
-        fed.map(|()| live::fed_stream(ticks, &actions))
+        fed.map(|()| json::fed_stream(ticks, &actions))
     }
 
     fn stream_lines(
@@ -229,7 +239,7 @@ impl Registry {
                                 ..bad(&full_message(host.limit), None)
                             });
                         }
-                        None => host.add(&mut entries, id, None),
+                        None => host.add(&mut entries, id, None, &self.clock),
                     }
                 }
             };
@@ -265,7 +275,7 @@ impl Registry {
         let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
         let entry = entries.get(id).ok_or_else(|| no_agent(id))?;
         Ok(match &entry.hosted {
-            Some(h) => Arc::from(live::board(
+            Some(h) => Arc::from(json::board(
                 &h.lock().unwrap_or_else(PoisonError::into_inner).publisher.board,
             )),
             None => Arc::clone(&entry.subs.board.borrow()),
@@ -295,7 +305,7 @@ impl Registry {
                 return Err(bad_line(number, &e.to_string(), e.field.as_deref(), ticks));
             }
         }
-        let reply = live::fed(&guard.publisher.board, ticks, &actions);
+        let reply = json::fed(&guard.publisher.board, ticks, &actions);
         drop(guard);
         self.settle(hosted);
         Ok(reply)
@@ -305,7 +315,7 @@ impl Registry {
     /// else it waits for [`Registry::flush_due`].
     fn settle(&self, hosted: Arc<Mutex<Hosted>>) {
         let mut guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
-        guard.publisher.flush_if_due(Instant::now());
+        guard.publisher.flush_if_due(self.clock.now());
         if guard.publisher.due().is_some() {
             drop(guard);
             self.waiting.lock().unwrap_or_else(PoisonError::into_inner).push(hosted);
@@ -316,7 +326,7 @@ impl Registry {
     /// server calls this every 50 ms, so an agent's last frames are shown
     /// even when no more come). Only agents fed since are looked at.
     pub fn flush_due(&self) {
-        let now = Instant::now();
+        let now = self.clock.now();
         let waiting = std::mem::take(&mut *self.waiting.lock().unwrap_or_else(PoisonError::into_inner));
         let mut still = Vec::new();
         for hosted in waiting {
@@ -355,7 +365,7 @@ fn check_id(id: &str) -> Result<(), ApiError> {
 fn bad_line(number: u64, message: &str, field: Option<&str>, ticks: u64) -> ApiError {
     ApiError {
         status: 400,
-        body: live::error(&format!("line {number}: {message}"), Some(number), field, Some(ticks)),
+        body: json::error(&format!("line {number}: {message}"), Some(number), field, Some(ticks)),
     }
 }
 
@@ -399,11 +409,17 @@ impl Host {
     /// Host a new agent: its seed given or mixed from `--seed` and its id,
     /// its actions naming it, its session passing over the keys of a
     /// many-agent stream.
-    fn add(&self, entries: &mut BTreeMap<String, Entry>, id: &str, seed: Option<u64>) -> Arc<Mutex<Hosted>> {
+    fn add(
+        &self,
+        entries: &mut BTreeMap<String, Entry>,
+        id: &str,
+        seed: Option<u64>,
+        clock: &Arc<dyn Clock>,
+    ) -> Arc<Mutex<Hosted>> {
         let seed = seed.unwrap_or_else(|| crowd::agent_seed(self.seed, id));
         let session =
             Session::new(&self.model, self.rate, seed).skipping(&[AGENT_KEY.to_string(), END_KEY.to_string()]);
-        let (mut publisher, subs) = Publisher::new(Board::new(id, &self.model), self.dialect);
+        let (mut publisher, subs) = Publisher::with_clock(Board::new(id, &self.model), self.dialect, Arc::clone(clock));
         publisher.name_actions(id);
         let hosted = Arc::new(Mutex::new(Hosted { session, publisher }));
         let entry = Entry {

@@ -8,6 +8,8 @@
 //! busy port is a plain error at start-up.
 
 pub mod agents;
+pub mod board;
+pub mod json;
 pub mod publish;
 pub mod routes;
 

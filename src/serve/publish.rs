@@ -15,11 +15,12 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::{broadcast, watch};
 
-use crate::board::Board;
+use super::json;
+use crate::host::{self, Clock};
 use crate::model::Model;
-use crate::output::live;
 use crate::output::xml::{self, Dialect};
 use crate::replay::Ticked;
+use crate::serve::board::Board;
 
 /// Least time between two boards sent out: at most about 33 a second,
 /// and a 30 Hz stream's frames (33.3 ms apart) each go out at once.
@@ -69,6 +70,8 @@ pub struct Publisher {
     /// A change not yet sent out.
     dirty: bool,
     last_sent: Option<Instant>,
+    /// What "now" is for the rate of boards sent out.
+    clock: Arc<dyn Clock>,
     /// The XML dialect actions are shown in.
     dialect: Dialect,
     /// The profile's shape, sent again on a reload, and its origin.
@@ -82,7 +85,12 @@ impl Publisher {
     /// A publisher for `board`, showing actions in `dialect`, and the
     /// subscriptions to hand to the server.
     pub fn new(board: Board, dialect: Dialect) -> (Publisher, Subscriptions) {
-        let (board_tx, board_rx) = watch::channel(Arc::from(live::board(&board)));
+        Publisher::with_clock(board, dialect, host::wall())
+    }
+
+    /// [`Publisher::new`] on a clock of the caller's (a test's manual one).
+    pub fn with_clock(board: Board, dialect: Dialect, clock: Arc<dyn Clock>) -> (Publisher, Subscriptions) {
+        let (board_tx, board_rx) = watch::channel(Arc::from(json::board(&board)));
         let events = EventQueue::default();
         let subs = Subscriptions {
             board: board_rx,
@@ -94,6 +102,7 @@ impl Publisher {
             events,
             dirty: false,
             last_sent: None,
+            clock,
             dialect,
             profile: None,
             character: None,
@@ -110,7 +119,7 @@ impl Publisher {
     /// The profile's shape as a channel that this publisher updates when a
     /// reload swaps the model in.
     pub fn profile_channel(&mut self, model: &Model, origin: &str) -> watch::Receiver<Arc<str>> {
-        let (tx, rx) = watch::channel(Arc::from(live::profile(model, origin, self.board.profile_version)));
+        let (tx, rx) = watch::channel(Arc::from(json::profile(model, origin, self.board.profile_version)));
         self.profile = Some((tx, origin.to_string()));
         rx
     }
@@ -143,26 +152,26 @@ impl Publisher {
         self.board.observe(done, xml);
         if self.listened() {
             let action = self.board.last_action.as_deref();
-            self.stream("tick", live::tick(done, action));
+            self.stream("tick", json::tick(done, action));
             if action.is_some() {
                 if let Some(sent) = self.board.actions.back() {
-                    self.stream("action", live::action(sent));
+                    self.stream("action", json::action(sent));
                 }
             }
         }
         self.dirty = true;
-        self.flush_if_due(Instant::now());
+        self.flush_if_due(self.clock.now());
     }
 
     /// A reload was tried (see [`Board::reloaded`]); sent out at once.
     pub fn reloaded(&mut self, model: Option<&Arc<Model>>, diagnostics: String) {
         self.board.reloaded(model, diagnostics);
         if let (Some(model), Some((tx, origin))) = (model, &self.profile) {
-            tx.send_replace(Arc::from(live::profile(model, origin, self.board.profile_version)));
+            tx.send_replace(Arc::from(json::profile(model, origin, self.board.profile_version)));
         }
         if self.listened() {
             if let Some(r) = self.board.reloads.back() {
-                self.stream("reload", live::reload(r));
+                self.stream("reload", json::reload(r));
             }
         }
         self.dirty = true;
@@ -180,9 +189,9 @@ impl Publisher {
     /// Send the board out now, if it changed.
     pub fn flush(&mut self) {
         if self.dirty {
-            self.board_tx.send_replace(Arc::from(live::board(&self.board)));
+            self.board_tx.send_replace(Arc::from(json::board(&self.board)));
             self.dirty = false;
-            self.last_sent = Some(Instant::now());
+            self.last_sent = Some(self.clock.now());
         }
     }
 
@@ -190,7 +199,7 @@ impl Publisher {
     /// back by then.
     pub fn due(&self) -> Option<Instant> {
         self.dirty
-            .then(|| self.last_sent.map_or_else(Instant::now, |t| t + PUBLISH_EVERY))
+            .then(|| self.last_sent.map_or_else(|| self.clock.now(), |t| t + PUBLISH_EVERY))
     }
 
     /// Whether anyone streams this agent's events.

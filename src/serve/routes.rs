@@ -1,6 +1,6 @@
 //! The HTTP routes: the dashboard's page and assets, and the JSON API over
 //! a [`Registry`]. Handlers only translate: every decision is the
-//! registry's, every body is built in `output::live`.
+//! registry's, every body is built in `json`.
 //!
 //! | route | what |
 //! | --- | --- |
@@ -29,7 +29,6 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use futures_util::stream::{self, Stream};
 use tokio::sync::broadcast::error::RecvError;
-use tokio::time::Instant;
 
 use super::Origin;
 use super::agents::{ApiError, Registry};
@@ -184,14 +183,16 @@ async fn live(State(r): Shared, id: Id) -> Response {
     };
     let mut rx = subs.board;
     rx.mark_changed();
-    let updates = stream::unfold((rx, None::<Instant>), |(mut rx, last)| async move {
-        if let Some(last) = last {
-            tokio::time::sleep_until(last + PUBLISH_EVERY).await;
+    // After a board is sent, the next waits PUBLISH_EVERY (a timer, not a
+    // clock read: the unfold resumes when the last event was taken).
+    let updates = stream::unfold((rx, false), |(mut rx, sent)| async move {
+        if sent {
+            tokio::time::sleep(PUBLISH_EVERY).await;
         }
         rx.changed().await.ok()?;
         let data = Arc::clone(&rx.borrow_and_update());
         let event = SseEvent::default().event("board").data(&*data);
-        Some((Ok::<_, Infallible>(event), (rx, Some(Instant::now()))))
+        Some((Ok::<_, Infallible>(event), (rx, true)))
     });
     sse(updates)
 }
@@ -207,7 +208,7 @@ async fn events(State(r): Shared, id: Id) -> Response {
     let events = stream::unfold(rx, |mut rx| async move {
         let event = match rx.recv().await {
             Ok(e) => SseEvent::default().event(e.kind).data(&*e.data),
-            Err(RecvError::Lagged(n)) => SseEvent::default().event("lagged").data(crate::output::live::lagged(n)),
+            Err(RecvError::Lagged(n)) => SseEvent::default().event("lagged").data(crate::serve::json::lagged(n)),
             Err(RecvError::Closed) => return None,
         };
         Some((Ok::<_, Infallible>(event), rx))

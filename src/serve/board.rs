@@ -6,7 +6,7 @@
 //! node, an HTTP request) and costs a copy per tick: the tick report and the
 //! percepts are copied into buffers sized once, a history sample goes into a
 //! bounded ring. JSON is written only when the board is shown
-//! ([`crate::output::live::board`]), at most a few dozen times a second
+//! ([`crate::serve::json::board`]), at most a few dozen times a second
 //! however fast frames come. An action (a few a minute) is kept with its
 //! names and XML as sent, since a reload may change the model after it.
 

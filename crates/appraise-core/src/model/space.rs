@@ -1,8 +1,6 @@
 //! The circumplex emotion space: words at angles, sectors between midpoints,
 //! neutral in the middle.
 
-use nalgebra::Vector2;
-
 use super::EmotionId;
 
 /// The emotion words sorted by angle, plus `neutral` as the last id.
@@ -100,7 +98,7 @@ impl Classification {
     /// sqrt(V^2 + A^2): the intensity (computed when read: a tick needs
     /// only to know whether it is below the neutral radius).
     pub fn radius(&self) -> f64 {
-        Vector2::new(self.valence, self.arousal).norm()
+        (self.valence * self.valence + self.arousal * self.arousal).sqrt()
     }
 
     /// atan2(arousal, valence) in degrees on [0, 360).
@@ -290,7 +288,7 @@ impl EmotionSpace {
             .sector_by_pseudo_angle(valence, arousal)
             .unwrap_or_else(|| self.sector(angle_deg(valence, arousal)));
         // `radius() < neutral_radius`, without the square root.
-        let emotion = if Vector2::new(valence, arousal).norm_squared() < self.neutral_below {
+        let emotion = if valence * valence + arousal * arousal < self.neutral_below {
             self.neutral()
         } else {
             sector

@@ -1,9 +1,10 @@
 //! Reading files from disk, bounded: the only place outside `cli` that
 //! touches the file system (profile folders, scenario files, recordings).
-//! Everything read is checked against a size limit before it is read.
+//! Every read stops one byte past its size limit, whatever the file
+//! claims to be (a pseudo-file's metadata says 0 bytes).
 
 use std::fmt;
-use std::io;
+use std::io::{self, Read};
 use std::path::{Path, PathBuf};
 
 use crate::diag::{Code, Diagnostic};
@@ -15,7 +16,8 @@ pub const MAX_FILE_BYTES: usize = 1 << 20;
 /// Why a file could not be read.
 #[derive(Debug)]
 pub enum ReadError {
-    /// Larger than the limit: (its size, the limit).
+    /// Larger than the limit: (its size, or `limit + 1` for a stream
+    /// stopped there, the limit).
     TooLarge(u64, u64),
     /// Not UTF-8 from this byte on.
     NotUtf8(usize),
@@ -26,6 +28,10 @@ pub enum ReadError {
 impl fmt::Display for ReadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            // A stream stopped one byte past the limit: its size is unknown.
+            ReadError::TooLarge(size, limit) if *size == limit.saturating_add(1) => {
+                write!(f, "more than the limit of {limit} bytes")
+            }
             ReadError::TooLarge(size, limit) => write!(f, "{size} bytes is more than the limit of {limit}"),
             ReadError::NotUtf8(at) => write!(f, "not UTF-8 (byte {at})"),
             ReadError::Io(e) => write!(f, "{e}"),
@@ -47,14 +53,33 @@ pub fn check_size(text: &str) -> Result<(), Diagnostic> {
 }
 
 /// Read a UTF-8 file of at most `limit` bytes; a larger one is refused
-/// unread.
+/// (a regular file by its size, unread; anything else after `limit + 1`
+/// bytes).
 pub fn read_text(path: &Path, limit: u64) -> Result<String, ReadError> {
-    let meta = std::fs::metadata(path).map_err(ReadError::Io)?;
-    if meta.len() > limit {
-        return Err(ReadError::TooLarge(meta.len(), limit));
+    let file = std::fs::File::open(path).map_err(ReadError::Io)?;
+    let claimed = file.metadata().map_err(ReadError::Io)?.len();
+    if claimed > limit {
+        return Err(ReadError::TooLarge(claimed, limit));
     }
-    let bytes = std::fs::read(path).map_err(ReadError::Io)?;
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(ReadError::Io)?;
+    let read = bytes.len() as u64;
+    if read > limit {
+        return Err(ReadError::TooLarge(read, limit));
+    }
     String::from_utf8(bytes).map_err(|e| ReadError::NotUtf8(e.utf8_error().valid_up_to()))
+}
+
+/// Whether `path` is a directory (following symbolic links).
+pub fn is_dir(path: &Path) -> bool {
+    path.is_dir()
+}
+
+/// Whether `path` is a regular file (following symbolic links).
+pub fn is_file(path: &Path) -> bool {
+    path.is_file()
 }
 
 /// The files of a folder with this extension, sorted by path.

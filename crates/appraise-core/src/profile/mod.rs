@@ -161,7 +161,7 @@ impl ProfileSource {
     pub fn resolve(dir: Option<&Path>) -> Self {
         match dir {
             Some(d) => Self::from_dir(d),
-            None if Path::new("motives").is_dir() => Self::from_dir(Path::new(".")),
+            None if files::is_dir(Path::new("motives")) => Self::from_dir(Path::new(".")),
             None => Self::embedded(),
         }
     }

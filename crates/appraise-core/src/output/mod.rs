@@ -5,7 +5,6 @@
 pub mod diagnostics;
 pub mod fast_trace;
 pub mod junit;
-pub mod live;
 pub mod report;
 pub mod schema;
 pub mod trace;

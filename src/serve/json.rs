@@ -6,10 +6,10 @@
 
 use serde::Serialize;
 
-use super::trace;
-use crate::board::{Board, Reload, Sample, Sent};
 use crate::engine::Slot;
 use crate::model::{ChannelKind, EmotionId, Model};
+use crate::output::trace;
+use crate::serve::board::{Board, Reload, Sample, Sent};
 
 /// A profile as a page draws it.
 #[derive(Serialize)]
