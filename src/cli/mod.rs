@@ -1,6 +1,35 @@
 //! The command line: one module per subcommand, clap derive, doc comments
 //! as help. Only this module knows terminals, stdout/stderr and exit codes.
 
+// A closed pipe (`appraise explain … | head`) must not panic, as std's
+// print macros do: these shadow them in every command (textual scope wins
+// over the prelude) and drop what cannot be written, so the command goes
+// on to the status it would have had.
+macro_rules! println {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+macro_rules! print {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+macro_rules! eprint {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod agents;
 mod ahead;
 mod bench;
