@@ -171,3 +171,31 @@ pub fn check_scenario_text(text: &str) -> Result<(), String> {
         }
     }
 }
+
+/// `appraise fmt` on any text: it formats or refuses; what it formats
+/// formats to itself again and parses to the same tree.
+pub fn format_text(text: &str) -> Result<(), String> {
+    use crate::source::FileId;
+    use crate::syntax::{format, parse_strict, show_file};
+    let Ok(once) = format::format(text) else { return Ok(()) };
+    let twice = format::format(&once).map_err(|d| format!("the formatted text is refused: {}", d.message))?;
+    if twice != once {
+        return Err(format!("formatting is not idempotent:\n{once}\n---\n{twice}"));
+    }
+    let tree = |t: &str| parse_strict(FileId(0), t).map(|(f, _)| show_file(&f)).ok();
+    if tree(text) != tree(&once) {
+        return Err(format!("the formatted text parses to another tree:\n{once}"));
+    }
+    Ok(())
+}
+
+/// The language server on any byte stream, framing and JSON included: it
+/// answers or refuses, never panics, and ends when the stream does.
+#[cfg(feature = "lsp")]
+pub fn lsp_stream(data: &[u8]) -> Result<(), String> {
+    let (conn, transport) = crate::lsp::transport::connect(std::io::Cursor::new(data.to_vec()), std::io::sink());
+    // `exit` before `shutdown` or a broken frame are answers, not failures.
+    let _ = crate::lsp::serve(conn);
+    let _ = transport.join();
+    Ok(())
+}

@@ -171,7 +171,7 @@ fn too_many_behaviour_candidates_are_refused() {
 #[test]
 fn fuzz_findings_replay_clean() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz");
-    for target in ["motive", "tables", "frames", "scenario"] {
+    for target in ["motive", "tables", "frames", "scenario", "fmt", "lsp"] {
         let mut n = 0;
         for entry in std::fs::read_dir(dir.join(target)).unwrap() {
             let path = entry.unwrap().path();
@@ -187,6 +187,11 @@ fn fuzz_findings_replay_clean() {
                     None => Ok(()),
                 },
                 "frames" => fuzzing::replay_bytes(&data),
+                "fmt" => fuzzing::format_text(&text),
+                #[cfg(feature = "lsp")]
+                "lsp" => fuzzing::lsp_stream(&data),
+                #[cfg(not(feature = "lsp"))]
+                "lsp" => Ok(()),
                 _ => fuzzing::check_scenario_text(&text),
             };
             assert_eq!(result, Ok(()), "{}", path.display());
@@ -202,6 +207,38 @@ fn fuzz_findings_replay_clean() {
 /// Shipped files to mutate: (path, text).
 fn shipped() -> Vec<(String, String)> {
     ProfileSource::embedded().files
+}
+
+/// A shipped `.motive` file with a random insertion.
+fn mutated_motive() -> impl Strategy<Value = String> {
+    let files = [
+        "motives/interact.motive",
+        "motives/greeting.motive",
+        "motives/hierarchy.motive",
+    ];
+    let texts: Vec<String> = files
+        .iter()
+        .map(|f| std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(f)).unwrap())
+        .collect();
+    (0..texts.len(), any::<prop::sample::Index>(), "[a-z{}()/ \n]{0,12}").prop_map(move |(i, at, insert)| {
+        let text = &texts[i];
+        let mut at = at.index(text.len() + 1);
+        while !text.is_char_boundary(at) {
+            at -= 1;
+        }
+        format!("{}{insert}{}", &text[..at], &text[at..])
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// `fmt` on a mutated shipped file formats or refuses; what it formats
+    /// is idempotent and means the same.
+    #[test]
+    fn fmt_formats_mutated_files_idempotently(text in mutated_motive()) {
+        prop_assert_eq!(fuzzing::format_text(&text), Ok(()));
+    }
 }
 
 proptest! {

@@ -136,7 +136,9 @@ enum Command {
     /// stdio (for editors: diagnostics as you type, hover, completion,
     /// definitions, references, rename, outline, formatting).
     #[cfg(feature = "lsp")]
-    #[command(after_help = "Exit status: 0 the editor shut the server down, 2 the connection failed.")]
+    #[command(
+        after_help = "Exit status: 0 the editor shut the server down (or closed the stream), 1 the session ended out of order (`exit` before `shutdown`, or the stream before `initialize`), 2 the connection broke (a frame that cannot be read, or a message over the size limit)."
+    )]
     Lsp,
     /// A language server for editors (not in this build: it needs the `lsp` feature).
     #[cfg(not(feature = "lsp"))]

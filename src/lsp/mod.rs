@@ -12,18 +12,19 @@
 mod features;
 mod hover;
 pub mod text;
+pub mod transport;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
 use lsp_types::notification::{
-    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, DidSaveTextDocument, Notification as _,
+    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, DidSaveTextDocument, Exit, Notification as _,
     PublishDiagnostics,
 };
 use lsp_types::request::{
     CodeActionRequest, Completion, DocumentSymbolRequest, Formatting, GotoDefinition, HoverRequest, Initialize,
-    References, Rename, Request as _,
+    References, Rename, Request as _, Shutdown,
 };
 use lsp_types::{
     CodeActionProviderCapability, CompletionOptions, Diagnostic as LspDiagnostic, DiagnosticRelatedInformation,
@@ -63,7 +64,10 @@ pub fn serve(conn: Connection) -> Result<(), String> {
 /// the client offers it, else UTF-16.
 fn initialize(conn: &Connection) -> Result<Encoding, String> {
     loop {
-        let msg = conn.receiver.recv().map_err(|e| format!("before initialize: {e}"))?;
+        let msg = conn
+            .receiver
+            .recv()
+            .map_err(|_| "the stream ended before `initialize`".to_string())?;
         match msg {
             Message::Request(req) if req.method == Initialize::METHOD => {
                 let id = req.id.clone();
@@ -130,13 +134,26 @@ fn capabilities(encoding: PositionEncodingKind) -> ServerCapabilities {
 }
 
 impl Server {
+    /// The loop. After `shutdown` every request is refused (as the
+    /// specification asks) until `exit`; `exit` without `shutdown` is an
+    /// error (the specification's exit status 1).
     fn run(&mut self) -> Result<(), String> {
+        let mut shut_down = false;
         while let Ok(msg) = self.conn.receiver.recv() {
             match msg {
+                Message::Request(req) if req.method == Shutdown::METHOD => {
+                    shut_down = true;
+                    send(&self.conn, Message::Response(Response::new_ok(req.id, ())));
+                }
+                Message::Request(req) if shut_down => {
+                    reply_error(
+                        &self.conn,
+                        req.id,
+                        ErrorCode::InvalidRequest,
+                        "the server is shutting down: only `exit` is expected",
+                    );
+                }
                 Message::Request(req) => {
-                    if self.conn.handle_shutdown(&req).map_err(|e| e.to_string())? {
-                        return Ok(());
-                    }
                     let id = req.id.clone();
                     // A bug must not take the editor's server down with it.
                     let response = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.request(req)))
@@ -145,6 +162,14 @@ impl Server {
                         });
                     send(&self.conn, Message::Response(response));
                 }
+                Message::Notification(n) if n.method == Exit::METHOD => {
+                    return if shut_down {
+                        Ok(())
+                    } else {
+                        Err("`exit` before `shutdown`".into())
+                    };
+                }
+                Message::Notification(_) if shut_down => {}
                 Message::Notification(n) => {
                     let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.notification(n)));
                 }

@@ -61,22 +61,48 @@ pub fn format(text: &str) -> Result<String, Diagnostic> {
 /// The safety net: the formatted text parses to the same tree (spans
 /// aside) and holds the same comments, or the file is left alone.
 fn same_meaning(text: &str, tree: &super::ast::MotiveFile, formatted: &str) -> Result<(), Diagnostic> {
-    let comments = |t: &str| {
-        let mut c: Vec<String> = t
-            .lines()
-            .filter_map(|l| l.find("//").map(|i| l[i..].trim_end().to_string()))
-            .collect();
-        c.sort();
-        c
-    };
-    let same_tree = super::parse_strict(FileId(0), formatted)
-        .is_ok_and(|(again, _)| super::display::show_file(&again) == super::display::show_file(tree));
-    if same_tree && comments(text) == comments(formatted) {
+    let again = super::parse_strict(FileId(0), formatted).ok();
+    let same_tree = again
+        .as_ref()
+        .is_some_and(|(again, _)| super::display::show_file(again) == super::display::show_file(tree));
+    if same_tree && again.is_some_and(|(again, _)| comments(text, tree) == comments(formatted, &again)) {
         return Ok(());
     }
     Err(refusal(
         "the formatter cannot lay this file out without changing it; it is left as it is",
     ))
+}
+
+/// The comments of a file, sorted, as the grammar sees them: `//` to the
+/// end of the line, except inside an unknown property's value (which the
+/// grammar reads as text, braces and all, for the checker to report).
+fn comments(text: &str, tree: &super::ast::MotiveFile) -> Vec<String> {
+    let verbatim: Vec<(usize, usize)> = tree
+        .motives
+        .iter()
+        .flat_map(|m| &m.properties)
+        .filter(|p| matches!(p.value, super::ast::Value::Unknown))
+        .map(|p| (p.key.span.end as usize, p.span.end as usize))
+        .collect();
+    let mut found = Vec::new();
+    let mut line_start = 0;
+    for line in text.split_inclusive('\n') {
+        let mut from = 0;
+        while let Some(i) = line.get(from..).and_then(|l| l.find("//")).map(|i| from + i) {
+            let at = line_start + i;
+            match verbatim.iter().find(|(a, b)| (*a..*b).contains(&at)) {
+                Some(&(_, b)) if b < line_start + line.len() => from = b - line_start,
+                Some(_) => break,
+                None => {
+                    found.push(line.get(i..).unwrap_or("").trim_end().to_string());
+                    break;
+                }
+            }
+        }
+        line_start += line.len();
+    }
+    found.sort();
+    found
 }
 
 fn refusal(message: &str) -> Diagnostic {
@@ -228,15 +254,24 @@ fn motive(text: &str, m: &MotiveDecl, out: &mut Out) -> Result<(), Diagnostic> {
         let start = p.span.start as usize;
         let next = m.properties.get(i + 1).map_or(close, |n| n.span.start as usize);
         let key_end = p.key.span.end as usize;
-        let stop = code_end(text, key_end, next);
+        // An unknown property's value is text to the grammar, `//` and
+        // all: it ends where the tree says and is kept as written.
+        let unknown = matches!(p.value, super::ast::Value::Unknown);
+        let stop = if unknown {
+            p.span.end as usize
+        } else {
+            code_end(text, key_end, next)
+        };
         out.gap(text.get(pos..start).unwrap_or(""), "    ", false);
         let value = text.get(key_end..stop).unwrap_or("");
-        let value = if value.contains("//") {
+        let value = if unknown || value.contains("//") {
             kept(value, width + 4)
         } else {
             spaced(value, false)
         };
-        out.line(format!("    {:<width$}{value}", p.key.name));
+        // Padding by hand: `{:<width$}` has a limit (65,535) a key may pass.
+        let pad = " ".repeat(width.saturating_sub(p.key.name.chars().count()));
+        out.line(format!("    {}{pad}{value}", p.key.name));
         pos = stop;
     }
     out.gap(text.get(pos..close).unwrap_or(""), "    ", false);
@@ -425,5 +460,20 @@ mod tests {
         for refused in ["motive A // c\n{\n type event\n}\n", "hierarchy // c\n{\n A\n}\n"] {
             assert!(format(refused).is_err(), "{refused:?}");
         }
+    }
+
+    /// No width limit (std's `{:<width$}` stops at 65,535), and `//` in an
+    /// unknown property's braces is text, as the grammar reads it.
+    #[test]
+    fn any_key_length_and_slashes_where_the_grammar_has_no_comment() {
+        let key = "k".repeat(70_000);
+        let long = format(&format!("motive A {{\n  {key} 1\n}}\n")).unwrap();
+        assert_eq!(long, format!("motive A {{\n    {key}  1\n}}\n"));
+        assert_eq!(
+            format("motive P{n{//}}").unwrap(),
+            "motive P {\n    n           {//}\n}\n"
+        );
+        let once = format("motive P {\n n foo // bar\n max 0.9 // real\n}\n").unwrap();
+        assert_eq!(format(&once).unwrap(), once);
     }
 }
