@@ -355,12 +355,13 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "serve/")],
     },
     Only {
-        what: "JSON is a wire format: the core's `output` writes it and `input` reads frames; `serve/json.rs` writes the dashboard's",
+        what: "JSON is a wire format: the core's `output` writes it and `input` reads frames; `serve/json.rs` writes the dashboard's, `lsp/transport.rs` frames JSON-RPC",
         names: &["serde_json"],
         allowed: &[
             (Krate::Core, "output/"),
             (Krate::Core, "input/"),
             (Krate::App, "serve/json.rs"),
+            (Krate::App, "lsp/transport.rs"),
         ],
     },
     Only {
