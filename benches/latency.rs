@@ -1,7 +1,11 @@
-//! Frame-to-output latency over a pipe: `appraise run - --trace -` is fed
-//! one frame at a time, and the time until its line comes back is recorded.
-//! The figure includes both pipe hops and this process's own reading, so it
-//! is an upper bound for the engine's share. Run with `cargo bench --bench latency`.
+//! Frame-to-output latency over a pipe, on the path users meet: `appraise
+//! run - --trace -` (a live stream: the reader thread, the tick, the
+//! flush) is fed one frame at a time, and the time until its line comes
+//! back is recorded, first back to back, then with the frames 5 ms apart
+//! as a perception pipeline sends them (the process idles between frames,
+//! so each one pays for waking it). The figures include both pipe hops and
+//! this process's own reading, so they are an upper bound for the engine's
+//! share. Run with `cargo bench --bench latency`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // benches may panic
 #![allow(missing_docs)]
@@ -11,7 +15,13 @@ use std::process::{Command, Stdio};
 use std::time::Instant;
 
 fn main() {
-    let frames = 5_000;
+    measure(5_000, None);
+    measure(1_000, Some(std::time::Duration::from_millis(5)));
+}
+
+/// Feed `frames` frames, `pause` apart (none: back to back), and print the
+/// percentiles of frame-to-line latency.
+fn measure(frames: usize, pause: Option<std::time::Duration>) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
         .args(["run", "-", "--trace", "-", "-q"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -37,13 +47,20 @@ fn main() {
         stdout.read_line(&mut line).unwrap();
         micros.push(start.elapsed().as_secs_f64() * 1e6);
         assert!(line.starts_with("{\"tick\":"), "{line}");
+        if let Some(p) = pause {
+            std::thread::sleep(p);
+        }
     }
     drop(stdin);
     child.wait().unwrap();
     micros.sort_by(f64::total_cmp);
     let q = |p: f64| micros[((micros.len() as f64 - 1.0) * p) as usize];
     println!(
-        "frame-to-line latency over {frames} frames: p50 {:.1} us, p90 {:.1} us, p99 {:.1} us, max {:.1} us",
+        "frame-to-line latency over {frames} frames{}: p50 {:.1} us, p90 {:.1} us, p99 {:.1} us, max {:.1} us",
+        pause.map_or(String::from(", back to back"), |p| format!(
+            ", {} ms apart",
+            p.as_millis()
+        )),
         q(0.5),
         q(0.9),
         q(0.99),

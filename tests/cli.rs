@@ -399,3 +399,22 @@ fn a_text_trace_for_people() {
     ]);
     assert_snapshot!(out.shown(&[]));
 }
+
+/// `--max-gap` is bounded as its documentation says: (0, 3600] seconds.
+#[test]
+fn max_gap_is_bounded_as_documented() {
+    for gap in ["1e9", "3600.5", "0", "-1", "NaN", "inf"] {
+        let flag = format!("--max-gap={gap}");
+        let r = appraise(&["run", "examples/nobody.jsonl", &flag, "-q"]);
+        assert_eq!(r.code, Some(2), "--max-gap {gap}");
+        assert!(
+            r.stderr.contains("--max-gap must be a number of seconds in (0, 3600]"),
+            "--max-gap {gap}: {}",
+            r.stderr
+        );
+    }
+    assert_eq!(
+        appraise(&["run", "examples/nobody.jsonl", "--max-gap", "3600", "-q"]).code,
+        Some(0)
+    );
+}

@@ -257,3 +257,37 @@ fn catching_up_is_bounded() {
     assert!((last - 3600.0).abs() < 1e-6, "the last tick is at {last}, not now");
     assert!(s.next_tick().is_some_and(|n| n > 3600.0));
 }
+
+/// Values that come without a line (ROS messages) meet the check a frame's
+/// values meet: a distance that is NaN or outside its range is refused,
+/// named, and leaves the held percept as it was.
+#[test]
+fn values_without_a_line_are_checked_as_frames_are() {
+    use appraise::engine::Slot;
+    use appraise::profile::{self, ProfileSource};
+    use appraise::replay::Session;
+    let model = profile::load(ProfileSource::embedded()).model.unwrap();
+    let distance = model.channel_by_name("distance").unwrap();
+    let mut session = Session::new(&model, 10.0, 0);
+    session.start_ticks(0.0);
+    let none = |_: appraise::replay::Ticked<'_>| Ok::<(), ()>(());
+    let ok = session
+        .update_values(&[(distance, Slot::Number(1.5))], 0.05, none)
+        .unwrap();
+    assert!(ok.is_empty(), "{ok:?}");
+    let refused = session
+        .update_values(
+            &[(distance, Slot::Number(f64::NAN)), (distance, Slot::Number(-1.0))],
+            0.1,
+            none,
+        )
+        .unwrap();
+    assert_eq!(refused.len(), 2, "{refused:?}");
+    assert!(
+        refused[0].contains("`distance`") && refused[0].contains("not finite"),
+        "{refused:?}"
+    );
+    assert!(refused[1].contains("outside the valid range"), "{refused:?}");
+    session.advance_to(0.2, none).unwrap();
+    assert_eq!(session.last_ticked(false).percepts[distance.index()], Slot::Number(1.5));
+}

@@ -14,7 +14,8 @@ use super::watch::Watch;
 use super::{ProfileArg, Status, load_model};
 use crate::diag::render;
 use crate::model::Model;
-use crate::output::{report, trace, xml};
+use crate::output::tick::{TickWriter, TraceKind};
+use crate::output::{report, xml};
 use crate::replay::{Session, Ticked};
 use crate::ros::keys::Scheme;
 use crate::ros::map::{self, Map};
@@ -163,6 +164,8 @@ pub fn run(args: &Args) -> Status {
     let mut out = Outputs {
         node: &mut node,
         trace: trace_file.as_mut(),
+        writer: TickWriter::new(Some((xml::Dialect::Bml, false)), Some(TraceKind::Json)),
+        action: Vec::new(),
         buf: Vec::new(),
         problems: 0,
         #[cfg(feature = "serve")]
@@ -223,9 +226,14 @@ pub fn run(args: &Args) -> Status {
                     eprintln!("ros: {e}");
                 }
             }
-            let r = session.update_values(&values, now, |done| out.tick(done, &mut summary, &map));
-            if let Err(e) = r {
-                eprintln!("error: {e}");
+            match session.update_values(&values, now, |done| out.tick(done, &mut summary, &map)) {
+                Ok(refused) => {
+                    for why in refused {
+                        out.problems += 1;
+                        eprintln!("ros: a value refused: {why}");
+                    }
+                }
+                Err(e) => eprintln!("error: {e}"),
             }
         }
         if let Err(e) = session.advance_to(now, |done| out.tick(done, &mut summary, &map)) {
@@ -298,6 +306,11 @@ fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
 struct Outputs<'a> {
     node: &'a mut Node,
     trace: Option<&'a mut std::io::BufWriter<std::fs::File>>,
+    /// How a tick is written: BML actions, the JSON trace line.
+    writer: TickWriter,
+    /// The action document being written.
+    action: Vec<u8>,
+    /// The trace line being written.
     buf: Vec<u8>,
     problems: u64,
     #[cfg(feature = "serve")]
@@ -315,15 +328,18 @@ impl Outputs<'_> {
         let now_ns = SystemTime::now()
             .duration_since(SystemTime::UNIX_EPOCH)
             .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
-        let id = t.action.as_ref().map(xml::action_id);
-        if let Some(action) = &t.action {
-            self.buf.clear();
-            xml::write_action(&mut self.buf, model, t, action, xml::Dialect::Bml, false).map_err(|e| e.to_string())?;
-            let doc = String::from_utf8_lossy(&self.buf).trim_end().to_string();
+        self.action.clear();
+        self.buf.clear();
+        // The node's session ticks on the wall clock: no resynchronisation
+        // to mark.
+        let done = Ticked { resync: false, ..done };
+        self.writer
+            .write(&done, None, &mut self.action, &mut self.buf)
+            .map_err(|e| e.to_string())?;
+        if !self.action.is_empty() {
+            let doc = String::from_utf8_lossy(&self.action).trim_end().to_string();
             self.node.publish_action(&doc, now_ns)?;
         }
-        self.buf.clear();
-        trace::write_line(&mut self.buf, model, t, id.as_deref(), false).map_err(|e| e.to_string())?;
         if let Some(w) = self.trace.as_mut() {
             std::io::Write::write_all(w, &self.buf).map_err(|e| e.to_string())?;
         }

@@ -14,9 +14,9 @@ use super::{ProfileArg, Status, load_model};
 use crate::crowd::{Options, TraceKind};
 use crate::input::LineReader;
 use crate::model::Model;
-use crate::output::fast_trace::FastTrace;
-use crate::output::xml::{self, Dialect};
-use crate::output::{report, trace};
+use crate::output::report;
+use crate::output::tick::TickWriter;
+use crate::output::xml::Dialect;
 use crate::replay::{DEFAULT_RATE_HZ, Session, Ticked};
 
 /// The dashboard's name for the one agent a run drives.
@@ -157,25 +157,30 @@ enum TraceFormat {
     Text,
 }
 
+impl From<TraceFormat> for TraceKind {
+    fn from(f: TraceFormat) -> TraceKind {
+        match f {
+            TraceFormat::Json => TraceKind::Json,
+            TraceFormat::Text => TraceKind::Text,
+        }
+    }
+}
+
 /// Where output goes, and whether to flush after every frame.
 pub struct Sinks {
     /// Set by SIGINT/SIGTERM.
     pub stop: Option<Arc<AtomicBool>>,
     actions: Option<Box<dyn Write>>,
     trace: Option<Box<dyn Write>>,
-    trace_format: TraceFormat,
     live: bool,
-    dialect: Dialect,
-    pretty: bool,
+    /// How a tick is written (the core's one tick writer).
+    writer: TickWriter,
     /// The last action's XML, as written (kept for the dashboard).
     pub action_xml: Vec<u8>,
     /// The trace line being written: serialized into this reused buffer,
     /// then handed to the writer in one call (the writer is a trait
     /// object: a call per JSON token through it cost three times more).
     trace_line: Vec<u8>,
-    /// The fast writer's pieces, for the model of this fingerprint (made
-    /// again after a reload).
-    fast: Option<(u64, FastTrace)>,
 }
 
 /// Run `run`.
@@ -190,9 +195,10 @@ pub fn run(args: &Args) -> Status {
         eprintln!("error: --tick-rate must be a number of ticks per second in (0, 1000], not {hz}");
         return Status::Usage;
     }
-    if !(args.max_gap.is_finite() && args.max_gap > 0.0) {
+    if !(args.max_gap > 0.0 && args.max_gap <= crate::clock::MAX_GAP_LIMIT) {
         eprintln!(
-            "error: --max-gap must be a positive number of seconds, not {}",
+            "error: --max-gap must be a number of seconds in (0, {}], not {}",
+            crate::clock::MAX_GAP_LIMIT,
             args.max_gap
         );
         return Status::Usage;
@@ -294,15 +300,15 @@ pub fn run(args: &Args) -> Status {
     let stop = Arc::new(AtomicBool::new(false));
     let sinks = Sinks {
         stop: Some(Arc::clone(&stop)),
+        writer: TickWriter::new(
+            Some((dialect, args.pretty)),
+            trace.is_some().then_some(args.trace_format.into()),
+        ),
         actions,
         trace,
-        trace_format: args.trace_format,
         live: live || watch.is_some(),
-        dialect,
-        pretty: args.pretty,
         action_xml: Vec::new(),
         trace_line: Vec::with_capacity(2048),
-        fast: None,
     };
     // The tick rate is the frame period when ticks are scheduled.
     let rate = args.tick_rate.unwrap_or(args.rate);
@@ -367,46 +373,20 @@ pub fn run(args: &Args) -> Status {
 /// Write the action (if any) and the trace line of a tick; flush both when
 /// live, so that speech, gesture and face leave together and at once.
 pub fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
-    let (model, tick, resync) = (done.model, done.tick, done.resync);
     // A long stretch of ticks (a gap at a high rate) stops at a signal.
     sinks.action_xml.clear();
     if sinks.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
         return Err(io::Error::from(io::ErrorKind::Interrupted));
     }
-    let id = tick.action.as_ref().map(xml::action_id);
-    if let Some(action) = tick.action.as_ref() {
-        xml::write_action(&mut sinks.action_xml, model, tick, action, sinks.dialect, sinks.pretty)?;
-        if let Some(w) = sinks.actions.as_mut() {
-            w.write_all(&sinks.action_xml)?;
-        }
+    sinks.trace_line.clear();
+    sinks
+        .writer
+        .write(done, None, &mut sinks.action_xml, &mut sinks.trace_line)?;
+    if let Some(w) = sinks.actions.as_mut() {
+        w.write_all(&sinks.action_xml)?;
     }
     if let Some(w) = sinks.trace.as_mut() {
-        match sinks.trace_format {
-            TraceFormat::Json => {
-                let line = &mut sinks.trace_line;
-                line.clear();
-                match done.why {
-                    Some(why) => trace::write_explained(line, model, tick, id.as_deref(), resync, why, done.percepts)?,
-                    None => {
-                        let stale = sinks
-                            .fast
-                            .as_ref()
-                            .is_none_or(|(f, w)| *f != model.fingerprint || !w.fits(model));
-                        if stale {
-                            sinks.fast = Some((model.fingerprint, FastTrace::new(model)));
-                        }
-                        if let Some((_, fast)) = &sinks.fast {
-                            fast.write(line, tick, id.as_deref(), resync, None)?;
-                        }
-                    }
-                }
-                w.write_all(line)?;
-            }
-            TraceFormat::Text => {
-                let mark = if resync { " resync" } else { "" };
-                writeln!(w, "{}{mark}", trace::digest_line(model, tick, id.as_deref()))?;
-            }
-        }
+        w.write_all(&sinks.trace_line)?;
     }
     if sinks.live {
         for w in [sinks.actions.as_mut(), sinks.trace.as_mut()].into_iter().flatten() {
@@ -444,11 +424,7 @@ fn agents(args: &Args, model: &Arc<Model>) -> Status {
         eprintln!("error: --threads must be between 1 and 256");
         return Status::Usage;
     }
-    let trace = match (args.trace.is_some(), args.trace_format) {
-        (false, _) => None,
-        (true, TraceFormat::Json) => Some(TraceKind::Json),
-        (true, TraceFormat::Text) => Some(TraceKind::Text),
-    };
+    let trace = args.trace.is_some().then_some(TraceKind::from(args.trace_format));
     let options = Options {
         key,
         seed: args.seed,

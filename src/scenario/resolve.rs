@@ -8,6 +8,7 @@ use super::expect::Expect;
 use super::table::{ScenarioFile, SegmentTable};
 use crate::diag::{Code, Diagnostic};
 use crate::engine::{Frame, Slot};
+use crate::input::admit::{Raw, admit};
 use crate::model::{ChannelKind, Model};
 use crate::source::{FileId, SourceFile, SourceMap, Span};
 use crate::tables::{self, Spanned};
@@ -334,7 +335,8 @@ impl Cx<'_> {
                     other => (number(other), number(other)),
                 };
                 match (a, b) {
-                    (Some(a), Some(b)) if [a, b].iter().all(|x| x.is_finite() && x >= min && x <= max) => {
+                    // The check a frame's value meets (`input::admit`).
+                    (Some(a), Some(b)) if [a, b].iter().all(|x| admit(&ch.kind, Raw::Number(*x)).is_ok()) => {
                         Some(if matches!(value, toml::Value::Array(_)) {
                             Spec::Ramp(a, b)
                         } else {
@@ -351,9 +353,9 @@ impl Cx<'_> {
                     _ => None,
                 }
             }
-            (ChannelKind::Symbol(values), toml::Value::String(s)) => match values.iter().position(|x| x == s) {
-                Some(i) => Some(Spec::Const(Slot::Symbol(i as u8))),
-                None => {
+            (ChannelKind::Symbol(values), toml::Value::String(s)) => match admit(&ch.kind, Raw::Str(s)) {
+                Ok(slot) => Some(Spec::Const(slot)),
+                Err(_) => {
                     self.diags.push(
                         Diagnostic::new(
                             Code::UnknownName,

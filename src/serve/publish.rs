@@ -18,7 +18,8 @@ use tokio::sync::{broadcast, watch};
 use super::json;
 use crate::host::{self, Clock};
 use crate::model::Model;
-use crate::output::xml::{self, Dialect};
+use crate::output::tick::TickWriter;
+use crate::output::xml::Dialect;
 use crate::replay::Ticked;
 use crate::serve::board::Board;
 
@@ -72,8 +73,8 @@ pub struct Publisher {
     last_sent: Option<Instant>,
     /// What "now" is for the rate of boards sent out.
     clock: Arc<dyn Clock>,
-    /// The XML dialect actions are shown in.
-    dialect: Dialect,
+    /// Writes the actions shown, in the publisher's dialect.
+    writer: TickWriter,
     /// The profile's shape, sent again on a reload, and its origin.
     profile: Option<(watch::Sender<Arc<str>>, String)>,
     /// The agent named in its actions (BML `characterId`), when it is one
@@ -103,7 +104,7 @@ impl Publisher {
             dirty: false,
             last_sent: None,
             clock,
-            dialect,
+            writer: TickWriter::new(Some((dialect, false)), None),
             profile: None,
             character: None,
         };
@@ -129,12 +130,13 @@ impl Publisher {
     /// is written here, in the publisher's dialect.
     pub fn observe(&mut self, done: Ticked<'_>) {
         // Only a tick with an action has a document to write.
-        let doc = done.tick.action.as_ref().map(|action| {
+        let doc = done.tick.action.as_ref().map(|_| {
             let mut doc = Vec::new();
             // Writing into memory cannot fail; an empty document would only
             // hide the XML, not the action.
-            let agent = self.character.as_deref();
-            let _ = xml::write_action_for(&mut doc, done.model, done.tick, action, self.dialect, false, agent);
+            let _ = self
+                .writer
+                .write(&done, self.character.as_deref(), &mut doc, &mut Vec::new());
             String::from_utf8_lossy(doc.trim_ascii_end()).into_owned()
         });
         self.take(done, || doc.unwrap_or_default());

@@ -18,9 +18,8 @@ use std::sync::Arc;
 use crate::engine::cond::fnv1a;
 use crate::input::{FrameError, route};
 use crate::model::Model;
-use crate::output::fast_trace::FastTrace;
-use crate::output::trace;
-use crate::output::xml::{self, Dialect};
+use crate::output::tick::TickWriter;
+use crate::output::xml::Dialect;
 use crate::replay::Session;
 
 /// How the agents run and what is written.
@@ -48,14 +47,7 @@ pub struct Options {
     pub threads: usize,
 }
 
-/// The trace's form.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TraceKind {
-    /// JSON Lines, full precision.
-    Json,
-    /// The fixed-width digest, each line led by the agent's id.
-    Text,
-}
+pub use crate::output::tick::TraceKind;
 
 /// A line that was not used.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,8 +88,9 @@ struct Member {
 }
 
 /// One worker: its agents and its output buffers for a batch.
-#[derive(Default)]
 struct Worker {
+    /// How its ticks are written.
+    writer: TickWriter,
     members: Vec<Option<Member>>,
     /// (batch position, member, ends the agent).
     items: Vec<(usize, usize, bool)>,
@@ -114,7 +107,6 @@ struct Worker {
 pub struct Crowd {
     model: Arc<Model>,
     opts: Options,
-    fast: FastTrace,
     skip: Vec<String>,
     end_key: Option<String>,
     ids: HashMap<String, (usize, usize)>,
@@ -129,10 +121,20 @@ impl Crowd {
         // A channel called `end` is a percept, not the end of an agent.
         let end_key = model.channel_by_name("end").is_none().then(|| "end".to_string());
         let skip = std::iter::once(opts.key.clone()).chain(end_key.clone()).collect();
-        let workers = (0..opts.threads.max(1)).map(|_| Worker::default()).collect();
+        let workers = (0..opts.threads.max(1))
+            .map(|_| Worker {
+                writer: TickWriter::new(opts.actions.then_some((opts.dialect, opts.pretty)), opts.trace),
+                members: Vec::new(),
+                items: Vec::new(),
+                actions: Vec::new(),
+                trace: Vec::new(),
+                pieces: Vec::new(),
+                bad: Vec::new(),
+                stats: Stats::default(),
+            })
+            .collect();
         Crowd {
             model: Arc::clone(model),
-            fast: FastTrace::new(model),
             opts,
             skip,
             end_key,
@@ -198,15 +200,14 @@ impl Crowd {
                 w.items.push((pos, member, r.end));
             }
         }
-        let (opts, fast) = (&self.opts, &self.fast);
         if self.workers.len() == 1 {
             for w in &mut self.workers {
-                w.run(opts, fast, lines);
+                w.run(lines);
             }
         } else {
             std::thread::scope(|s| {
                 for w in &mut self.workers {
-                    s.spawn(move || w.run(opts, fast, lines));
+                    s.spawn(move || w.run(lines));
                 }
             });
         }
@@ -298,7 +299,7 @@ impl Crowd {
 
 impl Worker {
     /// Tick this worker's lines of a batch.
-    fn run(&mut self, opts: &Options, fast: &FastTrace, lines: &[(u64, String)]) {
+    fn run(&mut self, lines: &[(u64, String)]) {
         self.actions.clear();
         self.trace.clear();
         self.pieces.clear();
@@ -320,43 +321,13 @@ impl Worker {
             let resync = m.session.take_resynced();
             let done = m.session.last_ticked(resync);
             self.stats.ticks += 1;
-            let id = done.tick.action.as_ref().map(xml::action_id);
-            if let Some(action) = done.tick.action.as_ref() {
+            if done.tick.action.is_some() {
                 self.stats.actions += 1;
-                if opts.actions {
-                    let _ = xml::write_action_for(
-                        &mut self.actions,
-                        done.model,
-                        done.tick,
-                        action,
-                        opts.dialect,
-                        opts.pretty,
-                        Some(&m.id),
-                    );
-                }
             }
-            match opts.trace {
-                Some(TraceKind::Json) => {
-                    let _ = match done.why {
-                        Some(w) => trace::write_full(
-                            &mut self.trace,
-                            done.model,
-                            done.tick,
-                            id.as_deref(),
-                            resync,
-                            Some(&m.id),
-                            Some((w, done.percepts)),
-                        ),
-                        None => fast.write(&mut self.trace, done.tick, id.as_deref(), resync, Some(&m.id)),
-                    };
-                }
-                Some(TraceKind::Text) => {
-                    let mark = if resync { " resync" } else { "" };
-                    let digest = trace::digest_line(done.model, done.tick, id.as_deref());
-                    let _ = writeln!(self.trace, "{} {digest}{mark}", m.id);
-                }
-                None => {}
-            }
+            // Writing into memory cannot fail.
+            let _ = self
+                .writer
+                .write(&done, Some(&m.id), &mut self.actions, &mut self.trace);
             self.pieces.push((pos, self.actions.len(), self.trace.len()));
         }
     }

@@ -14,6 +14,7 @@ use std::sync::Arc;
 
 use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
 
+use super::admit::{Raw, admit};
 use super::plain::Keys;
 use crate::diag::suggest;
 use crate::engine::{Frame, Slot};
@@ -201,10 +202,7 @@ impl<'de> Visitor<'de> for FrameSeed<'_> {
                     if t.is_some() {
                         return Err(de::Error::custom("given twice"));
                     }
-                    let v = map.next_value_seed(ValueSeed {
-                        kind: &NUMBER,
-                        range: (0.0, f64::INFINITY),
-                    })?;
+                    let v = map.next_value_seed(ValueSeed { kind: &NUMBER })?;
                     t = match v {
                         Slot::Number(x) => Some(x),
                         _ => return Err(de::Error::custom("time must be a number of seconds")),
@@ -219,11 +217,7 @@ impl<'de> Visitor<'de> for FrameSeed<'_> {
                         .model
                         .channel(c)
                         .ok_or_else(|| de::Error::custom("internal: no such channel"))?;
-                    let range = match ch.kind {
-                        ChannelKind::Number { min, max, .. } => (min, max),
-                        _ => (f64::NEG_INFINITY, f64::INFINITY),
-                    };
-                    let v = map.next_value_seed(ValueSeed { kind: &ch.kind, range })?;
+                    let v = map.next_value_seed(ValueSeed { kind: &ch.kind })?;
                     if let Some(slot) = self.frame.slots.get_mut(c.index()) {
                         *slot = v;
                     }
@@ -286,8 +280,8 @@ impl<'de> Visitor<'de> for KeySeed<'_> {
 }
 
 struct ValueSeed<'a> {
+    /// The channel's kind: its type and, for a number, its range.
     kind: &'a ChannelKind,
-    range: (f64, f64),
 }
 
 impl<'de> DeserializeSeed<'de> for ValueSeed<'_> {
@@ -298,28 +292,9 @@ impl<'de> DeserializeSeed<'de> for ValueSeed<'_> {
 }
 
 impl ValueSeed<'_> {
-    fn wrong<E: de::Error>(&self, got: &str) -> E {
-        let want = match self.kind {
-            ChannelKind::Bool => "true, false or null".to_string(),
-            ChannelKind::Number { .. } => "a number or null".to_string(),
-            ChannelKind::Symbol(values) => format!("one of {} or null", values.join(", ")),
-            ChannelKind::Id => "an id string or null".to_string(),
-        };
-        E::custom(format!("expected {want}, found {got}"))
-    }
-
-    fn number<E: de::Error>(&self, x: f64) -> Result<Slot, E> {
-        if !matches!(self.kind, ChannelKind::Number { .. }) {
-            return Err(self.wrong(&format!("the number {x}")));
-        }
-        let (min, max) = self.range;
-        if !x.is_finite() {
-            return Err(E::custom("number is not finite"));
-        }
-        if x < min || x > max {
-            return Err(E::custom(format!("{x} is outside the valid range [{min}, {max}]")));
-        }
-        Ok(Slot::Number(x))
+    /// The one check ([`admit`]), in serde's error type.
+    fn admit<E: de::Error>(&self, raw: Raw<'_>) -> Result<Slot, E> {
+        admit(self.kind, raw).map_err(E::custom)
     }
 }
 
@@ -335,48 +310,30 @@ impl<'de> Visitor<'de> for ValueSeed<'_> {
     }
 
     fn visit_bool<E: de::Error>(self, b: bool) -> Result<Slot, E> {
-        match self.kind {
-            ChannelKind::Bool => Ok(Slot::Bool(b)),
-            _ => Err(self.wrong(if b { "true" } else { "false" })),
-        }
+        self.admit(Raw::Bool(b))
     }
 
     fn visit_f64<E: de::Error>(self, x: f64) -> Result<Slot, E> {
-        self.number(x)
+        self.admit(Raw::Number(x))
     }
 
     fn visit_i64<E: de::Error>(self, x: i64) -> Result<Slot, E> {
-        self.number(x as f64)
+        self.admit(Raw::Number(x as f64))
     }
 
     fn visit_u64<E: de::Error>(self, x: u64) -> Result<Slot, E> {
-        self.number(x as f64)
+        self.admit(Raw::Number(x as f64))
     }
 
     fn visit_str<E: de::Error>(self, s: &str) -> Result<Slot, E> {
-        match self.kind {
-            ChannelKind::Symbol(values) => match values.iter().position(|v| v == s) {
-                Some(i) => Ok(Slot::Symbol(i as u8)),
-                None => {
-                    let hint = suggest::did_you_mean(s, values.iter().map(String::as_str))
-                        .map(|h| format!("; {h}"))
-                        .unwrap_or_default();
-                    Err(E::custom(format!(
-                        "unknown symbol `{s}` (expected one of {}){hint}",
-                        values.join(", ")
-                    )))
-                }
-            },
-            ChannelKind::Id => Ok(Slot::id(s)),
-            _ => Err(self.wrong(&format!("the string \"{}\"", s.escape_debug()))),
-        }
+        self.admit(Raw::Str(s))
     }
 
     fn visit_seq<A: de::SeqAccess<'de>>(self, _: A) -> Result<Slot, A::Error> {
-        Err(self.wrong("an array"))
+        self.admit(Raw::Other("an array"))
     }
 
     fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<Slot, A::Error> {
-        Err(self.wrong("an object"))
+        self.admit(Raw::Other("an object"))
     }
 }

@@ -1,5 +1,6 @@
 //! Percept input: bounded line reading and JSON frame decoding.
 
+pub mod admit;
 pub mod frames;
 pub mod lines;
 mod plain;

@@ -7,10 +7,10 @@
 //! repeat them, so the scanner checks each against the one expected there
 //! instead of scanning and looking it up.
 
+use super::admit::{Raw, admit};
 use super::frames::{Decoder, Field, Scratch};
 use super::scan::{self, Value};
-use crate::engine::{Frame, Slot};
-use crate::model::ChannelKind;
+use crate::engine::Frame;
 
 /// An unknown key in `Scratch::order`.
 const NO_ENTRY: u32 = u32::MAX;
@@ -104,22 +104,16 @@ impl Decoder {
                     return false;
                 }
                 *seen = generation;
-                let slot = match (value, &ch.kind) {
-                    (Value::Null, _) => Slot::Absent,
-                    (Value::Bool(b), ChannelKind::Bool) => Slot::Bool(b),
-                    (Value::Number(x), ChannelKind::Number { min, max, .. })
-                        if x.is_finite() && *min <= x && x <= *max =>
-                    {
-                        Slot::Number(x)
-                    }
-                    (Value::Str(v), ChannelKind::Symbol(values)) => {
-                        match values.iter().position(|w| scan::same(w.as_bytes(), v.as_bytes())) {
-                            Some(i) => Slot::Symbol(i as u8),
-                            None => return false,
-                        }
-                    }
-                    (Value::Str(v), ChannelKind::Id) => Slot::id(v),
-                    _ => return false,
+                let raw = match value {
+                    Value::Null => Raw::Null,
+                    Value::Bool(b) => Raw::Bool(b),
+                    Value::Number(x) => Raw::Number(x),
+                    Value::Str(v) => Raw::Str(v),
+                };
+                // The one check; what it refuses is declined, so serde
+                // decodes the line and words the error.
+                let Ok(slot) = admit(&ch.kind, raw) else {
+                    return false;
                 };
                 frame.slots.get_mut(c.index()).map(|to| *to = slot).is_some()
             }

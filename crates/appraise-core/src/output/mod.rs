@@ -7,6 +7,7 @@ pub mod fast_trace;
 pub mod junit;
 pub mod report;
 pub mod schema;
+pub mod tick;
 pub mod trace;
 pub mod why;
 pub mod xml;
