@@ -515,10 +515,59 @@ fn violations_of_shape(files: &[Source]) -> Vec<String> {
     out
 }
 
+/// Files that are wiring: flags mapped to the host's parts, no loop of
+/// their own, so no function in them is over [`WIRING_FN_LINES`] lines.
+const WIRING: &[(Krate, &str)] = &[(Krate::App, "cli/run.rs"), (Krate::App, "cli/ros.rs")];
+const WIRING_FN_LINES: usize = 80;
+
+/// Functions (free or in an `impl`) over the wiring limit, in wiring files.
+fn violations_of_wiring(files: &[Source]) -> Vec<String> {
+    struct Long<'a> {
+        place: &'a str,
+        out: Vec<String>,
+    }
+    impl Long<'_> {
+        fn check(&mut self, name: &syn::Ident, sig: &syn::Signature, block: &syn::Block) {
+            let start = sig.fn_token.span.start().line;
+            let end = block.brace_token.span.close().end().line;
+            let n = end + 1 - start;
+            if n > WIRING_FN_LINES {
+                self.out.push(format!(
+                    "{}:{start}: fn `{name}` has {n} lines; a wiring file's functions have at most {WIRING_FN_LINES}",
+                    self.place
+                ));
+            }
+        }
+    }
+    impl<'ast> Visit<'ast> for Long<'_> {
+        fn visit_item_fn(&mut self, f: &'ast syn::ItemFn) {
+            self.check(&f.sig.ident, &f.sig, &f.block);
+            visit::visit_item_fn(self, f);
+        }
+        fn visit_impl_item_fn(&mut self, f: &'ast syn::ImplItemFn) {
+            self.check(&f.sig.ident, &f.sig, &f.block);
+            visit::visit_impl_item_fn(self, f);
+        }
+    }
+    let mut out = Vec::new();
+    for f in files.iter().filter(|f| under(f.krate, &f.rel, WIRING)) {
+        let Ok(file) = syn::parse_file(&f.text) else { continue };
+        let place = format!("{}/{}", f.krate.dir(), f.rel);
+        let mut long = Long {
+            place: &place,
+            out: Vec::new(),
+        };
+        long.visit_file(&file);
+        out.extend(long.out);
+    }
+    out
+}
+
 /// Every violation of every rule in these files.
 fn all_violations(files: &[Source]) -> Vec<String> {
     let mut out = violations_of_rules(files);
     out.extend(violations_of_shape(files));
+    out.extend(violations_of_wiring(files));
     if let Some(c) = cycle(&module_graph(files)) {
         out.push(format!("import cycle between top-level modules: {}", c.join(" -> ")));
     }
@@ -656,6 +705,13 @@ fn each_rule_catches_a_planted_violation() {
             "engine/long.rs",
             &format!("//! x\n{}", "fn f() {}\n".repeat(500)),
             "engine/long.rs has 501 lines",
+        ),
+        (
+            "a long function in cli/run.rs",
+            Krate::App,
+            "cli/run.rs",
+            &format!("//! x\nfn run() {{\n{}}}\n", "    let _ = 1;\n".repeat(80)),
+            "cli/run.rs:2: fn `run` has 82 lines",
         ),
         (
             "a file without a //! doc",

@@ -3,17 +3,20 @@
 //! the robot's expression, its BML actions and the trace out; the tick
 //! loop runs here, on the wall clock, with the live time model of `run`.
 
+use std::fs::File;
+use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant, SystemTime};
+use std::time::SystemTime;
 
+use super::drive::{Driver, Input, Mode, Outputs, Port, Sinks, TimeSource};
 use super::live::Dashboard;
 use super::summary::Summary;
-use super::watch::Watch;
 use super::{ProfileArg, Status, load_model};
 use crate::diag::render;
-use crate::model::Model;
+use crate::engine::Slot;
+use crate::model::{ChannelId, Model};
 use crate::output::tick::{TickWriter, TraceKind};
 use crate::output::{report, xml};
 use crate::replay::{Session, Ticked};
@@ -83,14 +86,7 @@ pub struct Args {
 
 /// Run `ros`.
 pub fn run(args: &Args) -> Status {
-    if !(args.tick_rate.is_finite() && args.tick_rate > 0.0 && args.tick_rate <= 1000.0) {
-        eprintln!(
-            "error: --tick-rate must be a number of ticks per second in (0, 1000], not {}",
-            args.tick_rate
-        );
-        return Status::Usage;
-    }
-    if let Err(e) = ros_names(&args.namespace, &args.name) {
+    if let Err(e) = check(args) {
         eprintln!("error: {e}");
         return Status::Usage;
     }
@@ -98,13 +94,72 @@ pub fn run(args: &Args) -> Status {
         Ok(l) => l,
         Err(s) => return s,
     };
-    let Some(mut map) = load_map(args.map.as_ref(), &model) else {
+    let Some(map) = load_map(args.map.as_ref(), &model) else {
         return Status::Failure;
     };
     let watch = match super::watch::start_for(&loaded.origin, args.watch) {
         Ok(w) => w,
         Err(status) => return status,
     };
+    let port = match RosPort::open(args, map, &model) {
+        Ok(p) => p,
+        Err(s) => return s,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let label = loaded.origin.to_string();
+    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
+    let mut dashboard = match Dashboard::start(&args.serve, &model, &label, xml::Dialect::Bml, &args.name) {
+        Ok(d) => d,
+        Err(s) => return s,
+    };
+    let mut driver = Driver {
+        session: Session::new(&model, args.tick_rate, args.seed),
+        out: Outputs {
+            summary: Summary::new(&model),
+            // The node publishes what it writes; nothing goes to stdout.
+            sinks: Sinks::silent(Arc::clone(&stop), xml::Dialect::Bml),
+            #[cfg(feature = "serve")]
+            live: dashboard.as_mut().and_then(Dashboard::publisher),
+            pace: None,
+        },
+        strict: false,
+        watch: watch.as_ref(),
+        mode: Mode::Ticks(args.tick_rate),
+        time: TimeSource::Wall,
+        stop,
+        duration: args.duration,
+    };
+    let status = driver.run(Input::Port(Box::new(port)));
+    if !args.quiet {
+        let summary = &driver.out.summary;
+        eprint!("{}", summary.render());
+        if summary.ticks > 0 {
+            eprintln!("{}", report::run_summary(&summary.report()));
+        }
+    }
+    // A node ends by a signal or --duration: the dashboard ends with it.
+    drop(driver);
+    drop(dashboard);
+    status
+}
+
+/// The flags that need more than clap's checks.
+fn check(args: &Args) -> Result<(), String> {
+    if !(args.tick_rate.is_finite() && args.tick_rate > 0.0 && args.tick_rate <= 1000.0) {
+        return Err(format!(
+            "--tick-rate must be a number of ticks per second in (0, 1000], not {}",
+            args.tick_rate
+        ));
+    }
+    ros_names(&args.namespace, &args.name)
+}
+
+/// The zenoh session's configuration from the flags and `ROS_DOMAIN_ID`.
+fn node_config(args: &Args) -> NodeConfig {
     let scheme = match (args.humble, args.bridge) {
         (true, _) => Scheme::Humble,
         (_, true) => Scheme::Bridge,
@@ -119,7 +174,7 @@ pub fn run(args: &Args) -> Status {
     } else {
         args.connect.clone()
     };
-    let config = NodeConfig {
+    NodeConfig {
         domain,
         namespace: args.namespace.clone(),
         name: args.name.clone(),
@@ -127,138 +182,7 @@ pub fn run(args: &Args) -> Status {
         connect,
         listen: args.listen.clone(),
         scouting: args.scouting,
-    };
-    let mut node = match Node::open(&config, &map) {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("error: cannot open the zenoh session: {e}");
-            return Status::Usage;
-        }
-    };
-    eprintln!("ros: node `{}` in domain {domain}, zenoh id {}", args.name, node.zid());
-    let mut trace_file = match &args.trace {
-        Some(p) => match std::fs::File::create(p) {
-            Ok(f) => Some(std::io::BufWriter::new(f)),
-            Err(e) => {
-                eprintln!("error: cannot create `{}`: {e}", p.display());
-                return Status::Usage;
-            }
-        },
-        None => None,
-    };
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
-    let label = loaded.origin.to_string();
-    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
-    let mut dashboard = match Dashboard::start(&args.serve, &model, &label, xml::Dialect::Bml, &args.name) {
-        Ok(d) => d,
-        Err(s) => return s,
-    };
-    let mut people = People::new(map.clone(), Arc::clone(&model));
-    let mut session = Session::new(&model, args.tick_rate, args.seed);
-    session.start_ticks(0.0);
-    let mut summary = Summary::new(&model);
-    let mut out = Outputs {
-        node: &mut node,
-        trace: trace_file.as_mut(),
-        writer: TickWriter::new(Some((xml::Dialect::Bml, false)), Some(TraceKind::Json)),
-        action: Vec::new(),
-        buf: Vec::new(),
-        problems: 0,
-        #[cfg(feature = "serve")]
-        live: dashboard.as_mut().and_then(Dashboard::publisher),
-    };
-    let start = Instant::now();
-    let period = Duration::from_secs_f64(1.0 / args.tick_rate);
-    let status = loop {
-        if stop.load(Ordering::Relaxed) {
-            eprintln!("stopped by a signal: ending the run");
-            break Status::Ok;
-        }
-        let now = start.elapsed().as_secs_f64();
-        if args.duration.is_some_and(|d| now >= d) {
-            break Status::Ok;
-        }
-        for reloaded in watch.as_ref().map(Watch::reloads).unwrap_or_default() {
-            // The mapping is read again and checked against the new
-            // profile; both are swapped in together, or neither.
-            let clean = reloaded.model.is_some();
-            let model = reloaded.model.filter(|m| {
-                let Some(new_map) = load_map(args.map.as_ref(), m) else {
-                    return false;
-                };
-                map = new_map;
-                session.swap_model(Arc::clone(m));
-                people.remap(map.clone(), Arc::clone(m));
-                summary.rebind(session.model());
-                summary.reloads += 1;
-                eprintln!("profile reloaded");
-                true
-            });
-            #[cfg(feature = "serve")]
-            if let Some(l) = out.live.as_mut() {
-                let mut diagnostics = reloaded.diagnostics;
-                if clean && model.is_none() {
-                    diagnostics.push_str(
-                        "the edited profile is clean, but the ROS mapping does not fit it (its errors are on stderr): still running the last good one\n",
-                    );
-                }
-                l.reloaded(model.as_ref(), diagnostics);
-            }
-            #[cfg(not(feature = "serve"))]
-            let _ = clean;
-            #[cfg(not(feature = "serve"))]
-            let _ = model;
-        }
-        let (events, problems) = out.node.poll();
-        for p in problems {
-            out.problems += 1;
-            eprintln!("ros: {p}");
-        }
-        for event in events {
-            let follows = matches!(event, Event::Persons(_) | Event::Faces(_) | Event::Bodies(_));
-            let values = people.apply(event);
-            if follows {
-                if let Err(e) = out.node.follow(&people) {
-                    eprintln!("ros: {e}");
-                }
-            }
-            match session.update_values(&values, now, |done| out.tick(done, &mut summary, &map)) {
-                Ok(refused) => {
-                    for why in refused {
-                        out.problems += 1;
-                        eprintln!("ros: a value refused: {why}");
-                    }
-                }
-                Err(e) => eprintln!("error: {e}"),
-            }
-        }
-        if let Err(e) = session.advance_to(now, |done| out.tick(done, &mut summary, &map)) {
-            eprintln!("error: {e}");
-        }
-        let next = session.next_tick().map_or(period, |n| {
-            Duration::from_secs_f64((n - start.elapsed().as_secs_f64()).max(0.0))
-        });
-        std::thread::sleep(next.min(Duration::from_millis(5)));
-    };
-    // The dashboard's publisher outlives the loop, so the page stays up.
-    #[cfg(feature = "serve")]
-    let _live = out.live.take();
-    if let Some(t) = out.trace.as_mut() {
-        let _ = std::io::Write::flush(t);
-    }
-    if !args.quiet {
-        eprint!("{}", summary.render());
-        if summary.ticks > 0 {
-            eprintln!("{}", report::run_summary(&summary.report()));
-        }
-    }
-    // A node ends by a signal or --duration: the dashboard ends with it.
-    drop(dashboard);
-    status
 }
 
 /// A namespace is `/` or `/a/b` and a node name a word, as ROS 2 names are.
@@ -302,48 +226,79 @@ fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
     map
 }
 
-/// Where each tick goes.
-struct Outputs<'a> {
-    node: &'a mut Node,
-    trace: Option<&'a mut std::io::BufWriter<std::fs::File>>,
+/// The node as the driver's port: REP-155 messages in as channel values,
+/// each tick out as the expression, the BML action and the trace line.
+struct RosPort {
+    node: Node,
+    people: People,
+    /// The mapping file (`None`: the built-in one), read again on a reload.
+    map_path: Option<PathBuf>,
+    map: Map,
+    trace: Option<BufWriter<File>>,
     /// How a tick is written: BML actions, the JSON trace line.
     writer: TickWriter,
     /// The action document being written.
     action: Vec<u8>,
     /// The trace line being written.
-    buf: Vec<u8>,
-    problems: u64,
-    #[cfg(feature = "serve")]
-    live: Option<crate::serve::Publisher>,
+    line: Vec<u8>,
 }
 
-impl Outputs<'_> {
-    fn tick(&mut self, done: Ticked<'_>, summary: &mut Summary, map: &Map) -> Result<(), String> {
+impl RosPort {
+    /// Open the zenoh session and the trace file.
+    fn open(args: &Args, map: Map, model: &Arc<Model>) -> Result<RosPort, Status> {
+        let config = node_config(args);
+        let node = Node::open(&config, &map).map_err(|e| {
+            eprintln!("error: cannot open the zenoh session: {e}");
+            Status::Usage
+        })?;
+        eprintln!(
+            "ros: node `{}` in domain {}, zenoh id {}",
+            args.name,
+            config.domain,
+            node.zid()
+        );
+        let trace = match &args.trace {
+            Some(p) => Some(BufWriter::new(File::create(p).map_err(|e| {
+                eprintln!("error: cannot create `{}`: {e}", p.display());
+                Status::Usage
+            })?)),
+            None => None,
+        };
+        Ok(RosPort {
+            node,
+            people: People::new(map.clone(), Arc::clone(model)),
+            map_path: args.map.clone(),
+            map,
+            trace,
+            writer: TickWriter::new(Some((xml::Dialect::Bml, false)), Some(TraceKind::Json)),
+            action: Vec::new(),
+            line: Vec::new(),
+        })
+    }
+
+    /// Publish one tick: its action, its trace line (and write it to the
+    /// file), the expression.
+    fn publish(&mut self, done: Ticked<'_>) -> Result<(), String> {
         let (model, t) = (done.model, done.tick);
-        summary.add(model, t);
-        #[cfg(feature = "serve")]
-        if let Some(l) = self.live.as_mut() {
-            l.observe(done);
-        }
         let now_ns = SystemTime::now()
             .duration_since(SystemTime::UNIX_EPOCH)
             .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
         self.action.clear();
-        self.buf.clear();
+        self.line.clear();
         // The node's session ticks on the wall clock: no resynchronisation
         // to mark.
         let done = Ticked { resync: false, ..done };
         self.writer
-            .write(&done, None, &mut self.action, &mut self.buf)
+            .write(&done, None, &mut self.action, &mut self.line)
             .map_err(|e| e.to_string())?;
         if !self.action.is_empty() {
             let doc = String::from_utf8_lossy(&self.action).trim_end().to_string();
             self.node.publish_action(&doc, now_ns)?;
         }
         if let Some(w) = self.trace.as_mut() {
-            std::io::Write::write_all(w, &self.buf).map_err(|e| e.to_string())?;
+            w.write_all(&self.line).map_err(|e| e.to_string())?;
         }
-        let line = String::from_utf8_lossy(&self.buf).trim_end().to_string();
+        let line = String::from_utf8_lossy(&self.line).trim_end().to_string();
         self.node.publish_trace(&line, now_ns)?;
         let word = model.space.name(t.emotion.emotion);
         let expression = Expression {
@@ -351,7 +306,8 @@ impl Outputs<'_> {
                 stamp: Time::from_secs(now_ns as f64 / 1e9),
                 frame_id: String::new(),
             },
-            expression: map
+            expression: self
+                .map
                 .expressions_out
                 .get(word)
                 .cloned()
@@ -361,5 +317,50 @@ impl Outputs<'_> {
             confidence: t.emotion.radius().min(1.0) as f32,
         };
         self.node.publish_expression(&expression, now_ns)
+    }
+}
+
+impl Port for RosPort {
+    fn poll(&mut self) -> Vec<(ChannelId, Slot)> {
+        let (events, problems) = self.node.poll();
+        for p in problems {
+            eprintln!("ros: {p}");
+        }
+        let mut values = Vec::new();
+        for event in events {
+            let follows = matches!(event, Event::Persons(_) | Event::Faces(_) | Event::Bodies(_));
+            values.extend(self.people.apply(event));
+            if follows {
+                if let Err(e) = self.node.follow(&self.people) {
+                    eprintln!("ros: {e}");
+                }
+            }
+        }
+        values
+    }
+
+    /// The mapping is read again and checked against the new profile; both
+    /// are swapped in together, or neither.
+    fn reload(&mut self, model: &Arc<Model>) -> Result<(), String> {
+        let Some(map) = load_map(self.map_path.as_ref(), model) else {
+            return Err("the edited profile is clean, but the ROS mapping does not fit it (its errors are on stderr): still running the last good one\n".into());
+        };
+        self.people.remap(map.clone(), Arc::clone(model));
+        self.map = map;
+        Ok(())
+    }
+
+    fn tick(&mut self, done: Ticked<'_>) {
+        if let Err(e) = self.publish(done) {
+            eprintln!("error: {e}");
+        }
+    }
+}
+
+impl Drop for RosPort {
+    fn drop(&mut self) {
+        if let Some(t) = self.trace.as_mut() {
+            let _ = t.flush();
+        }
     }
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::drive::{self, Driver, Input, Mode, Outputs, Pace, TimeSource};
+use super::drive::{self, Driver, Input, Mode, Outputs, Pace, Sinks, TimeSource};
 use super::live::Dashboard;
 use super::summary::Summary;
 use super::{ProfileArg, Status, load_model};
@@ -17,7 +17,7 @@ use crate::model::Model;
 use crate::output::report;
 use crate::output::tick::TickWriter;
 use crate::output::xml::Dialect;
-use crate::replay::{DEFAULT_RATE_HZ, Session, Ticked};
+use crate::replay::{DEFAULT_RATE_HZ, Session};
 
 /// The dashboard's name for the one agent a run drives.
 pub const RUN_AGENT: &str = "robot";
@@ -166,42 +166,10 @@ impl From<TraceFormat> for TraceKind {
     }
 }
 
-/// Where output goes, and whether to flush after every frame.
-pub struct Sinks {
-    /// Set by SIGINT/SIGTERM.
-    pub stop: Option<Arc<AtomicBool>>,
-    actions: Option<Box<dyn Write>>,
-    trace: Option<Box<dyn Write>>,
-    live: bool,
-    /// How a tick is written (the core's one tick writer).
-    writer: TickWriter,
-    /// The last action's XML, as written (kept for the dashboard).
-    pub action_xml: Vec<u8>,
-    /// The trace line being written: serialized into this reused buffer,
-    /// then handed to the writer in one call (the writer is a trait
-    /// object: a call per JSON token through it cost three times more).
-    trace_line: Vec<u8>,
-}
-
 /// Run `run`.
 pub fn run(args: &Args) -> Status {
-    if let Err(s) = super::frame_rate(args.rate) {
+    if let Err(s) = check_numbers(args) {
         return s;
-    }
-    if let Some(hz) = args
-        .tick_rate
-        .filter(|hz| !(hz.is_finite() && *hz > 0.0 && *hz <= 1000.0))
-    {
-        eprintln!("error: --tick-rate must be a number of ticks per second in (0, 1000], not {hz}");
-        return Status::Usage;
-    }
-    if !(args.max_gap > 0.0 && args.max_gap <= crate::clock::MAX_GAP_LIMIT) {
-        eprintln!(
-            "error: --max-gap must be a number of seconds in (0, {}], not {}",
-            crate::clock::MAX_GAP_LIMIT,
-            args.max_gap
-        );
-        return Status::Usage;
     }
     let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
         Ok(l) => l,
@@ -215,44 +183,121 @@ pub fn run(args: &Args) -> Status {
         Ok(w) => w,
         Err(status) => return status,
     };
+    let (input, live) = match open_input(args) {
+        Ok(i) => i,
+        Err(s) => return s,
+    };
+    let mode = args.tick_rate.map_or(Mode::PerFrame, Mode::Ticks);
+    let time = match time_source(args, mode, live) {
+        Ok(t) => t,
+        Err(s) => return s,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let sinks = match sinks(args, live || watch.is_some(), &stop) {
+        Ok(s) => s,
+        Err(s) => return s,
+    };
+    {
+        let stop = Arc::clone(&stop);
+        // SIGINT and SIGTERM end the run cleanly: the loop sees the flag,
+        // outputs are flushed and the summary printed. If a handler cannot
+        // be installed the default (an abrupt end) stays.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let label = loaded.origin.to_string();
+    let dialect = Dialect::from(args.dialect);
+    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
+    let mut dashboard = match Dashboard::start(&args.serve, model, &label, dialect, RUN_AGENT) {
+        Ok(d) => d,
+        Err(s) => return s,
+    };
+    let mut driver = Driver {
+        session: session(args, model),
+        out: Outputs {
+            summary: Summary::new(model),
+            sinks,
+            #[cfg(feature = "serve")]
+            live: dashboard.as_mut().and_then(Dashboard::publisher),
+            pace: args.realtime.then(|| Pace::new(Arc::clone(&stop))),
+        },
+        strict: args.strict,
+        watch: watch.as_ref(),
+        mode,
+        time,
+        stop,
+        duration: None,
+    };
+    let status = driver.run(input);
+    let (status, stop) = finish(args, driver, status);
+    if let Some(d) = dashboard {
+        d.linger(&stop);
+    }
+    status
+}
+
+/// `--rate`, `--tick-rate` and `--max-gap` within their ranges.
+fn check_numbers(args: &Args) -> Result<(), Status> {
+    super::frame_rate(args.rate)?;
+    if let Some(hz) = args
+        .tick_rate
+        .filter(|hz| !(hz.is_finite() && *hz > 0.0 && *hz <= 1000.0))
+    {
+        eprintln!("error: --tick-rate must be a number of ticks per second in (0, 1000], not {hz}");
+        return Err(Status::Usage);
+    }
+    if !(args.max_gap > 0.0 && args.max_gap <= crate::clock::MAX_GAP_LIMIT) {
+        eprintln!(
+            "error: --max-gap must be a number of seconds in (0, {}], not {}",
+            crate::clock::MAX_GAP_LIMIT,
+            args.max_gap
+        );
+        return Err(Status::Usage);
+    }
+    Ok(())
+}
+
+/// The frames' source, and whether it is live (a terminal or a pipe: read
+/// on a thread of its own, every frame flushed).
+fn open_input(args: &Args) -> Result<(Input, bool), Status> {
     let stdin_live = || io::stdin().is_terminal() || !std::fs::metadata("/dev/stdin").is_ok_and(|m| m.is_file());
-    let (input, live) = match args.input.as_deref() {
+    match args.input.as_deref() {
         Some(p) if p.as_os_str() != "-" => match File::open(p) {
             Ok(f) => {
                 let regular = f.metadata().is_ok_and(|m| m.is_file());
                 let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, f));
-                (Input::File(LineReader::new(reader), regular), false)
+                Ok((Input::File(LineReader::new(reader), regular), false))
             }
             Err(e) => {
                 eprintln!("error: cannot open `{}`: {e}", p.display());
-                return Status::Usage;
+                Err(Status::Usage)
             }
         },
-        // A terminal or a pipe is live: flush every frame, read on a thread
-        // of its own. A redirected regular file is buffered for throughput.
+        // A redirected regular file is buffered for throughput.
         _ if stdin_live() => {
             if io::stdin().is_terminal() {
                 eprintln!(
                     "reading percept frames from standard input, one JSON object per line (Ctrl-D ends; see `appraise run --help`)"
                 );
             }
-            (
-                Input::Live(drive::spawn_reader(Box::new(BufReader::new(io::stdin())))),
-                true,
-            )
+            let reader = drive::spawn_reader(Box::new(BufReader::new(io::stdin())));
+            Ok((Input::Live(reader), true))
         }
         _ => {
             let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, io::stdin()));
             // `stdin_live` said it is a regular file.
-            (Input::File(LineReader::new(reader), true), false)
+            Ok((Input::File(LineReader::new(reader), true), false))
         }
-    };
-    let mode = args.tick_rate.map_or(Mode::PerFrame, Mode::Ticks);
+    }
+}
+
+/// Where time comes from: `--clock`, else the wall clock for a live stream
+/// with `--tick-rate`, else the frames.
+fn time_source(args: &Args, mode: Mode, live: bool) -> Result<TimeSource, Status> {
     if let (Some(ClockArg::Wall), Mode::Ticks(_), false) = (args.clock, mode, live) {
         eprintln!(
             "error: --clock wall with --tick-rate ticks in real time: it needs a live stream (a pipe), not a file"
         );
-        return Status::Usage;
+        return Err(Status::Usage);
     }
     let time = match (args.clock, mode, live) {
         (Some(ClockArg::Wall), ..) => TimeSource::Wall,
@@ -264,8 +309,14 @@ pub fn run(args: &Args) -> Status {
         eprintln!(
             "error: --realtime paces a recording by its frames' `t`; this run already ticks on the wall clock (--clock wall, or a live stream with --tick-rate)"
         );
-        return Status::Usage;
+        return Err(Status::Usage);
     }
+    Ok(time)
+}
+
+/// The actions on stdout (unless the trace is there) and the trace where
+/// `--trace` says; warnings for flags that do nothing.
+fn sinks(args: &Args, live: bool, stop: &Arc<AtomicBool>) -> Result<Sinks, Status> {
     let to_stdout = args.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
     if args.trace.is_none() && args.trace_format != TraceFormat::Json {
         eprintln!("warning: --trace-format has no effect without --trace FILE");
@@ -287,64 +338,38 @@ pub fn run(args: &Args) -> Status {
             Ok(f) => Some(Box::new(BufWriter::with_capacity(1 << 16, f))),
             Err(e) => {
                 eprintln!("error: cannot create `{}`: {e}", p.display());
-                return Status::Usage;
+                return Err(Status::Usage);
             }
         },
     };
-    let actions: Option<Box<dyn Write>> = if to_stdout {
-        None
-    } else {
-        Some(Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock())))
-    };
-    let dialect = Dialect::from(args.dialect);
-    let stop = Arc::new(AtomicBool::new(false));
-    let sinks = Sinks {
-        stop: Some(Arc::clone(&stop)),
+    let actions: Option<Box<dyn Write>> =
+        (!to_stdout).then(|| Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock())) as Box<dyn Write>);
+    Ok(Sinks {
+        stop: Some(Arc::clone(stop)),
         writer: TickWriter::new(
-            Some((dialect, args.pretty)),
+            Some((Dialect::from(args.dialect), args.pretty)),
             trace.is_some().then_some(args.trace_format.into()),
         ),
         actions,
         trace,
-        live: live || watch.is_some(),
+        live,
         action_xml: Vec::new(),
         trace_line: Vec::with_capacity(2048),
-    };
-    // The tick rate is the frame period when ticks are scheduled.
+    })
+}
+
+/// The session: its rate (the tick rate when ticks are scheduled), seed,
+/// largest gap, and explanations under `--why` with a JSON trace.
+fn session(args: &Args, model: &Arc<Model>) -> Session {
     let rate = args.tick_rate.unwrap_or(args.rate);
-    {
-        let stop = Arc::clone(&stop);
-        // SIGINT and SIGTERM end the run cleanly: the loop sees the flag,
-        // outputs are flushed and the summary printed. If a handler cannot
-        // be installed the default (an abrupt end) stays.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
-    let label = loaded.origin.to_string();
-    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
-    let mut dashboard = match Dashboard::start(&args.serve, model, &label, dialect, RUN_AGENT) {
-        Ok(d) => d,
-        Err(s) => return s,
-    };
-    let mut driver = Driver {
-        session: {
-            let session = Session::new(model, rate, args.seed).with_max_gap(args.max_gap);
-            let explain = args.why && args.trace.is_some() && args.trace_format == TraceFormat::Json;
-            if explain { session.explaining() } else { session }
-        },
-        out: Outputs {
-            summary: Summary::new(model),
-            sinks,
-            #[cfg(feature = "serve")]
-            live: dashboard.as_mut().and_then(Dashboard::publisher),
-            pace: args.realtime.then(|| Pace::new(Arc::clone(&stop))),
-        },
-        strict: args.strict,
-        watch: watch.as_ref(),
-        mode,
-        time,
-        stop,
-    };
-    let status = driver.run(input);
+    let session = Session::new(model, rate, args.seed).with_max_gap(args.max_gap);
+    let explain = args.why && args.trace.is_some() && args.trace_format == TraceFormat::Json;
+    if explain { session.explaining() } else { session }
+}
+
+/// Flush the outputs and print the summary; the status, and the stop flag
+/// (for the dashboard's lingering).
+fn finish(args: &Args, driver: Driver<'_>, status: Status) -> (Status, Arc<AtomicBool>) {
     let Driver {
         out: Outputs { mut sinks, summary, .. },
         stop,
@@ -354,7 +379,7 @@ pub fn run(args: &Args) -> Status {
         if let Err(e) = w.flush() {
             if e.kind() != io::ErrorKind::BrokenPipe {
                 eprintln!("error: writing output: {e}");
-                return Status::Usage;
+                return (Status::Usage, stop);
             }
         }
     }
@@ -364,36 +389,7 @@ pub fn run(args: &Args) -> Status {
             SummaryFormat::Json => eprintln!("{}", report::run_summary(&summary.report())),
         }
     }
-    if let Some(d) = dashboard {
-        d.linger(&stop);
-    }
-    status
-}
-
-/// Write the action (if any) and the trace line of a tick; flush both when
-/// live, so that speech, gesture and face leave together and at once.
-pub fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
-    // A long stretch of ticks (a gap at a high rate) stops at a signal.
-    sinks.action_xml.clear();
-    if sinks.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
-        return Err(io::Error::from(io::ErrorKind::Interrupted));
-    }
-    sinks.trace_line.clear();
-    sinks
-        .writer
-        .write(done, None, &mut sinks.action_xml, &mut sinks.trace_line)?;
-    if let Some(w) = sinks.actions.as_mut() {
-        w.write_all(&sinks.action_xml)?;
-    }
-    if let Some(w) = sinks.trace.as_mut() {
-        w.write_all(&sinks.trace_line)?;
-    }
-    if sinks.live {
-        for w in [sinks.actions.as_mut(), sinks.trace.as_mut()].into_iter().flatten() {
-            w.flush()?;
-        }
-    }
-    Ok(())
+    (status, stop)
 }
 
 /// `run --agents`.

@@ -1,7 +1,8 @@
-//! The replay loop of `appraise run`: lines in (from a file, or from a
-//! reader thread for a live stream), ticks out, in either time model (one
-//! frame one tick, or sampled and held at `--tick-rate`), until the input
-//! ends, a signal asks to stop, or stdout closes.
+//! The one tick loop of `appraise run` and `appraise ros`: lines in (from a
+//! file, or from a reader thread for a live stream) or channel values
+//! polled from a [`Port`] (a ROS node), ticks out, in either time model
+//! (one frame one tick, or sampled and held at `--tick-rate`), until the
+//! input ends, a signal asks to stop, `--duration` is up, or stdout closes.
 //!
 //! A live stream is read on its own thread into a bounded channel, so the
 //! loop can keep the tick rate, notice SIGINT/SIGTERM and swap a reloaded
@@ -10,15 +11,28 @@
 use std::io::{self, BufRead};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 use super::Status;
 use super::ahead;
-use super::run::{Sinks, write_tick};
 use super::summary::Summary;
 use super::watch::Watch;
 use crate::input::{FrameError, LineError, LineReader};
+
+mod pace;
+mod port;
+mod reader;
+mod sinks;
+
+pub use pace::Pace;
+pub use port::Port;
+pub use reader::{Msg, spawn_reader};
+pub use sinks::{Sinks, write_tick};
+
+/// Longest wait for input before the loop looks at the stop flag again.
+const POLL: Duration = Duration::from_millis(50);
+
 use crate::replay::{Session, Ticked};
 #[cfg(feature = "serve")]
 use crate::serve::Publisher;
@@ -41,48 +55,6 @@ pub enum TimeSource {
     Wall,
 }
 
-/// One thing the reader thread saw.
-pub enum Msg {
-    /// A line, with its number and when it arrived.
-    Line(u64, Result<String, LineError>, Instant),
-    /// The end of the stream, or why reading stopped.
-    End(Option<io::Error>),
-}
-
-/// Lines waiting between the reader thread and the loop: enough to ride
-/// out a burst, bounded so a fast producer cannot grow memory.
-const QUEUE: usize = 4096;
-
-/// Longest wait for input before the loop looks at the stop flag again.
-const POLL: Duration = Duration::from_millis(50);
-
-/// Read a live stream on a thread of its own.
-pub fn spawn_reader(input: Box<dyn BufRead + Send>) -> Receiver<Msg> {
-    let (tx, rx): (SyncSender<Msg>, Receiver<Msg>) = sync_channel(QUEUE);
-    std::thread::spawn(move || {
-        let mut lines = LineReader::new(input);
-        loop {
-            match lines.next_line() {
-                Ok(Some((n, line))) => {
-                    let line = line.map(str::to_string);
-                    if tx.send(Msg::Line(n, line, Instant::now())).is_err() {
-                        return;
-                    }
-                }
-                Ok(None) => {
-                    let _ = tx.send(Msg::End(None));
-                    return;
-                }
-                Err(e) => {
-                    let _ = tx.send(Msg::End(Some(e)));
-                    return;
-                }
-            }
-        }
-    });
-    rx
-}
-
 /// The input of a run.
 pub enum Input {
     /// A file, read on this thread; a regular one (`true`: not a FIFO that
@@ -90,6 +62,9 @@ pub enum Input {
     File(LineReader<Box<dyn BufRead + Send>>, bool),
     /// A live stream, read by [`spawn_reader`].
     Live(Receiver<Msg>),
+    /// Values polled from a port, sampled and held on the wall clock.
+    #[cfg_attr(not(feature = "ros2"), allow(dead_code))] // only `ros` has one
+    Port(Box<dyn Port>),
 }
 
 /// Where each tick goes: the outputs, the summary, the dashboard.
@@ -138,48 +113,6 @@ impl Outputs {
     }
 }
 
-/// `--realtime`: ticks leave no earlier than their `t` after the first
-/// one's, so a recording plays at the pace it was recorded.
-pub struct Pace {
-    /// The first tick's time and when it left; reset on a new clock.
-    origin: Option<(f64, Instant)>,
-    stop: Arc<AtomicBool>,
-}
-
-/// Longest sleep before the stop flag is looked at again.
-const PACE_SLICE: Duration = Duration::from_millis(20);
-
-impl Pace {
-    /// Pacing that a signal (`stop`) interrupts.
-    pub fn new(stop: Arc<AtomicBool>) -> Pace {
-        Pace { origin: None, stop }
-    }
-
-    /// Sleep until the tick at `t` is due; `meanwhile` runs between naps.
-    fn wait(&mut self, t: f64, resync: bool, mut meanwhile: impl FnMut()) -> io::Result<()> {
-        if resync {
-            self.origin = None;
-        }
-        let (t0, started) = *self.origin.get_or_insert((t, Instant::now()));
-        // The clock policy bounds `t`, so the offset is a sane duration.
-        let Ok(offset) = Duration::try_from_secs_f64((t - t0).max(0.0)) else {
-            return Ok(());
-        };
-        let due = started + offset;
-        loop {
-            let now = Instant::now();
-            if now >= due {
-                return Ok(());
-            }
-            if self.stop.load(Ordering::Relaxed) {
-                return Err(io::Error::from(io::ErrorKind::Interrupted));
-            }
-            meanwhile();
-            std::thread::sleep((due - now).min(PACE_SLICE));
-        }
-    }
-}
-
 /// Everything the loop works on.
 pub struct Driver<'a> {
     /// The agent.
@@ -196,6 +129,8 @@ pub struct Driver<'a> {
     pub time: TimeSource,
     /// Set by SIGINT/SIGTERM.
     pub stop: Arc<AtomicBool>,
+    /// End after this many seconds of a port's run (`ros --duration`).
+    pub duration: Option<f64>,
 }
 
 /// What the loop does next.
@@ -272,6 +207,36 @@ impl Driver<'_> {
                     Err(RecvTimeoutError::Timeout) => {}
                 }
             },
+            Input::Port(port) => self.ported(port, start),
+        }
+    }
+
+    /// Swap in the profiles the watcher rebuilt, if the port (when there is
+    /// one) follows them; tell the dashboard either way. `line`: the line
+    /// the swap comes before, for the message.
+    fn reload(&mut self, mut port: Option<&mut dyn Port>, line: Option<u64>) {
+        for reloaded in self.watch.map(Watch::reloads).unwrap_or_default() {
+            #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
+            let mut diagnostics = reloaded.diagnostics;
+            let model = reloaded.model.filter(|m| match port.as_deref_mut() {
+                Some(p) => p.reload(m).map_err(|why| diagnostics.push_str(&why)).is_ok(),
+                None => true,
+            });
+            if let Some(model) = &model {
+                self.session.swap_model(Arc::clone(model));
+                self.out.summary.rebind(self.session.model());
+                self.out.summary.reloads += 1;
+                match line {
+                    Some(n) => eprintln!("profile reloaded (before line {n})"),
+                    None => eprintln!("profile reloaded"),
+                }
+            }
+            #[cfg(feature = "serve")]
+            if let Some(l) = self.out.live.as_mut() {
+                l.reloaded(model.as_ref(), diagnostics);
+            }
+            #[cfg(not(feature = "serve"))]
+            let _ = (model, diagnostics);
         }
     }
 
@@ -370,17 +335,8 @@ impl Driver<'_> {
     /// One line of input.
     fn line(&mut self, number: u64, line: Result<&str, LineError>, arrival: f64) -> Flow {
         // A frame boundary: the only place a reloaded profile is swapped in.
-        for reloaded in self.watch.map(Watch::reloads).unwrap_or_default() {
-            if let Some(model) = &reloaded.model {
-                self.session.swap_model(Arc::clone(model));
-                self.out.summary.rebind(self.session.model());
-                self.out.summary.reloads += 1;
-                eprintln!("profile reloaded (before line {number})");
-            }
-            #[cfg(feature = "serve")]
-            if let Some(l) = self.out.live.as_mut() {
-                l.reloaded(reloaded.model.as_ref(), reloaded.diagnostics);
-            }
+        if self.watch.is_some() {
+            self.reload(None, Some(number));
         }
         let text = match line {
             Ok(t) => t,
