@@ -152,6 +152,12 @@ fn completions_and_the_man_page_cover_every_command() {
             "no section for `{c}`"
         );
     }
+    // The exit statuses: the whole page's, and each command's own.
+    assert!(man.stdout.contains(".SH \"EXIT STATUS\""), "no EXIT STATUS section");
+    assert!(
+        man.stdout.matches("Exit status: 0").count() >= commands.len(),
+        "a command's section lacks its exit statuses"
+    );
     for option in ["\\-\\-realtime", "\\-\\-serve", "\\-\\-max\\-agents", "\\-\\-bless"] {
         assert!(man.stdout.contains(option), "the man page lacks {option}");
     }

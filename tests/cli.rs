@@ -418,3 +418,71 @@ fn max_gap_is_bounded_as_documented() {
         Some(0)
     );
 }
+
+/// Mistyped commands and flags get clap's suggestion.
+#[test]
+fn mistyped_commands_and_flags_get_a_suggestion() {
+    let r = appraise(&["chek"]);
+    assert_eq!(r.code, Some(2));
+    assert!(
+        r.stderr.contains("tip:") && r.stderr.contains("'check'"),
+        "{}",
+        r.stderr
+    );
+    let r = appraise(&["run", "--dialog", "bml"]);
+    assert_eq!(r.code, Some(2));
+    assert!(
+        r.stderr.contains("a similar argument exists: '--dialect'"),
+        "{}",
+        r.stderr
+    );
+}
+
+/// `--color always` styles the diagnostics (and stripped of the styles
+/// they are the plain text); `auto` into a pipe and `never` do not.
+#[test]
+fn colour_is_asked_for_or_left_out() {
+    let dir = profile_copy();
+    edit(
+        &dir.path().join("motives/interact.motive"),
+        "looking == forward",
+        "lookng == forward",
+    );
+    let check = |color: &str| appraise(&["check", "--profile", arg(dir.path()), "--color", color]);
+    let (always, auto, never) = (check("always"), check("auto"), check("never"));
+    assert!(
+        always.stderr.contains("\u{1b}[1m\u{1b}[31merror[E0100]"),
+        "{}",
+        always.stderr
+    );
+    assert!(
+        !auto.stderr.contains('\u{1b}') && !never.stderr.contains('\u{1b}'),
+        "{}",
+        auto.stderr
+    );
+    let mut stripped = always.stderr.clone();
+    while let Some(at) = stripped.find('\u{1b}') {
+        let end = stripped[at..].find('m').map_or(stripped.len(), |m| at + m + 1);
+        stripped.replace_range(at..end, "");
+    }
+    assert_eq!(stripped, never.stderr);
+    assert_eq!(always.code, Some(1));
+}
+
+/// A profile file that cannot be read (a dangling symbolic link, a FIFO)
+/// is named, with exit 2, not left out unseen; a FIFO does not hang it.
+#[cfg(unix)]
+#[test]
+fn unreadable_profile_files_are_named() {
+    let dir = profile_copy();
+    let motives = dir.path().join("motives");
+    std::os::unix::fs::symlink(motives.join("gone.motive.orig"), motives.join("dangling.motive")).unwrap();
+    let fifo = motives.join("pipe.motive");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let r = appraise(&["check", "--profile", arg(dir.path())]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(r.stderr.contains("dangling.motive"), "{}", r.stderr);
+    assert!(r.stderr.contains("pipe.motive`: not a regular file"), "{}", r.stderr);
+    assert!(r.stderr.contains("error[E0001]"), "{}", r.stderr);
+}

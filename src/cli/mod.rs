@@ -35,6 +35,7 @@ mod ahead;
 mod bench;
 mod check;
 mod classify;
+mod color;
 mod drive;
 mod explain;
 #[cfg(feature = "fit")]
@@ -77,6 +78,10 @@ use crate::profile::{self, Loaded, ProfileSource};
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// When to colour the output: `auto` (at a terminal, unless NO_COLOR
+    /// is set), `always` or `never`.
+    #[arg(long, global = true, value_enum, default_value_t, value_name = "WHEN")]
+    color: color::ColorArg,
 }
 
 #[derive(Debug, Subcommand)]
@@ -199,7 +204,21 @@ impl From<Status> for ExitCode {
 
 /// Parse the arguments and run the command.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    use clap::{CommandFactory, FromArgMatches};
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    // Read before parsing, so that clap's own errors follow it too.
+    let choice = color::from_args(&args);
+    choice.choice().write_global();
+    let clap_choice = match choice {
+        color::ColorArg::Auto => clap::ColorChoice::Auto,
+        color::ColorArg::Always => clap::ColorChoice::Always,
+        color::ColorArg::Never => clap::ColorChoice::Never,
+    };
+    let matches = Cli::command().color(clap_choice).get_matches_from(args);
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let status = match cli.command {
         Command::Check(args) => check::run(&args),
         Command::Classify(args) => classify::run(&args),
@@ -291,9 +310,10 @@ fn io_status(loaded: &Loaded) -> Option<Status> {
         .then_some(Status::Usage)
 }
 
-/// Print every diagnostic, rustc style, on stderr.
+/// Print every diagnostic, rustc style, on stderr (coloured where it
+/// takes colour).
 pub fn print_human(loaded: &Loaded) {
-    eprint!("{}", human(loaded));
+    color::eprint_diagnostics(&human(loaded));
 }
 
 /// Every diagnostic, rustc style, each followed by a blank line.

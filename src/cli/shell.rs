@@ -32,15 +32,25 @@ pub fn man() -> Status {
         eprintln!("error: {e}");
         return Status::Usage;
     }
+    let _ = write!(
+        out,
+        ".SH \"EXIT STATUS\"\n\
+         For every command: \\fB0\\fR success, \\fB1\\fR the input is wrong (a profile with \
+         errors, a failed scenario, a bad frame under \\-\\-strict, a trace that does not fit the \
+         profile), \\fB2\\fR a usage or I/O error (a bad option, a file or profile folder that cannot \
+         be read). Each command's section says what its statuses mean.\n"
+    );
     // One section per command, as `git help` pages have, with its options.
     for sub in command.get_subcommands().filter(|s| s.get_name() != "help") {
         let _ = writeln!(out, ".SH \"APPRAISE {}\"", sub.get_name().to_uppercase());
         let sub = sub.clone().bin_name(format!("appraise {}", sub.get_name()));
         let man = clap_mangen::Man::new(sub);
         let mut part = Vec::new();
+        // The extra section is the command's `after_help`: its exit statuses.
         if man.render_synopsis_section(&mut part).is_ok()
             && man.render_description_section(&mut part).is_ok()
             && man.render_options_section(&mut part).is_ok()
+            && man.render_extra_section(&mut part).is_ok()
         {
             // The sub-pages' own section headings become subsections.
             let text = String::from_utf8_lossy(&part).replace(".SH ", ".SS ");

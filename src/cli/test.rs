@@ -1,7 +1,6 @@
 //! `appraise test`: run scenarios, check their expectations, compare their
 //! outcome with the golden files beside them.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -77,7 +76,7 @@ pub fn run(args: &Args) -> Status {
         eprintln!("error: no scenarios (`*.toml`){names} in {}", places.join(", "));
         return Status::Usage;
     }
-    let colour = std::io::stdout().is_terminal();
+    let colour = super::color::on_stdout();
     let mut cases = Vec::new();
     let mut blessed = Vec::new();
     // (met, all) over every scenario that loaded.
