@@ -21,6 +21,9 @@ pub enum ReadError {
     TooLarge(u64, u64),
     /// Not UTF-8 from this byte on.
     NotUtf8(usize),
+    /// Not a regular file (a FIFO, a device, a folder): never opened, so
+    /// a FIFO without a writer cannot hang the reader.
+    NotAFile,
     /// The operating system said no.
     Io(io::Error),
 }
@@ -34,6 +37,7 @@ impl fmt::Display for ReadError {
             }
             ReadError::TooLarge(size, limit) => write!(f, "{size} bytes is more than the limit of {limit}"),
             ReadError::NotUtf8(at) => write!(f, "not UTF-8 (byte {at})"),
+            ReadError::NotAFile => f.write_str("not a regular file"),
             ReadError::Io(e) => write!(f, "{e}"),
         }
     }
@@ -56,6 +60,10 @@ pub fn check_size(text: &str) -> Result<(), Diagnostic> {
 /// (a regular file by its size, unread; anything else after `limit + 1`
 /// bytes).
 pub fn read_text(path: &Path, limit: u64) -> Result<String, ReadError> {
+    // Following symbolic links: a dangling one is an error here, by name.
+    if !std::fs::metadata(path).map_err(ReadError::Io)?.is_file() {
+        return Err(ReadError::NotAFile);
+    }
     let file = std::fs::File::open(path).map_err(ReadError::Io)?;
     let claimed = file.metadata().map_err(ReadError::Io)?.len();
     if claimed > limit {
@@ -82,12 +90,14 @@ pub fn is_file(path: &Path) -> bool {
     path.is_file()
 }
 
-/// The files of a folder with this extension, sorted by path.
+/// The entries of a folder with this extension, sorted by path: every
+/// one but folders, so that one that cannot be read (a dangling symbolic
+/// link, a FIFO) is named by [`read_text`] instead of left out unseen.
 pub fn list(dir: &Path, ext: &str) -> io::Result<Vec<PathBuf>> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(Result::ok)
         .map(|e| e.path())
-        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == ext))
+        .filter(|p| !p.is_dir() && p.extension().is_some_and(|x| x == ext))
         .collect();
     paths.sort();
     Ok(paths)
