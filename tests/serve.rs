@@ -56,14 +56,26 @@ fn runtime() -> tokio::runtime::Runtime {
         .unwrap()
 }
 
-/// One request, its status, content type and body.
+/// One request, its status, content type and body; its own body is JSON,
+/// as a client's must be to change agents.
 fn call(app: &Router, method: Method, path: &str, body: &str) -> (StatusCode, String, String) {
+    call_with(app, method, path, body, &[("content-type", "application/json")])
+}
+
+/// [`call`] with these headers only.
+fn call_with(
+    app: &Router,
+    method: Method,
+    path: &str,
+    body: &str,
+    headers: &[(&str, &str)],
+) -> (StatusCode, String, String) {
     runtime().block_on(async {
-        let request = Request::builder()
-            .method(method)
-            .uri(path)
-            .body(Body::from(body.to_string()))
-            .unwrap();
+        let mut request = Request::builder().method(method).uri(path);
+        for (name, value) in headers {
+            request = request.header(*name, *value);
+        }
+        let request = request.body(Body::from(body.to_string())).unwrap();
         let response = app.clone().oneshot(request).await.unwrap();
         let status = response.status();
         let kind = response
@@ -319,6 +331,7 @@ fn bad_requests_get_4xx_with_a_message() {
         let request = Request::builder()
             .method(Method::POST)
             .uri("/api/agents/x/frames")
+            .header("content-type", "application/json")
             .body(Body::from(vec![b'{', 0xff, b'}']))
             .unwrap();
         let r = app.clone().oneshot(request).await.unwrap();
@@ -675,4 +688,62 @@ fn a_many_agent_stream_is_served_as_run_agents_runs_it() {
         (Some(3), Some(2)),
         "{body}"
     );
+}
+
+/// The server's door: a cross-site "simple" POST (text/plain, a form), a
+/// state change from another page's origin and a `Host` that is not the
+/// loopback server's are refused, each with its reason; ids are names,
+/// never `.` or `..`.
+#[test]
+fn cross_site_posts_foreign_hosts_and_path_ids_are_refused() {
+    let app = hosting(10);
+    let reason = |r: &(StatusCode, String, String)| json(&r.2)["error"].as_str().unwrap().to_string();
+    let plain = call_with(&app, Method::POST, "/api/agents", "", &[("content-type", "text/plain")]);
+    assert_eq!(plain.0, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    assert!(reason(&plain).contains("application/json"), "{}", plain.2);
+    let bare = call_with(&app, Method::DELETE, "/api/agents/x", "", &[]);
+    assert_eq!(bare.0, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    let json_type = ("content-type", "application/json");
+    let foreign = call_with(
+        &app,
+        Method::POST,
+        "/api/agents",
+        "",
+        &[json_type, ("host", "127.0.0.1:8484"), ("origin", "http://evil.example")],
+    );
+    assert_eq!(foreign.0, StatusCode::FORBIDDEN);
+    assert!(reason(&foreign).contains("http://evil.example"), "{}", foreign.2);
+    let own = call_with(
+        &app,
+        Method::POST,
+        "/api/agents",
+        r#"{"id": "mine"}"#,
+        &[
+            json_type,
+            ("host", "127.0.0.1:8484"),
+            ("origin", "http://127.0.0.1:8484"),
+        ],
+    );
+    assert_eq!(own.0, StatusCode::CREATED, "{}", own.2);
+    for id in [".", "..", ".hidden"] {
+        let r = call(&app, Method::POST, "/api/agents", &format!(r#"{{"id": "{id}"}}"#));
+        assert_eq!(r.0, StatusCode::BAD_REQUEST, "{id}: {}", r.2);
+    }
+    // A loopback server checks `Host` on every request, reads included.
+    let registry = Arc::new(Registry::hosting(&model(), "x", Dialect::Bml, 10.0, 4));
+    let bound = "127.0.0.1:8484".parse().unwrap();
+    let served = routes::router_at(registry, None, Some(bound));
+    let rebound = call_with(
+        &served,
+        Method::GET,
+        "/api/agents",
+        "",
+        &[("host", "evil.example:8484")],
+    );
+    assert_eq!(rebound.0, StatusCode::FORBIDDEN);
+    assert!(reason(&rebound).contains("DNS rebinding"), "{}", rebound.2);
+    for host in ["127.0.0.1:8484", "localhost:8484", "[::1]:8484", "localhost"] {
+        let ok = call_with(&served, Method::GET, "/api/agents", "", &[("host", host)]);
+        assert_eq!(ok.0, StatusCode::OK, "{host}");
+    }
 }

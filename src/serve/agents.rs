@@ -351,10 +351,11 @@ impl Registry {
     }
 }
 
-/// Ids are short and plain, so they fit in a path and a log line.
+/// Ids are short and plain names, so they fit in a path and a log line;
+/// never a path segment of its own (`.`, `..`, a leading dot).
 fn check_id(id: &str) -> Result<(), ApiError> {
     let plain = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
-    if id.is_empty() || id.len() > MAX_ID_LEN || !id.chars().all(plain) {
+    if id.is_empty() || id.len() > MAX_ID_LEN || !id.chars().all(plain) || id.starts_with('.') {
         return Err(ApiError::new(400, &bad_id(id)));
     }
     Ok(())
@@ -394,7 +395,7 @@ impl Hosted {
 }
 
 fn bad_id(id: &str) -> String {
-    format!("bad agent id {id:?}: 1 to {MAX_ID_LEN} letters, digits, `-`, `_` or `.`")
+    format!("bad agent id {id:?}: 1 to {MAX_ID_LEN} letters, digits, `-`, `_` or `.`, not starting with `.`")
 }
 
 fn full_message(limit: usize) -> String {

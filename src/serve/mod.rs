@@ -70,7 +70,7 @@ impl Server {
             .enable_time()
             .build()?;
         let (stop, stopped) = oneshot::channel::<()>();
-        let app = routes::router(Arc::clone(&registry), allow_origin);
+        let app = routes::router_at(Arc::clone(&registry), allow_origin, Some(addr));
         let listener = {
             let _entered = runtime.enter();
             tokio::net::TcpListener::from_std(listener)?

@@ -16,14 +16,17 @@
 //! | `GET /api/agents/{id}/events` | Server-Sent Events: every tick, action and reload |
 
 use std::convert::Infallible;
+use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 
 use axum::Router;
 use axum::body::Bytes;
+use axum::extract::Request;
 use axum::extract::rejection::{BytesRejection, PathRejection};
 use axum::extract::{DefaultBodyLimit, Path, State};
-use axum::http::{StatusCode, header};
+use axum::http::{HeaderMap, Method, StatusCode, header};
+use axum::middleware::Next;
 use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
@@ -42,8 +45,19 @@ const SCRIPT: &str = include_str!("../../assets/dashboard/app.js");
 const STYLE: &str = include_str!("../../assets/dashboard/app.css");
 
 /// The router of a server over `registry`; `allow_origin` adds CORS for
-/// that one origin.
+/// that one origin. Without a bound address the `Host` check is off (a
+/// router driven in process, as the tests drive it).
 pub fn router(registry: Arc<Registry>, allow_origin: Option<Origin>) -> Router {
+    router_at(registry, allow_origin, None)
+}
+
+/// [`router`] for a server listening on `bound`: every request goes
+/// through its [`Gate`].
+pub fn router_at(registry: Arc<Registry>, allow_origin: Option<Origin>, bound: Option<SocketAddr>) -> Router {
+    let gate = Arc::new(Gate {
+        bound,
+        allow: allow_origin.clone(),
+    });
     let app = Router::new()
         .route("/", get(|| async { asset("text/html; charset=utf-8", INDEX) }))
         .route(
@@ -66,6 +80,7 @@ pub fn router(registry: Arc<Registry>, allow_origin: Option<Origin>) -> Router {
             )))
         })
         .layer(DefaultBodyLimit::max(MAX_BODY))
+        .layer(axum::middleware::from_fn_with_state(gate, admit))
         .with_state(registry);
     match allow_origin {
         Some(origin) => app.layer(
@@ -79,6 +94,69 @@ pub fn router(registry: Arc<Registry>, allow_origin: Option<Origin>) -> Router {
 }
 
 type Shared = State<Arc<Registry>>;
+
+/// What a request must show before a handler sees it.
+#[derive(Debug)]
+pub struct Gate {
+    /// The address listened on: when it is loopback, `Host` must name it
+    /// (a DNS-rebinding page sends its own name).
+    bound: Option<SocketAddr>,
+    /// The one other web origin allowed to change state.
+    allow: Option<Origin>,
+}
+
+impl Gate {
+    /// Why a request is refused, if it is.
+    fn refuses(&self, method: &Method, headers: &HeaderMap) -> Option<ApiError> {
+        let value = |name: header::HeaderName| headers.get(name).map(|v| v.to_str().unwrap_or("\u{fffd}"));
+        let host = value(header::HOST);
+        if let (Some(bound), Some(host)) = (self.bound.filter(|b| b.ip().is_loopback()), host) {
+            let name = host
+                .rsplit_once(':')
+                .filter(|(_, p)| p.parse::<u16>().is_ok())
+                .map_or(host, |(h, _)| h);
+            if !matches!(name, "localhost" | "127.0.0.1" | "[::1]") {
+                return Some(ApiError::new(
+                    403,
+                    &format!(
+                        "`Host: {host}` is not this server, which listens on {bound}: a page that renamed it (DNS rebinding) is refused"
+                    ),
+                ));
+            }
+        }
+        if matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS) {
+            return None;
+        }
+        let json = value(header::CONTENT_TYPE)
+            .and_then(|t| t.split(';').next())
+            .is_some_and(|t| t.trim().eq_ignore_ascii_case("application/json"));
+        if !json {
+            return Some(ApiError::new(
+                415,
+                "a request that changes agents must be `Content-Type: application/json` (a cross-site form or text/plain post is refused)",
+            ));
+        }
+        if let Some(origin) = value(header::ORIGIN) {
+            let own = host.is_some_and(|h| origin == format!("http://{h}"));
+            let allowed = self.allow.as_ref().is_some_and(|a| a.0.as_bytes() == origin.as_bytes());
+            if !own && !allowed {
+                return Some(ApiError::new(
+                    403,
+                    &format!("a request from the page of `{origin}` may not change agents (see --allow-origin)"),
+                ));
+            }
+        }
+        None
+    }
+}
+
+/// The gate, as middleware: a refused request gets its reason as JSON.
+async fn admit(State(gate): State<Arc<Gate>>, request: Request, next: Next) -> Response {
+    match gate.refuses(request.method(), request.headers()) {
+        Some(why) => reply(Err::<String, _>(why)),
+        None => next.run(request).await,
+    }
+}
 
 fn asset(kind: &'static str, body: &'static str) -> Response {
     (
