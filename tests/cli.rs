@@ -486,3 +486,38 @@ fn unreadable_profile_files_are_named() {
     assert!(r.stderr.contains("pipe.motive`: not a regular file"), "{}", r.stderr);
     assert!(r.stderr.contains("error[E0001]"), "{}", r.stderr);
 }
+
+/// `test` on a file that is no scenario says so once, with a hint, instead
+/// of a TOML error per line.
+#[test]
+fn test_on_a_file_of_the_wrong_kind_says_so_once() {
+    let readme = appraise(&["test", "README.md"]);
+    assert_eq!(readme.code, Some(2));
+    assert!(
+        readme.stderr.contains("`README.md` is not a scenario"),
+        "{}",
+        readme.stderr
+    );
+    assert!(readme.stderr.lines().count() <= 4, "{}", readme.stderr);
+    let frames = appraise(&["test", "examples/too_close.jsonl"]);
+    assert_eq!(frames.code, Some(2));
+    assert!(
+        frames.stderr.contains("appraise run examples/too_close.jsonl"),
+        "{}",
+        frames.stderr
+    );
+}
+
+/// A run in which not one line was a valid frame ends with a hint.
+#[test]
+fn a_run_without_one_valid_frame_gives_a_hint() {
+    // Pretty-printed JSON: no line of it is a frame.
+    let r = appraise_stdin(&["run", "-"], b"{\n  \"t\": 0.0\n}\n");
+    assert!(
+        r.stderr.contains("hint: not one line was a valid frame"),
+        "{}",
+        r.stderr
+    );
+    let fine = appraise_stdin(&["run", "-"], b"{\"t\": 0.0}\n[1]\n");
+    assert!(!fine.stderr.contains("hint:"), "{}", fine.stderr);
+}

@@ -389,6 +389,13 @@ fn finish(args: &Args, driver: Driver<'_>, status: Status) -> (Status, Arc<Atomi
             SummaryFormat::Json => eprintln!("{}", report::run_summary(&summary.report())),
         }
     }
+    if summary.ticks == 0 && summary.skipped > 0 {
+        eprintln!(
+            "hint: not one line was a valid frame. `appraise run` reads JSON Lines: one flat object per line, \
+             such as {{\"t\": 0.1, \"face\": true}}; a JSON array, pretty-printed JSON or a scenario \
+             (a `.toml` file, for `appraise test`) is not"
+        );
+    }
     (status, stop)
 }
 

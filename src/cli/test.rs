@@ -53,6 +53,10 @@ pub fn run(args: &Args) -> Status {
         };
         roots.push(base.join("tests").join("scenarios"));
     }
+    if let Some(why) = roots.iter().find_map(|r| wrong_kind(r)) {
+        eprintln!("error: {why}");
+        return Status::Usage;
+    }
     let mut files = Vec::new();
     for root in &roots {
         if let Err(e) = collect(root, &mut files) {
@@ -154,6 +158,26 @@ fn collect(path: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Most diagnostics shown for one scenario that does not load.
+const MAX_SHOWN: usize = 10;
+
+/// A path named on the command line that is a file but no scenario: say
+/// what it looks like instead, once, rather than a TOML error per line.
+fn wrong_kind(path: &Path) -> Option<String> {
+    if !path.is_file() || path.extension().is_some_and(|x| x == "toml") {
+        return None;
+    }
+    let shown = path.display();
+    Some(match path.extension().and_then(|x| x.to_str()) {
+        Some("jsonl" | "json" | "ndjson") => format!(
+            "`{shown}` is a recording of frames, not a scenario\n  = help: replay it with `appraise run {shown}`, or name it in a scenario's `recording = \"…\"` (see README, \"Scenarios\")"
+        ),
+        _ => format!(
+            "`{shown}` is not a scenario (a `.toml` file)\n  = help: `appraise test` runs the scenarios of the profile's `tests/scenarios/`, or the `.toml` files and folders named (see README, \"Scenarios\")"
+        ),
+    })
+}
+
 /// What became of one scenario.
 struct CaseResult {
     /// Why it failed; empty if it passed.
@@ -173,8 +197,17 @@ fn one(model: &Arc<Model>, path: &Path, args: &Args, colour: bool) -> CaseResult
         Err(diags) => {
             println!("FAIL {}: the scenario does not load", path.display());
             let rendered: Vec<String> = diags.iter().map(|d| render::human(d, &sources)).collect();
-            for r in &rendered {
+            // A file that is no scenario at all errs on every line: the
+            // first few say what is wrong.
+            for r in rendered.iter().take(MAX_SHOWN) {
                 println!("{r}");
+            }
+            if rendered.len() > MAX_SHOWN {
+                println!(
+                    "... and {} more problems in {}\n",
+                    rendered.len() - MAX_SHOWN,
+                    path.display()
+                );
             }
             return CaseResult {
                 failures: rendered,
