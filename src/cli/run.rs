@@ -262,10 +262,15 @@ fn open_input(args: &Args) -> Result<(Input, bool), Status> {
     let stdin_live = || io::stdin().is_terminal() || !std::fs::metadata("/dev/stdin").is_ok_and(|m| m.is_file());
     match args.input.as_deref() {
         Some(p) if p.as_os_str() != "-" => match File::open(p) {
+            // A FIFO or a device is a live stream: read on its own thread
+            // (so a signal ends the run whatever the read waits for), each
+            // frame flushed.
+            Ok(f) if !f.metadata().is_ok_and(|m| m.is_file()) => {
+                Ok((Input::Live(drive::spawn_reader(Box::new(BufReader::new(f)))), true))
+            }
             Ok(f) => {
-                let regular = f.metadata().is_ok_and(|m| m.is_file());
                 let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, f));
-                Ok((Input::File(LineReader::new(reader), regular), false))
+                Ok((Input::File(LineReader::new(reader), true), false))
             }
             Err(e) => {
                 eprintln!("error: cannot open `{}`: {e}", p.display());

@@ -94,6 +94,11 @@ impl Outputs {
                 }
             })?;
         }
+        // A signal drops the tick before it is counted, so the summary and
+        // the trace agree on what ran.
+        if self.sinks.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+            return Err(io::Error::from(io::ErrorKind::Interrupted));
+        }
         self.summary.add(done.model, done.tick);
         let written = write_tick(&mut self.sinks, &done);
         #[cfg(feature = "serve")]

@@ -1,0 +1,101 @@
+//! Signals end every run promptly, whatever it reads, and after one the
+//! summary and the trace agree on what ran.
+#![cfg(unix)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
+
+mod common;
+
+use std::io::{BufRead, BufReader, Write};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{arg, root, tempdir};
+
+const BIN: &str = env!("CARGO_BIN_EXE_appraise");
+
+fn interrupt(child: &Child) {
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+}
+
+/// Wait for the child at most `limit`; its exit code, or a failure.
+fn wait_at_most(child: &mut Child, limit: Duration) -> i32 {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status.code().unwrap_or(-1);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("the run did not end within {limit:?} of SIGINT");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A FIFO named as the input is a live stream: frames come out as they
+/// go in, and SIGINT ends the run while the writer stays silent.
+#[test]
+fn a_fifo_run_streams_and_ends_on_sigint() {
+    let dir = tempdir();
+    let fifo = dir.path().join("frames");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let mut child = Command::new(BIN)
+        .args(["run", arg(&fifo), "--trace", "-"])
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Opening the writing end lets the run open its reading end.
+    let mut writer = std::fs::OpenOptions::new().write(true).open(&fifo).unwrap();
+    writer.write_all(b"{\"t\": 0.0}\n").unwrap();
+    writer.flush().unwrap();
+    let mut out = BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    out.read_line(&mut line).unwrap();
+    assert!(line.starts_with("{\"tick\":0"), "{line}");
+    // The writer stays open and silent: the read waits, the signal does not.
+    std::thread::sleep(Duration::from_millis(200));
+    interrupt(&child);
+    assert_eq!(wait_at_most(&mut child, Duration::from_secs(5)), 0);
+    drop(writer);
+}
+
+/// Interrupted mid-replay, the summary counts exactly the ticks the
+/// trace has.
+#[test]
+fn after_sigint_the_summary_and_the_trace_agree() {
+    let dir = tempdir();
+    let trace = dir.path().join("trace.jsonl");
+    let mut child = Command::new(BIN)
+        .args([
+            "run",
+            "examples/too_close.jsonl",
+            "--realtime",
+            "--summary",
+            "json",
+            "--trace",
+            arg(&trace),
+        ])
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    interrupt(&child);
+    assert_eq!(wait_at_most(&mut child, Duration::from_secs(5)), 0);
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert!(stderr.contains("stopped by a signal"), "{stderr}");
+    let summary: serde_json::Value = serde_json::from_str(stderr.lines().last().unwrap()).unwrap();
+    let lines = std::fs::read_to_string(&trace).unwrap().lines().count() as u64;
+    assert!(lines > 0, "{stderr}");
+    assert_eq!(summary["ticks"].as_u64(), Some(lines), "{stderr}");
+}
