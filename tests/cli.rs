@@ -521,3 +521,40 @@ fn a_run_without_one_valid_frame_gives_a_hint() {
     let fine = appraise_stdin(&["run", "-"], b"{\"t\": 0.0}\n[1]\n");
     assert!(!fine.stderr.contains("hint:"), "{}", fine.stderr);
 }
+
+/// `explain` and `plot` refuse a trace of many agents unless one is named,
+/// and with `--agent` read that one's ticks alone.
+#[test]
+fn many_agent_traces_need_an_agent_named() {
+    let dir = tempdir();
+    let frames = dir.path().join("two.jsonl");
+    let trace = dir.path().join("two.trace");
+    let lines: String = (0..60)
+        .flat_map(|i| {
+            let t = f64::from(i) / 10.0;
+            [
+                format!("{{\"agent\": \"a\", \"t\": {t}, \"human_present\": true, \"distance\": 0.3}}\n"),
+                format!("{{\"agent\": \"b\", \"t\": {t}}}\n"),
+            ]
+        })
+        .collect();
+    std::fs::write(&frames, lines).unwrap();
+    let run = appraise(&["run", "--agents", arg(&frames), "--trace", arg(&trace), "--why", "-q"]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    let mixed = appraise(&["explain", arg(&trace), "--at", "5"]);
+    assert_eq!(mixed.code, Some(1));
+    assert!(
+        mixed.stderr.contains("more than one agent") && mixed.stderr.contains("--agent"),
+        "{}",
+        mixed.stderr
+    );
+    let b = appraise(&["explain", arg(&trace), "--at", "5", "--agent", "b"]);
+    assert_eq!(b.code, Some(0), "{}", b.stderr);
+    assert!(b.stdout.contains("SelfEntertainment wins"), "{}", b.stdout);
+    let svg = dir.path().join("a.svg");
+    let plot_mixed = appraise(&["plot", arg(&trace), "--out", arg(&svg)]);
+    assert_eq!(plot_mixed.code, Some(1), "{}", plot_mixed.stderr);
+    let plot_a = appraise(&["plot", arg(&trace), "--out", arg(&svg), "--agent", "a"]);
+    assert_eq!(plot_a.code, Some(0), "{}", plot_a.stderr);
+    assert!(plot_a.stderr.contains("(60 ticks)"), "{}", plot_a.stderr);
+}

@@ -35,6 +35,9 @@ pub struct Args {
     /// Print one JSON object (the numbers are the trace's) instead of sentences.
     #[arg(long)]
     json: bool,
+    /// The agent to explain, in a trace of many (`run --agents`).
+    #[arg(long, value_name = "ID")]
+    agent: Option<String>,
     /// Seed of the behaviour choice when replaying frames.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -145,6 +148,7 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
     // back: one reading for both inputs.
     let mut frames: Option<(Session, Vec<u8>)> = None;
     let mut kind_known = false;
+    let mut agents = trace::AgentFilter::new(args.agent.as_deref());
     loop {
         let (n, line) = match lines.next_line() {
             Ok(Some((n, Ok(line)))) => (n, line),
@@ -168,7 +172,19 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
             }
         }
         let more = match frames.as_mut() {
-            None => explainer.push(line),
+            None => {
+                let agent = trace::read_line(line)
+                    .ok()
+                    .and_then(|l| l.agent.map(|a| a.into_owned()));
+                match agents.keep(agent.as_deref()) {
+                    Ok(true) => explainer.push(line),
+                    Ok(false) => continue,
+                    Err(why) => {
+                        eprintln!("error: {why}");
+                        return Err(Status::Failure);
+                    }
+                }
+            }
             Some((session, buf)) => {
                 match session.feed(line) {
                     Ok(Some(_)) => {}

@@ -22,6 +22,9 @@ pub struct Args {
     /// `--title ""` for none).
     #[arg(long, value_name = "TEXT")]
     title: Option<String>,
+    /// The agent to draw, in a trace of many (`run --agents`).
+    #[arg(long, value_name = "ID")]
+    agent: Option<String>,
     /// Width and height in pixels, e.g. `1200x2000` (default 900x1500).
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<(u32, u32)>,
@@ -59,7 +62,7 @@ pub fn run(args: &Args) -> Status {
             return Status::Usage;
         }
     };
-    let trace = match plot::read_trace(&text) {
+    let trace = match plot::read_trace(&text, args.agent.as_deref()) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("error: `{}`: {e}", args.trace.display());

@@ -55,6 +55,8 @@ pub enum TraceError {
     Line(usize, String),
     /// No ticks at all.
     Empty,
+    /// Several agents' ticks, none named: what to pass.
+    Agents(String),
 }
 
 impl std::fmt::Display for TraceError {
@@ -66,13 +68,15 @@ impl std::fmt::Display for TraceError {
             ),
             TraceError::Line(n, e) => write!(f, "line {n} is not a trace line: {e}"),
             TraceError::Empty => write!(f, "the trace has no ticks"),
+            TraceError::Agents(why) => f.write_str(why),
         }
     }
 }
 
 /// Read a trace (JSON Lines from `appraise run --trace`).
-pub fn read_trace(text: &str) -> Result<Trace, TraceError> {
+pub fn read_trace(text: &str, agent: Option<&str>) -> Result<Trace, TraceError> {
     let mut out = Trace::default();
+    let mut agents = trace::AgentFilter::new(agent);
     for (i, text) in text.lines().enumerate() {
         if text.trim().is_empty() {
             continue;
@@ -82,6 +86,9 @@ pub fn read_trace(text: &str) -> Result<Trace, TraceError> {
             Err(_) if looks_like_text_trace(text) => return Err(TraceError::TextFormat),
             Err(e) => return Err(TraceError::Line(i + 1, e.to_string())),
         };
+        if !agents.keep(line.agent.as_deref()).map_err(TraceError::Agents)? {
+            continue;
+        }
         if out.motives.is_empty() {
             out.motives = line.motives.0.iter().map(|(n, _)| n.clone()).collect();
         }

@@ -232,6 +232,46 @@ pub fn write_line(w: &mut impl Write, model: &Model, t: &Tick, action: Option<&s
     w.write_all(b"\n")
 }
 
+/// Which lines of a trace to read, by their `agent`: a trace of one agent
+/// is read whole; one of many (`run --agents`) needs the agent named, or
+/// the agents' ticks would be read as one story.
+#[derive(Debug, Default)]
+pub struct AgentFilter {
+    wanted: Option<String>,
+    /// The first agent seen, while none is wanted.
+    seen: Option<Option<String>>,
+}
+
+impl AgentFilter {
+    /// Keep the lines of `wanted`, or, if `None`, of the one agent there is.
+    pub fn new(wanted: Option<&str>) -> AgentFilter {
+        AgentFilter {
+            wanted: wanted.map(str::to_string),
+            seen: None,
+        }
+    }
+
+    /// Whether a line of `agent` is read; an error (what to pass) once a
+    /// second agent appears and none was named.
+    pub fn keep(&mut self, agent: Option<&str>) -> Result<bool, String> {
+        if let Some(w) = &self.wanted {
+            return Ok(agent == Some(w.as_str()));
+        }
+        match &self.seen {
+            None => {
+                self.seen = Some(agent.map(str::to_string));
+                Ok(true)
+            }
+            Some(first) if first.as_deref() == agent => Ok(true),
+            Some(first) => Err(format!(
+                "the trace holds more than one agent (`{}`, `{}`, …): name one with --agent ID",
+                first.as_deref().unwrap_or("-"),
+                agent.unwrap_or("-")
+            )),
+        }
+    }
+}
+
 /// Read one trace line.
 pub fn read_line(text: &str) -> Result<Read<'_>, serde_json::Error> {
     serde_json::from_str(text)
