@@ -367,3 +367,42 @@ fn an_editor_session() {
     let status = c.child.wait().unwrap();
     assert!(status.success(), "{status}");
 }
+
+/// A quick fix in a TOML table replaces the name inside the quotes (the
+/// range `check --format json` gives), so the file stays valid TOML.
+#[test]
+fn a_quick_fix_in_a_table_keeps_the_quotes() {
+    let dir = common::profile_copy();
+    let root = dir.path().canonicalize().unwrap();
+    let path = root.join("emotions/percepts.toml");
+    let percepts = uri(&path);
+    let table = std::fs::read_to_string(&path).unwrap();
+    let broken = table.replacen(r#"type = "symbol""#, r#"type = "symbl""#, 1);
+    let mut c = Client::start();
+    c.request("initialize", json!({"capabilities": {}}));
+    c.notify("initialized", json!({}));
+    c.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": percepts, "languageId": "toml", "version": 1, "text": broken}}),
+    );
+    let d = c.diagnostics(&percepts);
+    assert!(!d.is_empty(), "the misspelt type is reported");
+    let actions = c.request(
+        "textDocument/codeAction",
+        json!({"textDocument": {"uri": percepts}, "range": d[0]["range"], "context": {"diagnostics": [d[0]]}}),
+    );
+    let edit = &actions[0]["edit"]["changes"][&percepts][0];
+    assert_eq!(edit["newText"], "symbol", "{actions:#}");
+    // Apply the edit (UTF-16 positions on an ASCII line are byte columns).
+    let line = edit["range"]["start"]["line"].as_u64().unwrap() as usize;
+    let (from, to) = (
+        edit["range"]["start"]["character"].as_u64().unwrap() as usize,
+        edit["range"]["end"]["character"].as_u64().unwrap() as usize,
+    );
+    let text = broken.lines().nth(line).unwrap();
+    let fixed = format!("{}symbol{}", &text[..from], &text[to..]);
+    assert_eq!(fixed, r#"type = "symbol""#);
+    let shutdown = c.request("shutdown", Value::Null);
+    assert!(shutdown.is_null());
+    c.notify("exit", Value::Null);
+}

@@ -106,3 +106,21 @@ fn the_grammar_reserves_exactly_the_vocabulary_keywords() {
         "grammar/motive.pest `keyword` and vocab::grammar_keywords differ"
     );
 }
+
+/// A letter outside ASCII in a name is pointed at, letter itself, with
+/// what a name may hold.
+#[test]
+fn a_non_ascii_letter_in_a_name_is_pointed_at() {
+    for (text, at) in [
+        ("motive Fröhlich {\n    type event\n}\n", " --> f.motive:1:10"),
+        (
+            "motive A {\n    type event\n    triggering human_präsent\n}\n",
+            " --> f.motive:3:24",
+        ),
+    ] {
+        let shown = parse("f.motive", text);
+        assert!(shown.contains("cannot be part of a name"), "{shown}");
+        assert!(shown.contains(at), "{shown}");
+        assert!(shown.contains("ASCII letters, digits and `_`"), "{shown}");
+    }
+}

@@ -701,8 +701,17 @@ fn cross_site_posts_foreign_hosts_and_path_ids_are_refused() {
     let plain = call_with(&app, Method::POST, "/api/agents", "", &[("content-type", "text/plain")]);
     assert_eq!(plain.0, StatusCode::UNSUPPORTED_MEDIA_TYPE);
     assert!(reason(&plain).contains("application/json"), "{}", plain.2);
+    let form = call_with(
+        &app,
+        Method::POST,
+        "/api/agents",
+        "id=x",
+        &[("content-type", "application/x-www-form-urlencoded")],
+    );
+    assert_eq!(form.0, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    // A DELETE cannot be a simple cross-site request: only its origin counts.
     let bare = call_with(&app, Method::DELETE, "/api/agents/x", "", &[]);
-    assert_eq!(bare.0, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    assert_eq!(bare.0, StatusCode::NOT_FOUND);
     let json_type = ("content-type", "application/json");
     let foreign = call_with(
         &app,

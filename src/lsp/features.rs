@@ -383,7 +383,10 @@ pub fn code_actions(server: &Server, p: CodeActionParams) -> Option<Vec<CodeActi
             if &file_uri != uri {
                 continue;
             }
-            let range = text::range(&f.text, fix.span.start as usize, fix.span.end as usize, enc);
+            // The fix's own range (the name inside a TOML string's quotes),
+            // as `check --format json` gives it, not the whole token.
+            let exact = fix.range(&loaded.sources);
+            let range = text::range(&f.text, exact.start as usize, exact.end as usize, enc);
             let overlaps = range.start <= p.range.end && p.range.start <= range.end;
             if !overlaps {
                 continue;

@@ -127,13 +127,15 @@ impl Gate {
         if matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS) {
             return None;
         }
+        // Only a POST can be a browser's "simple" cross-site request (a
+        // DELETE is preflighted, and refused without CORS).
         let json = value(header::CONTENT_TYPE)
             .and_then(|t| t.split(';').next())
             .is_some_and(|t| t.trim().eq_ignore_ascii_case("application/json"));
-        if !json {
+        if *method == Method::POST && !json {
             return Some(ApiError::new(
                 415,
-                "a request that changes agents must be `Content-Type: application/json` (a cross-site form or text/plain post is refused)",
+                "a POST must be `Content-Type: application/json` (a cross-site form or text/plain post is refused)",
             ));
         }
         if let Some(origin) = value(header::ORIGIN) {

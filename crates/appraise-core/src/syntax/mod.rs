@@ -151,6 +151,20 @@ fn syntax_error(file: FileId, text: &str, e: &pest::error::Error<Rule>) -> Diagn
         }
         _ => pos,
     };
+    // A letter outside ASCII where the parse stopped furthest (`motive
+    // Fröhlich`): pest backs out to the start of the block, so point at the
+    // letter itself and say what a name may hold.
+    let furthest = e.parse_attempts().map_or(pos, |a| a.max_position.max(pos));
+    if let Some(c) = text
+        .get(furthest..)
+        .and_then(|r| r.chars().next())
+        .filter(|c| !c.is_ascii() && c.is_alphanumeric())
+    {
+        return Diagnostic::new(Code::Syntax, format!("`{c}` cannot be part of a name"))
+            .at(Span::new(file, furthest, furthest + c.len_utf8()))
+            .label("not an ASCII letter")
+            .help("names (motives, channels, symbols) are ASCII letters, digits and `_`, starting with a letter: spell this one in ASCII");
+    }
     let rest = text.get(pos..).unwrap_or("");
     let (found_len, help) = match habit(rest) {
         Some((len, help)) => (len, help),
