@@ -558,3 +558,40 @@ fn many_agent_traces_need_an_agent_named() {
     assert_eq!(plot_a.code, Some(0), "{}", plot_a.stderr);
     assert!(plot_a.stderr.contains("(60 ticks)"), "{}", plot_a.stderr);
 }
+
+/// `check DIR` is `check --profile DIR`, and `--json` is `--format json`.
+#[test]
+fn check_takes_a_directory_and_json_as_the_others_spell_it() {
+    let dir = profile_copy();
+    edit(
+        &dir.path().join("motives/interact.motive"),
+        "looking == forward",
+        "lookng == forward",
+    );
+    let positional = appraise(&["check", arg(dir.path()), "--json"]);
+    let flagged = appraise(&["check", "--profile", arg(dir.path()), "--format", "json"]);
+    assert_eq!(positional.code, Some(1));
+    assert_eq!(positional.stdout, flagged.stdout);
+    assert!(
+        positional.stdout.contains("\"code\":\"E0100\""),
+        "{}",
+        positional.stdout
+    );
+    assert_eq!(
+        appraise(&["check", arg(dir.path()), "--profile", arg(dir.path())]).code,
+        Some(2)
+    );
+}
+
+/// The origin has no angle, and inside the neutral radius no blend.
+#[test]
+fn classify_at_the_origin_has_no_angle_and_no_blend() {
+    let r = appraise(&["classify", "0", "0"]);
+    assert_eq!(r.code, Some(0));
+    assert!(r.stdout.contains("angle    none (the origin)"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("blend    none (within the neutral radius)"),
+        "{}",
+        r.stdout
+    );
+}

@@ -9,12 +9,18 @@ use crate::profile::Loaded;
 /// Arguments of `check`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    /// The profile directory to check (as --profile DIR).
+    #[arg(value_name = "DIR", conflicts_with = "profile")]
+    dir: Option<std::path::PathBuf>,
     #[command(flatten)]
     profile: ProfileArg,
     /// How to print diagnostics: `human` on stderr, or `json` on stdout
     /// (one object per line).
     #[arg(long, value_enum, default_value_t = Format::Human)]
     format: Format,
+    /// The same as `--format json`, spelt as the other commands spell it.
+    #[arg(long, conflicts_with = "format")]
+    json: bool,
     /// Fail on warnings too.
     #[arg(long)]
     deny_warnings: bool,
@@ -36,11 +42,11 @@ pub fn run(args: &Args) -> Status {
     if let Some(code) = &args.explain {
         return explain(code);
     }
-    let loaded = match load_profile(args.profile.profile.as_deref()) {
+    let loaded = match load_profile(args.dir.as_deref().or(args.profile.profile.as_deref())) {
         Ok(l) => l,
         Err(s) => return s,
     };
-    match args.format {
+    match if args.json { Format::Json } else { args.format } {
         Format::Human => print_human(&loaded),
         Format::Json => {
             let mut out = std::io::stdout().lock();

@@ -41,9 +41,18 @@ pub fn run(args: &Args) -> Status {
         println!("{}", report::classification(space, args.valence, args.arousal, &c));
     } else {
         println!("emotion  {}", space.name(c.emotion));
-        println!("angle    {:.2}°", c.angle_deg());
+        if c.radius() == 0.0 {
+            println!("angle    none (the origin)");
+        } else {
+            println!("angle    {:.2}°", c.angle_deg());
+        }
         println!("radius   {:.3}", c.radius());
-        println!("blend    {:.2} {} / {:.2} {}", wa, space.name(a), wb, space.name(b));
+        // Inside the neutral radius the feeling has no direction to blend.
+        if c.emotion == space.neutral() {
+            println!("blend    none (within the neutral radius)");
+        } else {
+            println!("blend    {:.2} {} / {:.2} {}", wa, space.name(a), wb, space.name(b));
+        }
     }
     Status::Ok
 }
