@@ -99,3 +99,37 @@ fn after_sigint_the_summary_and_the_trace_agree() {
     assert!(lines > 0, "{stderr}");
     assert_eq!(summary["ticks"].as_u64(), Some(lines), "{stderr}");
 }
+
+/// `fit` interrupted reports and writes the best found so far, with the
+/// scenarios `test` needs beside it.
+#[test]
+fn an_interrupted_fit_writes_its_best() {
+    let dir = tempdir();
+    let out = dir.path().join("tuned");
+    let mut child = Command::new(BIN)
+        .args([
+            "fit",
+            "profiles/lively/fit.toml",
+            "--profile",
+            "profiles/lively",
+            "--out",
+            arg(&out),
+            "--evaluations",
+            "1000000",
+        ])
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    interrupt(&child);
+    let code = wait_at_most(&mut child, Duration::from_secs(30));
+    let mut stdout = String::new();
+    std::io::Read::read_to_string(&mut child.stdout.take().unwrap(), &mut stdout).unwrap();
+    assert!(code == 0 || code == 1, "{code}");
+    assert!(stdout.contains("interrupted: the best found so far"), "{stdout}");
+    assert!(out.join("motives/interact.motive").is_file());
+    assert!(out.join("tests/scenarios").is_dir());
+}

@@ -3,6 +3,8 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use super::{Status, load_model};
@@ -81,10 +83,18 @@ pub fn run(args: &Args) -> Status {
     let population = fit::cmaes::population(spec.params.len(), spec.population);
     let started = Instant::now();
     let progress = !args.json && std::io::stderr().is_terminal();
+    // SIGINT ends the search after the generation running: the best so
+    // far is reported and written, as at the end of the budget.
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
     let outcome = fit::search(&problem, &spec, threads, |evals, best| {
         if progress {
             eprint!("\r{evals} evaluations, best {best:.4}   ");
         }
+        !stop.load(Ordering::Relaxed)
     });
     let secs = started.elapsed().as_secs_f64();
     if progress {
@@ -115,10 +125,44 @@ pub fn run(args: &Args) -> Status {
                 return Status::Usage;
             }
         }
+        // What `appraise test --profile OUT` needs: the scenarios and goldens.
+        if let Some(tests) = profile_tests(args) {
+            if let Err(e) = copy_tree(&tests, &out.join("tests")) {
+                eprintln!("error: cannot copy `{}`: {e}", tests.display());
+                return Status::Usage;
+            }
+            eprintln!(
+                "copied `{}` (its goldens are the original's: `appraise test --profile {} --bless` records the tuned ones)",
+                tests.display(),
+                out.display()
+            );
+        }
         eprintln!("wrote the tuned profile to `{}`", out.display());
     }
     let met = report.fitted.passed_after == report.fitted.total;
     if met { Status::Ok } else { Status::Failure }
+}
+
+/// The profile's own `tests/` folder, if it has one.
+fn profile_tests(args: &Args) -> Option<PathBuf> {
+    let root = args.profile.profile.clone().unwrap_or_else(|| PathBuf::from("."));
+    let tests = root.join("tests");
+    (tests.join("scenarios").is_dir() && root.join("motives").is_dir()).then_some(tests)
+}
+
+/// Copy a folder's files, recursively, into `to`.
+fn copy_tree(from: &Path, to: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    for entry in std::fs::read_dir(from)? {
+        let path = entry?.path();
+        let target = to.join(path.file_name().unwrap_or_default());
+        if path.is_dir() {
+            copy_tree(&path, &target)?;
+        } else if path.is_file() {
+            std::fs::copy(&path, &target)?;
+        }
+    }
+    Ok(())
 }
 
 fn report_diagnostics(diags: &[crate::diag::Diagnostic], sources: &SourceMap) -> Status {

@@ -65,6 +65,8 @@ pub enum Stop {
     Budget,
     /// The step size shrank to nothing: the search has converged.
     Converged,
+    /// Asked to stop (SIGINT): the best found so far.
+    Interrupted,
 }
 
 impl Stop {
@@ -73,6 +75,7 @@ impl Stop {
         match self {
             Stop::AllMet => "every expectation is met",
             Stop::Budget => "the budget of evaluations is spent",
+            Stop::Interrupted => "interrupted: the best found so far",
             Stop::Converged => "the search converged",
         }
     }
@@ -192,7 +195,10 @@ impl Problem {
 /// Search for the best values: CMA-ES from the start values, each
 /// generation evaluated on `threads` threads; `progress` hears the
 /// evaluations run and the best objective after each generation.
-pub fn search(problem: &Problem, spec: &Spec, threads: usize, mut progress: impl FnMut(u64, f64)) -> Outcome {
+/// `progress` hears the evaluations so far and the best objective after
+/// each generation, and says whether to go on (`false`: stop with the
+/// best found so far).
+pub fn search(problem: &Problem, spec: &Spec, threads: usize, mut progress: impl FnMut(u64, f64) -> bool) -> Outcome {
     let before = problem.start();
     let value_before = problem.evaluate(&before, false).value;
     let mut best = (value_before, before.clone());
@@ -223,7 +229,9 @@ pub fn search(problem: &Problem, spec: &Spec, threads: usize, mut progress: impl
             objective.push(value + penalty);
         }
         es.tell(&objective);
-        progress(evaluations, best.0);
+        if !progress(evaluations, best.0) {
+            break Stop::Interrupted;
+        }
     };
     Outcome {
         before,
