@@ -277,6 +277,11 @@ fn missing(command: &str, feature: &str) -> Status {
 /// Choose and load the profile, saying on stderr which one is used. A
 /// `--profile` that is not a directory is a usage error.
 pub fn load_profile(dir: Option<&Path>) -> Result<Loaded, Status> {
+    load_profile_saying(dir, true)
+}
+
+/// [`load_profile`], saying which profile only if `say` (`-q` does not).
+fn load_profile_saying(dir: Option<&Path>, say: bool) -> Result<Loaded, Status> {
     if let Some(d) = dir {
         if !d.is_dir() {
             eprintln!("error: profile `{}` is not a directory", d.display());
@@ -284,14 +289,22 @@ pub fn load_profile(dir: Option<&Path>) -> Result<Loaded, Status> {
         }
     }
     let source = ProfileSource::resolve(dir);
-    eprintln!("using {}", source.origin);
+    if say {
+        eprintln!("using {}", source.origin);
+    }
     Ok(profile::load(source))
 }
 
 /// Load a profile that must be clean: print its diagnostics and fail if
 /// not; else the loaded profile and its model.
 pub fn load_model(dir: Option<&Path>) -> Result<(Loaded, Arc<Model>), Status> {
-    let loaded = load_profile(dir)?;
+    load_model_saying(dir, true)
+}
+
+/// [`load_model`], saying which profile only if `say` (`-q` does not;
+/// a profile with errors is reported all the same).
+pub fn load_model_saying(dir: Option<&Path>, say: bool) -> Result<(Loaded, Arc<Model>), Status> {
+    let loaded = load_profile_saying(dir, say)?;
     match loaded.model.clone() {
         Some(model) => Ok((loaded, model)),
         None => {

@@ -13,7 +13,7 @@ use std::time::SystemTime;
 use super::drive::{Driver, Input, Mode, Outputs, Port, Sinks, TimeSource};
 use super::live::Dashboard;
 use super::summary::Summary;
-use super::{ProfileArg, Status, load_model};
+use super::{ProfileArg, Status, load_model_saying};
 use crate::diag::render;
 use crate::engine::Slot;
 use crate::model::{ChannelId, Model};
@@ -90,7 +90,7 @@ pub fn run(args: &Args) -> Status {
         eprintln!("error: {e}");
         return Status::Usage;
     }
-    let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
+    let (loaded, model) = match load_model_saying(args.profile.profile.as_deref(), !args.quiet) {
         Ok(l) => l,
         Err(s) => return s,
     };

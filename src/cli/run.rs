@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::drive::{self, Driver, Input, Mode, Outputs, Pace, Sinks, TimeSource};
 use super::live::Dashboard;
 use super::summary::Summary;
-use super::{ProfileArg, Status, load_model};
+use super::{ProfileArg, Status, load_model_saying};
 use crate::crowd::{Options, TraceKind};
 use crate::input::LineReader;
 use crate::model::Model;
@@ -88,7 +88,8 @@ pub struct Args {
     /// object on one line, the last line on stderr).
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text, value_name = "FORMAT")]
     summary: SummaryFormat,
-    /// No end-of-run summary on stderr (the profile line is still printed).
+    /// Quiet: neither the profile line nor the end-of-run summary on stderr
+    /// (problems are still reported).
     #[arg(long, short)]
     quiet: bool,
     /// Play a file at the pace it was recorded: each tick leaves at its
@@ -171,7 +172,7 @@ pub fn run(args: &Args) -> Status {
     if let Err(s) = check_numbers(args) {
         return s;
     }
-    let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
+    let (loaded, model) = match load_model_saying(args.profile.profile.as_deref(), !args.quiet) {
         Ok(l) => l,
         Err(s) => return s,
     };
