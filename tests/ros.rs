@@ -73,7 +73,7 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
         let mut s = std::net::TcpStream::connect(&dashboard).unwrap();
         write!(
             s,
-            "GET /api/agents/appraise HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n"
+            "GET /api/agents/appraise HTTP/1.1\r\nhost: {dashboard}\r\nconnection: close\r\n\r\n"
         )
         .unwrap();
         let mut reply = String::new();
