@@ -271,7 +271,7 @@ fn open_input(args: &Args) -> Result<(Input, bool), Status> {
             }
             Ok(f) => {
                 let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, f));
-                Ok((Input::File(LineReader::new(reader), true), false))
+                Ok((Input::File(LineReader::new(reader)), false))
             }
             Err(e) => {
                 eprintln!("error: cannot open `{}`: {e}", p.display());
@@ -291,7 +291,7 @@ fn open_input(args: &Args) -> Result<(Input, bool), Status> {
         _ => {
             let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, io::stdin()));
             // `stdin_live` said it is a regular file.
-            Ok((Input::File(LineReader::new(reader), true), false))
+            Ok((Input::File(LineReader::new(reader)), false))
         }
     }
 }

@@ -57,9 +57,9 @@ pub enum TimeSource {
 
 /// The input of a run.
 pub enum Input {
-    /// A file, read on this thread; a regular one (`true`: not a FIFO that
-    /// may pause) is decoded ahead on another ([`super::ahead`]).
-    File(LineReader<Box<dyn BufRead + Send>>, bool),
+    /// A regular file, read on this thread or decoded ahead on another
+    /// ([`super::ahead`]); a FIFO or a device is [`Input::Live`].
+    File(LineReader<Box<dyn BufRead + Send>>),
     /// A live stream, read by [`spawn_reader`].
     Live(Receiver<Msg>),
     /// Values polled from a port, sampled and held on the wall clock.
@@ -95,7 +95,8 @@ impl Outputs {
             })?;
         }
         // A signal drops the tick before it is counted, so the summary and
-        // the trace agree on what ran.
+        // the trace agree on what ran (and a long stretch of ticks, a gap at
+        // a high rate, stops there).
         if self.sinks.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
             return Err(io::Error::from(io::ErrorKind::Interrupted));
         }
@@ -153,11 +154,11 @@ impl Driver<'_> {
             self.session.start_ticks(0.0);
         }
         match input {
-            Input::File(lines, true) if self.decodes_ahead() => {
+            Input::File(lines) if self.decodes_ahead() => {
                 let channels = self.session.model().channels.len();
                 self.ahead(ahead::spawn(lines, self.session.decoder(), channels), channels)
             }
-            Input::File(mut lines, _) => loop {
+            Input::File(mut lines) => loop {
                 if self.stop.load(Ordering::Relaxed) {
                     return self.end(Status::Ok, "stopped by a signal");
                 }
@@ -245,8 +246,8 @@ impl Driver<'_> {
         }
     }
 
-    /// Whether to decode a regular file on a second core (the caller checks
-    /// it is one: a FIFO that pauses would hold lines for a whole batch):
+    /// Whether to decode a regular file on a second core (a FIFO, which may
+    /// pause and would hold lines for a whole batch, is a live stream):
     /// one frame one tick, by the frames' time, on a machine with a core to
     /// spare. A watched profile decodes on this thread, since a reload
     /// changes the decoder between two lines.

@@ -4,7 +4,7 @@
 
 use std::io::{self, Write};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use crate::output::tick::TickWriter;
 use crate::output::xml::Dialect;
@@ -50,11 +50,7 @@ impl Sinks {
 /// Write the action (if any) and the trace line of a tick; flush both when
 /// live, so that speech, gesture and face leave together and at once.
 pub fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
-    // A long stretch of ticks (a gap at a high rate) stops at a signal.
     sinks.action_xml.clear();
-    if sinks.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
-        return Err(io::Error::from(io::ErrorKind::Interrupted));
-    }
     sinks.trace_line.clear();
     sinks
         .writer
