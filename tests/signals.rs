@@ -13,6 +13,18 @@ use common::{arg, root, tempdir};
 
 const BIN: &str = env!("CARGO_BIN_EXE_appraise");
 
+/// The binary on `args` in the repository root, stdout and stderr piped.
+fn spawn(args: &[&str]) -> Child {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 fn interrupt(child: &Child) {
     let ok = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
@@ -43,14 +55,7 @@ fn a_fifo_run_streams_and_ends_on_sigint() {
     let dir = tempdir();
     let fifo = dir.path().join("frames");
     assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
-    let mut child = Command::new(BIN)
-        .args(["run", arg(&fifo), "--trace", "-"])
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(&["run", arg(&fifo), "--trace", "-"]);
     // Opening the writing end lets the run open its reading end.
     let mut writer = std::fs::OpenOptions::new().write(true).open(&fifo).unwrap();
     writer.write_all(b"{\"t\": 0.0}\n").unwrap();
@@ -72,22 +77,15 @@ fn a_fifo_run_streams_and_ends_on_sigint() {
 fn after_sigint_the_summary_and_the_trace_agree() {
     let dir = tempdir();
     let trace = dir.path().join("trace.jsonl");
-    let mut child = Command::new(BIN)
-        .args([
-            "run",
-            "examples/too_close.jsonl",
-            "--realtime",
-            "--summary",
-            "json",
-            "--trace",
-            arg(&trace),
-        ])
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(&[
+        "run",
+        "examples/too_close.jsonl",
+        "--realtime",
+        "--summary",
+        "json",
+        "--trace",
+        arg(&trace),
+    ]);
     std::thread::sleep(Duration::from_millis(700));
     interrupt(&child);
     assert_eq!(wait_at_most(&mut child, Duration::from_secs(5)), 0);
@@ -106,23 +104,16 @@ fn after_sigint_the_summary_and_the_trace_agree() {
 fn an_interrupted_fit_writes_its_best() {
     let dir = tempdir();
     let out = dir.path().join("tuned");
-    let mut child = Command::new(BIN)
-        .args([
-            "fit",
-            "profiles/lively/fit.toml",
-            "--profile",
-            "profiles/lively",
-            "--out",
-            arg(&out),
-            "--evaluations",
-            "1000000",
-        ])
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(&[
+        "fit",
+        "profiles/lively/fit.toml",
+        "--profile",
+        "profiles/lively",
+        "--out",
+        arg(&out),
+        "--evaluations",
+        "1000000",
+    ]);
     std::thread::sleep(Duration::from_millis(1500));
     interrupt(&child);
     let code = wait_at_most(&mut child, Duration::from_secs(30));

@@ -42,30 +42,20 @@ impl Driver<'_> {
             }
             self.reload(Some(&mut *port), None);
             let values = port.poll();
+            // The values' ticks, then those due by now, each counted,
+            // written and published by the port.
             let Self { session, out, .. } = self;
-            let ticked = |done: Ticked<'_>| {
+            let mut ticked = |done: Ticked<'_>| {
                 let r = out.tick(done);
                 port.tick(done);
                 r
             };
-            let r = match session.update_values(&values, now, ticked) {
-                Ok(refused) => {
-                    for why in refused {
-                        eprintln!("a value refused: {why}");
-                    }
-                    Ok(())
+            let r = session.update_values(&values, now, &mut ticked).map(|refused| {
+                for why in refused {
+                    eprintln!("a value refused: {why}");
                 }
-                Err(e) => Err(e),
-            };
-            if let Flow::Done(s) = self.written(r) {
-                return s;
-            }
-            let Self { session, out, .. } = self;
-            let r = session.advance_to(now, |done| {
-                let r = out.tick(done);
-                port.tick(done);
-                r
             });
+            let r = r.and_then(|()| session.advance_to(now, &mut ticked));
             if let Flow::Done(s) = self.written(r) {
                 return s;
             }
