@@ -756,3 +756,38 @@ fn cross_site_posts_foreign_hosts_and_path_ids_are_refused() {
         assert_eq!(ok.0, StatusCode::OK, "{host}");
     }
 }
+
+/// On a manual clock the publisher's rate is exact, with no sleeping: a
+/// burst of ticks sends one board, the next leaves once 30 ms have passed,
+/// and a change held back meanwhile is said to be due.
+#[test]
+fn on_a_manual_clock_the_publisher_sends_one_board_per_30_ms_exactly() {
+    let model = model();
+    let clock = appraise::host::Manual::new();
+    let (mut publisher, subs) = Publisher::with_clock(Board::new("robot", &model), Dialect::Bml, clock.clone());
+    let mut rx = subs.board;
+    rx.borrow_and_update();
+    let mut session = Session::new(&model, 1000.0, 0);
+    let mut tick = |publisher: &mut Publisher| {
+        session.feed("{\"human_present\": true, \"distance\": 1.0}").unwrap();
+        publisher.observe(session.last_ticked(false));
+    };
+    let sent = |rx: &mut tokio::sync::watch::Receiver<Arc<str>>| {
+        let changed = rx.has_changed().unwrap();
+        rx.borrow_and_update();
+        changed
+    };
+    tick(&mut publisher);
+    assert!(sent(&mut rx), "the first board leaves at once");
+    for _ in 0..50 {
+        tick(&mut publisher);
+    }
+    assert!(!sent(&mut rx), "no second board within the same instant");
+    assert!(publisher.due().is_some(), "the change held back is due");
+    clock.advance(Duration::from_millis(29));
+    tick(&mut publisher);
+    assert!(!sent(&mut rx), "29 ms later: still held back");
+    clock.advance(Duration::from_millis(1));
+    tick(&mut publisher);
+    assert!(sent(&mut rx), "30 ms later: the next board leaves");
+}
