@@ -1,4 +1,4 @@
-//! `run` on a file decodes its lines on a second core (`cli::ahead`); from
+//! `run` on a file decodes its lines on a second core (`replay::ahead`); from
 //! a pipe it decodes each line as it comes. Both must write the same bytes,
 //! report the same bad lines in the same words, and stop at the same line
 //! under `--strict`.

@@ -338,12 +338,13 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "host.rs"), (Krate::App, "cli/"), (Krate::App, "bench/")],
     },
     Only {
-        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `crowd` (its agents' workers), `fit` (its evaluators), `serve` (the HTTP runtime) and the language server's transport (its reader and writer)",
+        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `crowd` (its agents' workers), `replay::ahead` (decoding a recording ahead), `fit` (its evaluators), `serve` (the HTTP runtime) and the language server's transport (its reader and writer)",
         names: &["std::thread", "tokio::runtime", "tokio::task::spawn_blocking"],
         allowed: &[
             (Krate::App, "cli/"),
             (Krate::App, "bench/"),
             (Krate::Core, "crowd.rs"),
+            (Krate::Core, "replay/ahead.rs"),
             (Krate::App, "fit/"),
             (Krate::App, "serve/"),
             (Krate::App, "lsp/transport.rs"),

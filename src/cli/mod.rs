@@ -31,7 +31,6 @@ macro_rules! eprint {
 }
 
 mod agents;
-mod ahead;
 mod bench;
 mod check;
 mod classify;

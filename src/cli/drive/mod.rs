@@ -15,10 +15,10 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 use super::Status;
-use super::ahead;
 use super::summary::Summary;
 use super::watch::Watch;
 use crate::input::{FrameError, LineError, LineReader};
+use crate::replay::ahead;
 
 mod pace;
 mod port;

@@ -3,6 +3,7 @@
 pub mod admit;
 pub mod frames;
 pub mod lines;
+mod pairs;
 mod plain;
 pub mod request;
 pub mod route;

@@ -18,6 +18,7 @@
 //! Either way time stamps go through a [`Clock`], so no single frame can
 //! stop the session.
 
+pub mod ahead;
 mod held;
 
 use held::Held;
@@ -26,6 +27,7 @@ use std::sync::Arc;
 
 use crate::clock::{Clock, DEFAULT_MAX_GAP, Verdict};
 use crate::engine::{self, Agent, Frame, Slot, Tick, Why};
+use crate::input::admit::Raw;
 use crate::input::{Decoder, FrameError};
 use crate::model::Model;
 
@@ -234,6 +236,21 @@ impl Session {
         self.frame.t = t;
         self.tick();
         Ok(Some(&self.report))
+    }
+
+    /// [`Session::feed`] on a frame given as `(key, value)` pairs (an
+    /// embedder's own data) instead of a JSON line: the same keys, checks
+    /// and clock, so the same tick; a bad frame is an error and changes
+    /// nothing.
+    pub fn feed_pairs<'a, K: AsRef<str>>(
+        &mut self,
+        pairs: impl IntoIterator<Item = (K, Raw<'a>)>,
+    ) -> Result<&Tick, FrameError> {
+        let stamp = self.decoder.decode_pairs(pairs, &mut self.frame)?;
+        let t = self.admit(stamp)?;
+        self.frame.t = t;
+        self.tick();
+        Ok(&self.report)
     }
 
     /// A decoder like this session's own (same model, same skipped keys),

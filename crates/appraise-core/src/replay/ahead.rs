@@ -1,5 +1,6 @@
-//! Decoding ahead: `run` on a file reads and decodes its lines on a second
-//! core while the loop ticks and writes.
+//! Decoding ahead: a recording's lines read and decoded on a second core
+//! while the loop ticks and writes (`run` on a file, the Python package's
+//! `Agent.run` on a path).
 //!
 //! Reading and JSON decoding are half the cost of a replay, and they depend
 //! on nothing the engine does, so a thread does them in batches: each line
@@ -29,7 +30,12 @@ pub enum Decoded {
     Blank,
     /// A frame: its `t` if it gave one, and its slots from this index of
     /// the batch's slots.
-    Frame { stamp: Option<f64>, slots: usize },
+    Frame {
+        /// The frame's `t`, if it gave one.
+        stamp: Option<f64>,
+        /// Where its slots start in [`Batch::slots`].
+        slots: usize,
+    },
     /// The line could not be read as text.
     BadLine(LineError),
     /// The line is not a frame of the profile (boxed: a batch entry stays
@@ -71,7 +77,7 @@ pub struct Ahead {
 
 /// Start decoding `lines` with `decoder` on a thread of its own. The thread
 /// ends at the end of the input, or when the loop drops its [`Ahead`].
-pub fn spawn(mut lines: LineReader<Box<dyn BufRead + Send>>, decoder: Decoder, channels: usize) -> Ahead {
+pub fn spawn<R: BufRead + Send + 'static>(mut lines: LineReader<R>, decoder: Decoder, channels: usize) -> Ahead {
     let (tx, batches) = sync_channel(IN_FLIGHT);
     let (recycle, used) = sync_channel::<Batch>(IN_FLIGHT + 1);
     std::thread::spawn(move || {

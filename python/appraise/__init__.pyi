@@ -1,0 +1,170 @@
+"""Type stubs of the appraise package (the Rust extension `appraise._appraise`)."""
+
+import os
+from typing import Any, Iterable, Literal, Mapping, Optional, TypedDict, Union
+
+__version__: str
+
+Frame = Union[Mapping[str, Any], str]
+"""A percept frame: a dict of channel values (with `t`, seconds), or a JSON line."""
+
+Source = Union[str, "os.PathLike[str]", Iterable[Frame]]
+"""A recording: the path of a JSON Lines file, or an iterable of frames."""
+
+class MotiveDict(TypedDict):
+    state: Literal["idle", "engaged"]
+    satisfaction: Optional[float]
+    active: bool
+    inhibited: bool
+    event: Literal[
+        "none", "engaged", "released", "blocked", "inhibited",
+        "satisfying", "dissatisfying", "steady", "completed",
+    ]
+
+class AppraiseError(Exception):
+    """The base of appraise's own exceptions."""
+
+class ProfileError(AppraiseError):
+    """A profile that does not load."""
+    diagnostics: list[Diagnostic]
+    """Every problem of the profile (errors and warnings), by position."""
+
+class FrameError(AppraiseError):
+    """A frame that was refused; the agent is as it was."""
+    field: Optional[str]
+    """The field at fault (`distance`, `t`), or None."""
+    message: str
+    """What is wrong, in the words `appraise run` prints."""
+    line: Optional[int]
+    """The line of the recording (from 1), or None for a frame fed alone."""
+    ticks: list[Tick]
+    """Set by a strict run: the ticks before the bad line."""
+
+class FrameWarning(UserWarning):
+    """A frame skipped by a run that is not strict (`line N: ...`)."""
+
+class Diagnostic:
+    """One problem of a profile, as `appraise check --json` reports it."""
+    @property
+    def code(self) -> str: """The stable code (`E0100`)."""
+    @property
+    def severity(self) -> Literal["error", "warning"]: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def file(self) -> Optional[str]: """The file, as the user can open it (None: the profile as a whole)."""
+    @property
+    def line(self) -> Optional[int]: """First line, from 1."""
+    @property
+    def column(self) -> Optional[int]: """First column, from 1, in characters."""
+    @property
+    def end_line(self) -> Optional[int]: ...
+    @property
+    def end_column(self) -> Optional[int]: """The column after the last character."""
+    @property
+    def label(self) -> Optional[str]: """The text under the caret."""
+    @property
+    def help(self) -> Optional[str]: """How to fix it."""
+    @property
+    def rendered(self) -> str: """As `appraise check` prints it, with the source line."""
+
+class Profile:
+    """A profile, loaded and checked once; any number of agents share it."""
+    def __init__(self, path: Union[str, "os.PathLike[str]", None] = None) -> None:
+        """The profile directory at `path`, or the embedded default (ROBIN).
+        Raises ProfileError when it has errors."""
+    @property
+    def origin(self) -> str: ...
+    @property
+    def warnings(self) -> list[Diagnostic]: ...
+    @property
+    def channels(self) -> list[str]: ...
+    @property
+    def motives(self) -> list[str]: ...
+    @property
+    def emotions(self) -> list[str]: ...
+    def classify(self, valence: float, arousal: float) -> str:
+        """The emotion word at (valence, arousal), each in [-1, 1]."""
+
+class Tick:
+    """What one tick did; `to_dict()` is its line of `appraise run --trace`."""
+    @property
+    def tick(self) -> int: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def emotion(self) -> str: ...
+    @property
+    def valence(self) -> float: ...
+    @property
+    def arousal(self) -> float: ...
+    @property
+    def angle(self) -> float: """Degrees."""
+    @property
+    def radius(self) -> float: ...
+    @property
+    def winner(self) -> Optional[str]: ...
+    @property
+    def zone(self) -> str: ...
+    @property
+    def intensity(self) -> float: ...
+    @property
+    def stimulus(self) -> float: ...
+    @property
+    def motives(self) -> dict[str, MotiveDict]: ...
+    @property
+    def action(self) -> Optional[str]: """The id of this tick's action (`a3`)."""
+    @property
+    def actions(self) -> list[str]: """The XML documents of this tick's actions."""
+    @property
+    def agent(self) -> Optional[str]: """A Crowd's agent; None for an Agent's tick."""
+    @property
+    def resync(self) -> bool: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def to_json(self) -> str: ...
+
+class Agent:
+    """One agent on a profile, ticking as `appraise run` ticks."""
+    def __init__(
+        self,
+        profile: Optional[Profile] = None,
+        seed: int = 0,
+        *,
+        rate: float = 10.0,
+        max_gap: Optional[float] = None,
+        dialect: Literal["bml", "robin"] = "bml",
+        pretty: bool = False,
+    ) -> None: ...
+    @property
+    def profile(self) -> Profile: ...
+    def feed(self, frame: Frame) -> Optional[Tick]:
+        """Tick on one frame; None for a blank line. Raises FrameError."""
+    def run(self, source: Source, *, strict: bool = False) -> list[Tick]:
+        """Tick on a whole recording, in Rust with the GIL released."""
+
+class Crowd:
+    """Many agents in one stream, as `appraise run --agents` runs them."""
+    def __init__(
+        self,
+        profile: Optional[Profile] = None,
+        seed: int = 0,
+        *,
+        key: str = "agent",
+        rate: float = 10.0,
+        max_gap: Optional[float] = None,
+        dialect: Literal["bml", "robin"] = "bml",
+        pretty: bool = False,
+    ) -> None: ...
+    @property
+    def agents_alive(self) -> list[str]: ...
+    def __len__(self) -> int: ...
+    def feed(self, frame: Frame) -> Optional[Tick]: ...
+    def run(self, source: Source, *, strict: bool = False) -> list[Tick]: ...
+
+def check(path: Union[str, "os.PathLike[str]", None] = None) -> list[Diagnostic]:
+    """Every diagnostic of the profile at `path` (the embedded default when None)."""
+
+def classify(valence: float, arousal: float) -> str:
+    """The emotion word of the default profile at (valence, arousal)."""

@@ -1,0 +1,69 @@
+//! The exceptions: `AppraiseError` and below it `ProfileError` (a profile
+//! that does not load, with its diagnostics) and `FrameError` (a frame that
+//! was refused, with its field and the words `appraise run` prints);
+//! `FrameWarning` for a frame skipped by a run that is not strict.
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyUserWarning};
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+use appraise_core::input::FrameError as CoreFrameError;
+
+create_exception!(
+    appraise,
+    AppraiseError,
+    PyException,
+    "The base of appraise's own exceptions."
+);
+create_exception!(
+    appraise,
+    ProfileError,
+    AppraiseError,
+    "A profile that does not load: `.diagnostics` are `check`'s diagnostics (errors and warnings, by position)."
+);
+create_exception!(
+    appraise,
+    FrameError,
+    AppraiseError,
+    "A frame that was refused: `.field` (or None), `.message`, `.line` (in a recording, from 1, or None); the agent is as it was."
+);
+create_exception!(
+    appraise,
+    FrameWarning,
+    PyUserWarning,
+    "A frame skipped by a run that is not strict, worded as `appraise run` reports it (`line N: ...`)."
+);
+
+/// A `FrameError` for a refused frame, at `line` of a recording when it
+/// came from one.
+pub(crate) fn frame_error(py: Python<'_>, e: &CoreFrameError, line: Option<u64>) -> PyErr {
+    let text = match line {
+        Some(n) => format!("line {n}: {e}"),
+        None => e.to_string(),
+    };
+    let err = FrameError::new_err(text);
+    let value = err.value(py);
+    // Setting attributes on a fresh exception cannot fail but for memory.
+    let _ = value.setattr("field", e.field.clone());
+    let _ = value.setattr("message", e.message.clone());
+    let _ = value.setattr("line", line);
+    err
+}
+
+/// A `FrameError` for a line that is not text (too long, not UTF-8).
+pub(crate) fn line_error(py: Python<'_>, message: String, line: u64) -> PyErr {
+    let err = FrameError::new_err(format!("line {line}: {message}"));
+    let value = err.value(py);
+    let _ = value.setattr("field", py.None());
+    let _ = value.setattr("message", message);
+    let _ = value.setattr("line", line);
+    err
+}
+
+/// A `ProfileError` carrying its diagnostics.
+pub(crate) fn profile_error(py: Python<'_>, summary: String, diagnostics: Bound<'_, PyList>) -> PyErr {
+    let err = ProfileError::new_err(summary);
+    let _ = err.value(py).setattr("diagnostics", diagnostics);
+    err
+}
