@@ -17,7 +17,7 @@ fn init_writes_a_profile_that_checks_and_tests_clean() {
     let profile = dir.path().join("my_robot");
     let made = appraise(&["init", arg(&profile)]);
     assert_eq!(made.code, Some(0), "{}", made.stderr);
-    assert!(made.stderr.contains("(15 files)"), "{}", made.stderr);
+    assert!(made.stderr.contains("(16 files)"), "{}", made.stderr);
     let check = appraise(&["check", "--deny-warnings", "--profile", arg(&profile)]);
     assert_eq!(check.code, Some(0), "{}", check.stderr);
     let test = appraise(&["test", "--profile", arg(&profile)]);
@@ -27,6 +27,23 @@ fn init_writes_a_profile_that_checks_and_tests_clean() {
     for (rel, text) in appraise::profile::embedded::FILES {
         assert_eq!(std::fs::read_to_string(profile.join(rel)).unwrap(), *text, "{rel}");
     }
+    // The mood's file is there, commented out; uncommented, it gives the
+    // profile a mood that checks clean.
+    let mood = profile.join("emotions/mood.toml");
+    let text = std::fs::read_to_string(&mood).unwrap();
+    let uncommented: String = text
+        .lines()
+        .map(|l| match l.strip_prefix("# ") {
+            Some(rest) if rest.starts_with('[') || is_key(rest) => format!("{rest}\n"),
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    std::fs::write(&mood, uncommented).unwrap();
+    let check = appraise(&["check", "--deny-warnings", "--profile", arg(&profile)]);
+    assert_eq!(check.code, Some(0), "{}", check.stderr);
+    let loaded = appraise::profile::load(appraise::profile::ProfileSource::from_dir(&profile));
+    let mood = loaded.model.unwrap().mood.clone().expect("a mood once uncommented");
+    assert!((mood.baseline.0 - 0.539).abs() < 1e-12, "{mood:?}");
     // A second init overwrites nothing.
     std::fs::write(profile.join("motives/interact.motive"), "edited").unwrap();
     let again = appraise(&["init", arg(&profile)]);
@@ -36,6 +53,12 @@ fn init_writes_a_profile_that_checks_and_tests_clean() {
         std::fs::read_to_string(profile.join("motives/interact.motive")).unwrap(),
         "edited"
     );
+}
+
+/// A line that sets a TOML key (`pull = "30s"`), not prose.
+fn is_key(line: &str) -> bool {
+    line.split_once(" = ")
+        .is_some_and(|(k, _)| !k.is_empty() && k.bytes().all(|b| b.is_ascii_lowercase() || b == b'_'))
 }
 
 #[test]

@@ -39,13 +39,22 @@ fn json(text: &str) -> Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
 }
 
-#[test]
-fn the_dashboard_follows_a_live_stream() {
+/// What a live run showed: the page's samples and the run's own trace.
+struct Live {
+    seen: Value,
+    trace: Vec<Value>,
+    frames: usize,
+}
+
+/// Stream `recording` at 10 Hz into `run --serve` (with `args` besides)
+/// while the page driver samples the dashboard; `None` when there is no
+/// browser here (and CI is not set).
+fn live(args: &[&str], recording: &str) -> Option<Live> {
     let chromium = match browser() {
         Ok(c) => c,
         Err(why) if std::env::var_os("CI").is_none() => {
             eprintln!("skipped: {why}");
-            return;
+            return None;
         }
         Err(why) => panic!("{why} (CI is set, so the browser test must run)"),
     };
@@ -54,6 +63,7 @@ fn the_dashboard_follows_a_live_stream() {
     let mut app = Command::new(env!("CARGO_BIN_EXE_appraise"))
         .args(["run", "--serve", "127.0.0.1:0", "--quiet", "--trace"])
         .arg(&trace_path)
+        .args(args)
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -78,7 +88,7 @@ fn the_dashboard_follows_a_live_stream() {
     };
 
     // The page is open before the first frame, as when someone watches.
-    let recording = std::fs::read_to_string(Path::new(ROOT).join("examples/first_encounter.jsonl")).unwrap();
+    let recording = std::fs::read_to_string(Path::new(ROOT).join(recording)).unwrap();
     let frames: Vec<&str> = recording.lines().collect();
     // Sampling starts once the page has loaded and outlasts the stream by
     // a few seconds, however long the browser takes to start.
@@ -124,6 +134,18 @@ fn the_dashboard_follows_a_live_stream() {
         .map(json)
         .collect();
     assert_eq!(trace.len(), frames.len(), "every frame ran a tick");
+    Some(Live {
+        seen,
+        trace,
+        frames: frames.len(),
+    })
+}
+
+#[test]
+fn the_dashboard_follows_a_live_stream() {
+    let Some(Live { seen, trace, frames }) = live(&[], "examples/first_encounter.jsonl") else {
+        return;
+    };
     let samples = seen["samples"].as_array().unwrap();
     let shown: Vec<&Value> = samples.iter().filter(|s| !s["tick"].is_null()).collect();
     let mut ticks = Vec::new();
@@ -145,6 +167,10 @@ fn the_dashboard_follows_a_live_stream() {
             "tick {tick}: point ({x}, {y}) for V {v}, A {a}"
         );
         assert_eq!(s["winner"], line["winner"], "tick {tick}: the winner");
+        assert!(
+            s["mood"].is_null(),
+            "tick {tick}: a mood drawn for a profile without one"
+        );
         for (name, m) in line["motives"].as_object().unwrap() {
             let bar = &s["bars"][name];
             match m["satisfaction"].as_f64() {
@@ -170,16 +196,41 @@ fn the_dashboard_follows_a_live_stream() {
     assert!(ticks.windows(2).all(|w| w[0] <= w[1]), "ticks went back: {ticks:?}");
     let distinct: BTreeSet<usize> = ticks.iter().copied().collect();
     assert!(
-        distinct.len() >= frames.len() / 4,
+        distinct.len() >= frames / 4,
         "the page showed only {} ticks of {}: {ticks:?}",
         distinct.len(),
-        frames.len()
+        frames
     );
     assert!(
-        *ticks.last().unwrap() + 5 >= frames.len(),
+        *ticks.last().unwrap() + 5 >= frames,
         "the page ended at tick {:?} of {}",
         ticks.last(),
-        frames.len()
+        frames
     );
     assert!(words.len() >= 3, "the page showed only {words:?}");
+}
+
+/// A profile with a mood: the page draws the mood's point where the trace
+/// says it is and names its word; without a mood it draws none.
+#[test]
+fn the_dashboard_draws_the_mood() {
+    let Some(Live { seen, trace, .. }) = live(&["--profile", "profiles/lively"], "examples/too_close.jsonl") else {
+        return;
+    };
+    assert_eq!(seen["errors"], serde_json::json!([]), "the page logged errors");
+    let mut checked = 0;
+    for s in seen["samples"].as_array().unwrap() {
+        let Some(tick) = s["tick"].as_u64() else { continue };
+        let mood = &trace[tick as usize]["mood"];
+        assert_eq!(s["mood"]["word"], mood["word"], "tick {tick}: the mood's word");
+        let (x, y) = (s["mood"]["x"].as_f64().unwrap(), s["mood"]["y"].as_f64().unwrap());
+        let (v, a) = (mood["valence"].as_f64().unwrap(), mood["arousal"].as_f64().unwrap());
+        assert!(
+            (x - v).abs() < 1e-9 && (y + a).abs() < 1e-9,
+            "tick {tick}: mood at ({x}, {y}) for {mood}"
+        );
+        assert!(s["mood"]["trail"].as_u64().unwrap() >= 1, "tick {tick}: no trail");
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} samples showed a tick");
 }

@@ -143,6 +143,35 @@ fn fit_brings_every_expectation_back_deterministically() {
     );
 }
 
+/// The mood's numbers are tunable, its durations in the unit written.
+#[test]
+fn the_moods_numbers_and_durations_are_tunable() {
+    let source = ProfileSource::from_dir(&common::root().join("profiles/lively"));
+    let all = params::catalogue(&source);
+    let find = |name: &str| {
+        all.iter()
+            .find(|p| p.name == name)
+            .unwrap_or_else(|| panic!("no {name}"))
+    };
+    assert_eq!(find("mood.pull").value, 30.0);
+    assert_eq!(find("mood.half_life").value, 2.0);
+    assert_eq!(find("mood.decay_bias").value, 0.6);
+    assert_eq!(find("personality.extraversion").value, 0.7);
+    let edited = params::apply(
+        &source,
+        &[find("mood.pull").clone(), find("mood.half_life").clone()],
+        &[45.5, 3.0],
+    );
+    let (_, text) = edited.files.iter().find(|(p, _)| p == "emotions/mood.toml").unwrap();
+    assert!(
+        text.contains("pull = \"45.5s\"") && text.contains("half_life = \"3.0min\""),
+        "{text}"
+    );
+    let model = appraise::profile::load(edited).model.expect("the edited profile loads");
+    let mood = model.mood.as_ref().unwrap();
+    assert_eq!((mood.pull, mood.half_life), (45.5, 180.0));
+}
+
 #[test]
 fn the_catalogue_names_every_written_number_and_apply_edits_only_those() {
     let source = ProfileSource::embedded();

@@ -406,3 +406,46 @@ fn a_quick_fix_in_a_table_keeps_the_quotes() {
     assert!(shutdown.is_null());
     c.notify("exit", Value::Null);
 }
+
+/// The mood's file, new in an editor (not yet saved): its problems are
+/// reported in it as you type, and a behaviour's misspelt mood gets a
+/// quick fix.
+#[test]
+fn the_moods_file_is_checked_as_you_type() {
+    let dir = common::profile_copy();
+    let root = dir.path().canonicalize().unwrap();
+    let mood = uri(&root.join("emotions/mood.toml"));
+    let moods = uri(&root.join("behaviours/moods.toml"));
+    let mut c = Client::start();
+    c.request("initialize", json!({"capabilities": {}}));
+    c.notify("initialized", json!({}));
+    let text = "[mood]\npull = \"30 s\"\nhalf_life = \"2min\"\n";
+    c.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": mood, "languageId": "toml", "version": 1, "text": text}}),
+    );
+    let d = c.diagnostics(&mood);
+    assert_eq!(d.len(), 1, "{d:#?}");
+    assert_eq!(d[0]["code"], "E0123");
+    assert_eq!(d[0]["range"]["start"], json!({"line": 1, "character": 7}));
+    let behaviour = "[[behaviour]]\nemotion = \"happy\"\nmood = \"negativ\"\ncandidates = [{ speech = \"Hm.\" }]\n";
+    c.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": moods, "languageId": "toml", "version": 1, "text": behaviour}}),
+    );
+    let d = c.diagnostics(&moods);
+    let unknown = d
+        .iter()
+        .find(|d| d["code"] == "E0100")
+        .unwrap_or_else(|| panic!("{d:#?}"));
+    let actions = c.request(
+        "textDocument/codeAction",
+        json!({"textDocument": {"uri": moods}, "range": unknown["range"], "context": {"diagnostics": [unknown]}}),
+    );
+    assert_eq!(
+        actions[0]["edit"]["changes"][&moods][0]["newText"], "negative",
+        "{actions:#}"
+    );
+    c.request("shutdown", Value::Null);
+    c.notify("exit", Value::Null);
+}

@@ -7,6 +7,7 @@ const SVG = "http://www.w3.org/2000/svg";
 const $ = (id) => document.getElementById(id);
 const HISTORY = 30; // seconds shown; the server keeps as much
 const TRAIL = 5; // seconds of trail on the circumplex
+const MOOD_TRAIL = 120; // seconds of the mood's trail (it moves slowly)
 
 // What a test or a latency measurement reads: boards drawn, and when each
 // tick was first drawn (performance.timeOrigin + now, in ms).
@@ -15,6 +16,7 @@ window.appraise = { updates: 0, drawn: {}, errors: [], board: null };
 let profile = null;
 let source = null;
 let rows = new Map(); // motive name -> row elements
+let moodTrail = []; // [t, valence, arousal] of the ticks drawn, oldest first
 
 function el(tag, attrs = {}, text) {
   const e = tag.startsWith("svg:") ? document.createElementNS(SVG, tag.slice(4)) : document.createElement(tag);
@@ -142,6 +144,33 @@ function drawCircumplex(board) {
   $("va").textContent = `V ${fmt(t.valence)}  A ${fmt(t.arousal)}  ${fmt(t.angle_deg, 1)}°  r ${fmt(t.radius)}`;
 }
 
+// The mood (a profile with one): its point, and its trail kept by the page
+// from the ticks it drew (the server's history is the emotion's).
+function drawMood(t) {
+  const mood = t && t.mood;
+  const point = $("mood-point");
+  const label = $("mood");
+  if (!mood) {
+    moodTrail = [];
+    point.setAttribute("visibility", "hidden");
+    $("mood-trail").setAttribute("points", "");
+    label.hidden = true;
+    return;
+  }
+  const last = moodTrail[moodTrail.length - 1];
+  if (last && t.t < last[0]) moodTrail = []; // a new session
+  if (!last || t.t > last[0]) moodTrail.push([t.t, mood.valence, mood.arousal]);
+  while (moodTrail.length && t.t - moodTrail[0][0] > MOOD_TRAIL) moodTrail.shift();
+  $("mood-trail").setAttribute("points", moodTrail.map((m) => `${m[1]},${-m[2]}`).join(" "));
+  point.setAttribute("cx", mood.valence);
+  point.setAttribute("cy", -mood.arousal);
+  point.setAttribute("visibility", "visible");
+  point.dataset.mood = mood.word;
+  label.hidden = false;
+  label.dataset.mood = mood.word;
+  label.textContent = `mood ${mood.word.replaceAll("_", " ")} · V ${fmt(mood.valence)}  A ${fmt(mood.arousal)}`;
+}
+
 function drawSeries(history) {
   const end = history.length ? history[history.length - 1][0] : 0;
   const x = (t) => (600 * (t - (end - HISTORY))) / HISTORY;
@@ -211,6 +240,7 @@ async function getJson(path) {
 async function draw(board) {
   if (!profile || board.profile_version !== profile.version) drawProfile(await getJson("api/profile"));
   drawCircumplex(board);
+  drawMood(board.tick);
   drawMotives(board.tick);
   drawSeries(board.history);
   drawPercepts(board);

@@ -21,6 +21,11 @@ class MotiveDict(TypedDict):
         "satisfying", "dissatisfying", "steady", "completed",
     ]
 
+class MoodDict(TypedDict):
+    valence: float
+    arousal: float
+    word: str
+
 class AppraiseError(Exception):
     """The base of appraise's own exceptions."""
 
@@ -114,6 +119,8 @@ class Tick:
     def stimulus(self) -> float: ...
     @property
     def motives(self) -> dict[str, MotiveDict]: ...
+    @property
+    def mood(self) -> Optional[MoodDict]: """The mood after this tick (a profile with `[mood]`), else None."""
     @property
     def action(self) -> Optional[str]: """The id of this tick's action (`a3`)."""
     @property

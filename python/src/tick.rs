@@ -166,6 +166,20 @@ impl Tick {
             .unwrap_or_else(|| py.None().into_bound(py)))
     }
 
+    /// The mood after this tick, in a profile with one: `{"valence": v,
+    /// "arousal": a, "word": w}` as the trace has it; None without a mood.
+    #[getter]
+    fn mood<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(m) = self.report().mood else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("valence", m.valence)?;
+        d.set_item("arousal", m.arousal)?;
+        d.set_item("word", self.model.space.name(m.emotion))?;
+        Ok(Some(d))
+    }
+
     /// The id of the action emitted at this tick (`a3`), or None.
     #[getter]
     fn action(&self) -> Option<String> {

@@ -107,3 +107,13 @@ def test_same_profile_frames_and_seed_give_the_same_ticks():
     a = [t.to_json() for t in appraise.Agent(seed=11).run(recording)]
     b = [t.to_json() for t in appraise.Agent(seed=11).run(recording)]
     assert a == b
+
+
+@pytest.mark.parametrize("recording", EXAMPLES[:4], ids=lambda p: p.stem)
+def test_the_lively_mood_equals_the_cli_trace(run_cli, recording):
+    lively = appraise.Profile(ROOT / "profiles" / "lively")
+    ticks = appraise.Agent(lively, seed=2).run(recording)
+    want = cli_trace(run_cli, recording, "--profile", ROOT / "profiles" / "lively", "--seed", "2")
+    assert [t.to_dict() for t in ticks] == want
+    assert [t.mood for t in ticks] == [line["mood"] for line in want]
+    assert appraise.Agent().run(recording)[0].mood is None

@@ -63,7 +63,7 @@ pub fn run(args: &Args) -> Status {
         Ok(l) => l,
         Err(s) => return s,
     };
-    let mut explainer = Explainer::new(args.at, args.since);
+    let mut explainer = Explainer::new(args.at, args.since).for_model(&model);
     let followed = match args.input.as_deref() {
         Some(p) if p.extension().is_some_and(|e| e == "toml") => scenario(p, &model, &mut explainer),
         path => stream(path, args, &model, &mut explainer),

@@ -7,8 +7,11 @@ use std::path::{Path, PathBuf};
 use super::Status;
 use crate::profile::embedded;
 
-/// The starter scenario and its golden outcome, as the repository has them.
+/// The starter scenario and its golden outcome, as the repository has them,
+/// and the mood's file with its tables commented out (the profile stays the
+/// default's until they are uncommented).
 const STARTER: &[(&str, &str)] = &[
+    ("emotions/mood.toml", include_str!("../../assets/init/mood.toml")),
     (
         "tests/scenarios/first_encounter.toml",
         include_str!("../../tests/scenarios/first_encounter.toml"),

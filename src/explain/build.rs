@@ -47,8 +47,25 @@ pub struct Explanation {
     /// The perceived channels and their values.
     #[serde(serialize_with = "as_map")]
     pub percepts: Vec<(String, PerceptValue)>,
+    /// The mood and what set it, in a profile with one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mood: Option<MoodNow>,
     /// All of it, in sentences.
     pub sentences: Vec<String>,
+}
+
+/// The mood at a moment, and the stretch of time that set it.
+#[derive(Debug, Clone, Serialize)]
+pub struct MoodNow {
+    /// The mood's valence.
+    pub valence: f64,
+    /// The mood's arousal.
+    pub arousal: f64,
+    /// The circumplex word of its point.
+    pub word: String,
+    /// Its side since when, and how that time was spent.
+    #[serde(flatten)]
+    pub since: super::mood::MoodSince,
 }
 
 /// The winner and what moved its S.
@@ -306,6 +323,12 @@ pub fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Expl
             cooldown: why.action.cooldown,
         },
         percepts,
+        mood: line.mood.as_ref().zip(since.mood.clone()).map(|(m, s)| MoodNow {
+            valence: m.valence,
+            arousal: m.arousal,
+            word: m.word.to_string(),
+            since: s.sorted(),
+        }),
         sentences: Vec::new(),
     };
     let sentences = text::sentences(&explanation);

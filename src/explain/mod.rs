@@ -9,12 +9,13 @@
 //! is one moment as data, and [`text`] says it in sentences.
 
 mod build;
+pub mod mood;
 pub mod text;
 
 use crate::model::Model;
 use crate::output::trace::{Read, read_line};
 
-pub use build::{ActionCause, ArousalCause, Cause, Explanation, MotiveNow, ValenceCause, Winner};
+pub use build::{ActionCause, ArousalCause, Cause, Explanation, MoodNow, MotiveNow, ValenceCause, Winner};
 
 /// When the current winner, emotion and each motive's state began.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -25,10 +26,13 @@ pub struct Since {
     pub emotion: Option<(String, f64)>,
     /// Per motive: its state (`idle`, `engaged`) and since when.
     pub motives: Vec<(String, String, f64)>,
+    /// The mood's side since when, and how that time was spent.
+    pub mood: Option<mood::MoodSince>,
 }
 
 impl Since {
-    fn follow(&mut self, line: &Read<'_>) {
+    fn follow(&mut self, line: &Read<'_>, mood_threshold: f64) {
+        mood::MoodSince::follow(&mut self.mood, line, mood_threshold);
         let winner = line.winner.as_deref().map(str::to_string);
         if self.winner.as_ref().is_none_or(|(w, _)| *w != winner) {
             self.winner = Some((winner, line.t));
@@ -66,6 +70,8 @@ pub struct Explainer {
     kept_since: Option<Kept>,
     lines: u64,
     first_t: Option<f64>,
+    /// The mood's threshold (its sides), from the profile.
+    mood_threshold: f64,
 }
 
 /// Why an explanation could not be given.
@@ -132,7 +138,16 @@ impl Explainer {
             kept_since: None,
             lines: 0,
             first_t: None,
+            mood_threshold: 0.1,
         }
+    }
+
+    /// The mood's sides as the profile sets them (its `threshold`).
+    pub fn for_model(mut self, model: &Model) -> Self {
+        if let Some(m) = &model.mood {
+            self.mood_threshold = m.threshold;
+        }
+        self
     }
 
     /// Follow one trace line. `Ok(false)`: it is past the moment, and so
@@ -147,7 +162,7 @@ impl Explainer {
         if line.t > self.at {
             return Ok(false);
         }
-        self.following.follow(&line);
+        self.following.follow(&line, self.mood_threshold);
         let keep = || Kept {
             line: text.to_string(),
             since: self.following.clone(),

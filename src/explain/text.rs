@@ -7,6 +7,9 @@ use super::build::{Cause, Explanation};
 /// motives that changed.
 pub fn sentences(e: &Explanation) -> Vec<String> {
     let mut out = vec![emotion(e)];
+    if let Some(m) = &e.mood {
+        out.push(mood(m));
+    }
     out.push(winner(e));
     out.push(arousal(e));
     out.push(valence(e));
@@ -27,6 +30,47 @@ pub fn sentences(e: &Explanation) -> Vec<String> {
         out.push(format!("{} {verb}{because}.", m.name));
     }
     out
+}
+
+/// The mood, its side since when, and how that time was spent: "The mood
+/// is negative ... since 61.00 s: in those 58.00 s the robot was mostly
+/// tense (41.0 s), while SelfPreservation won (52.0 s), in the intimate
+/// zone (55.0 s)."
+fn mood(m: &super::build::MoodNow) -> String {
+    let s = &m.since;
+    let head = format!(
+        "The mood is {} ((V, A) = ({}, {}), at {}'s point)",
+        s.side,
+        num(m.valence),
+        num(m.arousal),
+        m.word
+    );
+    let span = s.last_t - s.since;
+    if span <= 0.0 {
+        return format!("{head}, since this tick.");
+    }
+    let top = |list: &[(String, f64)]| {
+        list.iter()
+            .take(2)
+            .map(|(n, t)| format!("{n} ({t:.1} s)"))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    let winner = match s.winners.first() {
+        Some((w, t)) if w == "nothing" => format!("no motive winning ({t:.1} s)"),
+        Some((w, t)) => format!("{w} winning ({t:.1} s)"),
+        None => "no motive winning".to_string(),
+    };
+    let zone = s
+        .zones
+        .first()
+        .map(|(z, t)| format!(", in the {z} zone ({t:.1} s)"))
+        .unwrap_or_default();
+    format!(
+        "{head}, and has been since {:.2} s: in those {span:.2} s the robot was mostly {}, with {winner}{zone}.",
+        s.since,
+        top(&s.emotions)
+    )
 }
 
 fn emotion(e: &Explanation) -> String {

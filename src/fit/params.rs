@@ -7,6 +7,8 @@
 //! path for a TOML number: `arousal.step`, `valence.weight`,
 //! `arousal.zones.intimate.zone_weight` (an array of tables is indexed by
 //! its entries' `name`), `channels.hand_gesture.intensity.wave_one_hand`.
+//! A duration written as a string (`mood.pull = "30s"`, a channel's `hold`)
+//! is tuned in the unit written.
 //! Only numbers that are written can be tuned: each has the byte range of
 //! its literal, and a tuned profile is the original text with those ranges
 //! replaced, so comments and layout stay.
@@ -107,6 +109,7 @@ fn value_numbers(file: usize, path: &str, value: &toml::Spanned<DeValue<'_>>, ou
             }
             return;
         }
+        DeValue::String(text) => return duration_number(file, path, text, span, out),
         _ => return,
     };
     let Ok(value) = literal.replace('_', "").parse::<f64>() else {
@@ -118,6 +121,28 @@ fn value_numbers(file: usize, path: &str, value: &toml::Spanned<DeValue<'_>>, ou
         range: span,
         value,
         integer,
+    });
+}
+
+/// A duration written as a string (`pull = "30s"`, `hold = "500ms"`): its
+/// number is tunable in the unit written. Only a plain one-line string
+/// whose text is the number and the unit (its span is the text and two
+/// quotes), so the number's place in the file is known.
+fn duration_number(file: usize, path: &str, text: &str, span: std::ops::Range<usize>, out: &mut Vec<Param>) {
+    let Some(number) = ["ms", "min", "s"].into_iter().find_map(|u| text.strip_suffix(u)) else {
+        return;
+    };
+    let plain = !number.is_empty() && number.bytes().all(|b| b.is_ascii_digit() || b == b'.');
+    let (Ok(value), true, true) = (number.parse::<f64>(), plain, span.len() == text.len() + 2) else {
+        return;
+    };
+    let start = span.start + 1;
+    out.push(Param {
+        name: path.to_string(),
+        file,
+        range: start..start + number.len(),
+        value,
+        integer: false,
     });
 }
 

@@ -137,8 +137,37 @@ where
                 .map(|p| Circle::new((p.valence, p.arousal), 2, time_colour((p.t - t0) / span).filled())),
         )
         .map_err(err)?;
+    mood_trail(&mut chart, points)?;
     winner_changes(&mut chart, points, span)?;
     colour_bar(area, t0, t1)?;
+    Ok(())
+}
+
+/// The mood's trail (a profile with one), in a colour of its own with a
+/// ring at its end, labelled `mood`.
+fn mood_trail<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: &[Point],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let trail: Vec<(f64, f64)> = points.iter().filter_map(|p| p.mood).collect();
+    let Some(&end) = trail.last() else { return Ok(()) };
+    let purple = RGBColor(122, 92, 194);
+    chart
+        .draw_series(LineSeries::new(trail, purple.stroke_width(3)))
+        .map_err(err)?;
+    chart
+        .draw_series([Circle::new(end, 6, purple.stroke_width(2))])
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Text::new(
+            "mood",
+            (end.0 + 0.06, end.1 + 0.06),
+            ("sans-serif", 12).into_font().color(&purple),
+        )))
+        .map_err(err)?;
     Ok(())
 }
 

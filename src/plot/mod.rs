@@ -33,6 +33,8 @@ pub struct Point {
     pub winner: Option<String>,
     /// Its satisfaction.
     pub satisfaction: Option<f64>,
+    /// The mood's (valence, arousal), in a profile with one.
+    pub mood: Option<(f64, f64)>,
 }
 
 /// A trace read back: its points, and the names it uses.
@@ -105,6 +107,7 @@ pub fn read_trace(text: &str, agent: Option<&str>) -> Result<Trace, TraceError> 
             arousal: line.arousal,
             winner,
             satisfaction,
+            mood: line.mood.as_ref().map(|m| (m.valence, m.arousal)),
         });
     }
     if out.points.is_empty() {

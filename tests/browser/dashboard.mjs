@@ -45,7 +45,14 @@ async function main() {
       samples.push(await page.evaluate(() => {
         const q = (s) => document.querySelector(s);
         const point = q("#point");
+        const mood = q("#mood-point");
         return {
+          mood: mood.getAttribute("visibility") === "visible" ? {
+            word: mood.dataset.mood,
+            x: Number(mood.getAttribute("cx")),
+            y: Number(mood.getAttribute("cy")),
+            trail: q("#mood-trail").getAttribute("points").split(" ").filter((p) => p).length,
+          } : null,
           tick: q("#clock").dataset.tick === undefined ? null : Number(q("#clock").dataset.tick),
           emotion: q("#emotion").textContent,
           x: Number(point.getAttribute("cx")),

@@ -26,9 +26,14 @@ pub fn arousal<L: Listener>(model: &Model, agent: &mut Agent, slots: &[Slot], dt
         DecayWhen::Zero => intensity.abs() <= a.epsilon,
     };
     if decays {
-        agent.arousal -= match a.decay {
+        let step = match a.decay {
             Decay::PerTick(step) => step,
             Decay::PerSecond(rate) => rate * dt,
+        };
+        // A mood speeds or slows the decay (the last tick's mood).
+        agent.arousal -= match &model.mood {
+            Some(m) if m.decay_bias != 0.0 => step * (1.0 + m.decay_bias * agent.mood.0).max(0.0),
+            _ => step,
         };
         out.arousal_event = ArousalEvent::Decayed;
     } else {

@@ -13,12 +13,13 @@ mod motives;
 mod select;
 pub mod why;
 
-pub use select::{Action, Decision, Reason, Selector, candidates};
+pub use select::{Action, Decision, Reason, Selector, candidates, candidates_in};
 pub use why::Why;
 
 pub use cond::Slot;
 
-use crate::model::{ChannelId, Classification, Model, MotiveId, ZoneId};
+use crate::model::mood::MoodClass;
+use crate::model::{ChannelId, Classification, EmotionId, Model, MotiveId, ZoneId};
 
 /// One decoded percept frame: the time and one slot per channel.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,6 +78,9 @@ pub struct Agent {
     pub arousal: f64,
     /// Valence V.
     pub valence: f64,
+    /// The mood point (valence, arousal); the baseline, and unused, in a
+    /// profile without a mood.
+    pub mood: (f64, f64),
     /// Behaviour selection.
     pub selector: Selector,
 }
@@ -104,6 +108,7 @@ impl Agent {
             intensity: 0.0,
             arousal: 0.0,
             valence: 0.0,
+            mood: model.mood.as_ref().map_or((0.0, 0.0), |m| m.baseline),
             selector: Selector::new(seed),
         }
     }
@@ -150,6 +155,10 @@ impl Agent {
         next.intensity = self.intensity;
         next.arousal = self.arousal;
         next.valence = self.valence;
+        // A mood goes on through a reload; one that is new starts at its baseline.
+        if old.mood.is_some() && new.mood.is_some() {
+            next.mood = self.mood;
+        }
         next.selector = self.selector.carried();
         next
     }
@@ -226,6 +235,19 @@ pub enum ArousalEvent {
     Decayed,
 }
 
+/// The mood after a tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoodReport {
+    /// The mood's valence.
+    pub valence: f64,
+    /// The mood's arousal.
+    pub arousal: f64,
+    /// The circumplex word of the mood's point.
+    pub emotion: EmotionId,
+    /// Negative, positive, or neither (within the threshold).
+    pub class: Option<MoodClass>,
+}
+
 /// What one tick did: everything a trace line shows.
 #[derive(Debug, PartialEq)]
 pub struct Tick {
@@ -257,6 +279,8 @@ pub struct Tick {
     pub emotion: Classification,
     /// The action emitted at this tick, if any.
     pub action: Option<Action>,
+    /// The mood after the tick, in a profile with one.
+    pub mood: Option<MoodReport>,
 }
 
 impl Clone for Tick {
@@ -287,12 +311,13 @@ impl Clone for Tick {
             valence,
             emotion,
             action,
+            mood,
         } = source;
         self.motives.clone_from(motives);
         (self.tick, self.t, self.dt, self.winner) = (*tick, *t, *dt, *winner);
         (self.stimulus, self.stimulus_source, self.zone) = (*stimulus, *stimulus_source, *zone);
         (self.intensity, self.arousal_event, self.arousal) = (*intensity, *arousal_event, *arousal);
-        (self.valence, self.emotion, self.action) = (*valence, *emotion, *action);
+        (self.valence, self.emotion, self.action, self.mood) = (*valence, *emotion, *action, *mood);
     }
 }
 
@@ -321,6 +346,7 @@ impl Tick {
             valence: 0.0,
             emotion: model.space.classify(0.0, 0.0),
             action: None,
+            mood: None,
         }
     }
 }
@@ -357,15 +383,32 @@ fn run<L: why::Listener>(model: &Model, agent: &mut Agent, slots: &[Slot], t: f6
     out.zone = model.arousal.zone_of(distance);
     out.winner = motives::step(model, agent, slots, t, out, why);
     affect::arousal(model, agent, slots, dt, out, why);
-    let target = out
+    let mut target = out
         .winner
         .and_then(|w| agent.motives.get(w.index()))
         .map_or(0.0, |m| m.s);
+    if let Some(mood) = &model.mood {
+        // The mood of the last tick biases this one.
+        if mood.valence_bias != 0.0 {
+            target = (target + mood.valence_bias * agent.mood.0).clamp(-1.0, 1.0);
+        }
+    }
     why.valence_target(target);
     agent.valence = affect::valence_step(agent.valence, target, model.valence.weight);
     out.valence = agent.valence;
     out.emotion = model.space.classify(agent.valence, agent.arousal);
-    let decision = agent.selector.decide(model, t, out.emotion.emotion, out.winner);
+    out.mood = model.mood.as_ref().map(|mood| {
+        agent.mood = mood.step(agent.mood, (agent.valence, agent.arousal), dt);
+        let (valence, arousal) = agent.mood;
+        MoodReport {
+            valence,
+            arousal,
+            emotion: model.space.classify(valence, arousal).emotion,
+            class: mood.class(valence),
+        }
+    });
+    let class = out.mood.and_then(|m| m.class);
+    let decision = agent.selector.decide(model, t, out.emotion.emotion, out.winner, class);
     out.action = decision.action;
     agent.last_t = Some(t);
     agent.ticks += 1;

@@ -3,7 +3,9 @@
 //! An action is due when the (emotion, winning motive) pair differs from
 //! the one last acted on, has held `min_dwell` ticks, and the cooldown since
 //! the last action has passed. Candidates restricted to the winning motive
-//! come first, then the emotion's general ones, then neutral's. The choice
+//! come first, then the emotion's general ones, then neutral's; in a mood
+//! (a profile with `[mood]`), the candidates for that mood come before all
+//! of them. The choice
 //! is pseudo-random but never repeats the previous candidate when another
 //! exists.
 //!
@@ -15,6 +17,7 @@
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
+use crate::model::mood::MoodClass;
 use crate::model::{EmotionId, Model, MotiveId};
 
 /// An action chosen at a tick.
@@ -137,13 +140,17 @@ impl Selector {
         }
     }
 
-    /// Observe this tick's pair; return an action if one is due.
-    pub fn observe(&mut self, model: &Model, t: f64, emotion: EmotionId, motive: Option<MotiveId>) -> Option<Action> {
-        self.decide(model, t, emotion, motive).action
-    }
-
-    /// [`Selector::observe`], saying why it acted or did not.
-    pub fn decide(&mut self, model: &Model, t: f64, emotion: EmotionId, motive: Option<MotiveId>) -> Decision {
+    /// Observe this tick's pair (and the mood's class, which chooses among
+    /// the candidates, not when to act): the action if one is due, and why
+    /// it acted or did not.
+    pub fn decide(
+        &mut self,
+        model: &Model,
+        t: f64,
+        emotion: EmotionId,
+        motive: Option<MotiveId>,
+        mood: Option<MoodClass>,
+    ) -> Decision {
         let pair = (emotion, motive);
         if self.pair == Some(pair) {
             self.held = self.held.saturating_add(1);
@@ -173,7 +180,7 @@ impl Selector {
             return decision(None, reason);
         }
         self.acted = Some(pair);
-        let Some(range) = candidates(model, emotion, motive) else {
+        let Some(range) = candidates_in(model, emotion, motive, mood) else {
             return decision(None, Reason::NoCandidates);
         };
         let n = range.end - range.start;
@@ -227,6 +234,40 @@ impl Selector {
 /// The candidates for an emotion under a motive: motive-specific, general,
 /// then neutral's; `None` if there are none at all.
 pub fn candidates(model: &Model, emotion: EmotionId, motive: Option<MotiveId>) -> Option<std::ops::Range<u32>> {
+    candidates_in(model, emotion, motive, None)
+}
+
+/// [`candidates`] in a mood: the candidates for that mood come first
+/// (motive-specific, then general), then those for every mood.
+pub fn candidates_in(
+    model: &Model,
+    emotion: EmotionId,
+    motive: Option<MotiveId>,
+    mood: Option<MoodClass>,
+) -> Option<std::ops::Range<u32>> {
+    let b = &model.behaviours;
+    let n_motives = model.motives.len();
+    let in_mood = mood.and_then(|c| {
+        let specific = motive
+            .and_then(|m| {
+                b.mood_specific
+                    .get(c.index())?
+                    .get(emotion.index() * n_motives + m.index())
+            })
+            .filter(|r| !r.is_empty());
+        let general = || {
+            b.mood_general
+                .get(c.index())?
+                .get(emotion.index())
+                .filter(|r| !r.is_empty())
+        };
+        specific.or_else(general).cloned()
+    });
+    in_mood.or_else(|| any_mood(model, emotion, motive))
+}
+
+/// The candidates for every mood.
+fn any_mood(model: &Model, emotion: EmotionId, motive: Option<MotiveId>) -> Option<std::ops::Range<u32>> {
     let b = &model.behaviours;
     let n_motives = model.motives.len();
     let specific = motive

@@ -8,6 +8,7 @@
 
 pub mod atoms;
 pub mod cond;
+pub mod mood;
 pub mod space;
 
 use crate::vocab::Unit;
@@ -65,6 +66,9 @@ pub struct Model {
     pub arousal: Arousal,
     /// How valence follows the winner.
     pub valence: Valence,
+    /// The mood and the personality that sets its baseline, if the profile
+    /// has `[mood]`.
+    pub mood: Option<mood::Mood>,
     /// Behaviour vocabulary and candidates.
     pub behaviours: Behaviours,
     /// A hash of the profile's files (paths and text), set by
@@ -408,4 +412,9 @@ pub struct Behaviours {
     pub general: Vec<std::ops::Range<u32>>,
     /// Per (emotion * motives + motive): the motive-specific candidates.
     pub specific: Vec<std::ops::Range<u32>>,
+    /// Per mood class ([`mood::MoodClass::index`]): the candidates only
+    /// for that mood, laid out as `general` (empty without `[mood]`).
+    pub mood_general: [Vec<std::ops::Range<u32>>; 2],
+    /// Per mood class: laid out as `specific`.
+    pub mood_specific: [Vec<std::ops::Range<u32>>; 2],
 }

@@ -142,7 +142,17 @@ impl FastTrace {
             out.push(b':');
             number(out, *w)?;
         }
-        out.extend_from_slice(b"},\"action\":");
+        out.push(b'}');
+        if let Some(m) = &t.mood {
+            out.extend_from_slice(b",\"mood\":{\"valence\":");
+            number(out, m.valence)?;
+            out.extend_from_slice(b",\"arousal\":");
+            number(out, m.arousal)?;
+            out.extend_from_slice(b",\"word\":");
+            self.emotion_name(out, m.emotion.index());
+            out.push(b'}');
+        }
+        out.extend_from_slice(b",\"action\":");
         match action {
             Some(a) => serde_json::to_writer(&mut *out, a).map_err(io::Error::other)?,
             None => out.extend_from_slice(b"null"),

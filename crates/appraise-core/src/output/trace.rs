@@ -55,6 +55,9 @@ pub struct TraceLine<'a, M, B, W> {
     pub emotion: Cow<'a, str>,
     /// The two bracketing words and their weights.
     pub blend: B,
+    /// The mood after the tick (a profile with `[mood]`; written only then).
+    #[serde(borrow, default, skip_serializing_if = "Option::is_none")]
+    pub mood: Option<MoodLine<'a>>,
     /// The id of the action emitted at this tick.
     #[serde(borrow)]
     pub action: Option<Cow<'a, str>>,
@@ -79,6 +82,18 @@ pub enum ArousalName {
     Set,
     /// A decayed by the step.
     Decayed,
+}
+
+/// The mood in a trace line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MoodLine<'a> {
+    /// The mood's valence.
+    pub valence: f64,
+    /// The mood's arousal.
+    pub arousal: f64,
+    /// The circumplex word of its point.
+    #[serde(borrow)]
+    pub word: Cow<'a, str>,
 }
 
 /// One motive in a trace line.
@@ -184,6 +199,11 @@ pub fn line<'a>(model: &'a Model, t: &'a Tick, action: Option<&'a str>, resync: 
         radius: t.emotion.radius(),
         emotion: Cow::Borrowed(model.space.name(t.emotion.emotion)),
         blend: BlendView(model, t),
+        mood: t.mood.map(|m| MoodLine {
+            valence: m.valence,
+            arousal: m.arousal,
+            word: Cow::Borrowed(model.space.name(m.emotion)),
+        }),
         action: action.map(Cow::Borrowed),
         resync,
         why: None,
@@ -293,8 +313,19 @@ pub fn digest_line(model: &Model, t: &Tick, action: Option<&str>) -> String {
         }
     }
     let action = action.map(|a| format!(" !{a}")).unwrap_or_default();
+    let mood = t
+        .mood
+        .map(|m| {
+            format!(
+                " mood={:+.3}/{:+.3} {}",
+                m.valence,
+                m.arousal,
+                model.space.name(m.emotion)
+            )
+        })
+        .unwrap_or_default();
     format!(
-        "{:>5} t={:<7.2} A={:+.3} V={:+.3} {:<11} win={}{motives}{action}",
+        "{:>5} t={:<7.2} A={:+.3} V={:+.3} {:<11} win={}{motives}{mood}{action}",
         t.tick,
         t.t,
         t.arousal,

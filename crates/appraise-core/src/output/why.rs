@@ -10,7 +10,7 @@ use serde::ser::{SerializeMap, SerializeSeq};
 use serde::{Deserialize, Serialize, Serializer};
 
 use super::trace::Named;
-use crate::engine::{Slot, Tick, Why, candidates};
+use crate::engine::{Slot, Tick, Why, candidates_in};
 use crate::model::{ChannelKind, IntensityForm, Model, Op};
 
 /// The `why` object of a tick, as written.
@@ -233,7 +233,12 @@ impl Serialize for WhyView<'_> {
             },
         )?;
         let d = &why.decision;
-        let range = candidates(model, self.tick.emotion.emotion, self.tick.winner);
+        let range = candidates_in(
+            model,
+            self.tick.emotion.emotion,
+            self.tick.winner,
+            self.tick.mood.and_then(|m| m.class),
+        );
         let pool = range.as_ref().map_or(0, |r| r.end - r.start);
         let whose = range.as_ref().map(|r| {
             let b = &model.behaviours;

@@ -5,9 +5,11 @@ use std::ops::Range;
 
 use super::emotions::Tables;
 use super::hierarchy::Order;
+use super::mood;
 use super::names::Names;
 use super::{Cx, Needed, Parsed, single};
 use crate::diag::{Code, Diagnostic};
+use crate::model::mood::MoodClass;
 use crate::model::{Behaviours, Candidate, EmotionId, EmotionSpace, Face, FaceId, Gesture, GestureId};
 use crate::source::FileId;
 use crate::tables::{
@@ -26,7 +28,13 @@ const MODES: [&str; 3] = ["LEFT_HAND", "RIGHT_HAND", "BOTH_HANDS"];
 /// Resolve every behaviours file together, against the emotion space and
 /// the motive names as far as they resolved: every entry and every
 /// candidate is checked whatever else failed.
-pub fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<BehavioursFile>, t: &Tables, order: &Order<'_>) -> Option<Behaviours> {
+pub fn resolve(
+    cx: &mut Cx<'_>,
+    parsed: &Parsed<BehavioursFile>,
+    t: &Tables,
+    order: &Order<'_>,
+    mood: &mood::Resolved,
+) -> Option<Behaviours> {
     let character = single(
         cx,
         parsed,
@@ -64,7 +72,7 @@ pub fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<BehavioursFile>, t: &Tables, ord
         broken: &parsed.broken,
     };
     let space = t.space.as_ref();
-    candidates(cx, parsed, t, order, &vocab, &mut b);
+    candidates(cx, parsed, t, order, mood, &vocab, &mut b);
     if let Some(space) = space {
         if !parsed.broken.section("behaviour") {
             warn_uncovered(cx, t, space, order.motives.len(), &b);
@@ -189,18 +197,21 @@ fn candidates(
     parsed: &Parsed<BehavioursFile>,
     t: &Tables,
     order: &Order<'_>,
+    mood: &mood::Resolved,
     vocab: &Vocab<'_>,
     b: &mut Behaviours,
 ) {
     let n_emotions = t.space.as_ref().map_or(0, |s| s.len());
     let n_motives = order.motives.len();
-    // Group the candidates by (emotion, motive) into ranges of one vector.
-    let mut groups: Vec<(usize, Vec<Candidate>)> = Vec::new();
+    // Group the candidates by (mood, emotion, motive) into ranges of one
+    // vector; the mood is 0 for none, else 1 + its class.
+    let mut groups: Vec<(usize, usize, Vec<Candidate>)> = Vec::new();
     let mut seen = Names::default();
     for (file, f) in &parsed.files {
         for entry in f.behaviour.iter().flatten() {
             let e = entry.get_ref();
             let slot = entry_slot(cx, *file, e, t, order);
+            let layer = mood_layer(cx, *file, e, mood);
             // Every candidate is checked, whether or not the entry's emotion
             // and motive resolved, and even for a duplicate entry.
             let list: Vec<Option<Candidate>> = e.candidates.iter().map(|c| candidate(cx, *file, c, vocab)).collect();
@@ -211,16 +222,26 @@ fn candidates(
                         .help("give at least one candidate in `candidates = [ ... ]`"),
                 );
             }
-            let Some((slot, key)) = slot else { continue };
+            let (Some((slot, key)), Some(layer)) = (slot, layer) else {
+                continue;
+            };
+            let key = match layer.checked_sub(1).and_then(|c| MoodClass::ALL.get(c)) {
+                Some(class) => format!("{key} in a {} mood", class.as_str()),
+                None => key,
+            };
             let first = seen.define(cx, "behaviour for", &key, tables::span_of(*file, &e.emotion));
             if let (Some(_), Some(list)) = (first, list.into_iter().collect::<Option<Vec<_>>>()) {
-                groups.push((slot, list));
+                groups.push((layer, slot, list));
             }
         }
     }
     b.general = vec![0..0; n_emotions];
     b.specific = vec![0..0; n_emotions * n_motives];
-    for (slot, list) in groups {
+    if mood.written {
+        b.mood_general = [vec![0..0; n_emotions], vec![0..0; n_emotions]];
+        b.mood_specific = [vec![0..0; n_emotions * n_motives], vec![0..0; n_emotions * n_motives]];
+    }
+    for (layer, slot, list) in groups {
         if b.candidates.len() + list.len() > MAX_CANDIDATES {
             cx.report(Diagnostic::new(
                 Code::Limit,
@@ -231,15 +252,50 @@ fn candidates(
         let start = b.candidates.len() as u32;
         b.candidates.extend(list);
         let range: Range<u32> = start..b.candidates.len() as u32;
+        let (general, specific) = match layer.checked_sub(1) {
+            None => (&mut b.general, &mut b.specific),
+            Some(c) => match (b.mood_general.get_mut(c), b.mood_specific.get_mut(c)) {
+                (Some(g), Some(s)) => (g, s),
+                _ => continue,
+            },
+        };
         let target = if slot < n_emotions {
-            b.general.get_mut(slot)
+            general.get_mut(slot)
         } else {
-            b.specific.get_mut(slot - n_emotions)
+            specific.get_mut(slot - n_emotions)
         };
         if let Some(r) = target {
             *r = range;
         }
     }
+}
+
+/// The mood layer of an entry: 0 for every mood, 1 + the class of its
+/// `mood`; `None` (reported) for a mood that is not a class, or any mood
+/// in a profile without `[mood]`.
+fn mood_layer(cx: &mut Cx<'_>, file: FileId, e: &BehaviourTable, mood: &mood::Resolved) -> Option<usize> {
+    let Some(m) = &e.mood else { return Some(0) };
+    let span = tables::span_of(file, m);
+    let Some(class) = MoodClass::from_name(m.get_ref()) else {
+        cx.report(
+            Diagnostic::new(Code::UnknownName, format!("unknown mood `{}`", m.get_ref()))
+                .at(span)
+                .label("not a mood")
+                .did_you_mean(span, m.get_ref(), MoodClass::ALL.iter().map(|c| c.as_str()))
+                .or_help("a behaviour's `mood` is \"negative\" or \"positive\""),
+        );
+        return None;
+    };
+    if !mood.written {
+        cx.report(
+            Diagnostic::new(Code::NotDefined, "a behaviour for a mood, in a profile without a mood")
+                .at(span)
+                .label("no `[mood]` in `emotions/`")
+                .help("add `emotions/mood.toml` with a `[mood]` table (see README, *Mood and personality*), or remove `mood`"),
+        );
+        return None;
+    }
+    Some(1 + class.index())
 }
 
 /// The table slot of an entry: `emotion` for general ones,

@@ -13,6 +13,7 @@ mod channels;
 mod conditions;
 mod emotions;
 mod hierarchy;
+mod mood;
 mod motives;
 mod names;
 
@@ -132,9 +133,10 @@ pub fn profile(
     }
     let mut cx = Cx { sources, diags };
     let tables = emotions::resolve(&mut cx, &emotion_files);
+    let mood = mood::resolve(&mut cx, &emotion_files);
     let order = hierarchy::resolve(&mut cx, &motive_files);
     let motives = motives::resolve(&mut cx, &tables, &order);
-    let behaviours = behaviours::resolve(&mut cx, &behaviour_files, &tables, &order);
+    let behaviours = behaviours::resolve(&mut cx, &behaviour_files, &tables, &order, &mood);
     let (motives, program, holds) = motives?;
     Some(Model {
         channels: tables.channels,
@@ -145,6 +147,7 @@ pub fn profile(
         space: tables.space.filter(|_| tables.space_valid)?,
         arousal: tables.arousal?,
         valence: tables.valence?,
+        mood: mood.mood,
         behaviours: behaviours?,
         fingerprint: 0,
     })

@@ -34,6 +34,59 @@ pub struct EmotionsFile {
     pub valence: Option<Spanned<ValenceTable>>,
     /// Percept channels by name.
     pub channels: Option<SpannedMap<ChannelTable>>,
+    /// The mood: a slow (V, A) point the emotion pulls (`emotions/mood.toml`).
+    pub mood: Option<Spanned<MoodTable>>,
+    /// The Big Five personality, which sets the mood's baseline.
+    pub personality: Option<Spanned<PersonalityTable>>,
+}
+
+/// `[mood]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MoodTable {
+    /// How fast the emotion pulls the mood (`"30s"`: the time constant at
+    /// radius 1).
+    pub pull: Spanned<String>,
+    /// Half-life of the decay toward the baseline (`"2min"`).
+    pub half_life: Spanned<String>,
+    /// Largest move of the mood point in one tick; default 0.02.
+    pub max_step: Option<Spanned<f64>>,
+    /// The mood is negative below -threshold and positive above it (for
+    /// behaviours' `mood`); default 0.1.
+    pub threshold: Option<Spanned<f64>>,
+    /// Share of the mood's valence added to the valence target; default 0.
+    pub valence_bias: Option<Spanned<f64>>,
+    /// How the mood's valence speeds arousal's decay (a good mood calms
+    /// sooner, a bad one keeps the robot on edge); default 0.
+    pub decay_bias: Option<Spanned<f64>>,
+    /// The baseline when there is no `[personality]`; default (0, 0).
+    pub baseline: Option<Spanned<BaselineTable>>,
+}
+
+/// `baseline = { valence = 0.1, arousal = 0.0 }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineTable {
+    /// Valence in [-1, 1].
+    pub valence: Spanned<f64>,
+    /// Arousal in [-1, 1].
+    pub arousal: Spanned<f64>,
+}
+
+/// `[personality]`: the Big Five, each in [-1, 1].
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PersonalityTable {
+    /// Openness to experience.
+    pub openness: Spanned<f64>,
+    /// Conscientiousness.
+    pub conscientiousness: Spanned<f64>,
+    /// Extraversion.
+    pub extraversion: Spanned<f64>,
+    /// Agreeableness.
+    pub agreeableness: Spanned<f64>,
+    /// Neuroticism (emotional stability is its opposite).
+    pub neuroticism: Spanned<f64>,
 }
 
 /// `[space]`.
@@ -245,6 +298,9 @@ pub struct BehaviourTable {
     pub emotion: Spanned<String>,
     /// Only while this motive wins.
     pub motive: Option<Spanned<String>>,
+    /// Only in this mood: `"negative"` or `"positive"` (a profile with
+    /// `[mood]`).
+    pub mood: Option<Spanned<String>>,
     /// What the robot may do.
     pub candidates: Vec<Spanned<CandidateTable>>,
 }
