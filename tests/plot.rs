@@ -163,3 +163,21 @@ fn winner_labels_are_thinned_on_long_sessions() {
     );
     assert!(at_labels >= 2, "no winner labels at all");
 }
+
+/// A profile with a mood: the plot draws its trail, labelled; a profile
+/// without one draws none.
+#[test]
+fn the_moods_trail_is_drawn_when_there_is_a_mood() {
+    let dir = tempdir();
+    let lively = trace(dir.path(), "too_close", Some("profiles/lively"));
+    let svg = dir.path().join("lively.svg");
+    let out = appraise(&["plot", arg(&lively), "--profile", "profiles/lively", "--out", arg(&svg)]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    assert!(doc.contains(">\nmood\n<"), "no mood label");
+    assert!(doc.contains("stroke=\"#7A5CC2\""), "no mood trail");
+    let plain = trace(dir.path(), "nobody", None);
+    let svg = dir.path().join("plain.svg");
+    assert_eq!(appraise(&["plot", arg(&plain), "--out", arg(&svg)]).code, Some(0));
+    assert!(!std::fs::read_to_string(&svg).unwrap().contains("#7A5CC2"));
+}
