@@ -69,7 +69,7 @@ fn run(case: Case, frames: &[String]) -> f64 {
         .build()
         .unwrap();
     let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
-    let profile = publisher.profile_channel(&model, "bench");
+    let profile = publisher.profile_channel(&model, "bench", appraise::expression::Expressions::shipped());
     let app = routes::router(Arc::new(Registry::single("robot", subs, profile)), None);
     let received = Arc::new(AtomicU64::new(0));
     let clients = match case {

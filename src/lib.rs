@@ -38,6 +38,7 @@ pub mod bench;
 #[doc(hidden)]
 pub mod cli;
 pub mod explain;
+pub mod expression;
 #[cfg(feature = "fit")]
 pub mod fit;
 #[doc(hidden)]

@@ -49,7 +49,7 @@ struct Live {
 /// Stream `recording` at 10 Hz into `run --serve` (with `args` besides)
 /// while the page driver samples the dashboard; `None` when there is no
 /// browser here (and CI is not set).
-fn live(args: &[&str], recording: &str) -> Option<Live> {
+fn live(args: &[&str], recording: &str, viewport: &str) -> Option<Live> {
     let chromium = match browser() {
         Ok(c) => c,
         Err(why) if std::env::var_os("CI").is_none() => {
@@ -99,6 +99,7 @@ fn live(args: &[&str], recording: &str) -> Option<Live> {
         .arg(&url)
         .arg(seconds.to_string())
         .arg(&shot)
+        .arg(viewport)
         .env("CHROMIUM", &chromium)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -143,7 +144,7 @@ fn live(args: &[&str], recording: &str) -> Option<Live> {
 
 #[test]
 fn the_dashboard_follows_a_live_stream() {
-    let Some(Live { seen, trace, frames }) = live(&[], "examples/first_encounter.jsonl") else {
+    let Some(Live { seen, trace, frames }) = live(&[], "examples/first_encounter.jsonl", "1600x1000") else {
         return;
     };
     let samples = seen["samples"].as_array().unwrap();
@@ -210,13 +211,65 @@ fn the_dashboard_follows_a_live_stream() {
     assert!(words.len() >= 3, "the page showed only {words:?}");
 }
 
-/// A profile with a mood: the page draws the mood's point where the trace
-/// says it is and names its word; without a mood it draws none.
+/// `too_close` streamed at 10 Hz into the lively profile, watched at
+/// 1280x800: the face shows the expression `appraise ros` would publish
+/// for each tick, the mood's point is where the trace says it is, every
+/// percept row is on screen, no two words of the circumplex overlap, and
+/// the history has its time labels.
 #[test]
-fn the_dashboard_draws_the_mood() {
-    let Some(Live { seen, trace, .. }) = live(&["--profile", "profiles/lively"], "examples/too_close.jsonl") else {
+fn the_face_the_mood_and_the_layout_at_1280x800() {
+    let Some(Live { seen, trace, .. }) = live(
+        &["--profile", "profiles/lively"],
+        "examples/too_close.jsonl",
+        "1280x800",
+    ) else {
         return;
     };
+    let map: toml::Table = std::fs::read_to_string(Path::new(ROOT).join("ros/map.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let expressions = map["output"]["expressions"].as_table().unwrap();
+    let mut shown = BTreeSet::new();
+    for s in seen["samples"].as_array().unwrap() {
+        let Some(tick) = s["tick"].as_u64() else { continue };
+        let word = trace[tick as usize]["emotion"].as_str().unwrap();
+        let want = expressions.get(word).and_then(|e| e.as_str()).unwrap_or("neutral");
+        assert_eq!(s["expression"].as_str(), Some(want), "tick {tick}: the face for {word}");
+        shown.insert(want.to_string());
+    }
+    assert!(shown.len() >= 3, "the face showed only {shown:?}");
+    let layout = &seen["layout"];
+    let (w, h) = (
+        layout["viewport"]["width"].as_f64().unwrap(),
+        layout["viewport"]["height"].as_f64().unwrap(),
+    );
+    let percepts = layout["percepts"].as_array().unwrap();
+    assert_eq!(percepts.len(), 11, "a row per channel");
+    for p in percepts {
+        assert!(
+            p["top"].as_f64().unwrap() >= 0.0
+                && p["left"].as_f64().unwrap() >= 0.0
+                && p["bottom"].as_f64().unwrap() <= h
+                && p["right"].as_f64().unwrap() <= w,
+            "percept row off screen at {w}x{h}: {p}"
+        );
+    }
+    let words = layout["words"].as_array().unwrap();
+    assert_eq!(words.len(), 28);
+    let edge = |b: &Value, k: &str| b[k].as_f64().unwrap();
+    for (i, a) in words.iter().enumerate() {
+        for b in &words[i + 1..] {
+            let apart = edge(a, "right") <= edge(b, "left")
+                || edge(b, "right") <= edge(a, "left")
+                || edge(a, "bottom") <= edge(b, "top")
+                || edge(b, "bottom") <= edge(a, "top");
+            assert!(apart, "the words {} and {} overlap", a["word"], b["word"]);
+        }
+    }
+    let ticks = layout["ticks"].as_array().unwrap();
+    assert!(ticks.len() >= 5, "the history has {} labelled ticks", ticks.len());
+    assert!(ticks.iter().all(|t| t.as_str().unwrap().ends_with(" s")), "{ticks:?}");
     assert_eq!(seen["errors"], serde_json::json!([]), "the page logged errors");
     let mut checked = 0;
     for s in seen["samples"].as_array().unwrap() {

@@ -44,7 +44,7 @@ fn streaming_runtime() -> tokio::runtime::Runtime {
 /// The router of `run --serve`'s one agent, `robot`, and its publisher.
 fn run_dashboard(model: &Arc<appraise::model::Model>) -> (Publisher, Router) {
     let (mut publisher, subs) = Publisher::new(Board::new("robot", model), Dialect::Bml);
-    let profile = publisher.profile_channel(model, "test");
+    let profile = publisher.profile_channel(model, "test", appraise::expression::Expressions::shipped());
     let app = routes::router(Arc::new(Registry::single("robot", subs, profile)), None);
     (publisher, app)
 }
@@ -115,6 +115,18 @@ fn the_page_and_its_assets_are_served_from_the_binary() {
     assert!(!js.contains("https://") && js.contains("EventSource"));
     let (status, kind, _) = call(&app, Method::GET, "/app.css", "");
     assert_eq!((status, kind.starts_with("text/css")), (StatusCode::OK, true));
+    assert!(
+        body.contains("<script src=\"face.js\">"),
+        "the dashboard draws the face"
+    );
+    let (status, kind, js) = call(&app, Method::GET, "/face.js", "");
+    assert_eq!((status, kind.starts_with("text/javascript")), (StatusCode::OK, true));
+    assert!(js.contains("AppraiseFace") && js.contains("data") && !js.contains("https://"));
+    // The face alone, for a screen of its own.
+    let (status, kind, page) = call(&app, Method::GET, "/face?agent=npc1", "");
+    assert_eq!((status, kind.starts_with("text/html")), (StatusCode::OK, true));
+    assert!(page.contains("<script src=\"face.js\">") && page.contains("/live"));
+    assert!(!page.contains("http://") && !page.contains("https://"));
     let (status, kind, body) = call(&app, Method::GET, "/nowhere", "");
     assert_eq!((status, kind.as_str()), (StatusCode::NOT_FOUND, "application/json"));
     assert!(json(&body)["error"].as_str().unwrap().contains("no such route"));
@@ -149,6 +161,17 @@ fn the_profile_shape_has_every_word_and_motive() {
         .unwrap();
     assert_eq!(interact["groups"], serde_json::json!(["Social"]));
     assert!(p["neutral_radius"].as_f64().unwrap() > 0.0);
+    // The face's expressions, as `appraise ros` publishes them by default.
+    let e = &p["expressions"];
+    assert_eq!(
+        (e["happy"].as_str(), e["sleepy"].as_str()),
+        (Some("happy"), Some("asleep"))
+    );
+    assert_eq!(
+        (e["astonished"].as_str(), e["neutral"].as_str()),
+        (Some("amazed"), Some("neutral"))
+    );
+    assert_eq!(e.as_object().unwrap().len(), 29, "every word and neutral");
 }
 
 #[test]

@@ -17,6 +17,7 @@ let profile = null;
 let source = null;
 let rows = new Map(); // motive name -> row elements
 let moodTrail = []; // [t, valence, arousal] of the ticks drawn, oldest first
+let face = null; // the face (face.js), mounted with the first profile
 
 function el(tag, attrs = {}, text) {
   const e = tag.startsWith("svg:") ? document.createElementNS(SVG, tag.slice(4)) : document.createElement(tag);
@@ -45,20 +46,11 @@ function drawProfile(p) {
   const words = $("words");
   sectors.replaceChildren();
   words.replaceChildren();
-  // Words closer than a few degrees to the last one placed go further out,
-  // so Russell's crowded quadrants stay readable.
-  let previous = -Infinity;
-  let level = 0;
   for (const e of p.emotions) {
     const [x, y] = at(e.lower_edge, 1);
     sectors.append(el("svg:line", { x1: 0, y1: 0, x2: x, y2: y }));
-    level = e.angle - previous < 10 ? (level + 1) % 3 : 0;
-    previous = e.angle;
-    const [tx, ty] = at(e.angle, 1.06 + 0.15 * level);
-    const c = Math.cos((e.angle * Math.PI) / 180);
-    const anchor = c > 0.2 ? "start" : c < -0.2 ? "end" : "middle";
-    words.append(el("svg:text", { x: tx, y: ty, "text-anchor": anchor, "data-word": e.word }, e.word.replaceAll("_", " ")));
   }
+  placeWords(p.emotions, words);
   const list = $("motives");
   list.replaceChildren();
   rows = new Map();
@@ -74,10 +66,47 @@ function drawProfile(p) {
         track.append(el("div", { class: "mark " + k, title: `${k} ${v}`, style: `left: calc(${((v + 1) / 2) * 100}% - 1px)` }));
       }
     }
+    const number = el("span", { class: "s" }, "–");
     const badge = el("span", { class: "badge" }, "idle");
-    row.append(name, track, badge);
+    row.append(name, track, number, badge);
     list.append(row);
-    rows.set(m.name, { row, fill, badge });
+    rows.set(m.name, { row, fill, badge, number });
+  }
+}
+
+// The words around the disk, never overlapping: each side (right of the
+// arousal axis, left of it) is a column of labels kept at least a line
+// apart, each as near its angle's height as the others allow, with a
+// leader line from the rim when it had to move. Left labels end left of
+// the axis and right ones start right of it, so the sides cannot meet.
+const LINE = 0.092; // a label's height and then some, in disk units
+function placeWords(emotions, group) {
+  const sides = { left: [], right: [] };
+  for (const e of emotions) {
+    const [x, y] = at(e.angle, 1.1);
+    sides[x >= 0 ? "right" : "left"].push({ e, x, y, want: y });
+  }
+  for (const [side, list] of Object.entries(sides)) {
+    list.sort((a, b) => a.want - b.want);
+    // Down from the top, each at least a line below the one above...
+    for (let i = 1; i < list.length; i++) list[i].y = Math.max(list[i].want, list[i - 1].y + LINE);
+    // ...then back up from the bottom edge, if the column ran past it.
+    const bottom = 1.42;
+    if (list.length && list[list.length - 1].y > bottom) {
+      list[list.length - 1].y = bottom;
+      for (let i = list.length - 2; i >= 0; i--) list[i].y = Math.min(list[i].y, list[i + 1].y - LINE);
+    }
+    for (const w of list) {
+      const sign = side === "right" ? 1 : -1;
+      const x = sign * Math.max(Math.abs(w.x), 0.06);
+      if (Math.abs(w.y - w.want) > 0.02) {
+        const [rx, ry] = at(w.e.angle, 1.0);
+        group.append(el("svg:line", { class: "leader", x1: rx, y1: ry, x2: x - sign * 0.02, y2: w.y }));
+      }
+      group.append(el("svg:text", {
+        x, y: w.y, "text-anchor": side === "right" ? "start" : "end", "data-word": w.e.word,
+      }, w.e.word.replaceAll("_", " ")));
+    }
   }
 }
 
@@ -110,6 +139,7 @@ function drawMotives(tick) {
     r.badge.className = "badge " + state;
     r.row.classList.toggle("winner", !!tick && tick.winner === name);
     r.row.dataset.s = s === null ? "" : String(s);
+    r.number.textContent = s === null ? "–" : fmt(s, 2);
     if (s === null) {
       r.fill.style.width = "0";
     } else {
@@ -171,12 +201,47 @@ function drawMood(t) {
   label.textContent = `mood ${mood.word.replaceAll("_", " ")} · V ${fmt(mood.valence)}  A ${fmt(mood.arousal)}`;
 }
 
+// The history: valence, arousal and the winner's S over the last
+// HISTORY seconds (all of it while there is less), across the whole
+// width, with the [-1, 1] axis and a labelled tick every few seconds.
+const CHART = { left: 30, right: 512, top: 8, bottom: 142 };
+// The face shows what the ROS node would publish for this tick, and the
+// last action's speech and gesture.
+function drawFace(board) {
+  if (!face) face = window.AppraiseFace.mount($("face"));
+  const t = board.tick;
+  const shown = t ? window.AppraiseFace.expressionOf(profile, t) : { expression: "neutral", valence: 0, arousal: 0, confidence: 0 };
+  face.show(shown.expression, shown.valence, shown.arousal, shown.confidence);
+  const last = board.actions.length ? board.actions[board.actions.length - 1] : null;
+  face.say(last && last.speech, last && last.gesture);
+}
+
 function drawSeries(history) {
-  const end = history.length ? history[history.length - 1][0] : 0;
-  const x = (t) => (600 * (t - (end - HISTORY))) / HISTORY;
-  const y = (v) => 85 - 80 * Math.max(-1, Math.min(1, v));
+  const grid = $("chart-grid");
+  const xs = $("chart-x");
+  grid.replaceChildren();
+  xs.replaceChildren();
+  const y = (v) => CHART.top + ((1 - Math.max(-1, Math.min(1, v))) / 2) * (CHART.bottom - CHART.top);
+  for (const v of [-1, -0.5, 0, 0.5, 1]) {
+    grid.append(el("svg:line", { class: v === 0 ? "zero" : "grid", x1: CHART.left, y1: y(v), x2: CHART.right, y2: y(v) }));
+    if (v !== 0.5 && v !== -0.5) grid.append(el("svg:text", { x: CHART.left - 6, y: y(v) + 4, "text-anchor": "end" }, String(v)));
+  }
+  if (!history.length) {
+    for (const k of ["v", "a", "s"]) $(`line-${k}`).setAttribute("points", "");
+    return;
+  }
+  const end = history[history.length - 1][0];
+  const start = Math.max(history[0][0], end - HISTORY);
+  const span = Math.max(end - start, 5);
+  const x = (t) => CHART.left + ((t - start) / span) * (CHART.right - CHART.left);
+  // A tick every 1, 2, 5, 10 or 15 s: at least five across the window.
+  const step = [1, 2, 5, 10, 15].find((d) => span / d <= 10) || 15;
+  for (let t = Math.ceil(start / step) * step; t <= start + span + 1e-9; t += step) {
+    grid.append(el("svg:line", { class: "grid", x1: x(t), y1: CHART.top, x2: x(t), y2: CHART.bottom }));
+    xs.append(el("svg:text", { x: x(t), y: CHART.bottom + 16, "text-anchor": "middle", class: "tick" }, `${Math.round(t * 10) / 10} s`));
+  }
   const line = (k) =>
-    history.filter((h) => h[k] !== null).map((h) => `${x(h[0]).toFixed(1)},${y(h[k]).toFixed(1)}`).join(" ");
+    history.filter((h) => h[k] !== null && h[0] >= start).map((h) => `${x(h[0]).toFixed(1)},${y(h[k]).toFixed(1)}`).join(" ");
   $("line-v").setAttribute("points", line(1));
   $("line-a").setAttribute("points", line(2));
   $("line-s").setAttribute("points", line(3));
@@ -199,7 +264,7 @@ function drawPercepts(board) {
   const table = $("percepts");
   table.replaceChildren();
   for (const [name, value] of Object.entries(board.percepts)) {
-    const tr = el("tr", { class: value === null ? "absent" : "" });
+    const tr = el("tr", { class: value === null ? "absent" : "", "data-percept": name });
     tr.append(el("td", {}, name), el("td", {}, value === null ? "not perceived" : String(value)));
     table.append(tr);
   }
@@ -240,6 +305,7 @@ async function getJson(path) {
 async function draw(board) {
   if (!profile || board.profile_version !== profile.version) drawProfile(await getJson("api/profile"));
   drawCircumplex(board);
+  drawFace(board);
   drawMood(board.tick);
   drawMotives(board.tick);
   drawSeries(board.history);

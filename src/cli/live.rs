@@ -90,6 +90,7 @@ impl Dashboard {
         origin_label: &str,
         dialect: Dialect,
         agent: &str,
+        expressions: crate::expression::Expressions,
     ) -> Result<Option<Dashboard>, Status> {
         let Some(addr) = args.serve.as_deref() else {
             if args.allow_origin.is_some() {
@@ -104,7 +105,7 @@ impl Dashboard {
         let allow = origin(args.allow_origin.as_deref())?;
         let board = crate::serve::board::Board::new(agent, model);
         let (mut publisher, subs) = Publisher::new(board, dialect);
-        let profile = publisher.profile_channel(model, origin_label);
+        let profile = publisher.profile_channel(model, origin_label, expressions);
         let registry = Arc::new(Registry::single(agent, subs, profile));
         let server = Server::start(addr, registry, allow, 1).map_err(|e| {
             eprintln!("error: cannot serve on {addr}: {e}");
@@ -125,6 +126,7 @@ impl Dashboard {
         _origin_label: &str,
         _dialect: Dialect,
         _agent: &str,
+        _expressions: crate::expression::Expressions,
     ) -> Result<Option<Dashboard>, Status> {
         if args.serve.is_some() {
             eprintln!("error: this appraise was built without the `serve` feature: no --serve");

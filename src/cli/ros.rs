@@ -101,6 +101,8 @@ pub fn run(args: &Args) -> Status {
         Ok(w) => w,
         Err(status) => return status,
     };
+    // The dashboard's face shows what the node publishes.
+    let expressions = crate::expression::Expressions::from_table(map.expressions_out.clone());
     let port = match RosPort::open(args, map, &model) {
         Ok(p) => p,
         Err(s) => return s,
@@ -112,7 +114,8 @@ pub fn run(args: &Args) -> Status {
     }
     let label = loaded.origin.to_string();
     #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
-    let mut dashboard = match Dashboard::start(&args.serve, &model, &label, xml::Dialect::Bml, &args.name) {
+    let mut dashboard = match Dashboard::start(&args.serve, &model, &label, xml::Dialect::Bml, &args.name, expressions)
+    {
         Ok(d) => d,
         Err(s) => return s,
     };

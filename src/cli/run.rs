@@ -208,7 +208,8 @@ pub fn run(args: &Args) -> Status {
     let label = loaded.origin.to_string();
     let dialect = Dialect::from(args.dialect);
     #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
-    let mut dashboard = match Dashboard::start(&args.serve, model, &label, dialect, RUN_AGENT) {
+    let shipped = crate::expression::Expressions::shipped();
+    let mut dashboard = match Dashboard::start(&args.serve, model, &label, dialect, RUN_AGENT, shipped) {
         Ok(d) => d,
         Err(s) => return s,
     };

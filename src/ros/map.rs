@@ -13,7 +13,7 @@ use crate::source::{FileId, SourceFile, SourceMap};
 use crate::tables;
 
 /// The shipped default mapping.
-pub const DEFAULT: &str = include_str!("../../ros/map.toml");
+pub const DEFAULT: &str = crate::expression::SHIPPED_MAP;
 
 /// The values of the messages' constants.
 pub const EXPRESSIONS: [&str; 25] = [

@@ -112,7 +112,8 @@ impl Registry {
     /// Agents created by clients on `model`, at most `limit` at once;
     /// frames without `t` are `rate` Hz apart.
     pub fn hosting(model: &Arc<Model>, origin: &str, dialect: Dialect, rate: f64, limit: usize) -> Registry {
-        let (_, profile) = watch::channel(Arc::from(json::profile(model, origin, 1)));
+        let shipped = crate::expression::Expressions::shipped();
+        let (_, profile) = watch::channel(Arc::from(json::profile(model, origin, 1, &shipped)));
         Registry {
             entries: RwLock::new(BTreeMap::new()),
             profile,

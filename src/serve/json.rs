@@ -7,6 +7,7 @@
 use serde::Serialize;
 
 use crate::engine::Slot;
+use crate::expression::Expressions;
 use crate::model::{ChannelKind, EmotionId, Model};
 use crate::output::trace;
 use crate::serve::board::{Board, Reload, Sample, Sent};
@@ -19,6 +20,8 @@ struct ProfileView<'a> {
     version: u64,
     motives: Vec<MotiveShape<'a>>,
     emotions: Vec<EmotionShape<'a>>,
+    /// Per word (neutral too): the hri_msgs/Expression a face shows.
+    expressions: std::collections::BTreeMap<&'a str, &'a str>,
     neutral_radius: f64,
     zones: Vec<&'a str>,
     channels: Vec<ChannelShape<'a>>,
@@ -56,7 +59,7 @@ struct ChannelShape<'a> {
 /// The profile's shape: motives in priority order with their groups and
 /// thresholds, the emotion words with their angles and sectors, zones and
 /// channels.
-pub fn profile(model: &Model, origin: &str, version: u64) -> String {
+pub fn profile(model: &Model, origin: &str, version: u64, expressions: &Expressions) -> String {
     let finite = |x: f64| x.is_finite().then_some(x);
     let view = ProfileView {
         origin,
@@ -88,6 +91,7 @@ pub fn profile(model: &Model, origin: &str, version: u64) -> String {
                 })
             })
             .collect(),
+        expressions: model.space.names().map(|w| (w, expressions.of(w))).collect(),
         neutral_radius: model.space.neutral_radius(),
         zones: model.arousal.zones.iter().map(|z| z.name.as_str()).collect(),
         channels: model

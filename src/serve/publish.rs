@@ -10,6 +10,7 @@
 //!   as JSON, built only while someone listens; a client that falls behind
 //!   by more than [`EVENTS_QUEUE`] is told how many it missed.
 
+use crate::expression::Expressions;
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
@@ -76,7 +77,7 @@ pub struct Publisher {
     /// Writes the actions shown, in the publisher's dialect.
     writer: TickWriter,
     /// The profile's shape, sent again on a reload, and its origin.
-    profile: Option<(watch::Sender<Arc<str>>, String)>,
+    profile: Option<(watch::Sender<Arc<str>>, String, Expressions)>,
     /// The agent named in its actions (BML `characterId`), when it is one
     /// of many; else the profile's character.
     character: Option<String>,
@@ -119,9 +120,15 @@ impl Publisher {
 
     /// The profile's shape as a channel that this publisher updates when a
     /// reload swaps the model in.
-    pub fn profile_channel(&mut self, model: &Model, origin: &str) -> watch::Receiver<Arc<str>> {
-        let (tx, rx) = watch::channel(Arc::from(json::profile(model, origin, self.board.profile_version)));
-        self.profile = Some((tx, origin.to_string()));
+    pub fn profile_channel(
+        &mut self,
+        model: &Model,
+        origin: &str,
+        expressions: Expressions,
+    ) -> watch::Receiver<Arc<str>> {
+        let json = json::profile(model, origin, self.board.profile_version, &expressions);
+        let (tx, rx) = watch::channel(Arc::from(json));
+        self.profile = Some((tx, origin.to_string(), expressions));
         rx
     }
 
@@ -168,8 +175,13 @@ impl Publisher {
     /// A reload was tried (see [`Board::reloaded`]); sent out at once.
     pub fn reloaded(&mut self, model: Option<&Arc<Model>>, diagnostics: String) {
         self.board.reloaded(model, diagnostics);
-        if let (Some(model), Some((tx, origin))) = (model, &self.profile) {
-            tx.send_replace(Arc::from(json::profile(model, origin, self.board.profile_version)));
+        if let (Some(model), Some((tx, origin, expressions))) = (model, &self.profile) {
+            tx.send_replace(Arc::from(json::profile(
+                model,
+                origin,
+                self.board.profile_version,
+                expressions,
+            )));
         }
         if self.listened() {
             if let Some(r) = self.board.reloads.back() {

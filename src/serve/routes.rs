@@ -5,6 +5,7 @@
 //! | route | what |
 //! | --- | --- |
 //! | `GET /` | the dashboard (`?agent=ID` picks an agent) |
+//! | `GET /face` | the agent's face alone, a virtual robot face (`?agent=ID`) |
 //! | `GET /api/profile` | the profile's shape |
 //! | `GET /api/agents` | the agents' ids and the limit |
 //! | `POST /api/agents` | create an agent: `{"id": …, "seed": …}`, both optional |
@@ -43,6 +44,8 @@ pub const MAX_BODY: usize = 1 << 20;
 const INDEX: &str = include_str!("../../assets/dashboard/index.html");
 const SCRIPT: &str = include_str!("../../assets/dashboard/app.js");
 const STYLE: &str = include_str!("../../assets/dashboard/app.css");
+const FACE: &str = include_str!("../../assets/dashboard/face.js");
+const FACE_PAGE: &str = include_str!("../../assets/dashboard/face.html");
 
 /// The router of a server over `registry`; `allow_origin` adds CORS for
 /// that one origin. Without a bound address the `Host` check is off (a
@@ -65,6 +68,11 @@ pub fn router_at(registry: Arc<Registry>, allow_origin: Option<Origin>, bound: O
             get(|| async { asset("text/javascript; charset=utf-8", SCRIPT) }),
         )
         .route("/app.css", get(|| async { asset("text/css; charset=utf-8", STYLE) }))
+        .route(
+            "/face.js",
+            get(|| async { asset("text/javascript; charset=utf-8", FACE) }),
+        )
+        .route("/face", get(|| async { asset("text/html; charset=utf-8", FACE_PAGE) }))
         .route("/favicon.ico", get(|| async { StatusCode::NO_CONTENT }))
         .route("/api/profile", get(profile))
         .route("/api/agents", get(list).post(create))

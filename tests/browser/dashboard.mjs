@@ -2,11 +2,13 @@
 // playwright-core: no browser is downloaded) and samples what the page
 // shows, as the people watching it would see it, for a while.
 //
-//   node dashboard.mjs URL SECONDS [SCREENSHOT.png]
+//   node dashboard.mjs URL SECONDS [SCREENSHOT.png] [WIDTHxHEIGHT]
 //
-// Prints one JSON object: {"errors": [...], "samples": [...]}, each sample
-// read from the DOM: the tick and emotion shown, the point's position, the
-// motive bars and the winner.
+// Prints one JSON object: {"errors": [...], "samples": [...], "layout":
+// {...}}, each sample read from the DOM: the tick and emotion shown, the
+// point's position, the motive bars, the winner, the face's expression and
+// the mood; the layout at the end: every percept row's box and the
+// viewport, the circumplex words' boxes, the history's tick labels.
 import { chromium } from "playwright-core";
 
 export const FLAGS = [
@@ -32,12 +34,14 @@ export function watchErrors(page, errors) {
 }
 
 async function main() {
-  const [url, seconds, shot] = process.argv.slice(2);
+  const [url, seconds, shot, size] = process.argv.slice(2);
+  const [width, height] = (size || "1600x1000").split("x").map(Number);
   const browser = await launch();
   const errors = [];
   const samples = [];
+  let layout = null;
   try {
-    const page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
+    const page = await browser.newPage({ viewport: { width, height } });
     watchErrors(page, errors);
     await page.goto(url);
     const end = Date.now() + Number(seconds) * 1000;
@@ -58,6 +62,8 @@ async function main() {
           x: Number(point.getAttribute("cx")),
           y: Number(point.getAttribute("cy")),
           winner: q(".motive.winner")?.dataset.name ?? null,
+          expression: q("svg.face")?.dataset.expression ?? null,
+          speech: q("#face .bubble")?.hidden ? null : q("#face .bubble")?.textContent ?? null,
           bars: Object.fromEntries([...document.querySelectorAll(".motive")].map((m) => [
             m.dataset.name,
             { s: m.dataset.s === "" ? null : Number(m.dataset.s), width: m.querySelector(".fill").style.width },
@@ -66,11 +72,20 @@ async function main() {
       }));
       await page.waitForTimeout(200);
     }
+    layout = await page.evaluate(() => {
+      const box = (e) => { const b = e.getBoundingClientRect(); return { left: b.left, top: b.top, right: b.right, bottom: b.bottom }; };
+      return {
+        viewport: { width: innerWidth, height: innerHeight },
+        percepts: [...document.querySelectorAll("tr[data-percept]")].map((r) => ({ name: r.dataset.percept, ...box(r) })),
+        words: [...document.querySelectorAll("#words text")].map((t) => ({ word: t.dataset.word, ...box(t) })),
+        ticks: [...document.querySelectorAll("#chart-x text")].map((t) => t.textContent),
+      };
+    });
     if (shot) await page.screenshot({ path: shot });
   } finally {
     await browser.close();
   }
-  console.log(JSON.stringify({ errors, samples }));
+  console.log(JSON.stringify({ errors, samples, layout }));
 }
 
 if (import.meta.url === `file://${process.argv[1]}`) await main();
