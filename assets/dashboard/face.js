@@ -47,9 +47,10 @@
   // (a faint emotion shows faintly), shaded by valence and arousal.
   function target(expression, valence, arousal, confidence) {
     const shape = SHAPES[expression] || NEUTRAL;
-    const k = 0.35 + 0.65 * Math.max(0, Math.min(1, confidence));
+    const k = 0.6 + 0.4 * Math.max(0, Math.min(1, confidence));
     const out = {};
     for (const key of KEYS) out[key] = NEUTRAL[key] + (shape[key] - NEUTRAL[key]) * k;
+    if (expression === "asleep") out.eye = shape.eye; // asleep is asleep, however faint
     out.smile = Math.max(-1, Math.min(1, out.smile + 0.2 * valence));
     if (expression !== "asleep") out.eye = Math.max(0.05, Math.min(1, out.eye + 0.12 * arousal));
     return out;
