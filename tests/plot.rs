@@ -121,10 +121,10 @@ fn clear_errors_for_a_text_trace_a_missing_folder_and_a_bad_format() {
 }
 
 /// A five-minute session whose winner changes hundreds of times: the
-/// labels are thinned (at most one per twelfth of the session), the rest
-/// are dots.
+/// rings on the disk are thinned (at most one per twelfth of the session),
+/// the rest are dots; no two labels overlap; the winners' band names them.
 #[test]
-fn winner_labels_are_thinned_on_long_sessions() {
+fn winner_rings_are_thinned_and_named_on_long_sessions() {
     let dir = tempdir();
     let mut frames = String::new();
     for i in 0..3000 {
@@ -140,14 +140,12 @@ fn winner_labels_are_thinned_on_long_sessions() {
     std::fs::write(&rec, frames).unwrap();
     let t = dir.path().join("trace.jsonl");
     assert_eq!(appraise(&["run", arg(&rec), "-q", "--trace", arg(&t)]).code, Some(0));
-    let changes = std::fs::read_to_string(&t)
+    let winners = std::fs::read_to_string(&t)
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["winner"].clone())
-        .collect::<Vec<_>>()
-        .windows(2)
-        .filter(|w| w[0] != w[1])
-        .count();
+        .collect::<Vec<_>>();
+    let changes = winners.windows(2).filter(|w| w[0] != w[1]).count();
     assert!(
         changes > 100,
         "only {changes} winner changes: the test sees no crowding"
@@ -155,13 +153,84 @@ fn winner_labels_are_thinned_on_long_sessions() {
     let svg = dir.path().join("long.svg");
     assert_eq!(appraise(&["plot", arg(&t), "--out", arg(&svg)]).code, Some(0));
     let doc = std::fs::read_to_string(&svg).unwrap();
-    let labels = doc.matches("s</text>").filter(|_| true).count();
-    let at_labels = doc.matches(" @").count();
-    assert!(
-        at_labels <= 13,
-        "{at_labels} winner labels drawn for {changes} changes ({labels} texts)"
-    );
-    assert!(at_labels >= 2, "no winner labels at all");
+    let rings = doc
+        .matches(r##"r="6" opacity="1" fill="none" stroke="#FF0000""##)
+        .count();
+    assert!((2..=13).contains(&rings), "{rings} winner rings for {changes} changes");
+    assert_no_overlaps(&doc);
+    // Which motive wins when: the band names each winner.
+    assert!(doc.contains("which motive wins when"));
+    let names: std::collections::BTreeSet<&str> = winners.iter().map(|w| w.as_str().unwrap_or("none")).collect();
+    assert!(names.len() >= 3, "{names:?}");
+    for name in names {
+        assert!(
+            doc.contains(&format!(">\n{name}\n<")),
+            "{name} missing from the winners' band"
+        );
+    }
+}
+
+/// Every text of an SVG plot, as a box (its width estimated at 0.55 em a
+/// character, as DejaVu Sans is at most): no two overlap.
+fn assert_no_overlaps(doc: &str) {
+    let mut boxes: Vec<(String, [f64; 4])> = Vec::new();
+    for piece in doc.split("<text ").skip(1) {
+        let (attrs, rest) = piece.split_once('>').unwrap();
+        let text = rest.split("</text>").next().unwrap().trim().to_string();
+        let attr = |name: &str| {
+            attrs
+                .split(&format!(" {name}=\""))
+                .nth(1)
+                .or_else(|| attrs.strip_prefix(&format!("{name}=\"")))
+                .map(|v| v.split('"').next().unwrap().to_string())
+        };
+        if attrs.contains("rotate(") || text.is_empty() {
+            continue;
+        }
+        let (x, y): (f64, f64) = (attr("x").unwrap().parse().unwrap(), attr("y").unwrap().parse().unwrap());
+        let size: f64 = attr("font-size").unwrap().parse().unwrap();
+        let w = text.chars().count() as f64 * size * 0.55;
+        let left = match attr("text-anchor").as_deref() {
+            Some("end") => x - w,
+            Some("middle") => x - w / 2.0,
+            _ => x,
+        };
+        let top = match attr("dy").as_deref() {
+            Some("0.76em") => y,
+            Some("-0.5ex") => y - size,
+            Some("0.5ex") => y - size / 2.0,
+            _ => y - 0.8 * size,
+        };
+        // Half a pixel in from each side: touching is not overlapping.
+        boxes.push((text, [left + 0.5, top + 0.5, left + w - 0.5, top + size - 0.5]));
+    }
+    assert!(boxes.len() > 40, "only {} texts read", boxes.len());
+    for (i, (a, p)) in boxes.iter().enumerate() {
+        for (b, q) in &boxes[i + 1..] {
+            let apart = p[2] <= q[0] || q[2] <= p[0] || p[3] <= q[1] || q[3] <= p[1];
+            assert!(apart, "the labels {a:?} and {b:?} overlap");
+        }
+    }
+}
+
+/// The shipped recordings' plots, of both profiles: no two labels overlap.
+#[test]
+fn no_two_labels_overlap() {
+    let dir = tempdir();
+    for (recording, profile) in [
+        ("too_close", None),
+        ("first_encounter", None),
+        ("too_close", Some("profiles/lively")),
+    ] {
+        let t = trace(dir.path(), recording, profile);
+        let svg = dir.path().join(format!("{recording}.svg"));
+        let mut args = vec!["plot", arg(&t), "--out", arg(&svg)];
+        if let Some(p) = profile {
+            args.extend(["--profile", p]);
+        }
+        assert_eq!(appraise(&args).code, Some(0));
+        assert_no_overlaps(&std::fs::read_to_string(&svg).unwrap());
+    }
 }
 
 /// A profile with a mood: the plot draws its trail, labelled; a profile

@@ -204,6 +204,42 @@ impl Default for Figure {
 /// Smallest and largest figure sides accepted, in pixels.
 pub const SIZES: std::ops::RangeInclusive<u32> = 300..=8000;
 
+/// Sizes in pixels at the scale a figure is drawn at: a PNG is drawn at
+/// twice its size and averaged down, which anti-aliases its lines (the
+/// bitmap backend draws them hard-edged; its text is smooth already).
+#[derive(Debug, Clone, Copy)]
+pub struct Px {
+    /// Device pixels per figure pixel.
+    scale: u32,
+    /// The trajectory's and the curves' width, in figure pixels.
+    line: u32,
+}
+
+impl Px {
+    /// `n` figure pixels.
+    fn n(self, n: u32) -> u32 {
+        n * self.scale
+    }
+
+    /// `n` figure pixels, signed.
+    fn i(self, n: i32) -> i32 {
+        n * self.scale as i32
+    }
+
+    /// A font of `size` figure pixels.
+    fn font(self, size: u32) -> f64 {
+        f64::from(size * self.scale)
+    }
+
+    /// The lines' width.
+    fn line(self) -> u32 {
+        self.line * self.scale
+    }
+}
+
+/// How much larger a PNG is drawn than it is written.
+const SUPERSAMPLE: u32 = 2;
+
 /// Draw the plot into memory: the bytes of the SVG or PNG file.
 pub fn render(points: &[Point], model: &Model, format: Format, figure: &Figure) -> Result<Vec<u8>, String> {
     register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| "the bundled font does not load".to_string())?;
@@ -211,26 +247,32 @@ pub fn render(points: &[Point], model: &Model, format: Format, figure: &Figure) 
     match format {
         Format::Svg => {
             let mut svg = String::new();
+            let px = Px { scale: 1, line: 2 };
             draw(
                 SVGBackend::with_string(&mut svg, size).into_drawing_area(),
                 points,
                 model,
                 figure,
-                2,
+                px,
             )?;
             Ok(svg.into_bytes())
         }
         Format::Png => {
-            let mut rgb = vec![0u8; figure.width as usize * figure.height as usize * 3];
+            let k = SUPERSAMPLE;
+            let (w, h) = (figure.width * k, figure.height * k);
+            let mut big = vec![0u8; w as usize * h as usize * 3];
             // The bitmap backend draws wide lines as quads that spike across
-            // the picture on steep segments: one-pixel lines are exact.
+            // the picture on steep segments: lines stay one figure pixel
+            // wide (two at the drawing scale, one smooth one written).
+            let px = Px { scale: k, line: 1 };
             draw(
-                BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area(),
+                BitMapBackend::with_buffer(&mut big, (w, h)).into_drawing_area(),
                 points,
                 model,
                 figure,
-                1,
+                px,
             )?;
+            let rgb = downsample(&big, w as usize, h as usize, k as usize);
             let mut png = Vec::new();
             image::codecs::png::PngEncoder::new(&mut png)
                 .write_image(&rgb, figure.width, figure.height, image::ColorType::Rgb8)
@@ -238,6 +280,32 @@ pub fn render(points: &[Point], model: &Model, format: Format, figure: &Figure) 
             Ok(png)
         }
     }
+}
+
+/// An RGB picture `k` times smaller, each pixel the mean of its k×k block.
+fn downsample(big: &[u8], w: usize, h: usize, k: usize) -> Vec<u8> {
+    let (sw, sh) = (w / k, h / k);
+    let mut out = vec![0u8; sw * sh * 3];
+    for (i, px) in out.chunks_exact_mut(3).enumerate() {
+        let (x, y) = (i % sw, i / sw);
+        let mut sum = [0u32; 3];
+        for dy in 0..k {
+            let row = (y * k + dy) * w;
+            for dx in 0..k {
+                let at = (row + x * k + dx) * 3;
+                if let Some(rgb) = big.get(at..at + 3) {
+                    for (s, v) in sum.iter_mut().zip(rgb) {
+                        *s += u32::from(*v);
+                    }
+                }
+            }
+        }
+        let n = (k * k) as u32;
+        for (o, s) in px.iter_mut().zip(sum) {
+            *o = ((s + n / 2) / n) as u8;
+        }
+    }
+    out
 }
 
 use image::ImageEncoder as _;
@@ -259,19 +327,19 @@ fn draw<DB: DrawingBackend>(
     points: &[Point],
     model: &Model,
     figure: &Figure,
-    line: u32,
+    px: Px,
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
     let root = match &figure.title {
-        Some(t) => root.titled(t, ("sans-serif", 22)).map_err(err)?,
+        Some(t) => root.titled(t, ("sans-serif", px.font(22))).map_err(err)?,
         None => root,
     };
     let (_, h) = root.dim_in_pixel();
     let (top, bottom) = root.split_vertically(h * 59 / 100);
-    disk::circumplex(&top, points, model, line)?;
-    series::panels(&bottom, points, model, line)?;
+    disk::circumplex(&top, points, model, px)?;
+    series::panels(&bottom, points, model, px)?;
     root.present().map_err(err)
 }

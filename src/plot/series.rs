@@ -1,23 +1,27 @@
-//! The time series under the disk: arousal, valence, and the winner's
-//! satisfaction with its `max` and `min` thresholds (with a legend).
+//! The time series under the disk: which motive wins when (a band per
+//! motive, named: the legend of the winners), arousal, valence, and the
+//! winner's satisfaction with its `max` and `min` thresholds.
 
 use plotters::prelude::*;
 
-use super::{Area, Point, err, tick_label};
+use super::{Area, Point, Px, err, tick_label};
 use crate::model::Model;
 
 /// The three panels, one above the other.
-pub fn panels<DB: DrawingBackend>(area: &Area<DB>, points: &[Point], model: &Model, line: u32) -> Result<(), String>
+pub fn panels<DB: DrawingBackend>(area: &Area<DB>, points: &[Point], model: &Model, px: Px) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
-    let panels = area.split_evenly((3, 1));
     let t0 = points.first().map_or(0.0, |p| p.t);
     let t1 = points.last().map_or(1.0, |p| p.t).max(t0 + 1e-6);
+    let (_, h) = area.dim_in_pixel();
+    let (band, rest) = area.split_vertically(h * 22 / 100);
+    winners(&band, points, model, t0..t1, px)?;
+    let panels = rest.split_evenly((3, 1));
     if let [a, v, s] = panels.as_slice() {
         let plain = |f: fn(&Point) -> f64| points.iter().map(move |p| (p.t, Some(f(p))));
-        series_panel(a, "arousal", t0..t1, plain(|p| p.arousal), &[], line)?;
-        series_panel(v, "valence", t0..t1, plain(|p| p.valence), &[], line)?;
+        series_panel(a, "arousal", t0..t1, plain(|p| p.arousal), &[], px)?;
+        series_panel(v, "valence", t0..t1, plain(|p| p.valence), &[], px)?;
         let thresholds = threshold_lines(points, model);
         series_panel(
             s,
@@ -25,9 +29,96 @@ where
             t0..t1,
             points.iter().map(|p| (p.t, p.satisfaction)),
             &thresholds,
-            line,
+            px,
         )?;
     }
+    Ok(())
+}
+
+/// Room for the y labels, the same in every panel so that their time axes
+/// line up: the longest motive name of the winners' band.
+const LABELS: u32 = 140;
+
+/// The motives in priority order, each a colour of its own.
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// Which motive wins when: a row per motive that ever wins (in priority
+/// order, named on the axis) with a bar for each stretch it won, and a
+/// row `none` for the ticks nothing won.
+fn winners<DB: DrawingBackend>(
+    area: &Area<DB>,
+    points: &[Point],
+    model: &Model,
+    range: std::ops::Range<f64>,
+    px: Px,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let mut rows: Vec<&str> = model
+        .motives
+        .iter()
+        .map(|m| m.name.as_str())
+        .filter(|name| points.iter().any(|p| p.winner.as_deref() == Some(*name)))
+        .collect();
+    if points.iter().any(|p| p.winner.is_none()) {
+        rows.push("none");
+    }
+    let n = rows.len().max(1);
+    let names = rows.clone();
+    let mut chart = ChartBuilder::on(area)
+        .margin(px.n(15))
+        .x_label_area_size(px.n(25))
+        .y_label_area_size(px.n(LABELS))
+        .caption("which motive wins when", ("sans-serif", px.font(15)))
+        .build_cartesian_2d(range.clone(), 0f64..n as f64)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .y_labels(n * 2 + 1)
+        .y_label_formatter(&move |y: &f64| {
+            // A name at the middle of its row (rows top to bottom).
+            let i = (n as f64 - y - 0.5).round();
+            if ((n as f64 - y - 0.5) - i).abs() > 0.01 || i < 0.0 {
+                return String::new();
+            }
+            names.get(i as usize).map_or(String::new(), |s| s.to_string())
+        })
+        .label_style(("sans-serif", px.font(12)))
+        .light_line_style(RGBColor(240, 240, 240))
+        .draw()
+        .map_err(err)?;
+    // Each stretch of one winner, from its first tick to the next tick's time.
+    let mut bars = Vec::new();
+    let mut i = 0;
+    while let Some(p) = points.get(i) {
+        let mut j = i + 1;
+        while points.get(j).is_some_and(|q| q.winner == p.winner) {
+            j += 1;
+        }
+        let end = points.get(j).map_or(range.end, |q| q.t);
+        let name = p.winner.as_deref().unwrap_or("none");
+        if let Some(row) = rows.iter().position(|r| *r == name) {
+            let colour = match p.winner {
+                Some(_) => COLOURS.get(row % COLOURS.len()).copied().unwrap_or(BLACK),
+                None => RGBColor(190, 190, 190),
+            };
+            let top = n as f64 - row as f64 - 0.15;
+            bars.push(Rectangle::new([(p.t, top), (end, top - 0.7)], colour.filled()));
+        }
+        i = j;
+    }
+    chart.draw_series(bars).map_err(err)?;
     Ok(())
 }
 
@@ -63,29 +154,30 @@ fn series_panel<DB: DrawingBackend>(
     range: std::ops::Range<f64>,
     values: impl Iterator<Item = (f64, Option<f64>)>,
     extra: &[(Vec<(f64, f64)>, RGBColor)],
-    line: u32,
+    px: Px,
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     let mut chart = ChartBuilder::on(area)
-        .margin(15)
-        .x_label_area_size(30)
-        .y_label_area_size(45)
-        .caption(name, ("sans-serif", 15))
+        .margin(px.n(15))
+        .x_label_area_size(px.n(30))
+        .y_label_area_size(px.n(LABELS))
+        .caption(name, ("sans-serif", px.font(15)))
         .build_cartesian_2d(range, -1.05f64..1.05f64)
         .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("t (s)")
-        .label_style(("sans-serif", 12))
+        .y_labels(5)
+        .label_style(("sans-serif", px.font(12)))
         .y_label_formatter(&tick_label)
         .light_line_style(RGBColor(240, 240, 240))
         .draw()
         .map_err(err)?;
     for (line, colour) in extra {
         chart
-            .draw_series(LineSeries::new(line.iter().copied(), colour.stroke_width(1)))
+            .draw_series(LineSeries::new(line.iter().copied(), colour.stroke_width(px.n(1))))
             .map_err(err)?;
     }
     // Gaps (no value) split the curve.
@@ -99,7 +191,7 @@ where
     }
     for run in runs.into_iter().filter(|r| !r.is_empty()) {
         chart
-            .draw_series(LineSeries::new(run, RGBColor(30, 30, 30).stroke_width(line)))
+            .draw_series(LineSeries::new(run, RGBColor(30, 30, 30).stroke_width(px.line())))
             .map_err(err)?;
     }
     Ok(())
