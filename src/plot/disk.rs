@@ -172,15 +172,18 @@ pub struct Label {
 /// `[-limit, limit]`; labels right of the axis start right of it and those
 /// left of it end left of it, so the two columns cannot meet.
 pub fn word_labels(model: &Model, line: f64, limit: f64) -> Vec<Label> {
-    let mut sides: [Vec<Label>; 2] = [Vec::new(), Vec::new()];
+    let (mut right, mut left) = (Vec::new(), Vec::new());
     for i in 0..model.space.words() {
         let id = EmotionId(i as u16);
         let Some(angle) = model.space.angle(id) else { continue };
         let a = angle.to_radians();
         let (x, y) = (1.1 * a.cos(), 1.1 * a.sin());
-        let side = usize::from(x < 0.0);
-        let x = if side == 0 { x.max(0.04) } else { x.min(-0.04) };
-        sides[side].push(Label {
+        let (side, x) = if x >= 0.0 {
+            (&mut right, x.max(0.04))
+        } else {
+            (&mut left, x.min(-0.04))
+        };
+        side.push(Label {
             text: model.space.name(id).replace('_', " "),
             angle,
             x,
@@ -189,7 +192,7 @@ pub fn word_labels(model: &Model, line: f64, limit: f64) -> Vec<Label> {
         });
     }
     let mut out = Vec::new();
-    for mut column in sides {
+    for mut column in [right, left] {
         // Top to bottom, each at least a line below the one above...
         column.sort_by(|a, b| b.y.total_cmp(&a.y));
         let wanted: Vec<f64> = column.iter().map(|l| l.y).collect();
