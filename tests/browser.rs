@@ -269,6 +269,17 @@ fn the_face_the_mood_and_the_layout_at_1280x800() {
     }
     let ticks = layout["ticks"].as_array().unwrap();
     assert!(ticks.len() >= 5, "the history has {} labelled ticks", ticks.len());
+    // Paused and scrubbed back: the page shows an earlier tick, all of it
+    // that tick's.
+    let scrub = &seen["scrub"];
+    assert_eq!(scrub["button"], "live", "paused: the button goes back to live");
+    let tick = scrub["tick"].as_u64().unwrap() as usize;
+    let newest = seen["samples"].as_array().unwrap().iter().filter_map(|s| s["tick"].as_u64()).max().unwrap();
+    assert!(scrub["max"].as_u64().unwrap() > 20 && (tick as u64) < newest, "scrubbed to {scrub} of {newest}");
+    let line = &trace[tick];
+    assert_eq!(scrub["emotion"].as_str(), Some(line["emotion"].as_str().unwrap().replace('_', " ").as_str()));
+    let want = expressions.get(line["emotion"].as_str().unwrap()).and_then(|e| e.as_str()).unwrap_or("neutral");
+    assert_eq!(scrub["expression"].as_str(), Some(want), "the face of tick {tick}");
     assert!(ticks.iter().all(|t| t.as_str().unwrap().ends_with(" s")), "{ticks:?}");
     assert_eq!(seen["errors"], serde_json::json!([]), "the page logged errors");
     let mut checked = 0;

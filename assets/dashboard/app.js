@@ -19,6 +19,64 @@ let rows = new Map(); // motive name -> row elements
 let moodTrail = []; // [t, valence, arousal] of the ticks drawn, oldest first
 let face = null; // the face (face.js), mounted with the first profile
 
+// Pause and scrub: the page keeps every tick it was sent for the last
+// RECORD seconds (the tick, its percepts; the actions by id), and draws
+// any of them as a board; paused, new boards are kept but not drawn.
+const RECORD = 180;
+const recorder = { entries: [], actions: new Map() };
+let paused = false;
+
+function record(board) {
+  const t = board.tick;
+  if (!t) return;
+  const e = recorder.entries;
+  const last = e[e.length - 1];
+  if (last && t.t < last.tick.t) { // a new session
+    e.length = 0;
+    recorder.actions.clear();
+  }
+  if (!last || last.tick.tick !== t.tick || e.length === 0) {
+    e.push({ tick: t, percepts: board.percepts, stimulus_source: board.stimulus_source, reloads: board.reloads, profile_version: board.profile_version });
+  }
+  for (const a of board.actions) recorder.actions.set(a.id, a);
+  while (e.length && t.t - e[0].tick.t > RECORD) e.shift();
+  for (const [id, a] of recorder.actions) if (e.length && a.t < e[0].tick.t - HISTORY) recorder.actions.delete(id);
+}
+
+// The board of a kept tick: its history and actions as of then.
+function keptBoard(i) {
+  const entry = recorder.entries[i];
+  const t = entry.tick.t;
+  const history = recorder.entries
+    .filter((x) => x.tick.t >= t - HISTORY && x.tick.t <= t)
+    .map((x) => [x.tick.t, x.tick.valence, x.tick.arousal, x.tick.winner ? x.tick.motives[x.tick.winner].satisfaction : null]);
+  const actions = [...recorder.actions.values()].filter((a) => a.t <= t).sort((a, b) => a.t - b.t).slice(-8);
+  return { ...entry, history, actions };
+}
+
+function scrubTo(i) {
+  const n = recorder.entries.length;
+  if (!n) return;
+  const at = Math.max(0, Math.min(n - 1, i));
+  $("scrub").value = String(at);
+  pending = keptBoard(at);
+  drawPending();
+}
+
+function setPaused(on) {
+  paused = on;
+  const button = $("pause");
+  button.textContent = on ? "live" : "pause";
+  button.classList.toggle("paused", on);
+  button.title = on ? "back to the live stream" : "pause, then scrub through the last minutes";
+  if (!on && latest) {
+    pending = latest;
+    drawPending();
+  }
+}
+
+let latest = null; // the newest board sent
+
 function el(tag, attrs = {}, text) {
   const e = tag.startsWith("svg:") ? document.createElementNS(SVG, tag.slice(4)) : document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
@@ -178,6 +236,13 @@ function drawCircumplex(board) {
 // from the ticks it drew (the server's history is the emotion's).
 function drawMood(t) {
   const mood = t && t.mood;
+  // The trail: the kept ticks of the last MOOD_TRAIL seconds up to this one.
+  if (mood) {
+    moodTrail = recorder.entries
+      .filter((x) => x.tick.mood && x.tick.t <= t.t && x.tick.t >= t.t - MOOD_TRAIL)
+      .map((x) => [x.tick.t, x.tick.mood.valence, x.tick.mood.arousal]);
+    if (!moodTrail.length) moodTrail = [[t.t, mood.valence, mood.arousal]];
+  }
   const point = $("mood-point");
   const label = $("mood");
   if (!mood) {
@@ -187,10 +252,6 @@ function drawMood(t) {
     label.hidden = true;
     return;
   }
-  const last = moodTrail[moodTrail.length - 1];
-  if (last && t.t < last[0]) moodTrail = []; // a new session
-  if (!last || t.t > last[0]) moodTrail.push([t.t, mood.valence, mood.arousal]);
-  while (moodTrail.length && t.t - moodTrail[0][0] > MOOD_TRAIL) moodTrail.shift();
   $("mood-trail").setAttribute("points", moodTrail.map((m) => `${m[1]},${-m[2]}`).join(" "));
   point.setAttribute("cx", mood.valence);
   point.setAttribute("cy", -mood.arousal);
@@ -348,6 +409,10 @@ async function drawPending() {
 function follow(agent) {
   if (source) source.close();
   pending = null;
+  latest = null;
+  recorder.entries.length = 0;
+  recorder.actions.clear();
+  setPaused(false);
   const url = new URL(location.href);
   url.searchParams.set("agent", agent);
   history.replaceState(null, "", url);
@@ -363,7 +428,13 @@ function follow(agent) {
   };
   source.addEventListener("board", (e) => {
     if (source !== mine) return;
-    pending = JSON.parse(e.data);
+    latest = JSON.parse(e.data);
+    record(latest);
+    const scrub = $("scrub");
+    scrub.max = String(Math.max(0, recorder.entries.length - 1));
+    if (paused) return;
+    scrub.value = scrub.max;
+    pending = latest;
     drawPending();
   });
 }
@@ -387,6 +458,11 @@ async function start() {
   const wanted = new URL(location.href).searchParams.get("agent");
   const agent = agents.includes(wanted) ? wanted : agents[0];
   pick.onchange = () => follow(pick.value);
+  $("pause").onclick = () => setPaused(!paused);
+  $("scrub").oninput = (e) => {
+    if (!paused) setPaused(true);
+    scrubTo(Number(e.target.value));
+  };
   setInterval(() => listAgents().then((now) => {
     if (!source && now.length) { pick.value = now[0]; follow(now[0]); }
   }).catch(() => {}), 5000);

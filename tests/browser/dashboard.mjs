@@ -40,6 +40,7 @@ async function main() {
   const errors = [];
   const samples = [];
   let layout = null;
+  let scrub = null;
   try {
     const page = await browser.newPage({ viewport: { width, height } });
     watchErrors(page, errors);
@@ -72,6 +73,22 @@ async function main() {
       }));
       await page.waitForTimeout(200);
     }
+    // Pause, and scrub back to the middle of what was kept.
+    scrub = await page.evaluate(async () => {
+      const q = (s) => document.querySelector(s);
+      q("#pause").click();
+      const s = q("#scrub");
+      const max = Number(s.max);
+      const at = Math.floor(max / 2);
+      s.value = String(at);
+      s.dispatchEvent(new Event("input"));
+      await new Promise((r) => setTimeout(r, 400));
+      return {
+        max, at, button: q("#pause").textContent,
+        tick: Number(q("#clock").dataset.tick), emotion: q("#emotion").textContent,
+        expression: q("svg.face").dataset.expression,
+      };
+    });
     layout = await page.evaluate(() => {
       const box = (e) => { const b = e.getBoundingClientRect(); return { left: b.left, top: b.top, right: b.right, bottom: b.bottom }; };
       return {
@@ -85,7 +102,7 @@ async function main() {
   } finally {
     await browser.close();
   }
-  console.log(JSON.stringify({ errors, samples, layout }));
+  console.log(JSON.stringify({ errors, samples, layout, scrub }));
 }
 
 if (import.meta.url === `file://${process.argv[1]}`) await main();
