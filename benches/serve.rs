@@ -69,6 +69,8 @@ fn run(case: Case, frames: &[String]) -> f64 {
         .build()
         .unwrap();
     let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
+    // As `run --serve` serves it: each tick explained, the board saying it.
+    publisher.explaining();
     let profile = publisher.profile_channel(&model, "bench", appraise::expression::Expressions::shipped());
     let app = routes::router(Arc::new(Registry::single("robot", subs, profile)), None);
     let received = Arc::new(AtomicU64::new(0));
@@ -95,7 +97,11 @@ fn run(case: Case, frames: &[String]) -> f64 {
     std::thread::sleep(Duration::from_millis(50));
     // The first board (sent at once) is in; what comes after is the run's.
     let before = received.load(Ordering::Relaxed);
-    let mut session = Session::new(&model, 10.0, 0);
+    // Bare is `run` without `--serve`: a session that does not explain.
+    let mut session = match case {
+        Case::Bare => Session::new(&model, 10.0, 0),
+        _ => Session::new(&model, 10.0, 0).explaining(),
+    };
     let mut action = Vec::new();
     let start = Instant::now();
     for f in frames {

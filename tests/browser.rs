@@ -135,6 +135,11 @@ fn live(args: &[&str], recording: &str, viewport: &str) -> Option<Live> {
         .map(json)
         .collect();
     assert_eq!(trace.len(), frames.len(), "every frame ran a tick");
+    // The session explains for the dashboard; the trace stays as asked.
+    assert!(
+        trace.iter().all(|l| l.get("why").is_none()),
+        "`why` in a trace without --why"
+    );
     Some(Live {
         seen,
         trace,
@@ -209,6 +214,23 @@ fn the_dashboard_follows_a_live_stream() {
         frames
     );
     assert!(words.len() >= 3, "the page showed only {words:?}");
+    // The page says the tick in `appraise explain`'s sentences.
+    let last = shown.last().unwrap();
+    let t = trace[last["tick"].as_u64().unwrap() as usize]["t"].as_f64().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args([
+            "explain",
+            "examples/first_encounter.jsonl",
+            "--json",
+            "--at",
+            &t.to_string(),
+        ])
+        .current_dir(ROOT)
+        .output()
+        .unwrap();
+    let report = json(&String::from_utf8_lossy(&out.stdout));
+    assert!(!last["why"].as_array().unwrap().is_empty(), "no sentences on the page");
+    assert_eq!(last["why"], report["at"]["sentences"], "the page's why at {t} s");
 }
 
 /// `too_close` streamed at 10 Hz into the lively profile, watched at
@@ -274,11 +296,26 @@ fn the_face_the_mood_and_the_layout_at_1280x800() {
     let scrub = &seen["scrub"];
     assert_eq!(scrub["button"], "live", "paused: the button goes back to live");
     let tick = scrub["tick"].as_u64().unwrap() as usize;
-    let newest = seen["samples"].as_array().unwrap().iter().filter_map(|s| s["tick"].as_u64()).max().unwrap();
-    assert!(scrub["max"].as_u64().unwrap() > 20 && (tick as u64) < newest, "scrubbed to {scrub} of {newest}");
+    let newest = seen["samples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|s| s["tick"].as_u64())
+        .max()
+        .unwrap();
+    assert!(
+        scrub["max"].as_u64().unwrap() > 20 && (tick as u64) < newest,
+        "scrubbed to {scrub} of {newest}"
+    );
     let line = &trace[tick];
-    assert_eq!(scrub["emotion"].as_str(), Some(line["emotion"].as_str().unwrap().replace('_', " ").as_str()));
-    let want = expressions.get(line["emotion"].as_str().unwrap()).and_then(|e| e.as_str()).unwrap_or("neutral");
+    assert_eq!(
+        scrub["emotion"].as_str(),
+        Some(line["emotion"].as_str().unwrap().replace('_', " ").as_str())
+    );
+    let want = expressions
+        .get(line["emotion"].as_str().unwrap())
+        .and_then(|e| e.as_str())
+        .unwrap_or("neutral");
     assert_eq!(scrub["expression"].as_str(), Some(want), "the face of tick {tick}");
     assert!(ticks.iter().all(|t| t.as_str().unwrap().ends_with(" s")), "{ticks:?}");
     assert_eq!(seen["errors"], serde_json::json!([]), "the page logged errors");

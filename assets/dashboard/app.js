@@ -36,7 +36,7 @@ function record(board) {
     recorder.actions.clear();
   }
   if (!last || last.tick.tick !== t.tick || e.length === 0) {
-    e.push({ tick: t, percepts: board.percepts, stimulus_source: board.stimulus_source, reloads: board.reloads, profile_version: board.profile_version });
+    e.push({ tick: t, percepts: board.percepts, stimulus_source: board.stimulus_source, reloads: board.reloads, profile_version: board.profile_version, explain: board.explain });
   }
   for (const a of board.actions) recorder.actions.set(a.id, a);
   while (e.length && t.t - e[0].tick.t > RECORD) e.shift();
@@ -373,6 +373,7 @@ async function draw(board) {
   drawPercepts(board);
   drawActions(board.actions);
   drawReloads(board.reloads);
+  $("why").replaceChildren(...(board.explain || []).map((s) => el("p", {}, s)));
   const clock = $("clock");
   clock.textContent = board.tick ? `t ${fmt(board.tick.t, 1)} s · tick ${board.tick.tick}` : "";
   if (board.tick) clock.dataset.tick = board.tick.tick;

@@ -105,6 +105,8 @@ impl Dashboard {
         let allow = origin(args.allow_origin.as_deref())?;
         let board = crate::serve::board::Board::new(agent, model);
         let (mut publisher, subs) = Publisher::new(board, dialect);
+        // The dashboard says each tick in sentences; the host's session explains.
+        publisher.explaining();
         let profile = publisher.profile_channel(model, origin_label, expressions);
         let registry = Arc::new(Registry::single(agent, subs, profile));
         let server = Server::start(addr, registry, allow, 1).map_err(|e| {

@@ -120,7 +120,11 @@ pub fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let mut driver = Driver {
-        session: Session::new(&model, args.tick_rate, args.seed),
+        // Explained for the dashboard, which says each tick in sentences.
+        session: match args.serve.serve {
+            Some(_) => Session::new(&model, args.tick_rate, args.seed).explaining(),
+            None => Session::new(&model, args.tick_rate, args.seed),
+        },
         out: Outputs {
             summary: Summary::new(&model),
             // The node publishes what it writes; nothing goes to stdout.

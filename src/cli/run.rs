@@ -357,6 +357,7 @@ fn sinks(args: &Args, live: bool, stop: &Arc<AtomicBool>) -> Result<Sinks, Statu
             Some((Dialect::from(args.dialect), args.pretty)),
             trace.is_some().then_some(args.trace_format.into()),
         ),
+        why: args.why && trace.is_some() && args.trace_format == TraceFormat::Json,
         actions,
         trace,
         live,
@@ -366,11 +367,13 @@ fn sinks(args: &Args, live: bool, stop: &Arc<AtomicBool>) -> Result<Sinks, Statu
 }
 
 /// The session: its rate (the tick rate when ticks are scheduled), seed,
-/// largest gap, and explanations under `--why` with a JSON trace.
+/// largest gap, and explanations under `--why` with a JSON trace, or for
+/// the dashboard (`--serve`), which says each tick in sentences.
 fn session(args: &Args, model: &Arc<Model>) -> Session {
     let rate = args.tick_rate.unwrap_or(args.rate);
     let session = Session::new(model, rate, args.seed).with_max_gap(args.max_gap);
-    let explain = args.why && args.trace.is_some() && args.trace_format == TraceFormat::Json;
+    let explain = (args.why && args.trace.is_some() && args.trace_format == TraceFormat::Json)
+        || (cfg!(feature = "serve") && args.serve.serve.is_some());
     if explain { session.explaining() } else { session }
 }
 

@@ -9,6 +9,7 @@
 //! is one moment as data, and [`text`] says it in sentences.
 
 mod build;
+pub mod live;
 pub mod mood;
 pub mod text;
 
@@ -30,24 +31,56 @@ pub struct Since {
     pub mood: Option<mood::MoodSince>,
 }
 
+/// What a tick shows that [`Since`] follows: read from a trace line, or
+/// from a live tick (the dashboard), the same way.
+pub struct Moment<'a, M> {
+    /// The tick's time.
+    pub t: f64,
+    /// The winning motive.
+    pub winner: Option<&'a str>,
+    /// The emotion word.
+    pub emotion: &'a str,
+    /// The zone.
+    pub zone: &'a str,
+    /// The mood's valence, with a mood.
+    pub mood: Option<f64>,
+    /// Each motive's name and state (`idle`, `engaged`).
+    pub motives: M,
+}
+
 impl Since {
     fn follow(&mut self, line: &Read<'_>, mood_threshold: f64) {
-        mood::MoodSince::follow(&mut self.mood, line, mood_threshold);
-        let winner = line.winner.as_deref().map(str::to_string);
-        if self.winner.as_ref().is_none_or(|(w, _)| *w != winner) {
-            self.winner = Some((winner, line.t));
+        self.follow_moment(
+            Moment {
+                t: line.t,
+                winner: line.winner.as_deref(),
+                emotion: &line.emotion,
+                zone: &line.zone,
+                mood: line.mood.as_ref().map(|m| m.valence),
+                motives: line.motives.0.iter().map(|(n, m)| (n.as_str(), m.state.as_ref())),
+            },
+            mood_threshold,
+        );
+    }
+
+    /// Follow one moment; allocates only when something begins (a new
+    /// winner, emotion, state or mood side), not from tick to tick.
+    pub fn follow_moment<'a>(&mut self, m: Moment<'a, impl Iterator<Item = (&'a str, &'a str)>>, mood_threshold: f64) {
+        mood::MoodSince::follow(&mut self.mood, &m, mood_threshold);
+        if self.winner.as_ref().is_none_or(|(w, _)| w.as_deref() != m.winner) {
+            self.winner = Some((m.winner.map(str::to_string), m.t));
         }
-        if self.emotion.as_ref().is_none_or(|(e, _)| e != line.emotion.as_ref()) {
-            self.emotion = Some((line.emotion.to_string(), line.t));
+        if self.emotion.as_ref().is_none_or(|(e, _)| e != m.emotion) {
+            self.emotion = Some((m.emotion.to_string(), m.t));
         }
-        for (name, m) in &line.motives.0 {
+        for (name, state) in m.motives {
             match self.motives.iter_mut().find(|(n, _, _)| n == name) {
-                Some((_, state, since)) if state != m.state.as_ref() => {
-                    *state = m.state.to_string();
-                    *since = line.t;
+                Some((_, was, since)) if was != state => {
+                    *was = state.to_string();
+                    *since = m.t;
                 }
                 Some(_) => {}
-                None => self.motives.push((name.clone(), m.state.to_string(), line.t)),
+                None => self.motives.push((name.to_string(), state.to_string(), m.t)),
             }
         }
     }

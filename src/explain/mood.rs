@@ -6,7 +6,7 @@
 
 use serde::Serialize;
 
-use crate::output::trace::Read;
+use super::Moment;
 
 /// The mood's side and the stretch of time it has been on it.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
@@ -27,12 +27,12 @@ pub struct MoodSince {
 }
 
 impl MoodSince {
-    /// Follow one line of a trace with a mood; `threshold` sets the sides.
-    pub fn follow(this: &mut Option<MoodSince>, line: &Read<'_>, threshold: f64) {
-        let Some(mood) = &line.mood else { return };
-        let side = if mood.valence < -threshold {
+    /// Follow one moment with a mood; `threshold` sets the sides.
+    pub fn follow<M>(this: &mut Option<MoodSince>, line: &Moment<'_, M>, threshold: f64) {
+        let Some(valence) = line.mood else { return };
+        let side = if valence < -threshold {
             "negative"
-        } else if mood.valence > threshold {
+        } else if valence > threshold {
             "positive"
         } else {
             "neutral"
@@ -48,9 +48,9 @@ impl MoodSince {
         };
         let dt = (line.t - m.last_t).max(0.0);
         m.last_t = line.t;
-        add(&mut m.emotions, &line.emotion, dt);
-        add(&mut m.winners, line.winner.as_deref().unwrap_or("nothing"), dt);
-        add(&mut m.zones, &line.zone, dt);
+        add(&mut m.emotions, line.emotion, dt);
+        add(&mut m.winners, line.winner.unwrap_or("nothing"), dt);
+        add(&mut m.zones, line.zone, dt);
     }
 
     /// The tallies, longest first.

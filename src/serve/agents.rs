@@ -421,8 +421,11 @@ impl Host {
         let seed = seed.unwrap_or_else(|| crowd::agent_seed(self.seed, id));
         let session =
             Session::new(&self.model, self.rate, seed).skipping(&[AGENT_KEY.to_string(), END_KEY.to_string()]);
+        // Explained, so that the dashboard says each tick in sentences.
+        let session = session.explaining();
         let (mut publisher, subs) = Publisher::with_clock(Board::new(id, &self.model), self.dialect, Arc::clone(clock));
         publisher.name_actions(id);
+        publisher.explaining();
         let hosted = Arc::new(Mutex::new(Hosted { session, publisher }));
         let entry = Entry {
             subs,

@@ -103,6 +103,9 @@ pub struct Board {
     pub actions: VecDeque<Sent>,
     /// The last [`RELOADS_KEPT`] reloads, oldest first.
     pub reloads: VecDeque<Reload>,
+    /// The last tick in `appraise explain`'s sentences (an explaining
+    /// session's board; empty otherwise), made when the board is sent.
+    pub explain: Vec<String>,
     reloads_seen: u64,
 }
 
@@ -122,6 +125,7 @@ impl Board {
             history: VecDeque::with_capacity(HISTORY_CAP),
             actions: VecDeque::with_capacity(ACTIONS_KEPT),
             reloads: VecDeque::with_capacity(RELOADS_KEPT),
+            explain: Vec::new(),
             reloads_seen: 0,
         }
     }

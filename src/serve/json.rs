@@ -125,6 +125,9 @@ struct BoardView<'a> {
     history: HistoryView<'a>,
     actions: Vec<SentView<'a>>,
     reloads: Vec<ReloadView<'a>>,
+    /// The last tick in `appraise explain`'s sentences (empty when the
+    /// session does not explain).
+    explain: &'a [String],
 }
 
 /// The percepts as `{channel: value}`: numbers, booleans, symbols by name,
@@ -237,6 +240,7 @@ pub fn board(b: &Board) -> String {
         history: HistoryView(&b.history),
         actions: b.actions.iter().map(SentView::from).collect(),
         reloads: b.reloads.iter().map(ReloadView::from).collect(),
+        explain: &b.explain,
     };
     to_string(&view)
 }

@@ -10,6 +10,7 @@
 //!   as JSON, built only while someone listens; a client that falls behind
 //!   by more than [`EVENTS_QUEUE`] is told how many it missed.
 
+use crate::explain::live::Live;
 use crate::expression::Expressions;
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
@@ -80,6 +81,8 @@ pub struct Publisher {
     profile: Option<(watch::Sender<Arc<str>>, String, Expressions)>,
     /// The agent named in its actions (BML `characterId`), when it is one
     /// of many; else the profile's character.
+    /// Explains the board's ticks, when asked to.
+    explain: Option<Live>,
     character: Option<String>,
 }
 
@@ -108,8 +111,15 @@ impl Publisher {
             writer: TickWriter::new(Some((dialect, false)), None),
             profile: None,
             character: None,
+            explain: None,
         };
         (publisher, subs)
+    }
+
+    /// Explain each tick on the board in `appraise explain`'s sentences
+    /// (the session must explain: `Session::explaining`).
+    pub fn explaining(&mut self) {
+        self.explain = Some(Live::new(&self.board.model));
     }
 
     /// Name the agent in its actions (BML `characterId`, ROBIN `agent`), as
@@ -159,6 +169,9 @@ impl Publisher {
 
     fn take(&mut self, done: Ticked<'_>, xml: impl FnOnce() -> String) {
         self.board.observe(done, xml);
+        if let Some(live) = self.explain.as_mut() {
+            live.follow(&done);
+        }
         if self.listened() {
             let action = self.board.last_action.as_deref();
             self.stream("tick", json::tick(done, action));
@@ -175,6 +188,10 @@ impl Publisher {
     /// A reload was tried (see [`Board::reloaded`]); sent out at once.
     pub fn reloaded(&mut self, model: Option<&Arc<Model>>, diagnostics: String) {
         self.board.reloaded(model, diagnostics);
+        if let (Some(m), Some(live)) = (model, self.explain.as_mut()) {
+            // What began when starts afresh with the new model.
+            *live = Live::new(m);
+        }
         if let (Some(model), Some((tx, origin, expressions))) = (model, &self.profile) {
             tx.send_replace(Arc::from(json::profile(
                 model,
@@ -203,6 +220,15 @@ impl Publisher {
     /// Send the board out now, if it changed.
     pub fn flush(&mut self) {
         if self.dirty {
+            if let Some(live) = self.explain.as_mut() {
+                let b = &self.board;
+                let sentences = if b.ticked {
+                    live.sentences(&b.model, &b.last, b.resync)
+                } else {
+                    Vec::new()
+                };
+                self.board.explain = sentences;
+            }
             self.board_tx.send_replace(Arc::from(json::board(&self.board)));
             self.dirty = false;
             self.last_sent = Some(self.clock.now());

@@ -64,6 +64,7 @@ async function main() {
           y: Number(point.getAttribute("cy")),
           winner: q(".motive.winner")?.dataset.name ?? null,
           expression: q("svg.face")?.dataset.expression ?? null,
+          why: [...document.querySelectorAll("#why p")].map((p) => p.textContent),
           speech: q("#face .bubble")?.hidden ? null : q("#face .bubble")?.textContent ?? null,
           bars: Object.fromEntries([...document.querySelectorAll(".motive")].map((m) => [
             m.dataset.name,

@@ -22,6 +22,9 @@ pub struct Sinks {
     pub live: bool,
     /// How a tick is written (the core's one tick writer).
     pub writer: TickWriter,
+    /// Whether the trace carries `why` (`--why`); a session may explain
+    /// for the dashboard without it.
+    pub why: bool,
     /// The last action's XML, as written (kept for the dashboard).
     pub action_xml: Vec<u8>,
     /// The trace line being written: serialized into this reused buffer,
@@ -41,6 +44,7 @@ impl Sinks {
             trace: None,
             live: false,
             writer: TickWriter::new(Some((dialect, false)), None),
+            why: false,
             action_xml: Vec::new(),
             trace_line: Vec::new(),
         }
@@ -52,9 +56,14 @@ impl Sinks {
 pub fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
     sinks.action_xml.clear();
     sinks.trace_line.clear();
+    let done = if sinks.why {
+        *done
+    } else {
+        Ticked { why: None, ..*done }
+    };
     sinks
         .writer
-        .write(done, None, &mut sinks.action_xml, &mut sinks.trace_line)?;
+        .write(&done, None, &mut sinks.action_xml, &mut sinks.trace_line)?;
     if let Some(w) = sinks.actions.as_mut() {
         w.write_all(&sinks.action_xml)?;
     }
