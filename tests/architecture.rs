@@ -352,7 +352,7 @@ const RULES: &[Only] = &[
     },
     Only {
         what: "HTTP is known only to `serve`",
-        names: &["axum", "tower_http", "hyper", "http_body_util"],
+        names: &["axum", "tower_http", "hyper", "hyper_util", "http_body_util"],
         allowed: &[(Krate::App, "serve/")],
     },
     Only {

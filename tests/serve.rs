@@ -814,3 +814,58 @@ fn on_a_manual_clock_the_publisher_sends_one_board_per_30_ms_exactly() {
     tick(&mut publisher);
     assert!(sent(&mut rx), "30 ms later: the next board leaves");
 }
+
+/// With a token, creating, feeding and deleting agents needs it
+/// (`Authorization: Bearer …`, 401 with the challenge otherwise); reading
+/// stays open, for the dashboard.
+#[test]
+fn a_token_guards_every_change() {
+    let token = "0123456789abcdef-token";
+    let registry = Registry::hosting(&model(), "test", Dialect::Bml, 10.0, 10);
+    let access = appraise::serve::Access {
+        allow: None,
+        token: Some(token.to_string()),
+    };
+    let app = routes::router_with(Arc::new(registry), access, None);
+    let json_type = ("content-type", "application/json");
+    let bearer = format!("Bearer {token}");
+    for wrong in [
+        None,
+        Some("Bearer 0123456789abcdef-tokeN"),
+        Some("Bearer "),
+        Some(token),
+    ] {
+        let mut headers = vec![json_type];
+        if let Some(w) = wrong {
+            headers.push(("authorization", w));
+        }
+        let (status, _, body) = call_with(&app, Method::POST, "/api/agents", r#"{"id": "a"}"#, &headers);
+        assert_eq!(status, StatusCode::UNAUTHORIZED, "{wrong:?}: {body}");
+        assert!(json(&body)["error"].as_str().unwrap().contains("--token"));
+    }
+    let ok = [json_type, ("authorization", bearer.as_str())];
+    let (status, _, body) = call_with(&app, Method::POST, "/api/agents", r#"{"id": "a"}"#, &ok);
+    assert_eq!(status, StatusCode::CREATED, "{body}");
+    let (status, _, _) = call_with(&app, Method::POST, "/api/agents/a/frames", r#"{"t": 0}"#, &[json_type]);
+    assert_eq!(status, StatusCode::UNAUTHORIZED);
+    let (status, _, _) = call_with(&app, Method::POST, "/api/agents/a/frames", r#"{"t": 0}"#, &ok);
+    assert_eq!(status, StatusCode::OK);
+    let (status, _, _) = call_with(&app, Method::DELETE, "/api/agents/a", "", &[]);
+    assert_eq!(status, StatusCode::UNAUTHORIZED);
+    // Reading needs nothing.
+    let (status, _, body) = call(&app, Method::GET, "/api/agents", "");
+    assert_eq!(
+        (status, json(&body)["agents"].clone()),
+        (StatusCode::OK, serde_json::json!(["a"]))
+    );
+    let (status, _, _) = call(&app, Method::GET, "/api/agents/a", "");
+    assert_eq!(status, StatusCode::OK);
+    let (status, _, _) = call_with(
+        &app,
+        Method::DELETE,
+        "/api/agents/a",
+        "",
+        &[("authorization", bearer.as_str())],
+    );
+    assert_eq!(status, StatusCode::NO_CONTENT);
+}

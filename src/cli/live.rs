@@ -48,7 +48,7 @@ pub fn parse_addr(text: &str) -> Result<SocketAddr, String> {
 
 /// Say where the server is, and warn if other machines can reach it.
 #[cfg(feature = "serve")]
-pub fn announce(what: &str, server: &Server) {
+pub fn announce(what: &str, server: &Server, guarded: bool) {
     let addr = server.addr();
     let shown = if addr.ip().is_unspecified() {
         format!("http://127.0.0.1:{} (and every interface)", addr.port())
@@ -57,10 +57,20 @@ pub fn announce(what: &str, server: &Server) {
     };
     eprintln!("{what} at {shown}");
     if !serve::is_loopback(&addr) {
-        eprintln!(
-            "warning: {addr} is reachable from other machines, and the server has no authentication: anyone who can reach it can read the agents' state{}",
-            if what.contains("API") { " and feed them" } else { "" }
-        );
+        if guarded {
+            eprintln!(
+                "warning: {addr} is reachable from other machines: anyone who can reach it can read the agents' state (changing them needs the token)"
+            );
+        } else {
+            eprintln!(
+                "warning: {addr} is reachable from other machines, and the server has no authentication: anyone who can reach it can read the agents' state{}",
+                if what.contains("API") {
+                    " and feed them (see --token)"
+                } else {
+                    ""
+                }
+            );
+        }
     }
 }
 
@@ -113,7 +123,7 @@ impl Dashboard {
             eprintln!("error: cannot serve on {addr}: {e}");
             Status::Usage
         })?;
-        announce("dashboard", &server);
+        announce("dashboard", &server, false);
         Ok(Some(Dashboard {
             server,
             publisher: Some(publisher),

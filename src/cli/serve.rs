@@ -38,6 +38,14 @@ pub struct Args {
     /// Threads serving connections (ticking runs on tokio's blocking pool).
     #[arg(long, default_value_t = 2, value_name = "N")]
     threads: usize,
+    /// Creating, feeding and deleting agents needs this token
+    /// (`Authorization: Bearer TOKEN`); default: `APPRAISE_TOKEN` from the
+    /// environment, where `ps` does not show it. Reading stays open.
+    #[arg(long, value_name = "TOKEN")]
+    token: Option<String>,
+    /// Most connections open at once; one more is answered 503.
+    #[arg(long, default_value_t = crate::serve::limits::MAX_CONNECTIONS, value_name = "N")]
+    max_connections: usize,
     /// Let pages from this web origin call the API (CORS).
     #[arg(long, value_name = "ORIGIN")]
     allow_origin: Option<String>,
@@ -84,14 +92,39 @@ pub fn run(args: &Args) -> Status {
         )
         .seeded(args.seed),
     );
-    let server = match Server::start(addr, registry, allow, args.threads) {
+    if !(1..=65_536).contains(&args.max_connections) {
+        eprintln!(
+            "error: --max-connections must be between 1 and 65536, not {}",
+            args.max_connections
+        );
+        return Status::Usage;
+    }
+    let token = args
+        .token
+        .clone()
+        .or_else(|| std::env::var("APPRAISE_TOKEN").ok())
+        .filter(|t| !t.is_empty());
+    if token
+        .as_ref()
+        .is_some_and(|t| t.len() < 16 || t.chars().any(|c| c.is_whitespace() || c.is_control()))
+    {
+        eprintln!("error: a token is at least 16 characters, without spaces (e.g. `openssl rand -hex 16`)");
+        return Status::Usage;
+    }
+    let access = crate::serve::Access { allow, token };
+    let limits = crate::serve::Limits {
+        max_connections: args.max_connections,
+        ..crate::serve::Limits::default()
+    };
+    let guarded = access.token.is_some();
+    let server = match Server::start_with(addr, registry, access, args.threads, limits) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: cannot serve on {addr}: {e}");
             return Status::Usage;
         }
     };
-    live::announce("HTTP API and dashboard", &server);
+    live::announce("HTTP API and dashboard", &server, guarded);
     eprintln!(
         "create an agent with `curl -X POST http://{}/api/agents` (see README, \"HTTP API\"); Ctrl-C stops",
         server.addr()

@@ -5,11 +5,15 @@
 //! (the replay loop, or the blocking pool for `appraise serve`'s requests)
 //! and hands updates over through channels that never block it
 //! ([`publish`]). The listener is bound before the runtime starts, so a
-//! busy port is a plain error at start-up.
+//! busy port is a plain error at start-up. Connections are accepted by a
+//! loop of our own on hyper ([`limits`]), not `axum::serve`, so that a
+//! server left running bounds them: how long a request's head may take
+//! (and a kept-alive connection may idle), and how many are open at once.
 
 pub mod agents;
 pub mod board;
 pub mod json;
+pub mod limits;
 pub mod publish;
 pub mod routes;
 
@@ -22,7 +26,9 @@ use axum::http::HeaderValue;
 use tokio::sync::oneshot;
 
 pub use agents::Registry;
+pub use limits::Limits;
 pub use publish::{Publisher, Subscriptions};
+pub use routes::Access;
 
 /// How often `appraise serve` sends out boards whose agent got no more
 /// frames since its last one was sent.
@@ -53,12 +59,24 @@ pub struct Server {
 }
 
 impl Server {
-    /// Bind `addr` and serve `registry` on `threads` threads of their own.
+    /// Bind `addr` and serve `registry` on `threads` threads of their own,
+    /// within the default [`Limits`].
     pub fn start(
         addr: SocketAddr,
         registry: Arc<Registry>,
         allow_origin: Option<Origin>,
         threads: usize,
+    ) -> io::Result<Server> {
+        Server::start_with(addr, registry, Access::open(allow_origin), threads, Limits::default())
+    }
+
+    /// [`Server::start`] with who may change state and the limits given.
+    pub fn start_with(
+        addr: SocketAddr,
+        registry: Arc<Registry>,
+        access: Access,
+        threads: usize,
+        limits: Limits,
     ) -> io::Result<Server> {
         let listener = TcpListener::bind(addr)?;
         listener.set_nonblocking(true)?;
@@ -70,7 +88,7 @@ impl Server {
             .enable_time()
             .build()?;
         let (stop, stopped) = oneshot::channel::<()>();
-        let app = routes::router_at(Arc::clone(&registry), allow_origin, Some(addr));
+        let app = routes::router_with(Arc::clone(&registry), access, Some(addr));
         let listener = {
             let _entered = runtime.enter();
             tokio::net::TcpListener::from_std(listener)?
@@ -85,13 +103,7 @@ impl Server {
                 }
             });
         }
-        runtime.spawn(async move {
-            let served = axum::serve(listener, app).with_graceful_shutdown(async {
-                let _ = stopped.await;
-            });
-            // An accept error ends serving; the run goes on without it.
-            let _ = served.await;
-        });
+        runtime.spawn(limits::serve(listener, app, limits, stopped));
         Ok(Server {
             addr,
             runtime: Some(runtime),

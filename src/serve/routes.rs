@@ -57,9 +57,33 @@ pub fn router(registry: Arc<Registry>, allow_origin: Option<Origin>) -> Router {
 /// [`router`] for a server listening on `bound`: every request goes
 /// through its [`Gate`].
 pub fn router_at(registry: Arc<Registry>, allow_origin: Option<Origin>, bound: Option<SocketAddr>) -> Router {
+    router_with(registry, Access::open(allow_origin), bound)
+}
+
+/// Who may change state: pages of one other origin (CORS), and, when a
+/// token is set, only requests that show it (`Authorization: Bearer …`).
+#[derive(Debug, Clone, Default)]
+pub struct Access {
+    /// The one other web origin allowed.
+    pub allow: Option<Origin>,
+    /// The token a state change must show.
+    pub token: Option<String>,
+}
+
+impl Access {
+    /// No token; `allow` as given.
+    pub fn open(allow: Option<Origin>) -> Access {
+        Access { allow, token: None }
+    }
+}
+
+/// [`router_at`] with `access`.
+pub fn router_with(registry: Arc<Registry>, access: Access, bound: Option<SocketAddr>) -> Router {
+    let allow_origin = access.allow.clone();
     let gate = Arc::new(Gate {
         bound,
-        allow: allow_origin.clone(),
+        allow: access.allow,
+        token: access.token,
     });
     let app = Router::new()
         .route("/", get(|| async { asset("text/html; charset=utf-8", INDEX) }))
@@ -111,6 +135,8 @@ pub struct Gate {
     bound: Option<SocketAddr>,
     /// The one other web origin allowed to change state.
     allow: Option<Origin>,
+    /// The token a state change must show, when one is set.
+    token: Option<String>,
 }
 
 impl Gate {
@@ -134,6 +160,15 @@ impl Gate {
         }
         if matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS) {
             return None;
+        }
+        if let Some(token) = &self.token {
+            let shown = value(header::AUTHORIZATION).and_then(|v| v.strip_prefix("Bearer "));
+            if !shown.is_some_and(|s| same(s.trim().as_bytes(), token.as_bytes())) {
+                return Some(ApiError::new(
+                    401,
+                    "this server changes agents only for requests with its token: `Authorization: Bearer TOKEN` (see --token)",
+                ));
+            }
         }
         // Only a POST can be a browser's "simple" cross-site request (a
         // DELETE is preflighted, and refused without CORS).
@@ -160,12 +195,28 @@ impl Gate {
     }
 }
 
-/// The gate, as middleware: a refused request gets its reason as JSON.
+/// The gate, as middleware: a refused request gets its reason as JSON (a
+/// missing token also the `WWW-Authenticate` challenge).
 async fn admit(State(gate): State<Arc<Gate>>, request: Request, next: Next) -> Response {
     match gate.refuses(request.method(), request.headers()) {
-        Some(why) => reply(Err::<String, _>(why)),
+        Some(why) => {
+            let challenge = why.status == 401;
+            let mut response = reply(Err::<String, _>(why));
+            if challenge {
+                response
+                    .headers_mut()
+                    .insert(header::WWW_AUTHENTICATE, header::HeaderValue::from_static("Bearer"));
+            }
+            response
+        }
         None => next.run(request).await,
     }
+}
+
+/// Whether two byte strings are equal, in a time that depends only on
+/// their lengths (a token is not guessed byte by byte from timing).
+fn same(a: &[u8], b: &[u8]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
 }
 
 fn asset(kind: &'static str, body: &'static str) -> Response {
