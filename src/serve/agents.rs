@@ -8,7 +8,7 @@
 //! operation returns JSON or an [`ApiError`] with its status code.
 
 use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex, PoisonError, RwLock};
+use std::sync::{Arc, Mutex, PoisonError, RwLock, TryLockError};
 
 use tokio::sync::watch;
 
@@ -271,15 +271,17 @@ impl Registry {
         entries.remove(id).map(|_| ()).ok_or_else(|| no_agent(id))
     }
 
-    /// An agent's board, as JSON.
+    /// An agent's board, as JSON: as it is now, or, while the agent is
+    /// busy ticking a body of frames, the newest one it sent out (at most
+    /// about 30 ms old). A read never waits for an agent: it runs on the
+    /// server's IO threads, where waiting would stall every other request.
     pub fn board(&self, id: &str) -> Result<Arc<str>, ApiError> {
         let entries = self.entries.read().unwrap_or_else(PoisonError::into_inner);
         let entry = entries.get(id).ok_or_else(|| no_agent(id))?;
-        Ok(match &entry.hosted {
-            Some(h) => Arc::from(json::board(
-                &h.lock().unwrap_or_else(PoisonError::into_inner).publisher.board,
-            )),
-            None => Arc::clone(&entry.subs.board.borrow()),
+        Ok(match entry.hosted.as_ref().map(|h| h.try_lock()) {
+            Some(Ok(hosted)) => Arc::from(json::board(&hosted.publisher.board)),
+            Some(Err(TryLockError::Poisoned(p))) => Arc::from(json::board(&p.into_inner().publisher.board)),
+            Some(Err(TryLockError::WouldBlock)) | None => Arc::clone(&entry.subs.board.borrow()),
         })
     }
 
@@ -445,4 +447,45 @@ fn not_hosting() -> ApiError {
         405,
         "this server shows the agent of one run; `appraise serve` hosts agents that clients create and feed",
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    use super::*;
+    use crate::profile::{self, ProfileSource};
+
+    /// A read of an agent that is busy (its lock held, as a long body of
+    /// frames holds it) answers at once with the board last sent.
+    #[test]
+    fn reading_a_busy_agent_does_not_wait_for_it() {
+        let model = profile::load(ProfileSource::embedded())
+            .model
+            .expect("the default profile");
+        let registry = Arc::new(Registry::hosting(&model, "test", Dialect::Bml, 10.0, 4));
+        registry.create(r#"{"id": "busy"}"#).expect("created");
+        registry.feed("busy", r#"{"t": 0.0}"#).expect("fed");
+        let fresh = registry.board("busy").expect("a board");
+        let hosted = registry.hosted("busy").expect("hosted");
+        let (held, release) = (mpsc::channel::<()>(), mpsc::channel::<()>());
+        let holder = std::thread::spawn(move || {
+            let _guard = hosted.lock().unwrap_or_else(PoisonError::into_inner);
+            let _ = held.0.send(());
+            let _ = release.1.recv_timeout(Duration::from_secs(10));
+        });
+        held.1.recv_timeout(Duration::from_secs(10)).expect("the lock is held");
+        let (answer, answered) = mpsc::channel();
+        let reader = Arc::clone(&registry);
+        std::thread::spawn(move || {
+            let _ = answer.send(reader.board("busy").map(|b| b.to_string()));
+        });
+        let got = answered.recv_timeout(Duration::from_secs(5));
+        let _ = release.0.send(());
+        let _ = holder.join();
+        let got = got.expect("the read waited for the busy agent").expect("a board");
+        assert!(got.contains(r#""agent":"busy""#), "{got}");
+        assert!(!fresh.is_empty());
+    }
 }
