@@ -869,3 +869,26 @@ fn a_token_guards_every_change() {
     );
     assert_eq!(status, StatusCode::NO_CONTENT);
 }
+
+/// Every rejection says why: the second stamp in a row on a new clock (not
+/// reported again by `run`) is explained to an HTTP client too.
+#[test]
+fn a_second_stamp_on_a_new_clock_says_why() {
+    let app = hosting(2);
+    call(&app, Method::POST, "/api/agents", r#"{"id": "a"}"#);
+    let (status, _, body) = call(&app, Method::POST, "/api/agents/a/frames", "{\"t\": 5}\n{\"t\": 1}");
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    let (status, _, body) = call(&app, Method::POST, "/api/agents/a/frames", r#"{"t": 1.1}"#);
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    let error = json(&body)["error"].as_str().unwrap().to_string();
+    assert!(
+        error.contains("time 1.1 agrees with the 1 stamp(s) before it on a new clock"),
+        "{error}"
+    );
+    let (status, _, body) = call(&app, Method::POST, "/api/agents/a/frames", r#"{"t": 1.2}"#);
+    assert_eq!(
+        status,
+        StatusCode::OK,
+        "the third agreeing stamp resynchronises: {body}"
+    );
+}

@@ -132,9 +132,16 @@ impl Clock {
                     self.last = Some((stamp, t));
                     return Verdict::Accept { t, resynced: true };
                 }
+                // Not reported again by `run` (the first of the run was),
+                // but said to whoever asks (an HTTP client gets it).
                 Verdict::Skip {
                     report: false,
-                    why: String::new(),
+                    why: format!(
+                        "time {} agrees with the {} stamp(s) before it on a new clock; frame skipped ({} more in a row resynchronise the session)",
+                        short(stamp),
+                        self.run.len() - 1,
+                        RESYNC_AFTER - self.run.len()
+                    ),
                 }
             }
             _ => {
