@@ -205,15 +205,15 @@ fn lines_without_an_agent_and_unusable_options_are_refused() {
     let (code, _, err) = run(&["--trace", "-"]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        err.contains("line 1: field `agent`: no `agent`: in a stream of many agents every line names its agent"),
+        err.contains("f.jsonl:1: field `agent`: no `agent`: in a stream of many agents every line names its agent"),
         "{err}"
     );
     assert!(
-        err.contains("line 2: field `agent`: an agent id is 1 to 256 bytes"),
+        err.contains("f.jsonl:2: field `agent`: an agent id is 1 to 256 bytes"),
         "{err}"
     );
     assert!(
-        err.contains("line 3: field `agent`: invalid type: integer `7`, expected an agent id string"),
+        err.contains("f.jsonl:3: field `agent`: expected an agent id string, found the number 7"),
         "{err}"
     );
     assert!(err.contains("1 agents (0 ended, 1 still running), 1 ticks"), "{err}");

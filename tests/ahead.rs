@@ -49,6 +49,8 @@ fn runs(extra: &[&str]) -> (Run, Run) {
     let mut piped_args = vec!["run", "-", "--trace", arg(&piped_trace)];
     piped_args.extend_from_slice(extra);
     let (code, out, err) = appraise(&ahead_args).parts();
+    // The messages name their source: the file, or stdin.
+    let err = err.replace(arg(&file), "<stdin>");
     let ahead = (code, out, err, std::fs::read_to_string(&ahead_trace).unwrap());
     let (code, out, err) = appraise_stdin(&piped_args, &input()).parts();
     let piped = (code, out, err, std::fs::read_to_string(&piped_trace).unwrap());

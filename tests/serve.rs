@@ -272,13 +272,17 @@ fn a_bad_frame_is_a_400_naming_line_and_field_and_touches_no_other_agent() {
     assert_eq!(e["field"].as_str(), Some("distance"), "{reply}");
     assert_eq!(e["applied"].as_u64(), Some(2), "{reply}");
     let message = e["error"].as_str().unwrap();
-    assert!(message.starts_with("line 3: field `distance`:"), "{message}");
+    // The value "far" starts at column 24 of `{"t": 0.3, "distance": "far"}`.
+    assert!(message.starts_with("line 3, column 24: field `distance`:"), "{message}");
 
     // Not JSON at all: positioned by serde_json's column.
     let (status, _, reply) = call(&app, Method::POST, "/api/agents/bad/frames", "{\"t\": 1.0,, }");
     assert_eq!(status, StatusCode::BAD_REQUEST);
     assert!(
-        json(&reply)["error"].as_str().unwrap().starts_with("line 1: "),
+        json(&reply)["error"]
+            .as_str()
+            .unwrap()
+            .starts_with("line 1, column 11: not valid JSON"),
         "{reply}"
     );
 

@@ -66,7 +66,7 @@ fn three_frames_on_a_new_clock_resynchronise_and_the_trace_marks_it() {
     let marked: Vec<bool> = lines.iter().map(|v| v.get("resync").is_some()).collect();
     assert_eq!(marked, [false, false, false, true, false]);
     assert!(
-        out.stderr.contains("line 6: the clock was resynchronised"),
+        out.stderr.contains("<stdin>:6: the clock was resynchronised"),
         "{}",
         out.stderr
     );

@@ -42,6 +42,8 @@ class FrameError(AppraiseError):
     """What is wrong, in the words `appraise run` prints."""
     line: Optional[int]
     """The line of the recording (from 1), or None for a frame fed alone."""
+    column: Optional[int]
+    """The column in the line (from 1, in characters) of the value at fault, or None."""
     ticks: list[Tick]
     """Set by a strict run: the ticks before the bad line."""
 

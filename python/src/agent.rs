@@ -118,7 +118,7 @@ impl Given {
         if let Ok(d) = frame.cast::<PyDict>() {
             convert::pairs(d)
                 .map(Given::Pairs)
-                .map_err(|e| errors::frame_error(py, &e, None))
+                .map_err(|e| errors::frame_error(py, &e, None, None))
         } else if let Ok(s) = frame.cast::<PyString>() {
             Ok(Given::Line(s.to_cow()?.into_owned()))
         } else {
@@ -284,7 +284,12 @@ fn two_cores() -> bool {
 /// A run's outcome in Python: its ticks, a `FrameWarning` per skipped
 /// line, and the error that stopped it (a strict run's `FrameError`
 /// carries the ticks before it in `.ticks`).
-pub(crate) fn finish(py: Python<'_>, model: &Arc<Model>, outcome: Outcome) -> PyResult<Vec<Py<Tick>>> {
+pub(crate) fn finish(py: Python<'_>, model: &Arc<Model>, source: &Source, outcome: Outcome) -> PyResult<Vec<Py<Tick>>> {
+    let file = match source {
+        Source::Path(p) => Some(p.display().to_string()),
+        Source::Items(_) => None,
+    };
+    let file = file.as_deref();
     if let Some(e) = outcome.io {
         return Err(e.into());
     }
@@ -292,8 +297,8 @@ pub(crate) fn finish(py: Python<'_>, model: &Arc<Model>, outcome: Outcome) -> Py
     let category = py.get_type::<FrameWarning>();
     for b in &outcome.skipped {
         let text = match b {
-            Bad::Frame(n, e) => format!("line {n}: {e}"),
-            Bad::Text(n, e) => format!("line {n}: {e}"),
+            Bad::Frame(n, e) => format!("{}: {e}", errors::place(file, *n, e.column)),
+            Bad::Text(n, e) => format!("{}: {e}", errors::place(file, *n, None)),
         };
         warnings.call_method1("warn", (text, &category, 2))?;
     }
@@ -306,8 +311,8 @@ pub(crate) fn finish(py: Python<'_>, model: &Arc<Model>, outcome: Outcome) -> Py
         None => Ok(ticks),
         Some(b) => {
             let err = match b {
-                Bad::Frame(n, e) => errors::frame_error(py, &e, Some(n)),
-                Bad::Text(n, e) => errors::line_error(py, e, n),
+                Bad::Frame(n, e) => errors::frame_error(py, &e, file, Some(n)),
+                Bad::Text(n, e) => errors::line_error(py, e, file, n),
             };
             let _ = err.value(py).setattr("ticks", PyList::new(py, ticks)?);
             Err(err)
@@ -382,7 +387,7 @@ impl Agent {
         let record = given
             .frame()
             .feed(&mut self.session(), self.settings.actions, None)
-            .map_err(|e| errors::frame_error(py, &e, None))?;
+            .map_err(|e| errors::frame_error(py, &e, None, None))?;
         record
             .map(|r| Py::new(py, Tick::new(Arc::clone(&self.model), r, None)))
             .transpose()
@@ -406,7 +411,7 @@ impl Agent {
                 }),
             }
         });
-        finish(py, &self.model, outcome)
+        finish(py, &self.model, &source, outcome)
     }
 
     fn __repr__(&self) -> String {

@@ -163,7 +163,7 @@ impl Crowd {
         let done = self
             .agents()
             .feed(given.frame())
-            .map_err(|e| errors::frame_error(py, &e, None))?;
+            .map_err(|e| errors::frame_error(py, &e, None, None))?;
         done.map(|(r, agent)| Py::new(py, Tick::new(Arc::clone(&self.model), r, agent)))
             .transpose()
     }
@@ -178,7 +178,7 @@ impl Crowd {
             let mut agents = self.agents();
             agent::run_source(&source, strict, |frame| agents.feed(frame))
         });
-        agent::finish(py, &self.model, outcome)
+        agent::finish(py, &self.model, &source, outcome)
     }
 
     fn __repr__(&self) -> String {

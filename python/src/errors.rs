@@ -26,7 +26,7 @@ create_exception!(
     appraise,
     FrameError,
     AppraiseError,
-    "A frame that was refused: `.field` (or None), `.message`, `.line` (in a recording, from 1, or None); the agent is as it was."
+    "A frame that was refused: `.field` (or None), `.message`, `.line` (in a recording, from 1, or None), `.column` (from 1, or None); the agent is as it was."
 );
 create_exception!(
     appraise,
@@ -35,11 +35,23 @@ create_exception!(
     "A frame skipped by a run that is not strict, worded as `appraise run` reports it (`line N: ...`)."
 );
 
-/// A `FrameError` for a refused frame, at `line` of a recording when it
-/// came from one.
-pub(crate) fn frame_error(py: Python<'_>, e: &CoreFrameError, line: Option<u64>) -> PyErr {
+/// Where a bad line of a run is, as `appraise run` says it: the file's
+/// name with line and column (`frames.jsonl:3:12`), or, for frames given
+/// as a list, `line 3, column 12`.
+pub(crate) fn place(file: Option<&str>, line: u64, column: Option<usize>) -> String {
+    match (file, column) {
+        (Some(f), Some(c)) => format!("{f}:{line}:{c}"),
+        (Some(f), None) => format!("{f}:{line}"),
+        (None, Some(c)) => format!("line {line}, column {c}"),
+        (None, None) => format!("line {line}"),
+    }
+}
+
+/// A `FrameError` for a refused frame, at `line` of a recording (`file`,
+/// when it is one) when it came from one.
+pub(crate) fn frame_error(py: Python<'_>, e: &CoreFrameError, file: Option<&str>, line: Option<u64>) -> PyErr {
     let text = match line {
-        Some(n) => format!("line {n}: {e}"),
+        Some(n) => format!("{}: {e}", place(file, n, e.column)),
         None => e.to_string(),
     };
     let err = FrameError::new_err(text);
@@ -48,16 +60,18 @@ pub(crate) fn frame_error(py: Python<'_>, e: &CoreFrameError, line: Option<u64>)
     let _ = value.setattr("field", e.field.clone());
     let _ = value.setattr("message", e.message.clone());
     let _ = value.setattr("line", line);
+    let _ = value.setattr("column", e.column);
     err
 }
 
 /// A `FrameError` for a line that is not text (too long, not UTF-8).
-pub(crate) fn line_error(py: Python<'_>, message: String, line: u64) -> PyErr {
-    let err = FrameError::new_err(format!("line {line}: {message}"));
+pub(crate) fn line_error(py: Python<'_>, message: String, file: Option<&str>, line: u64) -> PyErr {
+    let err = FrameError::new_err(format!("{}: {message}", place(file, line, None)));
     let value = err.value(py);
     let _ = value.setattr("field", py.None());
     let _ = value.setattr("message", message);
     let _ = value.setattr("line", line);
+    let _ = value.setattr("column", py.None());
     err
 }
 

@@ -96,7 +96,9 @@ def test_a_bad_json_line_is_refused_as_run_refuses_it(run_cli, tmp_path):
     path = tmp_path / "bad.jsonl"
     path.write_text(line + "\n")
     _, _, err = run_cli("run", path, "-q")
-    assert f"line 1: {caught.value}" in err.splitlines()
+    e = caught.value
+    assert e.column == 24, e.column  # the value "far", counted from 1
+    assert f"{path}:1:{e.column}: {e}" in err.splitlines(), err
 
 
 def test_a_run_skips_bad_lines_with_the_words_run_prints(run_cli, tmp_path):
@@ -110,7 +112,8 @@ def test_a_run_skips_bad_lines_with_the_words_run_prints(run_cli, tmp_path):
     assert len(ticks) == 3
     _, out, err = run_cli("run", path, "-q", "--trace", "-")
     assert [t.to_dict() for t in ticks] == [json.loads(line) for line in out.splitlines()]
-    reported = [line for line in err.splitlines() if line.startswith("line ")]
+    reported = [line for line in err.splitlines() if line.startswith(f"{path}:")]
+    assert len(reported) == 3, err
     assert [str(w.message) for w in seen] == reported
     assert all(w.category is appraise.FrameWarning for w in seen)
 
@@ -121,8 +124,8 @@ def test_a_strict_run_stops_at_the_first_bad_line(tmp_path):
     with pytest.raises(appraise.FrameError) as caught:
         appraise.Agent().run(lines, strict=True)
     e = caught.value
-    assert (e.line, e.field) == (3, "face")
-    assert str(e).startswith("line 3: field `face`: ")
+    assert (e.line, e.field, e.column) == (3, "face", 21)
+    assert str(e).startswith("line 3, column 21: field `face`: "), str(e)
     assert [t.t for t in e.ticks] == [0.0, 0.1]
 
 

@@ -34,6 +34,11 @@ pub struct Request {
 
 /// Run many agents.
 pub fn run(req: Request, model: &Arc<Model>) -> Status {
+    // What the messages name the input by.
+    let source = match req.input.as_deref() {
+        Some(p) if p.as_os_str() != "-" => p.display().to_string(),
+        _ => "<stdin>".to_string(),
+    };
     let live_stdin = || io::stdin().is_terminal() || !std::fs::metadata("/dev/stdin").is_ok_and(|m| m.is_file());
     let (reader, live): (Box<dyn BufRead>, bool) = match req.input.as_deref() {
         Some(p) if p.as_os_str() != "-" => match File::open(p) {
@@ -79,7 +84,7 @@ pub fn run(req: Request, model: &Arc<Model>) -> Status {
                 Ok(Some((n, Ok(line)))) => pending.push((n, line.to_string())),
                 Ok(Some((n, Err(e)))) => {
                     bad_lines += 1;
-                    report(n, None, &e.to_string());
+                    report(&source, n, None, None, &e.to_string());
                     if req.strict {
                         done = true;
                         status = Status::Failure;
@@ -106,7 +111,13 @@ pub fn run(req: Request, model: &Arc<Model>) -> Status {
         };
         for b in &bad {
             bad_lines += 1;
-            report(b.line, b.agent.as_deref(), &b.error.to_string());
+            report(
+                &source,
+                b.line,
+                b.error.column,
+                b.agent.as_deref(),
+                &b.error.to_string(),
+            );
         }
         if req.strict && !bad.is_empty() {
             status = Status::Failure;
@@ -147,9 +158,14 @@ pub fn run(req: Request, model: &Arc<Model>) -> Status {
     status
 }
 
-fn report(line: u64, agent: Option<&str>, error: &str) {
+/// A bad line, as `FILE:LINE:COLUMN:` and its agent when it named one.
+fn report(source: &str, line: u64, column: Option<usize>, agent: Option<&str>, error: &str) {
+    let at = match column {
+        Some(c) => format!("{source}:{line}:{c}"),
+        None => format!("{source}:{line}"),
+    };
     match agent {
-        Some(a) => eprintln!("line {line} (agent `{a}`): {error}; skipped"),
-        None => eprintln!("line {line}: {error}; skipped"),
+        Some(a) => eprintln!("{at} (agent `{a}`): {error}; skipped"),
+        None => eprintln!("{at}: {error}; skipped"),
     }
 }

@@ -138,6 +138,7 @@ pub fn run(args: &Args) -> Status {
         mode: Mode::Ticks(args.tick_rate),
         time: TimeSource::Wall,
         stop,
+        source: "ros".to_string(),
         duration: args.duration,
     };
     let status = driver.run(Input::Port(Box::new(port)));

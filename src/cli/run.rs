@@ -207,8 +207,8 @@ pub fn run(args: &Args) -> Status {
     }
     let label = loaded.origin.to_string();
     let dialect = Dialect::from(args.dialect);
-    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
     let shipped = crate::expression::Expressions::shipped();
+    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
     let mut dashboard = match Dashboard::start(&args.serve, model, &label, dialect, RUN_AGENT, shipped) {
         Ok(d) => d,
         Err(s) => return s,
@@ -228,6 +228,10 @@ pub fn run(args: &Args) -> Status {
         time,
         stop,
         duration: None,
+        source: match args.input.as_deref() {
+            Some(p) if p.as_os_str() != "-" => p.display().to_string(),
+            _ => "<stdin>".to_string(),
+        },
     };
     let status = driver.run(input);
     let (status, stop) = finish(args, driver, status);

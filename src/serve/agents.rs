@@ -218,7 +218,7 @@ impl Registry {
             if line.trim().is_empty() {
                 continue;
             }
-            let bad = |message: &str, field: Option<&str>| bad_line(number, message, field, *ticks);
+            let bad = |message: &str, field: Option<&str>| bad_line(number, None, message, field, *ticks);
             let to = route::route(line, AGENT_KEY, end_key).map_err(|e| bad(&e.to_string(), Some(AGENT_KEY)))?;
             check_id(&to.agent).map_err(|_| bad(&bad_id(&to.agent), Some(AGENT_KEY)))?;
             let id = to.agent.as_ref();
@@ -251,7 +251,7 @@ impl Registry {
             if !touched.iter().any(|t| Arc::ptr_eq(t, &hosted)) {
                 touched.push(hosted);
             }
-            fed.map_err(|e| bad_line(number, &e.to_string(), e.field.as_deref(), *ticks))?;
+            fed.map_err(|e| bad_line(number, e.column, &e.to_string(), e.field.as_deref(), *ticks))?;
         }
         Ok(())
     }
@@ -305,7 +305,7 @@ impl Registry {
         for (i, line) in body.lines().enumerate() {
             let number = i as u64 + 1;
             if let Err(e) = guard.feed_line(line, &mut ticks, &mut actions) {
-                return Err(bad_line(number, &e.to_string(), e.field.as_deref(), ticks));
+                return Err(bad_line(number, e.column, &e.to_string(), e.field.as_deref(), ticks));
             }
         }
         let reply = json::fed(&guard.publisher.board, ticks, &actions);
@@ -364,12 +364,16 @@ fn check_id(id: &str) -> Result<(), ApiError> {
     Ok(())
 }
 
-/// A bad line of a request: 400, saying which line, which field, and how
-/// many ticks ran before it.
-fn bad_line(number: u64, message: &str, field: Option<&str>, ticks: u64) -> ApiError {
+/// A bad line of a request: 400, saying which line (and column), which
+/// field, and how many ticks ran before it.
+fn bad_line(number: u64, column: Option<usize>, message: &str, field: Option<&str>, ticks: u64) -> ApiError {
+    let at = match column {
+        Some(c) => format!("line {number}, column {c}"),
+        None => format!("line {number}"),
+    };
     ApiError {
         status: 400,
-        body: json::error(&format!("line {number}: {message}"), Some(number), field, Some(ticks)),
+        body: json::error(&format!("{at}: {message}"), Some(number), field, Some(ticks)),
     }
 }
 

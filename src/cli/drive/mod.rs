@@ -137,6 +137,9 @@ pub struct Driver<'a> {
     pub stop: Arc<AtomicBool>,
     /// End after this many seconds of a port's run (`ros --duration`).
     pub duration: Option<f64>,
+    /// What the lines come from, as a message names it (`frames.jsonl`,
+    /// `<stdin>`): `frames.jsonl:2:30: field …`.
+    pub source: String,
 }
 
 /// What the loop does next.
@@ -280,8 +283,8 @@ impl Driver<'_> {
                 }
                 let flow = match decoded {
                     ahead::Decoded::Blank => Flow::Go,
-                    ahead::Decoded::BadLine(e) => self.bad(*number, &e.to_string(), false),
-                    ahead::Decoded::BadFrame(e) => self.bad(*number, &e.to_string(), e.quiet),
+                    ahead::Decoded::BadLine(e) => self.bad(*number, None, &e.to_string(), false),
+                    ahead::Decoded::BadFrame(e) => self.bad(*number, e.column, &e.to_string(), e.quiet),
                     ahead::Decoded::Frame { stamp, slots } => {
                         let fed = self
                             .session
@@ -346,7 +349,7 @@ impl Driver<'_> {
         }
         let text = match line {
             Ok(t) => t,
-            Err(e) => return self.bad(number, &e.to_string(), false),
+            Err(e) => return self.bad(number, None, &e.to_string(), false),
         };
         let now = (self.time == TimeSource::Wall).then_some(arrival);
         match self.mode {
@@ -362,13 +365,16 @@ impl Driver<'_> {
                 let Self { session, out, .. } = self;
                 let r = session.update(text, now, |done| {
                     if done.resync {
-                        eprintln!("line {number}: the clock was resynchronised on this update's `t`");
+                        eprintln!(
+                            "{}:{number}: the clock was resynchronised on this update's `t`",
+                            self.source
+                        );
                     }
                     out.tick(done)
                 });
                 match r {
                     Ok(Ok(_)) => Flow::Go,
-                    Ok(Err(e)) => self.bad(number, &e.to_string(), e.quiet),
+                    Ok(Err(e)) => self.bad(number, e.column, &e.to_string(), e.quiet),
                     Err(e) => self.written(Err(e)),
                 }
             }
@@ -382,22 +388,28 @@ impl Driver<'_> {
             Ok(true) => {
                 let resync = self.session.take_resynced();
                 if resync {
-                    eprintln!("line {number}: the clock was resynchronised on this frame's `t`");
+                    eprintln!(
+                        "{}:{number}: the clock was resynchronised on this frame's `t`",
+                        self.source
+                    );
                 }
                 let r = self.out.tick(self.session.last_ticked(resync));
                 self.written(r)
             }
             Ok(false) => Flow::Go,
-            Err(e) => self.bad(number, &e.to_string(), e.quiet),
+            Err(e) => self.bad(number, e.column, &e.to_string(), e.quiet),
         }
     }
 
     /// A bad line: reported (unless it was reported as part of a run
     /// already), skipped, or the end under `--strict`.
-    fn bad(&mut self, number: u64, message: &str, quiet: bool) -> Flow {
+    fn bad(&mut self, number: u64, column: Option<usize>, message: &str, quiet: bool) -> Flow {
         self.out.summary.skipped += 1;
         if !quiet {
-            eprintln!("line {number}: {message}");
+            match column {
+                Some(c) => eprintln!("{}:{number}:{c}: {message}", self.source),
+                None => eprintln!("{}:{number}: {message}", self.source),
+            }
         }
         if self.strict {
             self.out.summary.stopped = true;

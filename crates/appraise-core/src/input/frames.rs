@@ -30,6 +30,10 @@ pub struct FrameError {
     /// Part of a run already reported once (a clock that jumped): count
     /// it, do not print it again.
     pub quiet: bool,
+    /// Where in the line, 1-based, in characters: the start of the value
+    /// at fault, or where the JSON stopped making sense (none for a frame
+    /// that did not come as text).
+    pub column: Option<usize>,
 }
 
 impl FrameError {
@@ -39,7 +43,14 @@ impl FrameError {
             field,
             message: message.into(),
             quiet: false,
+            column: None,
         }
+    }
+
+    /// At this column of its line (1-based, in characters).
+    pub fn at_column(mut self, column: usize) -> Self {
+        self.column = Some(column);
+        self
     }
 
     /// Mark as already reported.
@@ -137,7 +148,7 @@ impl Decoder {
         let result = FrameSeed { decoder: self, frame }
             .deserialize(&mut de)
             .and_then(|t| de.end().map(|()| t));
-        result.map_err(|e| self.error(&e))
+        result.map_err(|e| self.error(line, &e))
     }
 
     /// Whether the last decoded line gave channel `c` (a value or `null`):
@@ -147,26 +158,109 @@ impl Decoder {
         s.seen.get(c.index()) == Some(&s.generation)
     }
 
-    fn error(&self, e: &serde_json::Error) -> FrameError {
+    fn error(&self, line: &str, e: &serde_json::Error) -> FrameError {
         let field = self.scratch.borrow().field.map(|f| match f {
             Field::Time => "t".to_string(),
             Field::Channel(c) => self.model.channel(c).map_or_else(String::new, |ch| ch.name.clone()),
             Field::Skipped => String::new(),
         });
-        let text = match e.classify() {
-            serde_json::error::Category::Syntax | serde_json::error::Category::Eof => format!("not valid JSON: {e}"),
-            _ => e.to_string(),
+        // serde_json appends " at line 1 column N": the line is ours to say.
+        let text = e.to_string();
+        let text = text.rfind(" at line ").and_then(|i| text.get(..i)).unwrap_or(&text);
+        let syntax = matches!(
+            e.classify(),
+            serde_json::error::Category::Syntax | serde_json::error::Category::Eof
+        );
+        let message = if syntax {
+            format!("not valid JSON: {}", plain_words(text))
+        } else {
+            plain_words(text)
         };
-        // serde_json appends " at line 1 column N"; the column is useful, the line is not.
-        let message = match text.rfind(" at line ") {
-            Some(i) => {
-                let column = text.get(i..).and_then(|t| t.rsplit(' ').next()).unwrap_or("");
-                format!("{} (column {column})", text.get(..i).unwrap_or(&text))
-            }
-            None => text,
-        };
-        FrameError::new(field, message)
+        // A value's error points at the value; serde's column is where it
+        // stopped reading (past the value), and a syntax error's is the
+        // character it stopped at. Columns count characters, from 1.
+        let unknown = message
+            .strip_prefix("unknown channel `")
+            .and_then(|rest| rest.split('`').next());
+        let column = match (field.as_deref(), unknown) {
+            (Some(name), _) if !syntax && !name.is_empty() => value_column(line, name),
+            // An unknown key points at the key.
+            (None, Some(key)) => key_column(line, key),
+            _ => None,
+        }
+        .or_else(|| char_column(line, e.column()));
+        let err = FrameError::new(field, message);
+        match column {
+            Some(c) => err.at_column(c),
+            None => err,
+        }
     }
+}
+
+/// serde_json's words for what it expected, in a frame's terms.
+pub(super) fn plain_words(text: &str) -> String {
+    match text {
+        "expected ident" => "expected `true`, `false` or `null` (a frame is one JSON object a line)".to_string(),
+        "expected value" => "expected a value".to_string(),
+        "key must be a string" => "a key is a string in double quotes".to_string(),
+        "trailing characters" => "more text after the frame's object".to_string(),
+        "trailing comma" => "a comma before the end of the object".to_string(),
+        "EOF while parsing an object" => {
+            "the line ends inside the frame's object (is it pretty-printed? a frame is one line)".to_string()
+        }
+        "EOF while parsing a value" => "the line ends before a value".to_string(),
+        "EOF while parsing a string" => "the line ends inside a string".to_string(),
+        _ => match text
+            .strip_prefix("invalid type: ")
+            .and_then(|t| t.split_once(", expected "))
+        {
+            Some((got, want)) => format!("expected {want}, found {}", unexpected(got)),
+            None => text.to_string(),
+        },
+    }
+}
+
+/// serde's name of what came (`sequence`, ``integer `3` ``) as the
+/// percept check names it (`an array`, `the number 3`).
+fn unexpected(got: &str) -> String {
+    let quoted = |prefix: &str| got.strip_prefix(prefix).map(|v| v.trim_matches('`').to_string());
+    match got {
+        "sequence" => "an array".to_string(),
+        "map" => "an object".to_string(),
+        "null" | "unit value" => "null".to_string(),
+        _ => quoted("integer ")
+            .or_else(|| quoted("floating point "))
+            .map(|n| format!("the number {n}"))
+            .or_else(|| quoted("boolean "))
+            .or_else(|| got.strip_prefix("string ").map(|s| format!("the string {s}")))
+            .unwrap_or_else(|| got.to_string()),
+    }
+}
+
+/// The 1-based column, in characters, of byte column `byte_column` (1-based,
+/// as serde counts) of a one-line text.
+fn char_column(line: &str, byte_column: usize) -> Option<usize> {
+    let at = byte_column.saturating_sub(1).min(line.len());
+    let chars = line.get(..at).map(|s| s.chars().count())?;
+    Some(chars + 1)
+}
+
+/// The column of the first `"key"` in the line.
+fn key_column(line: &str, key: &str) -> Option<usize> {
+    let at = line.find(&format!("\"{key}\""))?;
+    Some(line.get(..at)?.chars().count() + 1)
+}
+
+/// The column where the value of key `name` starts, found as `"name"`, then
+/// spaces, a colon and spaces (its last occurrence: a key given twice is
+/// at fault the second time). `None` when the key is written with escapes.
+fn value_column(line: &str, name: &str) -> Option<usize> {
+    let quoted = format!("\"{name}\"");
+    let at = line.rfind(&quoted)? + quoted.len();
+    let rest = line.get(at..)?;
+    let after_colon = rest.trim_start().strip_prefix(':')?;
+    let value = at + (rest.len() - after_colon.len()) + (after_colon.len() - after_colon.trim_start().len());
+    Some(line.get(..value)?.chars().count() + 1)
 }
 
 struct FrameSeed<'a> {

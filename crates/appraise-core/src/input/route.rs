@@ -44,7 +44,7 @@ pub fn route_general<'a>(line: &'a str, key: &str, end_key: Option<&str>) -> Res
             let text = text
                 .rfind(" at line ")
                 .map_or(text.as_str(), |i| text.get(..i).unwrap_or(""));
-            FrameError::new(Some(key.to_string()), text.to_string())
+            FrameError::new(Some(key.to_string()), super::frames::plain_words(text))
         })?;
     checked(found, key)
 }
