@@ -297,6 +297,13 @@ pub fn read_line(text: &str) -> Result<Read<'_>, serde_json::Error> {
     serde_json::from_str(text)
 }
 
+/// A number to three decimals, with its sign when `signed`; a value that
+/// rounds to zero is `0.000` (`+0.000`), never `-0.000`.
+fn fixed(x: f64, signed: bool) -> String {
+    let x = if (x * 1000.0).round() == 0.0 { 0.0 } else { x };
+    if signed { format!("{x:+.3}") } else { format!("{x:.3}") }
+}
+
 /// A compact, fixed-precision line per tick for snapshots: time, winner,
 /// each engaged motive's S, arousal, valence, emotion. Stable under
 /// last-digit float noise, readable in a diff.
@@ -309,7 +316,7 @@ pub fn digest_line(model: &Model, t: &Tick, action: Option<&str>) -> String {
     for (m, r) in model.motives.iter().zip(&t.motives) {
         if let Some(s) = r.satisfaction {
             let flag = if r.active { "" } else { "~" };
-            motives.push_str(&format!(" {}{flag}={s:.3}", m.name));
+            motives.push_str(&format!(" {}{flag}={}", m.name, fixed(s, false)));
         }
     }
     let action = action.map(|a| format!(" !{a}")).unwrap_or_default();
@@ -317,20 +324,34 @@ pub fn digest_line(model: &Model, t: &Tick, action: Option<&str>) -> String {
         .mood
         .map(|m| {
             format!(
-                " mood={:+.3}/{:+.3} {}",
-                m.valence,
-                m.arousal,
+                " mood={}/{} {}",
+                fixed(m.valence, true),
+                fixed(m.arousal, true),
                 model.space.name(m.emotion)
             )
         })
         .unwrap_or_default();
     format!(
-        "{:>5} t={:<7.2} A={:+.3} V={:+.3} {:<11} win={}{motives}{mood}{action}",
+        "{:>5} t={:<7.2} A={} V={} {:<11} win={}{motives}{mood}{action}",
         t.tick,
         t.t,
-        t.arousal,
-        t.valence,
+        fixed(t.arousal, true),
+        fixed(t.valence, true),
         model.space.name(t.emotion.emotion),
         winner
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixed;
+
+    /// A value that rounds to zero is never `-0.000` in a digest.
+    #[test]
+    fn no_negative_zero() {
+        assert_eq!(fixed(-0.0001, true), "+0.000");
+        assert_eq!(fixed(-0.0, false), "0.000");
+        assert_eq!(fixed(-0.0006, true), "-0.001");
+        assert_eq!(fixed(0.25, true), "+0.250");
+    }
 }
