@@ -449,3 +449,61 @@ fn the_moods_file_is_checked_as_you_type() {
     c.request("shutdown", Value::Null);
     c.notify("exit", Value::Null);
 }
+
+/// Renaming a motive renames it in the profile's scenarios too (`winner`,
+/// `motive`, inline or not), and nothing in comments; a word in a comment
+/// names nothing to rename or hover.
+#[test]
+fn a_rename_reaches_the_scenarios_and_leaves_comments_alone() {
+    let dir = common::profile_copy();
+    let root = dir.path().canonicalize().unwrap();
+    std::fs::create_dir_all(root.join("tests/scenarios")).unwrap();
+    let scenario = root.join("tests/scenarios/s.toml");
+    let text = "# Interact wins here\n[[expect]]\nat = 1.0\nwinner = \"Interact\"\naction = { emotion = \"happy\", motive = \"Interact\" }\nspeech = \"Interact\"\n";
+    std::fs::write(&scenario, text).unwrap();
+    let interact = root.join("motives/interact.motive");
+    let motive_text = std::fs::read_to_string(&interact).unwrap();
+    let mut c = Client::start();
+    c.request("initialize", json!({"capabilities": {}}));
+    c.notify("initialized", json!({}));
+    let motive_uri = uri(&interact);
+    c.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": motive_uri, "languageId": "motive", "version": 1, "text": motive_text}}),
+    );
+    let (line, col) = motive_text
+        .lines()
+        .enumerate()
+        .find_map(|(i, l)| l.find("motive Interact").map(|c| (i as u64, c as u64 + 8)))
+        .unwrap();
+    let edit = c.request(
+        "textDocument/rename",
+        json!({"textDocument": {"uri": motive_uri}, "position": at(line, col), "newName": "Engage"}),
+    );
+    let edits = edit["changes"][uri(&scenario)]
+        .as_array()
+        .unwrap_or_else(|| panic!("{edit:#}"));
+    let lines: Vec<u64> = edits
+        .iter()
+        .map(|e| e["range"]["start"]["line"].as_u64().unwrap())
+        .collect();
+    assert_eq!(
+        lines,
+        [3, 4],
+        "winner and the action's motive, not the comment or the speech: {edits:#?}"
+    );
+    // A word in a comment is no name.
+    let comment = "// Interact is the conversation\n";
+    let with_comment = format!("{comment}{motive_text}");
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": motive_uri, "version": 2}, "contentChanges": [{"text": with_comment}]}),
+    );
+    let hover = c.request(
+        "textDocument/hover",
+        json!({"textDocument": {"uri": motive_uri}, "position": at(0, 5)}),
+    );
+    assert!(hover.is_null(), "a hover in a comment: {hover}");
+    c.request("shutdown", Value::Null);
+    c.notify("exit", Value::Null);
+}

@@ -203,7 +203,7 @@ pub fn rename(server: &Server, p: RenameParams) -> Result<WorkspaceEdit, String>
     let text = server.text(uri).unwrap_or_default();
     let at = text::offset(&text, p.text_document_position.position, server.encoding());
     let (_, _, word) = text::word_at(&text, at).ok_or("no name here")?;
-    let (_, loaded) = server.load(uri).ok_or("this file is not in a profile folder")?;
+    let (root, loaded) = server.load(uri).ok_or("this file is not in a profile folder")?;
     let model = loaded
         .model
         .as_ref()
@@ -256,10 +256,62 @@ pub fn rename(server: &Server, p: RenameParams) -> Result<WorkspaceEdit, String>
             changes.insert(u, edits);
         }
     }
+    // The profile's scenarios name motives too (`winner = "…"`, `motive =
+    // "…"`): as the editor has them, or as saved.
+    for path in crate::files::list(&root.join("tests/scenarios"), "toml").unwrap_or_default() {
+        let Ok(u) = Url::from_file_path(&path) else { continue };
+        let text = match server.text(&u) {
+            Some(t) => t,
+            None => match crate::files::read_text(&path, crate::files::MAX_FILE_BYTES as u64) {
+                Ok(t) => t,
+                Err(_) => continue,
+            },
+        };
+        let edits: Vec<TextEdit> = key_values(&text, &["winner", "motive"], word)
+            .into_iter()
+            .map(|(s, e)| TextEdit {
+                range: text::range(&text, s, e, enc),
+                new_text: new.to_string(),
+            })
+            .collect();
+        if !edits.is_empty() {
+            changes.insert(u, edits);
+        }
+    }
     Ok(WorkspaceEdit {
         changes: Some(changes),
         ..WorkspaceEdit::default()
     })
+}
+
+/// The places of `NAME` in `KEY = "NAME"` of a TOML text, for any of
+/// `keys`, in a line of its own or an inline table (`{ motive = "NAME" }`);
+/// never in a comment, a key or other text.
+fn key_values(text: &str, keys: &[&str], name: &str) -> Vec<(usize, usize)> {
+    let quoted = format!("\"{name}\"");
+    let mut out = Vec::new();
+    let mut line_start = 0;
+    for line in text.split_inclusive('\n') {
+        let code = line.split('#').next().unwrap_or("");
+        let mut from = 0;
+        while let Some(i) = code.get(from..).and_then(|rest| rest.find(&quoted)).map(|i| i + from) {
+            let before = code.get(..i).unwrap_or("").trim_end();
+            let keyed = before.strip_suffix('=').is_some_and(|b| {
+                let b = b.trim_end();
+                keys.iter().any(|k| {
+                    b.strip_suffix(k).is_some_and(|p| {
+                        p.is_empty() || p.ends_with(|c: char| c.is_whitespace() || c == '{' || c == ',')
+                    })
+                })
+            });
+            if keyed {
+                out.push((line_start + i + 1, line_start + i + 1 + name.len()));
+            }
+            from = i + quoted.len();
+        }
+        line_start += line.len();
+    }
+    out
 }
 
 /// The places of `NAME` in `motive = "NAME"` lines of a behaviour table.

@@ -71,6 +71,11 @@ pub fn word_at(text: &str, offset: usize) -> Option<(usize, usize, &str)> {
     let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
     let offset = offset.min(text.len());
     let before = text.get(..offset)?;
+    // A word in a comment (`//` in a motive, `#` in a table) names nothing.
+    let line = before.rsplit('\n').next().unwrap_or("");
+    if in_comment(line) {
+        return None;
+    }
     let start = before
         .char_indices()
         .rev()
@@ -82,6 +87,23 @@ pub fn word_at(text: &str, offset: usize) -> Option<(usize, usize, &str)> {
         .map_or(text.len(), |i| offset + i);
     let word = text.get(start..end)?;
     (!word.is_empty() && !word.starts_with(|c: char| c.is_ascii_digit())).then_some((start, end, word))
+}
+
+/// Whether the end of this line's start is inside a comment: a `//` or a
+/// `#` outside double quotes before it.
+fn in_comment(line: &str) -> bool {
+    let mut quoted = false;
+    let mut prev = '\0';
+    for c in line.chars() {
+        match c {
+            '"' if prev != '\\' => quoted = !quoted,
+            '#' if !quoted => return true,
+            '/' if !quoted && prev == '/' => return true,
+            _ => {}
+        }
+        prev = c;
+    }
+    false
 }
 
 /// Every place `name` is written as a whole word in `text`, outside
@@ -131,6 +153,10 @@ mod tests {
         let text = "looking == forward // looking\nlooking_at";
         assert_eq!(word_at(text, 3), Some((0, 7, "looking")));
         assert_eq!(word_at(text, 8), None);
+        // Not in a comment, of either kind; a `#` in a string is no comment.
+        assert_eq!(word_at("x // Interact", 11), None);
+        assert_eq!(word_at("a = 1 # Interact", 12), None);
+        assert_eq!(word_at("s = \"#\" Interact", 12), Some((8, 16, "Interact")));
         assert_eq!(occurrences(text, "looking", "//"), vec![(0, 7)]);
     }
 }
