@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use super::{ExplainError, Since, text};
+use crate::engine::{Engagement, Event};
 use crate::model::{Decay, DecayWhen, Model, show};
 use crate::output::trace::Read;
 use crate::output::why::{PerceptValue, StimulusLine, WhyLine};
@@ -80,7 +81,7 @@ pub struct Winner {
     /// Its S before the tick.
     pub s_before: Option<f64>,
     /// What happened to it (`satisfying`, `dissatisfying`, `steady`, `engaged`).
-    pub event: String,
+    pub event: Event,
     /// Its thresholds.
     pub min: f64,
     /// S_max.
@@ -109,7 +110,7 @@ pub struct MotiveNow {
     /// Its name.
     pub name: String,
     /// `idle` or `engaged`.
-    pub state: String,
+    pub state: Engagement,
     /// Since when it has been in that state.
     pub since: f64,
     /// S after the tick.
@@ -119,7 +120,7 @@ pub struct MotiveNow {
     /// Held back by an active motive above.
     pub inhibited: bool,
     /// What happened this tick.
-    pub event: String,
+    pub event: Event,
     /// The condition behind the event, if one decided it.
     pub cause: Option<Cause>,
 }
@@ -221,18 +222,18 @@ pub fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Expl
             .ok_or_else(|| ExplainError::Mismatch(name.clone()))?;
         let w = why.motives.0.iter().find(|(n, _)| n == name).map(|(_, w)| w);
         let cause = w.and_then(|w| {
-            let (property, cond, holds) = match m.event.as_ref() {
-                "engaged" | "blocked" => ("triggering", decl.triggering, w.triggering),
-                "released" => match (decl.release, w.release) {
+            let (property, cond, holds) = match m.event {
+                Event::Engaged | Event::Blocked => ("triggering", decl.triggering, w.triggering),
+                Event::Released => match (decl.release, w.release) {
                     (Some(r), Some(v)) => ("release", r, v),
                     _ => ("triggering", decl.triggering, w.triggering),
                 },
-                "satisfying" => ("satisfying", decl.satisfying, w.satisfying),
-                "dissatisfying" | "steady" => match (decl.dissatisfying, w.dissatisfying) {
-                    (Some(d), Some(v)) if m.event == "dissatisfying" => ("dissatisfying", d, v),
+                Event::Satisfying => ("satisfying", decl.satisfying, w.satisfying),
+                Event::Dissatisfying | Event::Steady => match (decl.dissatisfying, w.dissatisfying) {
+                    (Some(d), Some(v)) if m.event == Event::Dissatisfying => ("dissatisfying", d, v),
                     _ => ("satisfying", decl.satisfying, w.satisfying),
                 },
-                _ => return None,
+                Event::None | Event::Inhibited | Event::Completed => return None,
             };
             Some(Cause {
                 property: property.to_string(),
@@ -256,12 +257,12 @@ pub fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Expl
         motives.push((
             MotiveNow {
                 name: name.clone(),
-                state: m.state.to_string(),
+                state: m.state,
                 since: state_since,
                 satisfaction: m.satisfaction,
                 active: m.active,
                 inhibited: m.inhibited,
-                event: m.event.to_string(),
+                event: m.event,
                 cause,
             },
             decl,
@@ -275,7 +276,7 @@ pub fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Expl
             since: since.winner.as_ref().map_or(line.t, |(_, t)| *t),
             satisfaction: now.satisfaction,
             s_before: *s_before,
-            event: now.event.clone(),
+            event: now.event,
             min: decl.min,
             max: decl.max,
             cause: now.cause.clone(),

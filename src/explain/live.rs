@@ -4,7 +4,7 @@
 //! in sentences when a board is sent (at most about 33 times a second).
 
 use super::{Moment, Since, build};
-use crate::engine::{Slot, Tick, Why};
+use crate::engine::{Engagement, Slot, Tick, Why};
 use crate::model::Model;
 use crate::output::trace;
 use crate::replay::Ticked;
@@ -49,7 +49,7 @@ impl Live {
                     .motives
                     .iter()
                     .zip(&t.motives)
-                    .map(|(m, r)| (m.name.as_str(), if r.engaged { "engaged" } else { "idle" })),
+                    .map(|(m, r)| (m.name.as_str(), Engagement::of(r.engaged).as_str())),
             },
             self.threshold,
         );

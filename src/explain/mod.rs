@@ -57,7 +57,7 @@ impl Since {
                 emotion: &line.emotion,
                 zone: &line.zone,
                 mood: line.mood.as_ref().map(|m| m.valence),
-                motives: line.motives.0.iter().map(|(n, m)| (n.as_str(), m.state.as_ref())),
+                motives: line.motives.0.iter().map(|(n, m)| (n.as_str(), m.state.as_str())),
             },
             mood_threshold,
         );

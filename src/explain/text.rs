@@ -1,6 +1,7 @@
 //! Explanations in sentences a person can read.
 
 use super::build::{Cause, Explanation};
+use crate::engine::Event;
 
 /// The sentences of one moment: the emotion, the winner and what moved
 /// its S, what set arousal, what moved valence, the action, and the other
@@ -16,11 +17,11 @@ pub fn sentences(e: &Explanation) -> Vec<String> {
     out.push(action(e));
     for m in &e.motives {
         let is_winner = e.winner.as_ref().is_some_and(|w| w.name == m.name);
-        let verb = match m.event.as_str() {
-            "engaged" => "engaged",
-            "released" => "was released",
-            "completed" => "was satisfied and let go",
-            "blocked" => "would have engaged, but is already satisfied for this partner",
+        let verb = match m.event {
+            Event::Engaged => "engaged",
+            Event::Released => "was released",
+            Event::Completed => "was satisfied and let go",
+            Event::Blocked => "would have engaged, but is already satisfied for this partner",
             _ => continue,
         };
         if is_winner {
@@ -128,9 +129,11 @@ fn winner(e: &Explanation) -> String {
         (Some(_), Some(_)) => "S stayed".to_string(),
         _ => format!("it engaged with S = {s}"),
     };
-    match (&w.cause, w.event.as_str()) {
-        (Some(c), "engaged") => text.push_str(&format!(" It engaged at this tick: {}.", cause(c))),
-        (Some(c), "steady") => text.push_str(&format!(" {moved}: neither it nor its opposite held ({}).", cause(c))),
+    match (&w.cause, w.event) {
+        (Some(c), Event::Engaged) => text.push_str(&format!(" It engaged at this tick: {}.", cause(c))),
+        (Some(c), Event::Steady) => {
+            text.push_str(&format!(" {moved}: neither it nor its opposite held ({}).", cause(c)))
+        }
         (Some(c), _) => text.push_str(&format!(" {moved} because {}.", cause(c))),
         (None, _) => text.push_str(&format!(" {moved}.")),
     }

@@ -332,7 +332,7 @@ fn tick_check(model: &Model, c: &Check, t: &Tick) -> Option<String> {
 }
 
 fn state(engaged: bool) -> &'static str {
-    if engaged { "engaged" } else { "idle" }
+    crate::engine::Engagement::of(engaged).as_str()
 }
 
 fn action_matches(model: &Model, a: &ActionCheck, x: &crate::engine::Action) -> bool {

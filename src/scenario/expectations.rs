@@ -81,11 +81,14 @@ impl Cx<'_> {
                 None => ok = false,
             }
         }
-        let engaged = match t.state.as_ref().map(|s| (s.get_ref().as_str(), s)) {
+        let engaged = match t
+            .state
+            .as_ref()
+            .map(|s| (crate::engine::Engagement::from_name(s.get_ref()), s))
+        {
             None => None,
-            Some(("engaged", _)) => Some(true),
-            Some(("idle", _)) => Some(false),
-            Some((_, s)) => {
+            Some((Some(e), _)) => Some(e == crate::engine::Engagement::Engaged),
+            Some((None, s)) => {
                 self.diags
                     .push(Diagnostic::new(Code::Scenario, "`state` is `idle` or `engaged`").at(self.span(s)));
                 ok = false;

@@ -171,8 +171,11 @@ impl Agent {
     }
 }
 
-/// What happened to one motive in a tick.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What happened to one motive in a tick. Its one spelling is
+/// [`Event::as_str`], which serde writes and reads (a test holds them
+/// together).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Event {
     /// Idle and not triggered.
     None,
@@ -195,6 +198,19 @@ pub enum Event {
 }
 
 impl Event {
+    /// Every event.
+    pub const ALL: [Event; 9] = [
+        Event::None,
+        Event::Engaged,
+        Event::Released,
+        Event::Blocked,
+        Event::Inhibited,
+        Event::Satisfying,
+        Event::Dissatisfying,
+        Event::Steady,
+        Event::Completed,
+    ];
+
     /// Lowercase name for traces.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -208,6 +224,51 @@ impl Event {
             Event::Steady => "steady",
             Event::Completed => "completed",
         }
+    }
+}
+
+impl std::fmt::Display for Event {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::fmt::Display for Engagement {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Whether a motive is engaged: a trace line's `state`, one spelling
+/// (serde's is [`Engagement::as_str`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Engagement {
+    /// Not engaged.
+    Idle,
+    /// Engaged.
+    Engaged,
+}
+
+impl Engagement {
+    /// Of a motive that is, or is not, engaged.
+    pub fn of(engaged: bool) -> Engagement {
+        if engaged { Engagement::Engaged } else { Engagement::Idle }
+    }
+
+    /// Its name in traces and scenarios.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Engagement::Idle => "idle",
+            Engagement::Engaged => "engaged",
+        }
+    }
+
+    /// The engagement of a name, as a scenario writes it.
+    pub fn from_name(name: &str) -> Option<Engagement> {
+        [Engagement::Idle, Engagement::Engaged]
+            .into_iter()
+            .find(|e| e.as_str() == name)
     }
 }
 

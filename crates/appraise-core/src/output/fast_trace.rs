@@ -12,7 +12,7 @@
 
 use std::io::{self, Write};
 
-use crate::engine::{ArousalEvent, Tick};
+use crate::engine::{ArousalEvent, Engagement, Tick};
 use crate::model::{EmotionSpace, Model};
 
 /// The pieces of a model's trace lines.
@@ -94,7 +94,7 @@ impl FastTrace {
         out.extend_from_slice(b",\"motives\":{");
         for (open, r) in self.motive_open.iter().zip(&t.motives) {
             out.extend_from_slice(open);
-            out.extend_from_slice(if r.engaged { b"engaged" as &[u8] } else { b"idle" });
+            out.extend_from_slice(Engagement::of(r.engaged).as_str().as_bytes());
             out.extend_from_slice(b"\",\"satisfaction\":");
             match r.satisfaction {
                 Some(s) => number(out, s)?,

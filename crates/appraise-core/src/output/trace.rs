@@ -13,7 +13,7 @@ use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::why::{WhyLine, WhyView};
-use crate::engine::{ArousalEvent, Slot, Tick, Why};
+use crate::engine::{ArousalEvent, Engagement, Event, Slot, Tick, Why};
 use crate::model::Model;
 
 /// One tick of the trace. `M` holds the motives, `B` the blend and `W`
@@ -98,10 +98,9 @@ pub struct MoodLine<'a> {
 
 /// One motive in a trace line.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MotiveLine<'a> {
+pub struct MotiveLine {
     /// `idle` or `engaged`.
-    #[serde(borrow)]
-    pub state: Cow<'a, str>,
+    pub state: Engagement,
     /// S while engaged.
     pub satisfaction: Option<f64>,
     /// Engaged and between its thresholds.
@@ -109,14 +108,13 @@ pub struct MotiveLine<'a> {
     /// Held back by an active motive above it.
     pub inhibited: bool,
     /// What happened to it this tick.
-    #[serde(borrow)]
-    pub event: Cow<'a, str>,
+    pub event: Event,
 }
 
 /// A trace line as `run` writes it.
 pub type Written<'a> = TraceLine<'a, MotivesView<'a>, BlendView<'a>, WhyView<'a>>;
 /// A trace line as `plot` and `explain` read it.
-pub type Read<'a> = TraceLine<'a, Named<MotiveLine<'a>>, Named<f64>, WhyLine>;
+pub type Read<'a> = TraceLine<'a, Named<MotiveLine>, Named<f64>, WhyLine>;
 
 /// The motives of a tick, serialized as `{name: MotiveLine}` in priority order.
 pub struct MotivesView<'a>(&'a Model, &'a Tick);
@@ -126,11 +124,11 @@ impl Serialize for MotivesView<'_> {
         let mut map = s.serialize_map(Some(self.0.motives.len()))?;
         for (m, r) in self.0.motives.iter().zip(&self.1.motives) {
             let line = MotiveLine {
-                state: Cow::Borrowed(if r.engaged { "engaged" } else { "idle" }),
+                state: Engagement::of(r.engaged),
                 satisfaction: r.satisfaction,
                 active: r.active,
                 inhibited: r.inhibited,
-                event: Cow::Borrowed(r.event.as_str()),
+                event: r.event,
             };
             map.serialize_entry(m.name.as_str(), &line)?;
         }
@@ -345,6 +343,22 @@ pub fn digest_line(model: &Model, t: &Tick, action: Option<&str>) -> String {
 #[cfg(test)]
 mod tests {
     use super::fixed;
+    use crate::engine::{Engagement, Event};
+
+    /// An event and a state have one spelling: serde's is `as_str`, both
+    /// ways.
+    #[test]
+    fn names_have_one_spelling() {
+        for e in Event::ALL {
+            let json = serde_json::to_string(&e).unwrap_or_default();
+            assert_eq!(json, format!("\"{}\"", e.as_str()));
+            assert_eq!(serde_json::from_str::<Event>(&json).ok(), Some(e));
+        }
+        for s in [Engagement::Idle, Engagement::Engaged] {
+            assert_eq!(serde_json::to_string(&s).unwrap_or_default(), format!("\"{s}\""));
+            assert_eq!(Engagement::from_name(s.as_str()), Some(s));
+        }
+    }
 
     /// A value that rounds to zero is never `-0.000` in a digest.
     #[test]
