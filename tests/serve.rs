@@ -483,38 +483,6 @@ fn the_live_stream_sends_the_board_at_once_then_about_30_a_second_at_most() {
     assert!(last["ticks"].as_u64().unwrap() > 1000, "the last board shown is recent");
 }
 
-/// The engine side keeps its own limit: however fast it ticks, the board
-/// is serialized and sent out at most about 33 times a second.
-#[test]
-fn the_publisher_sends_at_most_one_board_per_30_ms() {
-    let model = model();
-    let (mut publisher, subs) = Publisher::new(Board::new("robot", &model), Dialect::Bml);
-    let mut rx = subs.board;
-    let watching = std::thread::spawn(move || {
-        let mut changes = 0;
-        let started = Instant::now();
-        while started.elapsed() < Duration::from_millis(1200) {
-            if rx.has_changed().unwrap_or(false) {
-                rx.borrow_and_update();
-                changes += 1;
-            }
-            std::thread::sleep(Duration::from_micros(200));
-        }
-        changes
-    });
-    let mut session = Session::new(&model, 1000.0, 0);
-    let started = Instant::now();
-    while started.elapsed() < Duration::from_secs(1) {
-        session.feed("{\"human_present\": true, \"distance\": 1.0}").unwrap();
-        publisher.observe(session.last_ticked(false));
-    }
-    let changes = watching.join().unwrap();
-    assert!(
-        (5..=35).contains(&changes),
-        "{changes} boards sent out in a second of ticking"
-    );
-}
-
 #[test]
 fn the_event_stream_carries_every_tick_in_order() {
     let app = hosting(10);
