@@ -94,3 +94,44 @@ fn a_short_token_is_refused_at_start() {
     assert_eq!(out.code, Some(2), "{}", out.stderr);
     assert!(out.stderr.contains("at least 16 characters"), "{}", out.stderr);
 }
+
+/// Idle and slow clients cannot hold a server: with every connection
+/// taken by clients that send nothing or trickle their heads, a healthy
+/// client is first told the server is full (503, at once), and is served
+/// as soon as the header timeout has closed the others, within a bounded
+/// number of tries. (Before the timeout and the cap, such clients held
+/// their sockets for good, and enough of them denied everyone.)
+#[test]
+fn idle_and_slow_clients_cannot_hold_the_server() {
+    let s = server(Limits {
+        header_timeout: Duration::from_millis(400),
+        max_connections: 8,
+    });
+    let mut idle: Vec<TcpStream> = (0..4).map(|_| connect(&s)).collect();
+    let mut slow: Vec<TcpStream> = (0..4).map(|_| connect(&s)).collect();
+    for c in &mut slow {
+        c.write_all(b"GET /api/agents HTTP/1.1\r\n").unwrap();
+    }
+    std::thread::sleep(Duration::from_millis(100));
+    let ask = || {
+        let mut c = connect(&s);
+        c.write_all(b"GET /api/agents HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
+            .unwrap();
+        until_closed(&mut c)
+    };
+    assert!(ask().starts_with("HTTP/1.1 503"), "the server is full");
+    let mut served = false;
+    for _ in 0..50 {
+        std::thread::sleep(Duration::from_millis(100));
+        if ask().starts_with("HTTP/1.1 200") {
+            served = true;
+            break;
+        }
+    }
+    assert!(served, "the idle and slow clients still hold every connection");
+    // They were closed by the server.
+    for c in idle.iter_mut().chain(slow.iter_mut()) {
+        let got = until_closed(c);
+        assert!(got.is_empty() || got.starts_with("HTTP/1.1 408"), "{got:?}");
+    }
+}

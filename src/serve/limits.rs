@@ -11,6 +11,7 @@ use axum::Router;
 use futures_util::future::{Either, select};
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpListener;
 use tokio::sync::{Semaphore, oneshot};
 
@@ -42,6 +43,19 @@ impl Default for Limits {
 /// The answer to a connection over the cap.
 const BUSY: &[u8] = b"HTTP/1.1 503 Service Unavailable\r\ncontent-type: application/json\r\nconnection: close\r\nretry-after: 1\r\ncontent-length: 58\r\n\r\n{\"error\":\"too many connections are open: try again later\"}";
 
+/// Answer a connection over the cap: the 503, then a clean close. What
+/// the client sent is read and dropped for a moment first, so that the
+/// close is not a reset that could cost the client the answer.
+async fn busy(mut stream: tokio::net::TcpStream) {
+    if stream.write_all(BUSY).await.is_err() {
+        return;
+    }
+    let _ = stream.shutdown().await;
+    let mut sink = [0u8; 1024];
+    let drain = async { while matches!(stream.read(&mut sink).await, Ok(n) if n > 0) {} };
+    let _ = tokio::time::timeout(Duration::from_secs(1), drain).await;
+}
+
 /// Accept connections on `listener` and serve each with `app` until
 /// `stop` fires (or the listener fails).
 pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop: oneshot::Receiver<()>) {
@@ -61,10 +75,7 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
             }
         };
         let Ok(permit) = Arc::clone(&open).try_acquire_owned() else {
-            // A fresh socket's send buffer takes the whole answer at once;
-            // if it does not, the client only sees the connection close.
-            let _ = stream.try_write(BUSY);
-            drop(stream);
+            tokio::spawn(busy(stream));
             continue;
         };
         let _ = stream.set_nodelay(true);
