@@ -48,6 +48,8 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
     let appraise = Command::new(env!("CARGO_BIN_EXE_appraise"))
         .args([
             "ros",
+            "--rmw",
+            "zenoh",
             "--serve",
             &dashboard,
             "--listen",

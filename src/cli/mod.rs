@@ -112,7 +112,7 @@ enum Command {
     /// Measure engine throughput: many agents, one shared profile.
     #[command(after_help = "Exit status: 0 measured, 1 a profile with errors, 2 a usage error.")]
     Bench(bench::Args),
-    /// Run as a ROS 2 node beside a robot (rmw_zenoh): REP-155 percepts in,
+    /// Run as a ROS 2 node beside a robot (DDS or rmw_zenoh): REP-155 percepts in,
     /// expression, actions and trace out.
     #[cfg(feature = "ros2")]
     #[command(

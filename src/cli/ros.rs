@@ -1,7 +1,8 @@
-//! `appraise ros`: the engine as a ROS 2 node, beside a robot whose nodes
-//! run rmw_zenoh (or behind zenoh-bridge-ros2dds). REP-155 percepts in,
-//! the robot's expression, its BML actions and the trace out; the tick
-//! loop runs here, on the wall clock, with the live time model of `run`.
+//! `appraise ros`: the engine as a ROS 2 node, beside a robot on DDS (the
+//! default middleware) or rmw_zenoh (or behind zenoh-bridge-ros2dds).
+//! REP-155 percepts in, the robot's expression, its BML actions and the
+//! trace out; the node is a port of the host's driver, on the wall clock,
+//! with the live time model of `run`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -20,11 +21,13 @@ use crate::model::{ChannelId, Model};
 use crate::output::tick::{TickWriter, TraceKind};
 use crate::output::{report, xml};
 use crate::replay::{Session, Ticked};
+use crate::ros::dds::{DdsConfig, DdsNode};
 use crate::ros::keys::Scheme;
 use crate::ros::map::{self, Map};
 use crate::ros::msgs::{Expression, Header, Time};
 use crate::ros::node::{Node, NodeConfig};
 use crate::ros::people::{Event, People};
+use crate::ros::transport::{Follower, Text, Transport};
 use crate::source::SourceMap;
 
 /// Arguments of `ros`.
@@ -36,14 +39,24 @@ pub struct Args {
     /// the shipped `ros/map.toml`).
     #[arg(long, value_name = "FILE")]
     map: Option<PathBuf>,
-    /// A zenoh endpoint to connect to (repeatable; default rmw_zenohd's
+    /// The middleware: `dds` (rmw_fastrtps, rmw_cyclonedds: the ROS 2
+    /// default) or `zenoh` (rmw_zenoh). Default: `zenoh` when
+    /// `RMW_IMPLEMENTATION=rmw_zenoh_cpp`, else `dds`.
+    #[arg(long, value_enum, value_name = "RMW")]
+    rmw: Option<Rmw>,
+    /// DDS: discover and talk on this machine only (also
+    /// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` or `ROS_LOCALHOST_ONLY=1`).
+    #[arg(long)]
+    localhost_only: bool,
+    /// zenoh: an endpoint to connect to (repeatable; default rmw_zenohd's
     /// `tcp/127.0.0.1:7447`).
     #[arg(long, value_name = "ENDPOINT")]
     connect: Vec<String>,
-    /// A zenoh endpoint to listen on (repeatable; none by default).
+    /// zenoh: an endpoint to listen on (repeatable; none by default).
     #[arg(long, value_name = "ENDPOINT")]
     listen: Vec<String>,
-    /// Find peers by multicast scouting (off by default, as in rmw_zenoh).
+    /// zenoh: find peers by multicast scouting (off by default, as in
+    /// rmw_zenoh).
     #[arg(long)]
     scouting: bool,
     /// ROS domain id (default: `ROS_DOMAIN_ID`, else 0).
@@ -55,11 +68,11 @@ pub struct Args {
     /// Node name.
     #[arg(long, default_value = "appraise", value_name = "NAME")]
     name: String,
-    /// Peers run ROS 2 Humble's rmw_zenoh (no type hashes in keys).
+    /// zenoh: peers run ROS 2 Humble's rmw_zenoh (no type hashes in keys).
     #[arg(long, conflicts_with = "bridge")]
     humble: bool,
-    /// Peers are DDS nodes behind zenoh-bridge-ros2dds (keys are the topic
-    /// names; no attachments).
+    /// zenoh: peers are DDS nodes behind zenoh-bridge-ros2dds (keys are the
+    /// topic names; no attachments).
     #[arg(long)]
     bridge: bool,
     /// Ticks per second.
@@ -68,6 +81,10 @@ pub struct Args {
     /// Also write the trace (JSON Lines) to FILE.
     #[arg(long, value_name = "FILE")]
     trace: Option<PathBuf>,
+    /// Explain each trace line (`why`: every condition, the percepts, the
+    /// stimulus), as `run --why` does.
+    #[arg(long)]
+    why: bool,
     /// Seed of the behaviour choice.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -82,6 +99,48 @@ pub struct Args {
     quiet: bool,
     #[command(flatten)]
     serve: super::live::ServeArgs,
+}
+
+/// A ROS 2 middleware.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Rmw {
+    /// DDS, as rmw_fastrtps_cpp and rmw_cyclonedds_cpp speak it.
+    Dds,
+    /// rmw_zenoh_cpp.
+    Zenoh,
+}
+
+/// The middleware the flags and `RMW_IMPLEMENTATION` choose.
+fn rmw(args: &Args) -> Rmw {
+    args.rmw
+        .unwrap_or_else(|| match std::env::var("RMW_IMPLEMENTATION").as_deref() {
+            Ok("rmw_zenoh_cpp") => Rmw::Zenoh,
+            _ => Rmw::Dds,
+        })
+}
+
+/// The domain id: `--domain`, else `ROS_DOMAIN_ID`, else 0.
+fn domain(args: &Args) -> Result<u32, String> {
+    let id = match (args.domain, std::env::var("ROS_DOMAIN_ID")) {
+        (Some(d), _) => d,
+        (None, Ok(v)) if !v.trim().is_empty() => v
+            .trim()
+            .parse()
+            .map_err(|_| format!("ROS_DOMAIN_ID=`{v}` is not a domain id (0 to 232)"))?,
+        _ => 0,
+    };
+    // DDS maps a domain to UDP ports: 232 is the last that fits.
+    if id > 232 {
+        return Err(format!("domain {id} is out of range: ROS 2 domain ids are 0 to 232"));
+    }
+    Ok(id)
+}
+
+/// `--localhost-only` or the environment's way of saying it.
+fn localhost_only(args: &Args) -> bool {
+    args.localhost_only
+        || std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").is_ok_and(|v| v.eq_ignore_ascii_case("LOCALHOST"))
+        || std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v == "1")
 }
 
 /// Run `ros`.
@@ -121,9 +180,9 @@ pub fn run(args: &Args) -> Status {
     };
     let mut driver = Driver {
         // Explained for the dashboard, which says each tick in sentences.
-        session: match args.serve.serve {
-            Some(_) => Session::new(&model, args.tick_rate, args.seed).explaining(),
-            None => Session::new(&model, args.tick_rate, args.seed),
+        session: match (args.serve.serve.is_some(), args.why) {
+            (false, false) => Session::new(&model, args.tick_rate, args.seed),
+            _ => Session::new(&model, args.tick_rate, args.seed).explaining(),
         },
         out: Outputs {
             summary: Summary::new(&model),
@@ -163,6 +222,25 @@ fn check(args: &Args) -> Result<(), String> {
             args.tick_rate
         ));
     }
+    domain(args)?;
+    if rmw(args) == Rmw::Dds {
+        let zenoh_only = [
+            (!args.connect.is_empty(), "--connect"),
+            (!args.listen.is_empty(), "--listen"),
+            (args.scouting, "--scouting"),
+            (args.humble, "--humble"),
+            (args.bridge, "--bridge"),
+        ];
+        if let Some((_, flag)) = zenoh_only.iter().find(|(set, _)| *set) {
+            return Err(format!(
+                "`{flag}` is a zenoh flag, and the middleware is DDS: add `--rmw zenoh` (or set RMW_IMPLEMENTATION=rmw_zenoh_cpp)"
+            ));
+        }
+    } else if args.localhost_only {
+        return Err(
+            "`--localhost-only` is a DDS flag: zenoh listens and connects where `--listen` and `--connect` say".into(),
+        );
+    }
     ros_names(&args.namespace, &args.name)
 }
 
@@ -173,10 +251,7 @@ fn node_config(args: &Args) -> NodeConfig {
         (_, true) => Scheme::Bridge,
         _ => Scheme::RmwZenoh,
     };
-    let domain = args
-        .domain
-        .or_else(|| std::env::var("ROS_DOMAIN_ID").ok().and_then(|d| d.parse().ok()))
-        .unwrap_or(0);
+    let domain = domain(args).unwrap_or(0);
     let connect = if args.connect.is_empty() && args.listen.is_empty() {
         vec!["tcp/127.0.0.1:7447".to_string()]
     } else {
@@ -237,7 +312,9 @@ fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
 /// The node as the driver's port: REP-155 messages in as channel values,
 /// each tick out as the expression, the BML action and the trace line.
 struct RosPort {
-    node: Node,
+    node: Box<dyn Transport>,
+    /// The subscriptions, kept to what the mapping and the people ask for.
+    follower: Follower,
     people: People,
     /// The mapping file (`None`: the built-in one), read again on a reload.
     map_path: Option<PathBuf>,
@@ -249,21 +326,38 @@ struct RosPort {
     action: Vec<u8>,
     /// The trace line being written.
     line: Vec<u8>,
+    /// `--why`: trace lines carry their explanation.
+    why: bool,
 }
 
 impl RosPort {
-    /// Open the zenoh session and the trace file.
+    /// Join the graph on the chosen middleware, subscribe, open the trace
+    /// file.
     fn open(args: &Args, map: Map, model: &Arc<Model>) -> Result<RosPort, Status> {
         let config = node_config(args);
-        let node = Node::open(&config, &map).map_err(|e| {
-            eprintln!("error: cannot open the zenoh session: {e}");
-            Status::Usage
-        })?;
+        let node: Box<dyn Transport> = match rmw(args) {
+            Rmw::Zenoh => Box::new(Node::open(&config, &map).map_err(|e| {
+                eprintln!("error: cannot open the zenoh session: {e}");
+                Status::Usage
+            })?),
+            Rmw::Dds => {
+                let dds = DdsConfig {
+                    domain: u16::try_from(config.domain).unwrap_or(0),
+                    namespace: config.namespace.clone(),
+                    name: config.name.clone(),
+                    localhost_only: localhost_only(args),
+                };
+                Box::new(DdsNode::open(&dds, &map).map_err(|e| {
+                    eprintln!("error: cannot join DDS domain {}: {e}", dds.domain);
+                    Status::Usage
+                })?)
+            }
+        };
         eprintln!(
-            "ros: node `{}` in domain {}, zenoh id {}",
+            "ros: node `{}` in domain {}, {}",
             args.name,
             config.domain,
-            node.zid()
+            node.describe()
         );
         let trace = match &args.trace {
             Some(p) => Some(BufWriter::new(File::create(p).map_err(|e| {
@@ -272,8 +366,9 @@ impl RosPort {
             })?)),
             None => None,
         };
-        Ok(RosPort {
+        let mut port = RosPort {
             node,
+            follower: Follower::default(),
             people: People::new(map.clone(), Arc::clone(model)),
             map_path: args.map.clone(),
             map,
@@ -281,7 +376,17 @@ impl RosPort {
             writer: TickWriter::new(Some((xml::Dialect::Bml, false)), Some(TraceKind::Json)),
             action: Vec::new(),
             line: Vec::new(),
-        })
+            why: args.why,
+        };
+        port.follow();
+        Ok(port)
+    }
+
+    /// Subscriptions to what the mapping and the people tracked now ask for.
+    fn follow(&mut self) {
+        if let Err(e) = self.follower.follow(self.node.as_mut(), &self.people) {
+            eprintln!("ros: {e}");
+        }
     }
 
     /// Publish one tick: its action, its trace line (and write it to the
@@ -295,19 +400,25 @@ impl RosPort {
         self.line.clear();
         // The node's session ticks on the wall clock: no resynchronisation
         // to mark.
-        let done = Ticked { resync: false, ..done };
+        // Explained for the dashboard alone, the trace says nothing of why.
+        let why = if self.why { done.why } else { None };
+        let done = Ticked {
+            resync: false,
+            why,
+            ..done
+        };
         self.writer
             .write(&done, None, &mut self.action, &mut self.line)
             .map_err(|e| e.to_string())?;
         if !self.action.is_empty() {
             let doc = String::from_utf8_lossy(&self.action).trim_end().to_string();
-            self.node.publish_action(&doc, now_ns)?;
+            self.node.publish_text(Text::Actions, &doc, now_ns)?;
         }
         if let Some(w) = self.trace.as_mut() {
             w.write_all(&self.line).map_err(|e| e.to_string())?;
         }
         let line = String::from_utf8_lossy(&self.line).trim_end().to_string();
-        self.node.publish_trace(&line, now_ns)?;
+        self.node.publish_text(Text::Trace, &line, now_ns)?;
         let word = model.space.name(t.emotion.emotion);
         let expression = Expression {
             header: Header {
@@ -330,7 +441,8 @@ impl RosPort {
 
 impl Port for RosPort {
     fn poll(&mut self) -> Vec<(ChannelId, Slot)> {
-        let (events, problems) = self.node.poll();
+        let (mut events, mut problems) = (Vec::new(), Vec::new());
+        self.node.poll(&mut events, &mut problems);
         for p in problems {
             eprintln!("ros: {p}");
         }
@@ -339,9 +451,7 @@ impl Port for RosPort {
             let follows = matches!(event, Event::Persons(_) | Event::Faces(_) | Event::Bodies(_));
             values.extend(self.people.apply(event));
             if follows {
-                if let Err(e) = self.node.follow(&self.people) {
-                    eprintln!("ros: {e}");
-                }
+                self.follow();
             }
         }
         values
@@ -355,6 +465,8 @@ impl Port for RosPort {
         };
         self.people.remap(map.clone(), Arc::clone(model));
         self.map = map;
+        // The edited mapping may name other topics.
+        self.follow();
         Ok(())
     }
 

@@ -119,6 +119,14 @@ pub struct Map {
     pub base_frame: String,
     /// Person frame pattern.
     pub person_frame: String,
+    /// A face's frame, `{id}` for the face id.
+    pub face_frame: String,
+    /// Per-person topic naming its face (std_msgs/String).
+    pub face_id_topic: String,
+    /// Per-person topic naming its body (std_msgs/String).
+    pub body_id_topic: String,
+    /// A body's frame, `{id}` for the body id.
+    pub body_frame: String,
     /// Distance channel.
     pub distance_channel: String,
     /// Intents.
@@ -218,6 +226,15 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         }
         expressions_out.insert(word.get_ref().clone(), e.get_ref().clone());
     }
+    // REP-155's names where a mapping written before them says nothing.
+    let or = |t: &Option<Text>, default: &str| {
+        t.clone()
+            .unwrap_or_else(|| tables::Spanned::new(0..0, default.to_string()))
+    };
+    let face_id = or(&f.persons.face_id, "/humans/persons/{id}/face_id");
+    let body_id = or(&f.persons.body_id, "/humans/persons/{id}/body_id");
+    let face_frame = or(&f.tf.face_frame, "face_{id}");
+    let body_frame = or(&f.tf.body_frame, "body_{id}");
     // Topics: absolute ROS names; per-id ones hold `{id}`.
     for (topic, per_id) in [
         (&f.persons.tracked, false),
@@ -227,6 +244,8 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         (&f.bodies.gesture, true),
         (&f.bodies.posture, true),
         (&f.engagement.topic, true),
+        (&face_id, true),
+        (&body_id, true),
         (&f.intents.topic, false),
         (&f.output.expression, false),
         (&f.output.actions, false),
@@ -262,6 +281,10 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         tf_topics: f.tf.topics.iter().map(s).collect(),
         base_frame: s(&f.tf.base_frame),
         person_frame: s(&f.tf.person_frame),
+        face_frame: s(&face_frame),
+        body_frame: s(&body_frame),
+        face_id_topic: s(&face_id),
+        body_id_topic: s(&body_id),
         distance_channel: s(&f.tf.channel),
         intents_topic: s(&f.intents.topic),
         intents_channel: s(&f.intents.channel),

@@ -44,6 +44,12 @@ pub struct Persons {
     pub partner: Text,
     /// Who the partner is.
     pub policy: Spanned<Policy>,
+    /// Per-person topic naming the person's face (REP-155, latched).
+    #[serde(default)]
+    pub face_id: Option<Text>,
+    /// Per-person topic naming the person's body (REP-155, latched).
+    #[serde(default)]
+    pub body_id: Option<Text>,
 }
 
 /// Who the partner is among the tracked persons.
@@ -118,6 +124,12 @@ pub struct Tf {
     pub base_frame: Text,
     /// A person's frame, `{id}` for the person id.
     pub person_frame: Text,
+    /// A face's frame, `{id}` for the face id (where a person has no frame).
+    #[serde(default)]
+    pub face_frame: Option<Text>,
+    /// A body's frame, `{id}` for the body id (where neither has one).
+    #[serde(default)]
+    pub body_frame: Option<Text>,
     /// Number channel of the distance in metres.
     pub channel: Text,
 }

@@ -1,21 +1,27 @@
-//! `appraise ros`: a ROS 2 participant that talks to nodes running
-//! rmw_zenoh, in pure Rust (the `zenoh` crate), behind the `ros2` feature.
+//! `appraise ros`: a ROS 2 participant in pure Rust, behind the `ros2`
+//! feature, on DDS (the default middleware, through `ros2-client`) or on
+//! rmw_zenoh (the `zenoh` crate).
 //!
+//! - [`transport`]: the seam between the node loop and a middleware;
+//! - [`dds`], [`node`]: the DDS and the zenoh backends;
 //! - [`typehash`]: REP-2016 type hashes from the vendored `.msg` files;
 //! - [`msgs`]: the messages and their CDR form;
 //! - [`keys`]: key expressions, liveliness tokens and attachments;
 //! - [`map`]: the mapping from REP-155 topics to the profile's channels
 //!   (data, checked like the rest of a profile);
-//! - [`people`]: who is tracked, where (TF, composed with nalgebra), and
-//!   the percepts that follow, as update lines for the live time model;
-//! - [`node`]: the zenoh session, its subscriptions and publications.
+//! - [`tf`]: the TF tree, composed with nalgebra;
+//! - [`people`]: who is tracked (the partner, its face and body), where,
+//!   and the percepts that follow, as updates for the live time model.
 //!
-//! The tick loop itself is `cli::ros`.
+//! The node is a port of the host's driver (`cli::ros`).
 
+pub mod dds;
 pub mod keys;
 pub mod map;
 pub mod mapfile;
 pub mod msgs;
 pub mod node;
 pub mod people;
+pub mod tf;
+pub mod transport;
 pub mod typehash;

@@ -1,23 +1,25 @@
-//! Who is around, as ROS4HRI reports it, turned into the profile's
-//! percepts: the tracked persons, faces and bodies, each person's
-//! engagement, each face's expression, each body's gesture and posture,
-//! intents, and where each person is (TF, composed with nalgebra).
+//! Who is around, as ROS4HRI (REP-155) reports it, turned into the
+//! profile's percepts: the tracked persons, faces and bodies, each person's
+//! engagement and matched face and body, each face's expression, each
+//! body's gesture and posture, intents, and where each person is (TF,
+//! composed with nalgebra).
 //!
 //! Every message becomes an *update* (channel values) for the live time
 //! model; percepts that messages do not repeat (a gesture) expire by the
-//! channel's `hold`. The partner is chosen by the mapping's policy: the
-//! engaged person, else the nearest, else the first tracked. A face's
-//! expression and a body's gesture count when that face or body is tracked
-//! (REP-155's person-to-face matching topics are not followed: the first
-//! tracked face and the first tracked body stand for the partner's).
+//! channel's `hold`. The partner is a person, chosen by the mapping's
+//! policy: the engaged person, else the nearest, else the first tracked.
+//! The partner's face and body are the ones its `face_id` and `body_id`
+//! topics name; only a pipeline that matches no one at all (no person
+//! manager) has a lone tracked face or body stand for the partner's, so a
+//! bystander's face never does. The partner's distance is that of its TF
+//! frame, else of its face's, else of its body's.
 
 use std::collections::HashMap;
 
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
-
 use super::map::Map;
 use super::mapfile::Policy;
-use super::msgs::{TfMessage, TransformStamped};
+use super::msgs::TfMessage;
+use super::tf::Frames;
 use crate::engine::Slot;
 use crate::model::{ChannelId, ChannelKind, Model};
 
@@ -40,6 +42,10 @@ pub enum Event {
     Engagement(String, u8),
     /// Transforms (`/tf`, `/tf_static`).
     Tf(TfMessage),
+    /// A person's face (`/humans/persons/<id>/face_id`; empty: none).
+    FaceOf(String, String),
+    /// A person's body (`/humans/persons/<id>/body_id`; empty: none).
+    BodyOf(String, String),
     /// An intent.
     Intent(String),
 }
@@ -68,8 +74,17 @@ pub struct People {
     faces: Vec<String>,
     bodies: Vec<String>,
     engagement: HashMap<String, u8>,
+    /// Person -> face, person -> body, as the person manager matched them.
+    face_of: HashMap<String, String>,
+    body_of: HashMap<String, String>,
+    /// The last expression of each tracked face, posture of each body.
+    expression_of: HashMap<String, String>,
+    posture_of: HashMap<String, u8>,
     tf: Frames,
     partner: Option<String>,
+    /// The partner's face and body as last told to the model.
+    partner_face: Option<String>,
+    partner_body: Option<String>,
     distance: Option<f64>,
 }
 
@@ -97,8 +112,14 @@ impl People {
             faces: Vec::new(),
             bodies: Vec::new(),
             engagement: HashMap::new(),
+            face_of: HashMap::new(),
+            body_of: HashMap::new(),
+            expression_of: HashMap::new(),
+            posture_of: HashMap::new(),
             tf: Frames::default(),
             partner: None,
+            partner_face: None,
+            partner_body: None,
             distance: None,
         }
     }
@@ -111,6 +132,10 @@ impl People {
         self.faces = state.faces;
         self.bodies = state.bodies;
         self.engagement = state.engagement;
+        self.face_of = state.face_of;
+        self.body_of = state.body_of;
+        self.expression_of = state.expression_of;
+        self.posture_of = state.posture_of;
         self.tf = state.tf;
     }
 
@@ -151,41 +176,65 @@ impl People {
                     self.tf.remove(&self.map.person_frame.replace("{id}", gone));
                 }
                 self.persons = ids;
-                self.engagement.retain(|k, _| self.persons.contains(k));
+                let persons = &self.persons;
+                self.engagement.retain(|k, _| persons.contains(k));
+                self.face_of.retain(|k, _| persons.contains(k));
+                self.body_of.retain(|k, _| persons.contains(k));
                 push(self.channels.present, Slot::Bool(!self.persons.is_empty()));
             }
             Event::Faces(ids) => {
-                self.faces = ids;
-                push(self.channels.face, Slot::Bool(!self.faces.is_empty()));
-                if self.faces.is_empty() {
-                    push(self.channels.expression, Slot::Absent);
+                for gone in self.faces.iter().filter(|f| !ids.contains(f)) {
+                    self.tf.remove(&self.map.face_frame.replace("{id}", gone));
                 }
+                self.faces = ids;
+                let faces = &self.faces;
+                self.expression_of.retain(|k, _| faces.contains(k));
+                push(self.channels.face, Slot::Bool(!self.faces.is_empty()));
             }
             Event::Bodies(ids) => {
+                for gone in self.bodies.iter().filter(|b| !ids.contains(b)) {
+                    self.tf.remove(&self.map.body_frame.replace("{id}", gone));
+                }
                 self.bodies = ids;
+                let bodies = &self.bodies;
+                self.posture_of.retain(|k, _| bodies.contains(k));
                 push(self.channels.body, Slot::Bool(!self.bodies.is_empty()));
-                if self.bodies.is_empty() {
-                    push(self.channels.gesture, Slot::Absent);
-                    push(self.channels.posture, Slot::Absent);
+            }
+            Event::FaceOf(person, face) => {
+                if face.is_empty() {
+                    self.face_of.remove(&person);
+                } else if self.persons.contains(&person) {
+                    self.face_of.insert(person, face);
                 }
             }
-            Event::Expression(face, e) if self.faces.first() == Some(&face) => {
-                let symbol = self.map.expression_symbols.get(&e).cloned();
-                let slot = symbol.and_then(|s| self.symbol(self.channels.expression, &s));
-                out.extend(slot.or(self.channels.expression.map(|c| (c, Slot::Absent))));
+            Event::BodyOf(person, body) => {
+                if body.is_empty() {
+                    self.body_of.remove(&person);
+                } else if self.persons.contains(&person) {
+                    self.body_of.insert(person, body);
+                }
             }
-            Event::Gesture(body, g) if self.bodies.first() == Some(&body) => {
+            Event::Expression(face, e) if self.faces.contains(&face) => {
+                if self.partner_face.as_ref() == Some(&face) {
+                    out.extend(self.expression_value(Some(&e)));
+                }
+                self.expression_of.insert(face, e);
+            }
+            Event::Gesture(body, g) if self.partner_body.as_ref() == Some(&body) => {
                 let symbol = self.map.gesture_symbols.get(&g).cloned();
                 let slot = symbol.and_then(|s| self.symbol(self.channels.gesture, &s));
                 out.extend(slot.or(self.channels.gesture.map(|c| (c, Slot::Absent))));
             }
-            Event::Posture(body, p) if self.bodies.first() == Some(&body) => {
-                let symbol = self.map.posture_symbols.get(&p).cloned();
-                let slot = symbol.and_then(|s| self.symbol(self.channels.posture, &s));
-                out.extend(slot.or(self.channels.posture.map(|c| (c, Slot::Absent))));
+            Event::Posture(body, p) if self.bodies.contains(&body) => {
+                if self.partner_body.as_ref() == Some(&body) {
+                    out.extend(self.posture_value(Some(p)));
+                }
+                self.posture_of.insert(body, p);
             }
             Event::Engagement(person, level) => {
-                self.engagement.insert(person, level);
+                if self.persons.contains(&person) {
+                    self.engagement.insert(person, level);
+                }
             }
             Event::Tf(msg) => {
                 for t in &msg.transforms {
@@ -196,24 +245,77 @@ impl People {
                 let symbol = self.map.intent_symbols.get(&intent).cloned();
                 out.extend(symbol.and_then(|s| self.symbol(self.channels.intent, &s)));
             }
-            // A face or body that is not tracked (any more).
+            // A face or body that is not tracked (any more), or a bystander's
+            // gesture.
             Event::Expression(..) | Event::Gesture(..) | Event::Posture(..) => {}
         }
         out.extend(self.partner_values());
         out
     }
 
-    /// The partner by the policy, its engagement and its distance, when
-    /// they changed.
+    /// The expression channel's value for a face's expression (`None`: the
+    /// channel is not in the profile).
+    fn expression_value(&self, e: Option<&String>) -> Option<(ChannelId, Slot)> {
+        let c = self.channels.expression?;
+        let symbol = e.and_then(|e| self.map.expression_symbols.get(e));
+        Some(
+            symbol
+                .and_then(|s| self.symbol(Some(c), s))
+                .unwrap_or((c, Slot::Absent)),
+        )
+    }
+
+    /// The posture channel's value for a body's posture.
+    fn posture_value(&self, p: Option<u8>) -> Option<(ChannelId, Slot)> {
+        let c = self.channels.posture?;
+        let symbol = p.and_then(|p| self.map.posture_symbols.get(&p));
+        Some(
+            symbol
+                .and_then(|s| self.symbol(Some(c), s))
+                .unwrap_or((c, Slot::Absent)),
+        )
+    }
+
+    /// The tracked face or body that is the person's: the one the person
+    /// manager matched to it; where it matches no one at all, a lone
+    /// tracked one.
+    fn matched(person: Option<&String>, of: &HashMap<String, String>, tracked: &[String]) -> Option<String> {
+        let person = person?;
+        match of.get(person) {
+            Some(id) => tracked.contains(id).then(|| id.clone()),
+            None if of.is_empty() => Self::lone(tracked),
+            None => None,
+        }
+    }
+
+    /// The one tracked, if there is just one.
+    fn lone(tracked: &[String]) -> Option<String> {
+        match tracked {
+            [one] => Some(one.clone()),
+            _ => None,
+        }
+    }
+
+    /// A person's distance: its own frame's, else its face's, else its
+    /// body's.
+    fn distance_of(&self, person: &String) -> Option<f64> {
+        let base = &self.map.base_frame;
+        let own = self.map.person_frame.replace("{id}", person);
+        self.tf.distance(base, &own).or_else(|| {
+            let face = Self::matched(Some(person), &self.face_of, &self.faces);
+            let body = Self::matched(Some(person), &self.body_of, &self.bodies);
+            face.and_then(|f| self.tf.distance(base, &self.map.face_frame.replace("{id}", &f)))
+                .or_else(|| body.and_then(|b| self.tf.distance(base, &self.map.body_frame.replace("{id}", &b))))
+        })
+    }
+
+    /// The partner by the policy, its engagement, face, body and distance,
+    /// when they changed.
     fn partner_values(&mut self) -> Vec<(ChannelId, Slot)> {
-        let distance_of = |p: &String| {
-            let frame = self.map.person_frame.replace("{id}", p);
-            self.tf.distance(&self.map.base_frame, &frame)
-        };
         let nearest = || {
             self.persons
                 .iter()
-                .filter_map(|p| distance_of(p).map(|d| (p, d)))
+                .filter_map(|p| self.distance_of(p).map(|d| (p, d)))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(p, _)| p.clone())
         };
@@ -236,12 +338,31 @@ impl People {
             }
             self.partner = partner.clone();
         }
+        // A pipeline without persons (faces and bodies only) still has a
+        // face and a body to read: the lone tracked one.
+        let face = match &partner {
+            Some(_) => Self::matched(partner.as_ref(), &self.face_of, &self.faces),
+            None => Self::lone(&self.faces),
+        };
+        let body = match &partner {
+            Some(_) => Self::matched(partner.as_ref(), &self.body_of, &self.bodies),
+            None => Self::lone(&self.bodies),
+        };
+        if face != self.partner_face {
+            out.extend(self.expression_value(face.as_ref().and_then(|f| self.expression_of.get(f))));
+            self.partner_face = face;
+        }
+        if body != self.partner_body {
+            out.extend(self.posture_value(body.as_ref().and_then(|b| self.posture_of.get(b)).copied()));
+            out.extend(self.channels.gesture.map(|c| (c, Slot::Absent)));
+            self.partner_body = body;
+        }
         let level = partner.as_ref().and_then(|p| self.engagement.get(p)).copied();
         let looking = level
             .and_then(|l| self.map.engagement_symbols.get(&l).cloned())
             .and_then(|s| self.symbol(self.channels.engagement, &s));
         out.extend(looking.or(self.channels.engagement.map(|c| (c, Slot::Absent))));
-        let distance = partner.as_ref().and_then(distance_of);
+        let distance = partner.as_ref().and_then(|p| self.distance_of(p));
         let moved = match (distance, self.distance) {
             (Some(a), Some(b)) => (a - b).abs() > 1e-3,
             (a, b) => a.is_some() != b.is_some(),
@@ -256,101 +377,103 @@ impl People {
     }
 }
 
-/// The TF tree: each frame's pose in its parent.
-#[derive(Debug, Default)]
-pub struct Frames {
-    parent: HashMap<String, (String, Isometry3<f64>)>,
-}
-
-/// Most frames followed up a TF chain (a cycle ends the walk).
-const MAX_CHAIN: usize = 64;
-
-impl Frames {
-    /// Record a transform (child in parent).
-    pub fn insert(&mut self, t: &TransformStamped) {
-        let tr = t.transform.translation;
-        let r = t.transform.rotation;
-        let q = UnitQuaternion::from_quaternion(Quaternion::new(r.w, r.x, r.y, r.z));
-        let pose = Isometry3::from_parts(Translation3::new(tr.x, tr.y, tr.z), q);
-        if pose.translation.vector.iter().all(|x| x.is_finite()) && q.coords.iter().all(|x| x.is_finite()) {
-            self.parent
-                .insert(t.child_frame_id.clone(), (t.header.frame_id.clone(), pose));
-        }
-    }
-
-    /// Forget a frame.
-    pub fn remove(&mut self, frame: &str) {
-        self.parent.remove(frame);
-    }
-
-    /// A frame's pose in the root of its tree, and that root.
-    fn in_root(&self, frame: &str) -> (String, Isometry3<f64>) {
-        let mut pose = Isometry3::identity();
-        let mut at = frame.to_string();
-        for _ in 0..MAX_CHAIN {
-            match self.parent.get(&at) {
-                Some((parent, p)) => {
-                    pose = p * pose;
-                    at = parent.clone();
-                }
-                None => break,
-            }
-        }
-        (at, pose)
-    }
-
-    /// `frame`'s pose relative to `base`, if they are in one tree.
-    pub fn relative(&self, base: &str, frame: &str) -> Option<Isometry3<f64>> {
-        let (root_a, a) = self.in_root(base);
-        let (root_b, b) = self.in_root(frame);
-        (root_a == root_b).then(|| a.inverse() * b)
-    }
-
-    /// Distance in the floor plane (x, y) from `base` to `frame`.
-    pub fn distance(&self, base: &str, frame: &str) -> Option<f64> {
-        let t = self.relative(base, frame)?.translation.vector;
-        Some(t.x.hypot(t.y))
-    }
-}
-
 #[cfg(test)]
-mod tests {
+#[allow(clippy::expect_used, clippy::unwrap_used)] // tests may panic
+mod matching {
     use super::*;
-    use crate::ros::msgs::{Header, Quaternion as Q, Transform, Vector3};
+    use crate::profile::{self, ProfileSource};
+    use crate::ros::map;
+    use crate::ros::msgs::{Header, Quaternion, Transform, TransformStamped, Vector3};
+    use crate::source::SourceMap;
 
-    fn tf(parent: &str, child: &str, x: f64, y: f64, yaw_deg: f64) -> TransformStamped {
-        let half = yaw_deg.to_radians() / 2.0;
-        TransformStamped {
-            header: Header {
-                frame_id: parent.into(),
-                ..Header::default()
-            },
-            child_frame_id: child.into(),
-            transform: Transform {
-                translation: Vector3 { x, y, z: 1.0 },
-                rotation: Q {
-                    x: 0.0,
-                    y: 0.0,
-                    z: half.sin(),
-                    w: half.cos(),
+    fn people() -> People {
+        let model = profile::load(ProfileSource::embedded()).model.expect("clean");
+        let (map, _) = map::load("map.toml", map::DEFAULT, &model, &mut SourceMap::default());
+        People::new(map.expect("the shipped mapping fits"), model)
+    }
+
+    /// The symbol the expression channel was last given in `values`.
+    fn expression(p: &People, values: &[(ChannelId, Slot)]) -> Option<Option<String>> {
+        let c = p.channels.expression?;
+        let ChannelKind::Symbol(names) = &p.model.channel(c)?.kind else {
+            return None;
+        };
+        values.iter().rev().find(|(id, _)| *id == c).map(|(_, s)| match s {
+            Slot::Symbol(i) => names.get(usize::from(*i)).cloned(),
+            _ => None,
+        })
+    }
+
+    fn at(parent: &str, child: &str, x: f64) -> TfMessage {
+        TfMessage {
+            transforms: vec![TransformStamped {
+                header: Header {
+                    frame_id: parent.into(),
+                    ..Header::default()
                 },
-            },
+                child_frame_id: child.into(),
+                transform: Transform {
+                    translation: Vector3 { x, y: 0.0, z: 0.0 },
+                    rotation: Quaternion {
+                        x: 0.0,
+                        y: 0.0,
+                        z: 0.0,
+                        w: 1.0,
+                    },
+                },
+            }],
         }
     }
 
-    /// map -> odom -> base_link (turned 90 degrees), map -> person_1: the
-    /// person's distance from the robot composes the chain.
+    /// A bystander's face listed first never stands for the partner's: the
+    /// partner's is the one its face_id names.
     #[test]
-    fn distance_composes_the_tf_chain() {
-        let mut f = Frames::default();
-        f.insert(&tf("map", "odom", 1.0, 0.0, 0.0));
-        f.insert(&tf("odom", "base_link", 1.0, 0.0, 90.0));
-        f.insert(&tf("map", "person_1", 2.0, 3.0, 0.0));
-        // The robot is at (2, 0) facing +y; the person at (2, 3): 3 m ahead.
-        let rel = f.relative("base_link", "person_1").unwrap_or_else(Isometry3::identity);
-        assert!((rel.translation.vector.x - 3.0).abs() < 1e-9, "{rel}");
-        assert!(rel.translation.vector.y.abs() < 1e-9);
-        assert!((f.distance("base_link", "person_1").unwrap_or(0.0) - 3.0).abs() < 1e-9);
-        assert_eq!(f.distance("base_link", "person_9"), None);
+    fn the_partners_face_is_the_one_its_face_id_names() {
+        let mut p = people();
+        p.apply(Event::Persons(vec!["p1".into(), "p2".into()]));
+        p.apply(Event::Faces(vec!["f1".into(), "f2".into()]));
+        p.apply(Event::Engagement("p2".into(), 3));
+        p.apply(Event::FaceOf("p1".into(), "f1".into()));
+        // Before p2's face is known, neither face is the partner's.
+        let v = p.apply(Event::Expression("f1".into(), "angry".into()));
+        assert_eq!(expression(&p, &v), None);
+        let v = p.apply(Event::FaceOf("p2".into(), "f2".into()));
+        // Matched: no expression known for f2 yet.
+        assert_eq!(expression(&p, &v), Some(None));
+        let v = p.apply(Event::Expression("f2".into(), "happy".into()));
+        assert_eq!(expression(&p, &v), Some(Some("smile".into())));
+        let v = p.apply(Event::Expression("f1".into(), "angry".into()));
+        assert_eq!(expression(&p, &v), None, "the bystander's expression reached the model");
+        // p2 disengages: p1 (the first tracked) is the partner, and its
+        // face's last expression counts.
+        let v = p.apply(Event::Engagement("p2".into(), 1));
+        assert_eq!(expression(&p, &v), Some(Some("angry".into())));
+    }
+
+    /// A pipeline that matches no one (no person manager): a lone tracked
+    /// face is the partner's; of two, neither is.
+    #[test]
+    fn without_matching_only_a_lone_face_counts() {
+        let mut p = people();
+        p.apply(Event::Persons(vec!["p1".into()]));
+        p.apply(Event::Faces(vec!["f1".into()]));
+        let v = p.apply(Event::Expression("f1".into(), "happy".into()));
+        assert_eq!(expression(&p, &v), Some(Some("smile".into())));
+        let v = p.apply(Event::Faces(vec!["f9".into(), "f1".into()]));
+        assert_eq!(expression(&p, &v), Some(None));
+    }
+
+    /// The distance of a person without a frame of its own is its face's.
+    #[test]
+    fn a_person_without_a_frame_is_where_its_face_is() {
+        let mut p = people();
+        p.apply(Event::Persons(vec!["p1".into()]));
+        p.apply(Event::Faces(vec!["f1".into(), "f2".into()]));
+        p.apply(Event::FaceOf("p1".into(), "f2".into()));
+        p.apply(Event::Tf(at("base_link", "face_f1", 3.0)));
+        p.apply(Event::Tf(at("base_link", "face_f2", 1.25)));
+        assert_eq!(p.distance, Some(1.25));
+        p.apply(Event::Tf(at("base_link", "person_p1", 0.5)));
+        assert_eq!(p.distance, Some(0.5));
     }
 }

@@ -1,0 +1,204 @@
+//! The DDS backend of `appraise ros`: a participant on the ROS 2 default
+//! middleware (what `rmw_fastrtps_cpp` and `rmw_cyclonedds_cpp` nodes
+//! speak), through `ros2-client` on RustDDS, as a [`Transport`]. The node
+//! announces itself and its endpoints on `ros_discovery_info`, so
+//! `ros2 node list` and rclpy's graph see it with its topics' types.
+//!
+//! QoS as REP-155 and tf2 publish: reliable everywhere, keep-last; the
+//! latched kinds (`/tf_static`, a person's `face_id` and `body_id`)
+//! transient-local, so what was published before appraise started is
+//! delivered. Publications never wait: a reader whose queue is full loses
+//! the oldest sample (keep-last) instead of stalling the tick.
+
+use std::collections::HashMap;
+use std::net::{IpAddr, Ipv4Addr};
+
+use ros2_client::dds::rustdds::DomainParticipantBuilder;
+use ros2_client::qos::{Durability, History, WhenFull};
+use ros2_client::{
+    Context, Message as RosMessage, MessageTypeName, Name, Node as RosNode, NodeName, NodeOptions, Publisher,
+    QosProfile, Subscription,
+};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use super::map::Map;
+use super::msgs::{BodyPosture, EngagementLevel, Expression, Gesture, IdsList, Intent, StringMsg, TfMessage};
+use super::people::Event;
+use super::transport::{Kind, Message, Text, Transport};
+
+impl RosMessage for IdsList {}
+impl RosMessage for Expression {}
+impl RosMessage for Gesture {}
+impl RosMessage for BodyPosture {}
+impl RosMessage for EngagementLevel {}
+impl RosMessage for StringMsg {}
+impl RosMessage for TfMessage {}
+impl RosMessage for Intent {}
+
+/// How to join the DDS domain.
+#[derive(Debug, Clone)]
+pub struct DdsConfig {
+    /// ROS domain id (0–232).
+    pub domain: u16,
+    /// Node namespace (`/` for none).
+    pub namespace: String,
+    /// Node name.
+    pub name: String,
+    /// Discovery and traffic on loopback only (`ROS_LOCALHOST_ONLY`,
+    /// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`).
+    pub localhost_only: bool,
+}
+
+/// Most samples taken from one subscription per poll: a flood on one topic
+/// cannot starve the tick.
+const MAX_TAKE: usize = 256;
+
+/// Samples taken from one subscription into events.
+type Drain = Box<dyn FnMut(&mut Vec<Event>, &mut Vec<String>) + Send>;
+
+/// The participant.
+pub struct DdsNode {
+    node: RosNode,
+    domain: u16,
+    subs: HashMap<String, Drain>,
+    expression: Publisher<Expression>,
+    actions: Publisher<StringMsg>,
+    trace: Publisher<StringMsg>,
+}
+
+fn err(e: impl std::fmt::Debug) -> String {
+    format!("{e:?}")
+}
+
+/// `/a/b/c` as ros2-client's name: namespace `/a/b`, base `c`.
+fn name_of(topic: &str) -> Result<Name, String> {
+    let (ns, base) = topic.rsplit_once('/').unwrap_or(("", topic));
+    let ns = if ns.is_empty() { "/" } else { ns };
+    Name::new(ns, base).map_err(|e| format!("`{topic}` is not a ROS name: {e:?}"))
+}
+
+/// `pkg/msg/Name` as ros2-client's type name.
+fn type_of(ty: &str) -> MessageTypeName {
+    let mut parts = ty.split('/');
+    let pkg = parts.next().unwrap_or_default();
+    let name = parts.next_back().unwrap_or_default();
+    MessageTypeName::new(pkg, name)
+}
+
+/// Reliable keep-last, transient-local where latched.
+fn qos(latched: bool) -> QosProfile {
+    let q = QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::Fail)
+        .history(History::KeepLast { depth: 10 });
+    if latched {
+        q.durability(Durability::TransientLocal)
+    } else {
+        q.durability(Durability::Volatile)
+    }
+}
+
+impl DdsNode {
+    /// Join the domain and declare the node and its publishers.
+    pub fn open(cfg: &DdsConfig, map: &Map) -> Result<DdsNode, String> {
+        let mut participant = DomainParticipantBuilder::new(cfg.domain);
+        if cfg.localhost_only {
+            participant = participant.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+        }
+        let context = Context::from_domain_participant(participant.build().map_err(err)?).map_err(err)?;
+        let name = NodeName::new(&cfg.namespace, &cfg.name).map_err(err)?;
+        let mut node = context
+            .new_node(name, NodeOptions::new().enable_rosout(false))
+            .map_err(err)?;
+        let topic = |node: &RosNode, topic: &str, ty: &str| {
+            node.create_topic(&name_of(topic)?, type_of(ty), &qos(false))
+                .map_err(err)
+        };
+        let t = topic(&node, &map.expression_out, "hri_msgs/msg/Expression")?;
+        let expression = node.create_publisher(&t, None).map_err(err)?;
+        let t = topic(&node, &map.actions_out, "std_msgs/msg/String")?;
+        let actions = node.create_publisher(&t, None).map_err(err)?;
+        let t = topic(&node, &map.trace_out, "std_msgs/msg/String")?;
+        let trace = node.create_publisher(&t, None).map_err(err)?;
+        Ok(DdsNode {
+            node,
+            domain: cfg.domain,
+            subs: HashMap::new(),
+            expression,
+            actions,
+            trace,
+        })
+    }
+
+    /// A typed subscription and how its samples become events.
+    fn reader<M>(&mut self, topic: &str, kind: &Kind, wrap: fn(M) -> Message) -> Result<Drain, String>
+    where
+        M: RosMessage + DeserializeOwned + Send + 'static,
+    {
+        let t = self
+            .node
+            .create_topic(&name_of(topic)?, type_of(kind.type_name()), &qos(kind.latched()))
+            .map_err(err)?;
+        let sub: Subscription<M> = self.node.create_subscription(&t, None).map_err(err)?;
+        let (kind, topic) = (kind.clone(), topic.to_string());
+        Ok(Box::new(move |events: &mut Vec<Event>, problems: &mut Vec<String>| {
+            for _ in 0..MAX_TAKE {
+                match sub.take() {
+                    Ok(Some((m, _))) => events.extend(kind.event(wrap(m))),
+                    Ok(None) => break,
+                    Err(e) => {
+                        problems.push(format!("{topic}: {e:?}"));
+                        break;
+                    }
+                }
+            }
+        }))
+    }
+}
+
+fn publish<M: Serialize + std::fmt::Debug>(p: &Publisher<M>, m: M) -> Result<(), String> {
+    p.publish(m).map_err(|e| format!("{e:?}"))
+}
+
+impl Transport for DdsNode {
+    fn describe(&self) -> String {
+        format!("DDS domain {}", self.domain)
+    }
+
+    fn subscribe(&mut self, topic: &str, kind: &Kind) -> Result<(), String> {
+        let drain = match kind {
+            Kind::Persons | Kind::Faces | Kind::Bodies => self.reader::<IdsList>(topic, kind, Message::Ids)?,
+            Kind::Expression(_) => self.reader::<Expression>(topic, kind, Message::Expression)?,
+            Kind::Gesture(_) => self.reader::<Gesture>(topic, kind, Message::Gesture)?,
+            Kind::Posture(_) => self.reader::<BodyPosture>(topic, kind, Message::Posture)?,
+            Kind::Engagement(_) => self.reader::<EngagementLevel>(topic, kind, Message::Engagement)?,
+            Kind::FaceOf(_) | Kind::BodyOf(_) => self.reader::<StringMsg>(topic, kind, Message::Text)?,
+            Kind::Tf { .. } => self.reader::<TfMessage>(topic, kind, Message::Tf)?,
+            Kind::Intent => self.reader::<Intent>(topic, kind, Message::Intent)?,
+        };
+        self.subs.insert(topic.to_string(), drain);
+        Ok(())
+    }
+
+    fn unsubscribe(&mut self, topic: &str) {
+        self.subs.remove(topic);
+    }
+
+    fn poll(&mut self, events: &mut Vec<Event>, problems: &mut Vec<String>) {
+        for drain in self.subs.values_mut() {
+            drain(events, problems);
+        }
+    }
+
+    fn publish_expression(&mut self, e: &Expression, _now_ns: i64) -> Result<(), String> {
+        publish(&self.expression, e.clone())
+    }
+
+    fn publish_text(&mut self, which: Text, text: &str, _now_ns: i64) -> Result<(), String> {
+        let p = match which {
+            Text::Actions => &self.actions,
+            Text::Trace => &self.trace,
+        };
+        publish(p, StringMsg { data: text.to_string() })
+    }
+}

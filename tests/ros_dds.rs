@@ -1,0 +1,279 @@
+//! `appraise ros --rmw dds` beside real ROS 2: rclpy (Jazzy, FastDDS, from
+//! PyPI) playing a REP-155 perception pipeline and a TF broadcaster
+//! (`tests/rclpy/pipeline.py`), in a network namespace that has only
+//! loopback (`tests/rclpy/netns`: DDS discovery multicasts on every
+//! interface, and nothing of it may leave the machine). And the zenoh
+//! keys' type hashes against the ones rosidl generated in the same venv.
+//!
+//! `tests/rclpy/setup.sh` makes the venv (cached in `target/ros-jazzy`);
+//! `.ci/run` runs it first. Without root or the venv these tests say why
+//! and pass, unless `CI` is set: then they must run.
+
+#![cfg(feature = "ros2")]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use serde_json::Value;
+
+/// The venv of `tests/rclpy/setup.sh`, made if it is not there (the
+/// script is cached: a second call takes a second), or why there is none.
+fn venv() -> Result<PathBuf, String> {
+    let out = Command::new(common::root().join("tests/rclpy/setup.sh"))
+        .current_dir(common::root())
+        .output()
+        .map_err(|e| format!("tests/rclpy/setup.sh: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "tests/rclpy/setup.sh failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+}
+
+/// Skip (say why) outside CI; fail in CI.
+fn or_skip<T>(r: Result<T, String>) -> Option<T> {
+    match r {
+        Ok(v) => Some(v),
+        Err(why) if std::env::var_os("CI").is_none() => {
+            eprintln!("skipped: {why} (set CI to make this a failure)");
+            None
+        }
+        Err(why) => panic!("{why} (CI is set, so the rclpy test must run)"),
+    }
+}
+
+/// Can this process make a network namespace (root, or a user namespace)?
+fn netns_works() -> Result<(), String> {
+    let out = Command::new(common::root().join("tests/rclpy/netns"))
+        .arg("true")
+        .output()
+        .map_err(|e| format!("tests/rclpy/netns: {e}"))?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "no loopback-only network namespace here (unshare --net needs root): {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ))
+    }
+}
+
+/// The pipeline's report.
+fn pipeline(venv: &std::path::Path, trace: &std::path::Path) -> Value {
+    let script = format!(
+        ". tests/rclpy/env.sh '{}' && exec python tests/rclpy/pipeline.py '{}' . '{}'",
+        venv.display(),
+        env!("CARGO_BIN_EXE_appraise"),
+        trace.display()
+    );
+    let out = Command::new(common::root().join("tests/rclpy/netns"))
+        .args(["bash", "-c", &script])
+        .current_dir(common::root())
+        // The pipeline's own middleware is FastDDS, the Jazzy default.
+        .env_remove("RMW_IMPLEMENTATION")
+        .env_remove("ROS_DOMAIN_ID")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "the rclpy pipeline failed:\n{stderr}");
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}\n{stderr}", String::from_utf8_lossy(&out.stdout)))
+}
+
+/// The trace lines that arrived in `[from, to)` seconds of the pipeline's
+/// clock.
+fn between(report: &Value, from: f64, to: f64) -> Vec<&Value> {
+    report["trace"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| (from..to).contains(&e[0].as_f64().unwrap()))
+        .map(|e| &e[1])
+        .collect()
+}
+
+fn percept<'a>(line: &'a Value, channel: &str) -> &'a Value {
+    &line["why"]["percepts"][channel]
+}
+
+/// The story of `tests/ros.rs`, over DDS, against real rclpy, with a
+/// bystander listed first and the robot's TF tied to the camera only by a
+/// static transform latched before appraise started.
+#[test]
+fn appraise_on_dds_beside_a_real_rclpy_rep155_pipeline() {
+    let Some(venv) = or_skip(netns_works().and_then(|()| venv())) else {
+        return;
+    };
+    let dir = common::tempdir();
+    let trace = dir.path().join("trace.jsonl");
+    let r = pipeline(&venv, &trace);
+    let stderr = r["appraise_stderr"].as_str().unwrap();
+    assert_eq!(r["appraise_status"], 0, "{stderr}");
+    // Every message decoded and every subscription made.
+    assert!(
+        !stderr
+            .lines()
+            .any(|l| l.starts_with("ros: ") && !l.starts_with("ros: node")),
+        "{stderr}"
+    );
+
+    // The ROS graph lists the node with its endpoints and their types.
+    let graph = &r["graph"];
+    assert!(graph.is_object(), "node `appraise` never appeared in the graph: {r:#}");
+    let types = |side: &str, topic: &str| graph[side][topic].clone();
+    assert_eq!(
+        types("publishers", "/robot_face/expression"),
+        serde_json::json!(["hri_msgs/msg/Expression"])
+    );
+    assert_eq!(
+        types("publishers", "/appraise/trace"),
+        serde_json::json!(["std_msgs/msg/String"])
+    );
+    assert_eq!(
+        types("publishers", "/appraise/actions"),
+        serde_json::json!(["std_msgs/msg/String"])
+    );
+    for (topic, ty) in [
+        ("/humans/persons/tracked", "hri_msgs/msg/IdsList"),
+        ("/humans/faces/tracked", "hri_msgs/msg/IdsList"),
+        ("/tf", "tf2_msgs/msg/TFMessage"),
+        ("/tf_static", "tf2_msgs/msg/TFMessage"),
+        ("/intents", "hri_actions_msgs/msg/Intent"),
+    ] {
+        assert_eq!(types("subscriptions", topic), serde_json::json!([ty]), "{graph:#}");
+    }
+    eprintln!("the graph listed appraise after {} s", r["graph_after_s"]);
+
+    let phase = |name: &str| r["phases"][name].as_f64().unwrap();
+    // Trace and expression at the tick rate (10 Hz), over DDS.
+    let (start, end) = (phase("appears"), phase("end"));
+    let lines = between(&r, start, end).len() as f64;
+    let rate = lines / (end - start);
+    assert!((8.0..=11.0).contains(&rate), "{lines} trace lines in {} s", end - start);
+    let expressions = r["expressions"].as_array().unwrap();
+    let in_run = expressions
+        .iter()
+        .filter(|e| (start..end).contains(&e[0].as_f64().unwrap()))
+        .count() as f64;
+    assert!(
+        (in_run - lines).abs() <= 2.0,
+        "{in_run} expressions for {lines} trace lines"
+    );
+
+    // Appears, engaged and smiling at 2.5 m: the partner is p2 (engaged),
+    // its face f2 (named by its latched face_id), not the bystander's f1
+    // listed first (angry); its distance through the latched /tf_static.
+    // (Per-id topics are subscribed once their id is tracked, and DDS takes
+    // a moment to match them: the first second or so has no face yet.)
+    let appears = between(&r, phase("appears") + 2.0, phase("waves"));
+    assert!(!appears.is_empty());
+    for line in &appears {
+        assert_eq!(percept(line, "facial_expression"), "smile", "{line}");
+        let d = percept(line, "distance").as_f64().unwrap_or(f64::NAN);
+        assert!(
+            (d - 2.5).abs() < 0.01,
+            "distance {d} without the static transform? {line}"
+        );
+        assert_eq!(percept(line, "human_present"), true);
+    }
+    let all = between(&r, 0.0, f64::INFINITY);
+    assert!(
+        all.iter().all(|l| percept(l, "facial_expression") != "angry"),
+        "the bystander's face stood for the partner's"
+    );
+    assert!(
+        all.iter().all(|l| percept(l, "hand_gesture") != "fist"),
+        "the bystander's gesture stood for the partner's"
+    );
+    // Waves: Greeting completes.
+    let waves = between(&r, phase("waves"), phase("too_close"));
+    assert!(
+        waves.iter().any(|l| l["motives"]["Greeting"]["event"] == "completed"),
+        "the wave did not greet"
+    );
+    // Too close (0.3 m): self-preservation wins.
+    let close = between(&r, phase("too_close"), phase("intent"));
+    assert!(
+        close.iter().any(|l| l["winner"] == "SelfPreservation"),
+        "never protected itself"
+    );
+    // An intent: the robot obeys.
+    let intent = between(&r, phase("intent"), phase("latency"));
+    assert!(
+        intent.iter().any(|l| l["winner"] == "ObeyHumans"),
+        "the intent was not obeyed"
+    );
+    // Leaves: nobody is there.
+    let left = between(&r, phase("leaves") + 1.0, phase("end"));
+    assert!(!left.is_empty());
+    assert!(
+        left.iter().all(|l| percept(l, "human_present") == false),
+        "the person did not leave"
+    );
+
+    // Every face change reached the trace (the figures go to the README:
+    // a measurement, not a timed assertion).
+    let mut latency: Vec<f64> = r["latency_ms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(latency.len() >= 38, "{} of 40 face changes seen", latency.len());
+    latency.sort_by(f64::total_cmp);
+    let at = |q: f64| latency[((latency.len() - 1) as f64 * q).round() as usize];
+    eprintln!(
+        "percept -> trace over DDS at 10 Hz: p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms",
+        at(0.5),
+        at(0.99),
+        at(1.0)
+    );
+    // And the trace file holds what was published.
+    let written = std::fs::read_to_string(&trace).unwrap().lines().count() as f64;
+    assert!(
+        written >= all.len() as f64 - 2.0,
+        "{written} lines written, {} received",
+        all.len()
+    );
+}
+
+/// Every type hash appraise puts in zenoh keys equals the one rosidl
+/// generated for the same message in the venv.
+#[test]
+fn zenoh_type_hashes_equal_rosidls() {
+    let Some(venv) = or_skip(venv()) else { return };
+    let mut checked = 0;
+    for ty in [
+        "hri_msgs/msg/IdsList",
+        "hri_msgs/msg/Expression",
+        "hri_msgs/msg/Gesture",
+        "hri_msgs/msg/BodyPosture",
+        "hri_msgs/msg/EngagementLevel",
+        "hri_actions_msgs/msg/Intent",
+        "tf2_msgs/msg/TFMessage",
+        "std_msgs/msg/String",
+        "std_msgs/msg/Header",
+        "geometry_msgs/msg/TransformStamped",
+        "builtin_interfaces/msg/Time",
+    ] {
+        let file = venv.join("share").join(format!("{ty}.json"));
+        let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let json: Value = serde_json::from_str(&text).unwrap();
+        let theirs = json["type_hashes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|h| h["type_name"] == ty)
+            .and_then(|h| h["hash_string"].as_str())
+            .unwrap();
+        let ours = appraise::ros::typehash::rihs01(ty).unwrap();
+        assert_eq!(ours, theirs, "{ty}");
+        checked += 1;
+    }
+    assert_eq!(checked, 11);
+}
