@@ -381,9 +381,14 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "lsp/"), (Krate::App, "cli/lsp.rs")],
     },
     Only {
-        what: "zenoh is known only to `ros`",
+        what: "zenoh is known only to the zenoh backend of `ros` (behind the transport seam)",
         names: &["zenoh"],
-        allowed: &[(Krate::App, "ros/")],
+        allowed: &[(Krate::App, "ros/node.rs")],
+    },
+    Only {
+        what: "DDS (ros2-client, RustDDS) is known only to the DDS backend of `ros` (behind the transport seam)",
+        names: &["ros2_client", "rustdds"],
+        allowed: &[(Krate::App, "ros/dds.rs")],
     },
     Only {
         what: "the core names nothing of the tools and hosts around it (the crate boundary holds it; this says so where a path could)",
@@ -518,7 +523,7 @@ fn violations_of_shape(files: &[Source]) -> Vec<String> {
 
 /// Files that are wiring: flags mapped to the host's parts, no loop of
 /// their own, so no function in them is over [`WIRING_FN_LINES`] lines.
-const WIRING: &[(Krate, &str)] = &[(Krate::App, "cli/run.rs"), (Krate::App, "cli/ros.rs")];
+const WIRING: &[(Krate, &str)] = &[(Krate::App, "cli/run.rs"), (Krate::App, "cli/ros/")];
 const WIRING_FN_LINES: usize = 80;
 
 /// Functions (free or in an `impl`) over the wiring limit, in wiring files.

@@ -1,0 +1,188 @@
+//! `appraise ros`: the engine as a ROS 2 node, beside a robot on DDS (the
+//! default middleware) or rmw_zenoh (or behind zenoh-bridge-ros2dds).
+//! REP-155 percepts in, the robot's expression, its BML actions and the
+//! trace out; the node is a port of the host's driver, on the wall clock,
+//! with the live time model of `run`.
+
+mod flags;
+mod port;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::drive::{Driver, Input, Mode, Outputs, Sinks, TimeSource};
+use super::live::Dashboard;
+use super::summary::Summary;
+use super::{ProfileArg, Status, load_model_saying};
+use crate::diag::render;
+use crate::model::Model;
+use crate::output::{report, xml};
+use crate::replay::Session;
+use crate::ros::map::{self, Map};
+use crate::source::SourceMap;
+pub use flags::Rmw;
+use flags::check;
+use port::RosPort;
+
+/// Arguments of `ros`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    profile: ProfileArg,
+    /// The mapping from REP-155 topics to the profile's channels (default:
+    /// the shipped `ros/map.toml`).
+    #[arg(long, value_name = "FILE")]
+    map: Option<PathBuf>,
+    /// The middleware: `dds` (rmw_fastrtps, rmw_cyclonedds: the ROS 2
+    /// default) or `zenoh` (rmw_zenoh). Default: `zenoh` when
+    /// `RMW_IMPLEMENTATION=rmw_zenoh_cpp`, else `dds`.
+    #[arg(long, value_enum, value_name = "RMW")]
+    rmw: Option<Rmw>,
+    /// DDS: discover and talk on this machine only (also
+    /// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` or `ROS_LOCALHOST_ONLY=1`).
+    #[arg(long)]
+    localhost_only: bool,
+    /// zenoh: an endpoint to connect to (repeatable; default rmw_zenohd's
+    /// `tcp/127.0.0.1:7447`).
+    #[arg(long, value_name = "ENDPOINT")]
+    connect: Vec<String>,
+    /// zenoh: an endpoint to listen on (repeatable; none by default).
+    #[arg(long, value_name = "ENDPOINT")]
+    listen: Vec<String>,
+    /// zenoh: find peers by multicast scouting (off by default, as in
+    /// rmw_zenoh).
+    #[arg(long)]
+    scouting: bool,
+    /// ROS domain id (default: `ROS_DOMAIN_ID`, else 0).
+    #[arg(long, value_name = "N")]
+    domain: Option<u32>,
+    /// Node namespace.
+    #[arg(long, default_value = "/", value_name = "NS")]
+    namespace: String,
+    /// Node name.
+    #[arg(long, default_value = "appraise", value_name = "NAME")]
+    name: String,
+    /// zenoh: peers run ROS 2 Humble's rmw_zenoh (no type hashes in keys).
+    #[arg(long, conflicts_with = "bridge")]
+    humble: bool,
+    /// zenoh: peers are DDS nodes behind zenoh-bridge-ros2dds (keys are the
+    /// topic names; no attachments).
+    #[arg(long)]
+    bridge: bool,
+    /// Ticks per second.
+    #[arg(long, default_value_t = 10.0, value_name = "HZ")]
+    tick_rate: f64,
+    /// Also write the trace (JSON Lines) to FILE.
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
+    /// Explain each trace line (`why`: every condition, the percepts, the
+    /// stimulus), as `run --why` does.
+    #[arg(long)]
+    why: bool,
+    /// Seed of the behaviour choice.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Reload the profile when it changes (as `run --watch`).
+    #[arg(long)]
+    watch: bool,
+    /// End after this many seconds (default: run until SIGINT/SIGTERM).
+    #[arg(long, value_name = "SECONDS")]
+    duration: Option<f64>,
+    /// No end-of-run summary on stderr.
+    #[arg(long, short)]
+    quiet: bool,
+    #[command(flatten)]
+    serve: super::live::ServeArgs,
+}
+
+/// Run `ros`.
+pub fn run(args: &Args) -> Status {
+    if let Err(e) = check(args) {
+        eprintln!("error: {e}");
+        return Status::Usage;
+    }
+    let (loaded, model) = match load_model_saying(args.profile.profile.as_deref(), !args.quiet) {
+        Ok(l) => l,
+        Err(s) => return s,
+    };
+    let Some(map) = load_map(args.map.as_ref(), &model) else {
+        return Status::Failure;
+    };
+    let watch = match super::watch::start_for(&loaded.origin, args.watch) {
+        Ok(w) => w,
+        Err(status) => return status,
+    };
+    // The dashboard's face shows what the node publishes.
+    let expressions = crate::expression::Expressions::from_table(map.expressions_out.clone());
+    let port = match RosPort::open(args, map, &model) {
+        Ok(p) => p,
+        Err(s) => return s,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let label = loaded.origin.to_string();
+    #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
+    let mut dashboard = match Dashboard::start(&args.serve, &model, &label, xml::Dialect::Bml, &args.name, expressions)
+    {
+        Ok(d) => d,
+        Err(s) => return s,
+    };
+    let mut driver = Driver {
+        // Explained for the dashboard, which says each tick in sentences.
+        session: match (args.serve.serve.is_some(), args.why) {
+            (false, false) => Session::new(&model, args.tick_rate, args.seed),
+            _ => Session::new(&model, args.tick_rate, args.seed).explaining(),
+        },
+        out: Outputs {
+            summary: Summary::new(&model),
+            // The node publishes what it writes; nothing goes to stdout.
+            sinks: Sinks::silent(Arc::clone(&stop), xml::Dialect::Bml),
+            #[cfg(feature = "serve")]
+            live: dashboard.as_mut().and_then(Dashboard::publisher),
+            pace: None,
+        },
+        strict: false,
+        watch: watch.as_ref(),
+        mode: Mode::Ticks(args.tick_rate),
+        time: TimeSource::Wall,
+        stop,
+        source: "ros".to_string(),
+        duration: args.duration,
+    };
+    let status = driver.run(Input::Port(Box::new(port)));
+    if !args.quiet {
+        let summary = &driver.out.summary;
+        eprint!("{}", summary.render());
+        if summary.ticks > 0 {
+            eprintln!("{}", report::run_summary(&summary.report()));
+        }
+    }
+    // A node ends by a signal or --duration: the dashboard ends with it.
+    drop(driver);
+    drop(dashboard);
+    status
+}
+
+/// Read and check the mapping; print its problems.
+fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
+    let (name, text) = match path {
+        Some(p) => match std::fs::read_to_string(p) {
+            Ok(t) => (p.display().to_string(), t),
+            Err(e) => {
+                eprintln!("error: cannot read `{}`: {e}", p.display());
+                return None;
+            }
+        },
+        None => ("ros/map.toml (built in)".to_string(), map::DEFAULT.to_string()),
+    };
+    let mut sources = SourceMap::default();
+    let (map, diags) = map::load(&name, &text, model, &mut sources);
+    for d in &diags {
+        eprintln!("{}", render::human(d, &sources));
+    }
+    map
+}

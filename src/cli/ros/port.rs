@@ -1,0 +1,200 @@
+//! The node as the driver's port: the chosen middleware behind the
+//! transport seam, the people it reports, and each tick published.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::SystemTime;
+
+use super::flags::{Rmw, localhost_only, node_config, rmw};
+use super::{Args, load_map};
+use crate::cli::Status;
+use crate::cli::drive::Port;
+use crate::engine::Slot;
+use crate::model::{ChannelId, Model};
+use crate::output::tick::{TickWriter, TraceKind};
+use crate::output::xml;
+use crate::replay::Ticked;
+use crate::ros::dds::{DdsConfig, DdsNode};
+use crate::ros::map::Map;
+use crate::ros::msgs::{Expression, Header, Time};
+use crate::ros::node::Node;
+use crate::ros::people::{Event, People};
+use crate::ros::transport::{Follower, Text, Transport};
+
+/// The node as the driver's port: REP-155 messages in as channel values,
+/// each tick out as the expression, the BML action and the trace line.
+pub(super) struct RosPort {
+    node: Box<dyn Transport>,
+    /// The subscriptions, kept to what the mapping and the people ask for.
+    follower: Follower,
+    people: People,
+    /// The mapping file (`None`: the built-in one), read again on a reload.
+    map_path: Option<PathBuf>,
+    map: Map,
+    trace: Option<BufWriter<File>>,
+    /// How a tick is written: BML actions, the JSON trace line.
+    writer: TickWriter,
+    /// The action document being written.
+    action: Vec<u8>,
+    /// The trace line being written.
+    line: Vec<u8>,
+    /// `--why`: trace lines carry their explanation.
+    why: bool,
+}
+
+impl RosPort {
+    /// Join the graph on the chosen middleware, subscribe, open the trace
+    /// file.
+    pub(super) fn open(args: &Args, map: Map, model: &Arc<Model>) -> Result<RosPort, Status> {
+        let config = node_config(args);
+        let node: Box<dyn Transport> = match rmw(args) {
+            Rmw::Zenoh => Box::new(Node::open(&config, &map).map_err(|e| {
+                eprintln!("error: cannot open the zenoh session: {e}");
+                Status::Usage
+            })?),
+            Rmw::Dds => {
+                let dds = DdsConfig {
+                    domain: u16::try_from(config.domain).unwrap_or(0),
+                    namespace: config.namespace.clone(),
+                    name: config.name.clone(),
+                    localhost_only: localhost_only(args),
+                };
+                Box::new(DdsNode::open(&dds, &map).map_err(|e| {
+                    eprintln!("error: cannot join DDS domain {}: {e}", dds.domain);
+                    Status::Usage
+                })?)
+            }
+        };
+        eprintln!(
+            "ros: node `{}` in domain {}, {}",
+            args.name,
+            config.domain,
+            node.describe()
+        );
+        let trace = match &args.trace {
+            Some(p) => Some(BufWriter::new(File::create(p).map_err(|e| {
+                eprintln!("error: cannot create `{}`: {e}", p.display());
+                Status::Usage
+            })?)),
+            None => None,
+        };
+        let mut port = RosPort {
+            node,
+            follower: Follower::default(),
+            people: People::new(map.clone(), Arc::clone(model)),
+            map_path: args.map.clone(),
+            map,
+            trace,
+            writer: TickWriter::new(Some((xml::Dialect::Bml, false)), Some(TraceKind::Json)),
+            action: Vec::new(),
+            line: Vec::new(),
+            why: args.why,
+        };
+        port.follow();
+        Ok(port)
+    }
+
+    /// Subscriptions to what the mapping and the people tracked now ask for.
+    fn follow(&mut self) {
+        if let Err(e) = self.follower.follow(self.node.as_mut(), &self.people) {
+            eprintln!("ros: {e}");
+        }
+    }
+
+    /// Publish one tick: its action, its trace line (and write it to the
+    /// file), the expression.
+    fn publish(&mut self, done: Ticked<'_>) -> Result<(), String> {
+        let (model, t) = (done.model, done.tick);
+        let now_ns = SystemTime::now()
+            .duration_since(SystemTime::UNIX_EPOCH)
+            .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
+        self.action.clear();
+        self.line.clear();
+        // The node's session ticks on the wall clock: no resynchronisation
+        // to mark.
+        // Explained for the dashboard alone, the trace says nothing of why.
+        let why = if self.why { done.why } else { None };
+        let done = Ticked {
+            resync: false,
+            why,
+            ..done
+        };
+        self.writer
+            .write(&done, None, &mut self.action, &mut self.line)
+            .map_err(|e| e.to_string())?;
+        if !self.action.is_empty() {
+            let doc = String::from_utf8_lossy(&self.action).trim_end().to_string();
+            self.node.publish_text(Text::Actions, &doc, now_ns)?;
+        }
+        if let Some(w) = self.trace.as_mut() {
+            w.write_all(&self.line).map_err(|e| e.to_string())?;
+        }
+        let line = String::from_utf8_lossy(&self.line).trim_end().to_string();
+        self.node.publish_text(Text::Trace, &line, now_ns)?;
+        let word = model.space.name(t.emotion.emotion);
+        let expression = Expression {
+            header: Header {
+                stamp: Time::from_secs(now_ns as f64 / 1e9),
+                frame_id: String::new(),
+            },
+            expression: self
+                .map
+                .expressions_out
+                .get(word)
+                .cloned()
+                .unwrap_or_else(|| "neutral".to_string()),
+            valence: t.valence as f32,
+            arousal: t.arousal as f32,
+            confidence: t.emotion.radius().min(1.0) as f32,
+        };
+        self.node.publish_expression(&expression, now_ns)
+    }
+}
+
+impl Port for RosPort {
+    fn poll(&mut self) -> Vec<(ChannelId, Slot)> {
+        let (mut events, mut problems) = (Vec::new(), Vec::new());
+        self.node.poll(&mut events, &mut problems);
+        for p in problems {
+            eprintln!("ros: {p}");
+        }
+        let mut values = Vec::new();
+        for event in events {
+            let follows = matches!(event, Event::Persons(_) | Event::Faces(_) | Event::Bodies(_));
+            values.extend(self.people.apply(event));
+            if follows {
+                self.follow();
+            }
+        }
+        values
+    }
+
+    /// The mapping is read again and checked against the new profile; both
+    /// are swapped in together, or neither.
+    fn reload(&mut self, model: &Arc<Model>) -> Result<(), String> {
+        let Some(map) = load_map(self.map_path.as_ref(), model) else {
+            return Err("the edited profile is clean, but the ROS mapping does not fit it (its errors are on stderr): still running the last good one\n".into());
+        };
+        self.people.remap(map.clone(), Arc::clone(model));
+        self.map = map;
+        // The edited mapping may name other topics.
+        self.follow();
+        Ok(())
+    }
+
+    fn tick(&mut self, done: Ticked<'_>) {
+        if let Err(e) = self.publish(done) {
+            eprintln!("error: {e}");
+        }
+    }
+}
+
+impl Drop for RosPort {
+    fn drop(&mut self) {
+        if let Some(t) = self.trace.as_mut() {
+            let _ = t.flush();
+        }
+    }
+}
