@@ -50,6 +50,7 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
             "ros",
             "--rmw",
             "zenoh",
+            "--why",
             "--serve",
             &dashboard,
             "--listen",
@@ -116,6 +117,19 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
         );
         assert!(!has(per_id), "{per_id} still subscribed after the id left: {tokens:#?}");
     }
+    // The person's face is the one its face_id names, latched before the
+    // person was tracked (so fetched from the publisher's cache): f1's
+    // smile, never the unowned f9's anger listed first.
+    let faces = common::strings(&first["faces"]);
+    assert!(faces.iter().any(|f| f == "smile"), "{faces:?}");
+    assert!(!faces.iter().any(|f| f == "angry"), "{faces:?}");
+    assert!(
+        middle.iter().any(
+            |t| t.contains("/MS/%/%/appraise/%humans%persons%p1%face_id/std_msgs::msg::dds_::String_/")
+                && t.ends_with("/:1:,10:,:,:,,")
+        ),
+        "the face_id subscription is not transient-local: {middle:#?}"
+    );
     // The smile (an expression) is a stimulus before the wave; the wave
     // (a gesture) greets: Greeting is set to 1 (`on_satisfy set 1.0`) and,
     // being `once per partner`, completes.

@@ -150,21 +150,6 @@ fn appraise_on_dds_beside_a_real_rclpy_rep155_pipeline() {
     eprintln!("the graph listed appraise after {} s", r["graph_after_s"]);
 
     let phase = |name: &str| r["phases"][name].as_f64().unwrap();
-    // Trace and expression at the tick rate (10 Hz), over DDS.
-    let (start, end) = (phase("appears"), phase("end"));
-    let lines = between(&r, start, end).len() as f64;
-    let rate = lines / (end - start);
-    assert!((8.0..=11.0).contains(&rate), "{lines} trace lines in {} s", end - start);
-    let expressions = r["expressions"].as_array().unwrap();
-    let in_run = expressions
-        .iter()
-        .filter(|e| (start..end).contains(&e[0].as_f64().unwrap()))
-        .count() as f64;
-    assert!(
-        (in_run - lines).abs() <= 2.0,
-        "{in_run} expressions for {lines} trace lines"
-    );
-
     // Appears, engaged and smiling at 2.5 m: the partner is p2 (engaged),
     // its face f2 (named by its latched face_id), not the bystander's f1
     // listed first (angry); its distance through the latched /tf_static.
@@ -181,15 +166,42 @@ fn appraise_on_dds_beside_a_real_rclpy_rep155_pipeline() {
         );
         assert_eq!(percept(line, "human_present"), true);
     }
+    // Until the partner's engagement arrives, the first tracked (the
+    // bystander) is the partner by the policy; from then on, whenever the
+    // engaged p2 is the partner, neither the bystander's face nor its
+    // gesture is read as p2's.
     let all = between(&r, 0.0, f64::INFINITY);
+    let p2 = percept(appears[0], "partner").clone();
+    let as_p2: Vec<&&Value> = all.iter().filter(|l| percept(l, "partner") == &p2).collect();
     assert!(
-        all.iter().all(|l| percept(l, "facial_expression") != "angry"),
+        as_p2.len() * 2 > all.len(),
+        "p2 was the partner in {} of {} ticks",
+        as_p2.len(),
+        all.len()
+    );
+    assert!(
+        as_p2.iter().all(|l| percept(l, "facial_expression") != "angry"),
         "the bystander's face stood for the partner's"
     );
     assert!(
-        all.iter().all(|l| percept(l, "hand_gesture") != "fist"),
+        as_p2.iter().all(|l| percept(l, "hand_gesture") != "fist"),
         "the bystander's gesture stood for the partner's"
     );
+    // Trace and expression at the tick rate (10 Hz), over DDS.
+    let (start, end) = (phase("appears"), phase("end"));
+    let lines = between(&r, start, end).len() as f64;
+    let rate = lines / (end - start);
+    assert!((8.0..=11.0).contains(&rate), "{lines} trace lines in {} s", end - start);
+    let expressions = r["expressions"].as_array().unwrap();
+    let in_run = expressions
+        .iter()
+        .filter(|e| (start..end).contains(&e[0].as_f64().unwrap()))
+        .count() as f64;
+    assert!(
+        (in_run - lines).abs() <= 2.0,
+        "{in_run} expressions for {lines} trace lines"
+    );
+
     // Waves: Greeting completes.
     let waves = between(&r, phase("waves"), phase("too_close"));
     assert!(

@@ -66,6 +66,10 @@ pub enum Entity {
 /// left empty).
 pub const DEFAULT_QOS: &str = "::,10:,:,:,,";
 
+/// The same, transient-local (`RMW_QOS_POLICY_DURABILITY_TRANSIENT_LOCAL`
+/// is 1): a latched topic's subscription.
+pub const LATCHED_QOS: &str = ":1:,10:,:,:,,";
+
 /// Who the node is on the wire.
 #[derive(Debug, Clone)]
 pub struct NodeName {
@@ -81,8 +85,20 @@ pub struct NodeName {
     pub name: String,
 }
 
-/// A liveliness token: `@ros2_lv/<domain>/<zid>/<nid>/<id>/<NN|MP|MS>/<enclave>/<namespace>/<node>[/<topic>/<type>/<hash>/<qos>]`.
+/// A liveliness token: `@ros2_lv/<domain>/<zid>/<nid>/<id>/<NN|MP|MS>/<enclave>/<namespace>/<node>[/<topic>/<type>/<hash>/<qos>]`,
+/// with the default QoS.
 pub fn liveliness(node: &NodeName, id: u32, entity: Entity, topic: Option<(&str, &str, &str)>) -> String {
+    liveliness_with(node, id, entity, topic, DEFAULT_QOS)
+}
+
+/// A liveliness token with the QoS chunk `qos`.
+pub fn liveliness_with(
+    node: &NodeName,
+    id: u32,
+    entity: Entity,
+    topic: Option<(&str, &str, &str)>,
+    qos: &str,
+) -> String {
     let kind = match entity {
         Entity::Node => "NN",
         Entity::Publisher => "MP",
@@ -97,13 +113,7 @@ pub fn liveliness(node: &NodeName, id: u32, entity: Entity, topic: Option<(&str,
         mangle(&node.name)
     );
     if let Some((topic, dds_type, hash)) = topic {
-        let _ = write!(
-            key,
-            "/{}/{}/{}/{DEFAULT_QOS}",
-            mangle(topic),
-            mangle(dds_type),
-            mangle(hash)
-        );
+        let _ = write!(key, "/{}/{}/{}/{qos}", mangle(topic), mangle(dds_type), mangle(hash));
     }
     key
 }

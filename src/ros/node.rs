@@ -4,9 +4,11 @@
 //! [`Transport`]. Everything is polled from the tick loop: subscribers
 //! queue samples in zenoh's own FIFO handlers, so no thread of ours waits.
 //!
-//! Transient-local topics are subscribed as plain ones here: rmw_zenoh's
-//! late-joiner cache (zenoh-ext's advanced publisher) is not queried, so
-//! over zenoh what was latched before appraise started is not received.
+//! Transient-local topics (`/tf_static`, a person's `face_id`) are
+//! subscribed as rmw_zenoh subscribes to them: zenoh-ext's advanced
+//! subscriber, which queries the publishers' caches (rmw_zenoh's advanced
+//! publishers keep one for each transient-local topic) for what was
+//! published before it came, late publishers included.
 
 use std::collections::HashMap;
 
@@ -15,6 +17,7 @@ use zenoh::handlers::FifoChannelHandler;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::sample::Sample;
+use zenoh_ext::{AdvancedSubscriber, AdvancedSubscriberBuilderExt as _, HistoryConfig};
 
 use super::keys::{self, Entity, NodeName, Scheme};
 use super::map::Map;
@@ -42,9 +45,26 @@ pub struct NodeConfig {
     pub scouting: bool,
 }
 
+/// A subscription: a plain one, or for a latched topic one that also
+/// fetches the publishers' caches.
+enum Receiver {
+    Plain(Subscriber<FifoChannelHandler<Sample>>),
+    Latched(AdvancedSubscriber<FifoChannelHandler<Sample>>),
+}
+
+impl Receiver {
+    fn try_recv(&self) -> Option<Sample> {
+        let handler: &FifoChannelHandler<Sample> = match self {
+            Receiver::Plain(s) => s,
+            Receiver::Latched(s) => s,
+        };
+        handler.try_recv().ok().flatten()
+    }
+}
+
 struct Sub {
     kind: Kind,
-    sub: Subscriber<FifoChannelHandler<Sample>>,
+    sub: Receiver,
     _token: LivelinessToken,
 }
 
@@ -98,6 +118,9 @@ impl Node {
         config
             .insert_json5("scouting/multicast/enabled", scouting)
             .map_err(err)?;
+        // As rmw_zenoh's session config: samples carry timestamps, which
+        // the advanced (latched) subscriptions order by.
+        config.insert_json5("timestamping/enabled", "true").map_err(err)?;
         let session = zenoh::open(config).wait().map_err(err)?;
         let name = NodeName {
             domain: cfg.domain,
@@ -180,10 +203,21 @@ impl Transport for Node {
         let (dds, hash) = type_of(self.scheme, kind.type_name());
         let id = self.next_id;
         self.next_id += 1;
-        let token = keys::liveliness(&self.name, id, Entity::Subscription, Some((topic, &dds, &hash)));
+        let qos = if kind.latched() {
+            keys::LATCHED_QOS
+        } else {
+            keys::DEFAULT_QOS
+        };
+        let token = keys::liveliness_with(&self.name, id, Entity::Subscription, Some((topic, &dds, &hash)), qos);
         let _token = self.session.liveliness().declare_token(token).wait().map_err(err)?;
         let key = keys::subscription_key(self.scheme, self.name.domain, topic, &dds);
-        let sub = self.session.declare_subscriber(key).wait().map_err(err)?;
+        let subscriber = self.session.declare_subscriber(key);
+        let sub = if kind.latched() {
+            let history = HistoryConfig::default().detect_late_publishers();
+            Receiver::Latched(subscriber.history(history).wait().map_err(err)?)
+        } else {
+            Receiver::Plain(subscriber.wait().map_err(err)?)
+        };
         self.subs.insert(
             topic.to_string(),
             Sub {
@@ -201,7 +235,7 @@ impl Transport for Node {
 
     fn poll(&mut self, events: &mut Vec<Event>, problems: &mut Vec<String>) {
         for s in self.subs.values() {
-            while let Ok(Some(sample)) = s.sub.try_recv() {
+            while let Some(sample) = s.sub.try_recv() {
                 let payload = sample.payload().to_bytes();
                 match s.kind.decode(&payload) {
                     Ok(e) => events.push(e),

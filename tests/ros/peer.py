@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass
 
 import zenoh
+import zenoh.ext
 from pycdr2 import IdlStruct
 from pycdr2.types import float32, float64, int32, sequence, uint8, uint32
 
@@ -179,6 +180,8 @@ class Peer:
         conf.insert_json5("mode", '"peer"')
         conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
         conf.insert_json5("scouting/multicast/enabled", "false")
+        # As rmw_zenoh's session config: advanced publishers need it.
+        conf.insert_json5("timestamping/enabled", "true")
         self.session = zenoh.open(conf)
         self.zid = str(self.session.zid())
         self.tokens = [self.session.liveliness().declare_token(f"@ros2_lv/{DOMAIN}/{self.zid}/0/0/NN/%/%/hri_test")]
@@ -205,6 +208,21 @@ class Peer:
             self.seq[k] = 0
         self.seq[k] += 1
         attachment = struct.pack("<qqB", self.seq[k], time.time_ns(), 16) + self.gid
+        self.pubs[k].put(msg.serialize(), attachment=attachment)
+
+    def latched(self, topic, ty, msg):
+        """Publish once on a transient-local topic, as rmw_zenoh does: an
+        advanced publisher that keeps the sample in its cache for
+        subscribers that come later."""
+        k = key(topic, ty)
+        n = len(self.pubs) + 1
+        mangled = topic.replace("/", "%")
+        self.tokens.append(self.session.liveliness().declare_token(
+            f"@ros2_lv/{DOMAIN}/{self.zid}/0/{n}/MP/%/%/hri_test/{mangled}/{dds(ty)}/{rihs01(ty)}/:1:,1:,:,:,,"))
+        self.pubs[k] = zenoh.ext.declare_advanced_publisher(
+            self.session, k, cache=zenoh.ext.CacheConfig(max_samples=1), publisher_detection=True)
+        self.seq[k] = 1
+        attachment = struct.pack("<qqB", 1, time.time_ns(), 16) + self.gid
         self.pubs[k].put(msg.serialize(), attachment=attachment)
 
     def header(self, frame=""):
@@ -243,9 +261,16 @@ def main():
     middle = []
     if scenario == "encounter":
         # Someone appears 2.5 m away, engaged, smiling, standing; waves;
-        # comes too close; leaves.
+        # comes too close; leaves. A face no person owns (f9, angry) is
+        # listed first; p1's face is named by its face_id, latched before
+        # p1 is tracked (appraise subscribes to it only then).
+        p.latched("/humans/persons/p1/face_id", "std_msgs/msg/String", String("f1"))
+        time.sleep(0.3)
+
         def engaged():
-            p.tracked(["p1"], ["f1"], ["b1"])
+            p.tracked(["p1"], ["f9", "f1"], ["b1"])
+            p.publish("/humans/faces/f9/expression", "hri_msgs/msg/Expression",
+                      Expression(p.header(), "angry", -0.8, 0.6, 0.9))
             p.person_at("p1", 2.5)
             p.publish("/humans/persons/p1/engagement_status", "hri_msgs/msg/EngagementLevel",
                       EngagementLevel(p.header(), 3))
@@ -254,9 +279,9 @@ def main():
             p.publish("/humans/bodies/b1/posture", "hri_msgs/msg/BodyPosture", BodyPosture(p.header(), 1))
         run_for(1.5, engaged)
         middle = p.liveliness()
-        run_for(1.0, lambda: (p.tracked(["p1"], ["f1"], ["b1"]), p.person_at("p1", 2.5),
+        run_for(1.0, lambda: (p.tracked(["p1"], ["f9", "f1"], ["b1"]), p.person_at("p1", 2.5),
                               p.publish("/humans/bodies/b1/gesture", "hri_msgs/msg/Gesture", Gesture(p.header(), 6))))
-        run_for(2.0, lambda: (p.tracked(["p1"], ["f1"], ["b1"]), p.person_at("p1", 0.3)))
+        run_for(2.0, lambda: (p.tracked(["p1"], ["f9", "f1"], ["b1"]), p.person_at("p1", 0.3)))
         run_for(1.5, lambda: p.tracked([], [], []))
     else:
         run_for(1.5, lambda: (p.tracked(["p2"], [], []), p.person_at("p2", 1.5)))
@@ -297,12 +322,14 @@ def main():
     winners = [line["winner"] for line in lines]
     greeting = [line["motives"]["Greeting"]["event"] for line in lines]
     stimulus = [line["stimulus"] for line in lines]
+    faces = [line.get("why", {}).get("percepts", {}).get("facial_expression") or "-" for line in lines]
     print(json.dumps({
         "zid": p.zid,
         "tokens": [t for t in tokens if "/hri_test" not in t],
         "tokens_while_tracked": [t for t in middle if "/hri_test" not in t],
         "greeting": greeting,
         "stimulus": stimulus,
+        "faces": faces,
         "problems": problems,
         "expressions": seen["expression"],
         "actions": seen["actions"],
