@@ -154,17 +154,24 @@ fn appraise_on_dds_beside_a_real_rclpy_rep155_pipeline() {
     // its face f2 (named by its latched face_id), not the bystander's f1
     // listed first (angry); its distance through the latched /tf_static.
     // (Per-id topics are subscribed once their id is tracked, and DDS takes
-    // a moment to match them: the first second or so has no face yet.)
-    let appears = between(&r, phase("appears") + 2.0, phase("waves"));
+    // a moment to match them: the first second or so has no face yet. A
+    // late reader gets a transient-local writer's history after the
+    // writer's next heartbeat, 3 s apart in FastDDS: the static transform
+    // can take that long.)
+    let appears = between(&r, phase("appears") + 2.5, phase("waves"));
     assert!(!appears.is_empty());
     for line in &appears {
         assert_eq!(percept(line, "facial_expression"), "smile", "{line}");
+        assert_eq!(percept(line, "human_present"), true);
+    }
+    let settled = between(&r, phase("appears") + 4.5, phase("waves"));
+    assert!(!settled.is_empty());
+    for line in &settled {
         let d = percept(line, "distance").as_f64().unwrap_or(f64::NAN);
         assert!(
             (d - 2.5).abs() < 0.01,
             "distance {d} without the static transform? {line}"
         );
-        assert_eq!(percept(line, "human_present"), true);
     }
     // Until the partner's engagement arrives, the first tracked (the
     // bystander) is the partner by the policy; from then on, whenever the

@@ -60,7 +60,7 @@ type Drain = Box<dyn FnMut(&mut Vec<Event>, &mut Vec<String>) + Send>;
 /// The participant.
 pub struct DdsNode {
     node: RosNode,
-    domain: u16,
+    localhost_only: bool,
     subs: HashMap<String, Drain>,
     expression: Publisher<Expression>,
     actions: Publisher<StringMsg>,
@@ -122,7 +122,7 @@ impl DdsNode {
         let trace = node.create_publisher(&t, None).map_err(err)?;
         Ok(DdsNode {
             node,
-            domain: cfg.domain,
+            localhost_only: cfg.localhost_only,
             subs: HashMap::new(),
             expression,
             actions,
@@ -162,7 +162,8 @@ fn publish<M: Serialize + std::fmt::Debug>(p: &Publisher<M>, m: M) -> Result<(),
 
 impl Transport for DdsNode {
     fn describe(&self) -> String {
-        format!("DDS domain {}", self.domain)
+        let reach = if self.localhost_only { ", this machine only" } else { "" };
+        format!("on DDS (RustDDS{reach})")
     }
 
     fn subscribe(&mut self, topic: &str, kind: &Kind) -> Result<(), String> {

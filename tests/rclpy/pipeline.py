@@ -171,7 +171,7 @@ def main():
         p.match("p2", "f2", "b2")
         phases = out["phases"]
         phases["appears"] = time.monotonic()
-        p.spin_for(4.0, lambda: p.scene(2.5))
+        p.spin_for(6.0, lambda: p.scene(2.5))
         phases["waves"] = time.monotonic()
 
         def wave():

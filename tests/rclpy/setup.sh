@@ -15,6 +15,9 @@ cd "$(dirname "$0")/../.."
 venv="${1:-target/ros-jazzy}"
 mkdir -p "$(dirname "$venv")"
 venv="$(cd "$(dirname "$venv")" && pwd)/$(basename "$venv")"
+# One setup at a time (the tests of one binary call this in parallel).
+exec 9>"$venv.lock"
+flock 9
 stamp="$( (cat tests/rclpy/setup.sh; find ros/msg -name '*.msg' | sort | xargs cat) | sha256sum | cut -c1-16)"
 if [ -f "$venv/.appraise-stamp" ] && [ "$(cat "$venv/.appraise-stamp")" = "$stamp" ]; then
   echo "$venv"
