@@ -279,8 +279,7 @@ impl People {
     /// The tracked face or body that is the person's: the one the person
     /// manager matched to it; where it matches no one at all, a lone
     /// tracked one.
-    fn matched(person: Option<&String>, of: &HashMap<String, String>, tracked: &[String]) -> Option<String> {
-        let person = person?;
+    fn matched(person: &String, of: &HashMap<String, String>, tracked: &[String]) -> Option<String> {
         match of.get(person) {
             Some(id) => tracked.contains(id).then(|| id.clone()),
             None if of.is_empty() => Self::lone(tracked),
@@ -301,12 +300,11 @@ impl People {
     fn distance_of(&self, person: &String) -> Option<f64> {
         let base = &self.map.base_frame;
         let own = self.map.person_frame.replace("{id}", person);
-        self.tf.distance(base, &own).or_else(|| {
-            let face = Self::matched(Some(person), &self.face_of, &self.faces);
-            let body = Self::matched(Some(person), &self.body_of, &self.bodies);
-            face.and_then(|f| self.tf.distance(base, &self.map.face_frame.replace("{id}", &f)))
-                .or_else(|| body.and_then(|b| self.tf.distance(base, &self.map.body_frame.replace("{id}", &b))))
-        })
+        let of = |frame: &str, id: String| self.tf.distance(base, &frame.replace("{id}", &id));
+        self.tf
+            .distance(base, &own)
+            .or_else(|| Self::matched(person, &self.face_of, &self.faces).and_then(|f| of(&self.map.face_frame, f)))
+            .or_else(|| Self::matched(person, &self.body_of, &self.bodies).and_then(|b| of(&self.map.body_frame, b)))
     }
 
     /// The partner by the policy, its engagement, face, body and distance,
@@ -341,11 +339,11 @@ impl People {
         // A pipeline without persons (faces and bodies only) still has a
         // face and a body to read: the lone tracked one.
         let face = match &partner {
-            Some(_) => Self::matched(partner.as_ref(), &self.face_of, &self.faces),
+            Some(p) => Self::matched(p, &self.face_of, &self.faces),
             None => Self::lone(&self.faces),
         };
         let body = match &partner {
-            Some(_) => Self::matched(partner.as_ref(), &self.body_of, &self.bodies),
+            Some(p) => Self::matched(p, &self.body_of, &self.bodies),
             None => Self::lone(&self.bodies),
         };
         if face != self.partner_face {
