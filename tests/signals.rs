@@ -48,6 +48,18 @@ fn wait_at_most(child: &mut Child, limit: Duration) -> i32 {
     }
 }
 
+/// Interrupt a run of `--summary json`: it ends with status 0 within 5 s,
+/// saying why; its summary and its whole stderr.
+fn summary_after_sigint(child: &mut Child) -> (serde_json::Value, String) {
+    interrupt(child);
+    assert_eq!(wait_at_most(child, Duration::from_secs(5)), 0);
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert!(stderr.contains("stopped by a signal"), "{stderr}");
+    let summary = serde_json::from_str(stderr.lines().last().unwrap()).unwrap();
+    (summary, stderr)
+}
+
 /// A FIFO named as the input is a live stream: frames come out as they
 /// go in, and SIGINT ends the run while the writer stays silent.
 #[test]
@@ -71,6 +83,40 @@ fn a_fifo_run_streams_and_ends_on_sigint() {
     drop(writer);
 }
 
+/// `run --agents` on a pipe that stays open and silent streams each
+/// agent's tick as its line arrives and ends on SIGINT, with its summary:
+/// the same loop as one agent's run.
+#[test]
+fn many_agents_on_a_silent_pipe_end_on_sigint() {
+    let mut child = Command::new(BIN)
+        .args(["run", "--agents", "-", "--trace", "-", "--summary", "json"])
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let mut out = BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    for agent in ["a", "b"] {
+        writeln!(stdin, "{{\"agent\": \"{agent}\", \"t\": 0.0, \"human_present\": true}}").unwrap();
+        stdin.flush().unwrap();
+        line.clear();
+        out.read_line(&mut line).unwrap();
+        assert!(
+            line.starts_with(&format!("{{\"agent\":\"{agent}\",\"tick\":0")),
+            "{line}"
+        );
+    }
+    // The pipe stays open and silent: the read waits, the signal does not.
+    std::thread::sleep(Duration::from_millis(200));
+    let (summary, stderr) = summary_after_sigint(&mut child);
+    assert_eq!(summary["agents"].as_u64(), Some(2), "{stderr}");
+    assert_eq!(summary["ticks"].as_u64(), Some(2), "{stderr}");
+    drop(stdin);
+}
+
 /// Interrupted mid-replay, the summary counts exactly the ticks the
 /// trace has.
 #[test]
@@ -87,12 +133,7 @@ fn after_sigint_the_summary_and_the_trace_agree() {
         arg(&trace),
     ]);
     std::thread::sleep(Duration::from_millis(700));
-    interrupt(&child);
-    assert_eq!(wait_at_most(&mut child, Duration::from_secs(5)), 0);
-    let mut stderr = String::new();
-    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
-    assert!(stderr.contains("stopped by a signal"), "{stderr}");
-    let summary: serde_json::Value = serde_json::from_str(stderr.lines().last().unwrap()).unwrap();
+    let (summary, stderr) = summary_after_sigint(&mut child);
     let lines = std::fs::read_to_string(&trace).unwrap().lines().count() as u64;
     assert!(lines > 0, "{stderr}");
     assert_eq!(summary["ticks"].as_u64(), Some(lines), "{stderr}");

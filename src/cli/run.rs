@@ -193,18 +193,11 @@ pub fn run(args: &Args) -> Status {
         Ok(t) => t,
         Err(s) => return s,
     };
-    let stop = Arc::new(AtomicBool::new(false));
+    let stop = on_signal();
     let sinks = match sinks(args, live || watch.is_some(), &stop) {
         Ok(s) => s,
         Err(s) => return s,
     };
-    {
-        let stop = Arc::clone(&stop);
-        // SIGINT and SIGTERM end the run cleanly: the loop sees the flag,
-        // outputs are flushed and the summary printed. If a handler cannot
-        // be installed the default (an abrupt end) stays.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
     let label = loaded.origin.to_string();
     let dialect = Dialect::from(args.dialect);
     let shipped = crate::expression::Expressions::shipped();
@@ -228,10 +221,7 @@ pub fn run(args: &Args) -> Status {
         time,
         stop,
         duration: None,
-        source: match args.input.as_deref() {
-            Some(p) if p.as_os_str() != "-" => p.display().to_string(),
-            _ => "<stdin>".to_string(),
-        },
+        source: source(args),
     };
     let status = driver.run(input);
     let (status, stop) = finish(args, driver, status);
@@ -239,6 +229,24 @@ pub fn run(args: &Args) -> Status {
         d.linger(&stop);
     }
     status
+}
+
+/// The flag SIGINT and SIGTERM set: the loop sees it, outputs are flushed
+/// and the summary printed. If a handler cannot be installed the default
+/// (an abrupt end) stays.
+fn on_signal() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    stop
+}
+
+/// What the lines come from, as a message names it.
+fn source(args: &Args) -> String {
+    match args.input.as_deref() {
+        Some(p) if p.as_os_str() != "-" => p.display().to_string(),
+        _ => "<stdin>".to_string(),
+    }
 }
 
 /// `--rate`, `--tick-rate` and `--max-gap` within their ranges.
@@ -454,9 +462,16 @@ fn agents(args: &Args, model: &Arc<Model>) -> Status {
         why: args.why && trace == Some(TraceKind::Json),
         threads: args.threads,
     };
+    let (input, live) = match open_input(args) {
+        Ok(i) => i,
+        Err(s) => return s,
+    };
     super::agents::run(
         super::agents::Request {
-            input: args.input.clone(),
+            input,
+            live,
+            source: source(args),
+            stop: on_signal(),
             trace: args.trace.clone(),
             strict: args.strict,
             quiet: args.quiet,

@@ -11,7 +11,7 @@
 use std::io::{self, BufRead};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
 use super::Status;
@@ -20,11 +20,15 @@ use super::watch::Watch;
 use crate::input::{FrameError, LineError, LineReader};
 use crate::replay::ahead;
 
+mod lines;
+mod many;
 mod pace;
 mod port;
 mod reader;
 mod sinks;
 
+use lines::{Flow, Target};
+pub use many::Many;
 pub use pace::Pace;
 pub use port::Port;
 pub use reader::{Msg, spawn_reader};
@@ -142,12 +146,6 @@ pub struct Driver<'a> {
     pub source: String,
 }
 
-/// What the loop does next.
-enum Flow {
-    Go,
-    Done(Status),
-}
-
 impl Driver<'_> {
     /// Run until the input ends or something stops the run.
     pub fn run(&mut self, input: Input) -> Status {
@@ -161,61 +159,8 @@ impl Driver<'_> {
                 let channels = self.session.model().channels.len();
                 self.ahead(ahead::spawn(lines, self.session.decoder(), channels), channels)
             }
-            Input::File(mut lines) => loop {
-                if self.stop.load(Ordering::Relaxed) {
-                    return self.end(Status::Ok, "stopped by a signal");
-                }
-                let (number, line) = match lines.next_line() {
-                    Ok(Some(l)) => l,
-                    Ok(None) => return self.finish(),
-                    Err(e) => {
-                        eprintln!("error: reading frames: {e}");
-                        return Status::Usage;
-                    }
-                };
-                let now = start.elapsed().as_secs_f64();
-                if let Flow::Done(s) = self.line(number, line, now) {
-                    return s;
-                }
-            },
-            Input::Live(rx) => loop {
-                if self.stop.load(Ordering::Relaxed) {
-                    return self.end(Status::Ok, "stopped by a signal");
-                }
-                // Lines that came while the loop was busy go first, each
-                // after the ticks due before it arrived.
-                while let Ok(msg) = rx.try_recv() {
-                    if let Some(s) = self.message(msg, start) {
-                        return s;
-                    }
-                }
-                let now = start.elapsed().as_secs_f64();
-                if let Flow::Done(s) = self.idle(now) {
-                    return s;
-                }
-                #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
-                let mut wait = match (self.mode, self.time, self.session.next_tick()) {
-                    (Mode::Ticks(_), TimeSource::Wall, Some(next)) => {
-                        Duration::from_secs_f64((next - now).clamp(0.0, POLL.as_secs_f64()))
-                    }
-                    _ => POLL,
-                };
-                // A dashboard update held back by the rate limit leaves
-                // when it is due, not at the next frame.
-                #[cfg(feature = "serve")]
-                if let Some(due) = self.out.live.as_ref().and_then(Publisher::due) {
-                    wait = wait.min(due.saturating_duration_since(Instant::now()));
-                }
-                match rx.recv_timeout(wait) {
-                    Ok(msg) => {
-                        if let Some(s) = self.message(msg, start) {
-                            return s;
-                        }
-                    }
-                    Err(RecvTimeoutError::Disconnected) => return self.finish(),
-                    Err(RecvTimeoutError::Timeout) => {}
-                }
-            },
+            Input::File(lines) => lines::file(self, lines, start),
+            Input::Live(rx) => lines::live(self, &rx, start),
             Input::Port(port) => self.ported(port, start),
         }
     }
@@ -303,26 +248,64 @@ impl Driver<'_> {
         self.finish()
     }
 
-    /// One message of the reader thread; `Some` ends the run.
-    fn message(&mut self, msg: Msg, start: Instant) -> Option<Status> {
-        match msg {
-            Msg::Line(number, line, at) => {
-                let arrival = at.duration_since(start).as_secs_f64();
-                if let Flow::Done(s) = self.idle(arrival) {
-                    return Some(s);
+    /// After a frame was fed (`Ok(false)`: a blank line): write its tick,
+    /// or report why it was refused.
+    fn fed(&mut self, number: u64, fed: Result<bool, FrameError>) -> Flow {
+        match fed {
+            Ok(true) => {
+                let resync = self.session.take_resynced();
+                if resync {
+                    eprintln!(
+                        "{}:{number}: the clock was resynchronised on this frame's `t`",
+                        self.source
+                    );
                 }
-                let line = line.as_deref().map_err(Clone::clone);
-                match self.line(number, line, arrival) {
-                    Flow::Done(s) => Some(s),
-                    Flow::Go => None,
-                }
+                let r = self.out.tick(self.session.last_ticked(resync));
+                self.written(r)
             }
-            Msg::End(None) => Some(self.finish()),
-            Msg::End(Some(e)) => {
-                eprintln!("error: reading frames: {e}");
-                Some(Status::Usage)
+            Ok(false) => Flow::Go,
+            Err(e) => self.bad(number, e.column, &e.to_string(), e.quiet),
+        }
+    }
+
+    /// A bad line: reported (unless it was reported as part of a run
+    /// already), skipped, or the end under `--strict`.
+    fn bad(&mut self, number: u64, column: Option<usize>, message: &str, quiet: bool) -> Flow {
+        self.out.summary.skipped += 1;
+        if !quiet {
+            match column {
+                Some(c) => eprintln!("{}:{number}:{c}: {message}", self.source),
+                None => eprintln!("{}:{number}: {message}", self.source),
             }
         }
+        if self.strict {
+            self.out.summary.stopped = true;
+            return Flow::Done(Status::Failure);
+        }
+        Flow::Go
+    }
+}
+
+impl Target for Driver<'_> {
+    fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    fn wait(&self, now: f64) -> Duration {
+        #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
+        let mut wait = match (self.mode, self.time, self.session.next_tick()) {
+            (Mode::Ticks(_), TimeSource::Wall, Some(next)) => {
+                Duration::from_secs_f64((next - now).clamp(0.0, POLL.as_secs_f64()))
+            }
+            _ => POLL,
+        };
+        // A dashboard update held back by the rate limit leaves when it is
+        // due, not at the next frame.
+        #[cfg(feature = "serve")]
+        if let Some(due) = self.out.live.as_ref().and_then(Publisher::due) {
+            wait = wait.min(due.saturating_duration_since(Instant::now()));
+        }
+        wait
     }
 
     /// Ticks due on the wall clock.
@@ -377,56 +360,6 @@ impl Driver<'_> {
                     Ok(Err(e)) => self.bad(number, e.column, &e.to_string(), e.quiet),
                     Err(e) => self.written(Err(e)),
                 }
-            }
-        }
-    }
-
-    /// After a frame was fed (`Ok(false)`: a blank line): write its tick,
-    /// or report why it was refused.
-    fn fed(&mut self, number: u64, fed: Result<bool, FrameError>) -> Flow {
-        match fed {
-            Ok(true) => {
-                let resync = self.session.take_resynced();
-                if resync {
-                    eprintln!(
-                        "{}:{number}: the clock was resynchronised on this frame's `t`",
-                        self.source
-                    );
-                }
-                let r = self.out.tick(self.session.last_ticked(resync));
-                self.written(r)
-            }
-            Ok(false) => Flow::Go,
-            Err(e) => self.bad(number, e.column, &e.to_string(), e.quiet),
-        }
-    }
-
-    /// A bad line: reported (unless it was reported as part of a run
-    /// already), skipped, or the end under `--strict`.
-    fn bad(&mut self, number: u64, column: Option<usize>, message: &str, quiet: bool) -> Flow {
-        self.out.summary.skipped += 1;
-        if !quiet {
-            match column {
-                Some(c) => eprintln!("{}:{number}:{c}: {message}", self.source),
-                None => eprintln!("{}:{number}: {message}", self.source),
-            }
-        }
-        if self.strict {
-            self.out.summary.stopped = true;
-            return Flow::Done(Status::Failure);
-        }
-        Flow::Go
-    }
-
-    /// The outcome of writing output.
-    fn written(&mut self, r: io::Result<()>) -> Flow {
-        match r {
-            Ok(()) => Flow::Go,
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => Flow::Done(self.end(Status::Ok, "stopped by a signal")),
-            Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Flow::Done(self.end(Status::Ok, "stdout was closed")),
-            Err(e) => {
-                eprintln!("error: writing output: {e}");
-                Flow::Done(Status::Usage)
             }
         }
     }

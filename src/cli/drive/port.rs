@@ -5,7 +5,7 @@ use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
-use super::{Driver, Flow};
+use super::{Driver, Flow, Target};
 use crate::cli::Status;
 use crate::engine::Slot;
 use crate::model::{ChannelId, Model};
