@@ -69,7 +69,43 @@ fn sources() -> Vec<Source> {
             });
         }
     }
+    // A `#[cfg(test)] mod tests;` is a test item like an inline one: its
+    // file (and whatever is under it) is skipped too.
+    let tests: Vec<(Krate, String)> = all
+        .iter()
+        .flat_map(|s| {
+            test_module_files(&s.rel, &s.text)
+                .into_iter()
+                .map(move |f| (s.krate, f))
+        })
+        .collect();
+    all.retain(|s| {
+        !tests.iter().any(|(k, f)| {
+            let under = format!("{}/", f.trim_end_matches(".rs"));
+            *k == s.krate && (s.rel == *f || s.rel.starts_with(&under))
+        })
+    });
     all
+}
+
+/// The files of the out-of-line `#[cfg(test)]` modules a file declares
+/// (`mod tests;` in `a/mod.rs` or `a.rs`: `a/tests.rs`), by their path in
+/// the crate's `src/`.
+fn test_module_files(rel: &str, text: &str) -> Vec<String> {
+    let Ok(file) = syn::parse_file(text) else {
+        return Vec::new();
+    };
+    let dir = match rel.strip_suffix("mod.rs").or_else(|| rel.strip_suffix("lib.rs")) {
+        Some(d) => d.to_string(),
+        None => format!("{}/", rel.trim_end_matches(".rs")),
+    };
+    file.items
+        .iter()
+        .filter_map(|item| match item {
+            syn::Item::Mod(m) if m.content.is_none() && is_cfg_test(&m.attrs) => Some(format!("{dir}{}.rs", m.ident)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// One thing a file names, where: a path (imports resolved to their full
@@ -578,6 +614,21 @@ fn all_violations(files: &[Source]) -> Vec<String> {
         out.push(format!("import cycle between top-level modules: {}", c.join(" -> ")));
     }
     out
+}
+
+/// An out-of-line `#[cfg(test)]` module is skipped as an inline one is,
+/// and only that: a plain `mod` stays checked.
+#[test]
+fn out_of_line_test_modules_are_test_items() {
+    let text = "//! x\n#[cfg(test)]\nmod tests;\nmod wire;\n";
+    assert_eq!(test_module_files("cli/drive/mod.rs", text), ["cli/drive/tests.rs"]);
+    assert_eq!(test_module_files("cli/run.rs", text), ["cli/run/tests.rs"]);
+    assert!(test_module_files("cli/run.rs", "//! x\nmod tests;\n").is_empty());
+    assert!(
+        sources().iter().all(|s| s.rel != "cli/drive/tests.rs"),
+        "cli/drive/tests.rs is a #[cfg(test)] module"
+    );
+    assert!(sources().iter().any(|s| s.rel == "cli/drive/lines.rs"));
 }
 
 #[test]

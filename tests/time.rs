@@ -192,48 +192,8 @@ fn untimed_updates_at_the_tick_rate_are_a_period_apart() {
     assert_eq!(t, [0.0, 0.1, 0.2, 0.3]);
 }
 
-/// On the wall clock, silence longer than --max-gap is no jump: the next
-/// update is taken at once and what was held before stays held.
-#[test]
-fn wall_clock_silence_is_not_a_clock_jump() {
-    let mut child = live(&[
-        "run",
-        "-",
-        "--tick-rate",
-        "20",
-        "--max-gap",
-        "0.2",
-        "--trace",
-        "-",
-        "--summary",
-        "json",
-    ]);
-    let mut stdin = child.stdin.take().unwrap();
-    writeln!(stdin, "{{\"human_present\":true,\"distance\":0.3}}").unwrap();
-    std::thread::sleep(Duration::from_millis(700));
-    writeln!(stdin, "{{\"looking\":\"forward\"}}").unwrap();
-    std::thread::sleep(Duration::from_millis(300));
-    drop(stdin);
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{stderr}");
-    assert!(!stderr.contains("max-gap"), "{stderr}");
-    let summary: serde_json::Value = serde_json::from_str(stderr.lines().last().unwrap()).unwrap();
-    assert_eq!(summary["bad_frames"], 0, "{stderr}");
-    // The person held in the intimate zone all along.
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let zones: Vec<String> = stdout
-        .lines()
-        .map(|l| {
-            serde_json::from_str::<serde_json::Value>(l).unwrap()["zone"]
-                .as_str()
-                .unwrap()
-                .to_string()
-        })
-        .collect();
-    assert!(zones.len() >= 10, "{zones:?}");
-    assert!(zones.iter().skip(1).all(|z| z == "intimate"), "{zones:?}");
-}
+// Wall-clock silence longer than --max-gap (no jump) is tested in
+// `cli::drive::tests` on a test clock, without sleeping.
 
 /// A stalled process (or a long gap at a high rate) catches up to now in a
 /// bounded number of ticks, and the schedule goes on from now.

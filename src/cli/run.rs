@@ -12,6 +12,7 @@ use super::live::Dashboard;
 use super::summary::Summary;
 use super::{ProfileArg, Status, load_model_saying};
 use crate::crowd::{Options, TraceKind};
+use crate::host::Clock;
 use crate::input::LineReader;
 use crate::model::Model;
 use crate::output::report;
@@ -184,7 +185,8 @@ pub fn run(args: &Args) -> Status {
         Ok(w) => w,
         Err(status) => return status,
     };
-    let (input, live) = match open_input(args) {
+    let clock = crate::host::wall();
+    let (input, live) = match open_input(args, Arc::clone(&clock)) {
         Ok(i) => i,
         Err(s) => return s,
     };
@@ -222,6 +224,7 @@ pub fn run(args: &Args) -> Status {
         stop,
         duration: None,
         source: source(args),
+        clock,
     };
     let status = driver.run(input);
     let (status, stop) = finish(args, driver, status);
@@ -272,16 +275,17 @@ fn check_numbers(args: &Args) -> Result<(), Status> {
 
 /// The frames' source, and whether it is live (a terminal or a pipe: read
 /// on a thread of its own, every frame flushed).
-fn open_input(args: &Args) -> Result<(Input, bool), Status> {
+fn open_input(args: &Args, clock: Arc<dyn Clock>) -> Result<(Input, bool), Status> {
     let stdin_live = || io::stdin().is_terminal() || !std::fs::metadata("/dev/stdin").is_ok_and(|m| m.is_file());
     match args.input.as_deref() {
         Some(p) if p.as_os_str() != "-" => match File::open(p) {
             // A FIFO or a device is a live stream: read on its own thread
             // (so a signal ends the run whatever the read waits for), each
             // frame flushed.
-            Ok(f) if !f.metadata().is_ok_and(|m| m.is_file()) => {
-                Ok((Input::Live(drive::spawn_reader(Box::new(BufReader::new(f)))), true))
-            }
+            Ok(f) if !f.metadata().is_ok_and(|m| m.is_file()) => Ok((
+                Input::Live(drive::spawn_reader(Box::new(BufReader::new(f)), clock)),
+                true,
+            )),
             Ok(f) => {
                 let reader: Box<dyn BufRead + Send> = Box::new(BufReader::with_capacity(1 << 16, f));
                 Ok((Input::File(LineReader::new(reader)), false))
@@ -298,7 +302,7 @@ fn open_input(args: &Args) -> Result<(Input, bool), Status> {
                     "reading percept frames from standard input, one JSON object per line (Ctrl-D ends; see `appraise run --help`)"
                 );
             }
-            let reader = drive::spawn_reader(Box::new(BufReader::new(io::stdin())));
+            let reader = drive::spawn_reader(Box::new(BufReader::new(io::stdin())), clock);
             Ok((Input::Live(reader), true))
         }
         _ => {
@@ -462,7 +466,7 @@ fn agents(args: &Args, model: &Arc<Model>) -> Status {
         why: args.why && trace == Some(TraceKind::Json),
         threads: args.threads,
     };
-    let (input, live) = match open_input(args) {
+    let (input, live) = match open_input(args, crate::host::wall()) {
         Ok(i) => i,
         Err(s) => return s,
     };

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use super::reader::Msg;
 use crate::cli::Status;
+use crate::host::Clock;
 use crate::input::{LineError, LineReader};
 
 /// What the loop does next.
@@ -64,8 +65,14 @@ pub trait Target {
     }
 }
 
-/// A regular file, line by line on this thread.
-pub fn file<T: Target>(target: &mut T, mut lines: LineReader<Box<dyn BufRead + Send>>, start: Instant) -> Status {
+/// A regular file, line by line on this thread; `start`: the start of the
+/// run by `clock`.
+pub fn file<T: Target>(
+    target: &mut T,
+    mut lines: LineReader<Box<dyn BufRead + Send>>,
+    clock: &dyn Clock,
+    start: Instant,
+) -> Status {
     loop {
         if target.stopped() {
             return target.end(Status::Ok, "stopped by a signal");
@@ -78,15 +85,16 @@ pub fn file<T: Target>(target: &mut T, mut lines: LineReader<Box<dyn BufRead + S
                 return Status::Usage;
             }
         };
-        let now = start.elapsed().as_secs_f64();
+        let now = since(clock, start);
         if let Flow::Done(s) = target.line(number, line, now) {
             return s;
         }
     }
 }
 
-/// A live stream: the messages of [`super::spawn_reader`].
-pub fn live<T: Target>(target: &mut T, rx: &Receiver<Msg>, start: Instant) -> Status {
+/// A live stream: the messages of [`super::spawn_reader`], stamped by
+/// `clock`; `start`: the start of the run by that clock.
+pub fn live<T: Target>(target: &mut T, rx: &Receiver<Msg>, clock: &dyn Clock, start: Instant) -> Status {
     loop {
         if target.stopped() {
             return target.end(Status::Ok, "stopped by a signal");
@@ -101,7 +109,7 @@ pub fn live<T: Target>(target: &mut T, rx: &Receiver<Msg>, start: Instant) -> St
         if let Flow::Done(s) = target.caught_up() {
             return s;
         }
-        let now = start.elapsed().as_secs_f64();
+        let now = since(clock, start);
         if let Flow::Done(s) = target.idle(now) {
             return s;
         }
@@ -121,7 +129,7 @@ pub fn live<T: Target>(target: &mut T, rx: &Receiver<Msg>, start: Instant) -> St
 fn message<T: Target>(target: &mut T, msg: Msg, start: Instant) -> Option<Status> {
     match msg {
         Msg::Line(number, line, at) => {
-            let arrival = at.duration_since(start).as_secs_f64();
+            let arrival = at.saturating_duration_since(start).as_secs_f64();
             if let Flow::Done(s) = target.idle(arrival) {
                 return Some(s);
             }
@@ -137,4 +145,9 @@ fn message<T: Target>(target: &mut T, msg: Msg, start: Instant) -> Option<Status
             Some(Status::Usage)
         }
     }
+}
+
+/// Seconds from `start` to now, by `clock`.
+pub fn since(clock: &dyn Clock, start: Instant) -> f64 {
+    clock.now().saturating_duration_since(start).as_secs_f64()
 }

@@ -12,6 +12,7 @@ use super::lines::{Flow, Target};
 use super::{Input, POLL};
 use crate::cli::Status;
 use crate::crowd::Crowd;
+use crate::host::Clock;
 use crate::input::LineError;
 
 /// Lines ticked together: enough to keep every thread busy, few enough
@@ -59,10 +60,13 @@ impl Many {
     /// Run until the input ends or something stops the run; the outputs
     /// are flushed.
     pub fn run(&mut self, input: Input) -> Status {
-        let start = std::time::Instant::now();
+        // Many agents take time from their frames alone: the clock only
+        // stamps a live stream's lines.
+        let clock = crate::host::Wall;
+        let start = clock.now();
         let status = match input {
-            Input::File(lines) => super::lines::file(self, lines, start),
-            Input::Live(rx) => super::lines::live(self, &rx, start),
+            Input::File(lines) => super::lines::file(self, lines, &clock, start),
+            Input::Live(rx) => super::lines::live(self, &rx, &clock, start),
             Input::Port(_) => {
                 eprintln!("error: many agents read JSON Lines, not a port");
                 Status::Usage

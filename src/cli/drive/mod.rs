@@ -12,11 +12,12 @@ use std::io::{self, BufRead};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use super::Status;
 use super::summary::Summary;
 use super::watch::Watch;
+use crate::host::Clock;
 use crate::input::{FrameError, LineError, LineReader};
 use crate::replay::ahead;
 
@@ -94,7 +95,7 @@ impl Outputs {
             pace.wait(done.tick.t, done.resync, || {
                 #[cfg(feature = "serve")]
                 if let Some(l) = live.as_mut() {
-                    l.flush_if_due(Instant::now());
+                    l.flush_if_due(std::time::Instant::now());
                 }
             })?;
         }
@@ -144,12 +145,16 @@ pub struct Driver<'a> {
     /// What the lines come from, as a message names it (`frames.jsonl`,
     /// `<stdin>`): `frames.jsonl:2:30: field …`.
     pub source: String,
+    /// Where "now" comes from: the wall clock, or a test's (a live
+    /// stream's lines are stamped by the same clock).
+    pub clock: Arc<dyn Clock>,
 }
 
 impl Driver<'_> {
     /// Run until the input ends or something stops the run.
     pub fn run(&mut self, input: Input) -> Status {
-        let start = Instant::now();
+        let clock = Arc::clone(&self.clock);
+        let start = clock.now();
         if let (Mode::Ticks(_), TimeSource::Wall) = (self.mode, self.time) {
             // A live robot ticks from the start, perceiving or not.
             self.session.start_ticks(0.0);
@@ -159,8 +164,8 @@ impl Driver<'_> {
                 let channels = self.session.model().channels.len();
                 self.ahead(ahead::spawn(lines, self.session.decoder(), channels), channels)
             }
-            Input::File(lines) => lines::file(self, lines, start),
-            Input::Live(rx) => lines::live(self, &rx, start),
+            Input::File(lines) => lines::file(self, lines, &*clock, start),
+            Input::Live(rx) => lines::live(self, &rx, &*clock, start),
             Input::Port(port) => self.ported(port, start),
         }
     }
@@ -303,7 +308,7 @@ impl Target for Driver<'_> {
         // due, not at the next frame.
         #[cfg(feature = "serve")]
         if let Some(due) = self.out.live.as_ref().and_then(Publisher::due) {
-            wait = wait.min(due.saturating_duration_since(Instant::now()));
+            wait = wait.min(due.saturating_duration_since(self.clock.now()));
         }
         wait
     }
@@ -319,7 +324,7 @@ impl Target for Driver<'_> {
         }
         #[cfg(feature = "serve")]
         if let Some(l) = self.out.live.as_mut() {
-            l.flush_if_due(Instant::now());
+            l.flush_if_due(self.clock.now());
         }
         Flow::Go
     }
@@ -384,3 +389,6 @@ impl Target for Driver<'_> {
         status
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -35,7 +35,7 @@ impl Driver<'_> {
             if self.stop.load(Ordering::Relaxed) {
                 return self.end(Status::Ok, "stopped by a signal");
             }
-            let now = start.elapsed().as_secs_f64();
+            let now = super::lines::since(&*self.clock, start);
             if self.duration.is_some_and(|d| now >= d) {
                 self.out.flush_live();
                 return Status::Ok;
@@ -61,10 +61,10 @@ impl Driver<'_> {
             }
             #[cfg(feature = "serve")]
             if let Some(l) = self.out.live.as_mut() {
-                l.flush_if_due(Instant::now());
+                l.flush_if_due(self.clock.now());
             }
             let next = self.session.next_tick().map_or(PORT_POLL, |n| {
-                Duration::from_secs_f64((n - start.elapsed().as_secs_f64()).max(0.0))
+                Duration::from_secs_f64((n - super::lines::since(&*self.clock, start)).max(0.0))
             });
             std::thread::sleep(next.min(PORT_POLL));
         }

@@ -3,14 +3,16 @@
 //! blocking read.
 
 use std::io::{self, BufRead};
+use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::time::Instant;
 
+use crate::host::Clock;
 use crate::input::{LineError, LineReader};
 
 /// One thing the reader thread saw.
 pub enum Msg {
-    /// A line, with its number and when it arrived.
+    /// A line, with its number and when it arrived (by the run's clock).
     Line(u64, Result<String, LineError>, Instant),
     /// The end of the stream, or why reading stopped.
     End(Option<io::Error>),
@@ -20,8 +22,9 @@ pub enum Msg {
 /// out a burst, bounded so a fast producer cannot grow memory.
 const QUEUE: usize = 4096;
 
-/// Read a live stream on a thread of its own.
-pub fn spawn_reader(input: Box<dyn BufRead + Send>) -> Receiver<Msg> {
+/// Read a live stream on a thread of its own, each line stamped by
+/// `clock` when it arrives.
+pub fn spawn_reader(input: Box<dyn BufRead + Send>, clock: Arc<dyn Clock>) -> Receiver<Msg> {
     let (tx, rx): (SyncSender<Msg>, Receiver<Msg>) = sync_channel(QUEUE);
     std::thread::spawn(move || {
         let mut lines = LineReader::new(input);
@@ -29,7 +32,7 @@ pub fn spawn_reader(input: Box<dyn BufRead + Send>) -> Receiver<Msg> {
             match lines.next_line() {
                 Ok(Some((n, line))) => {
                     let line = line.map(str::to_string);
-                    if tx.send(Msg::Line(n, line, Instant::now())).is_err() {
+                    if tx.send(Msg::Line(n, line, clock.now())).is_err() {
                         return;
                     }
                 }

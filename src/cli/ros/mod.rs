@@ -151,6 +151,7 @@ pub fn run(args: &Args) -> Status {
         time: TimeSource::Wall,
         stop,
         source: "ros".to_string(),
+        clock: crate::host::wall(),
         duration: args.duration,
     };
     let status = driver.run(Input::Port(Box::new(port)));
