@@ -35,8 +35,11 @@ pub use appraise_core::{
 
 #[doc(hidden)]
 pub mod bench;
+mod cli;
+/// The `appraise` command: its arguments parsed from the process's, run;
+/// the exit status (`src/main.rs` is this call and nothing else).
 #[doc(hidden)]
-pub mod cli;
+pub use cli::main;
 pub mod explain;
 pub mod expression;
 #[cfg(feature = "fit")]

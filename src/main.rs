@@ -1,5 +1,5 @@
 //! The `appraise` command line; everything lives in [`appraise::cli`].
 
 fn main() -> std::process::ExitCode {
-    appraise::cli::main()
+    appraise::main()
 }

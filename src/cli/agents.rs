@@ -15,7 +15,7 @@ use crate::model::Model;
 use crate::output::report::{self, CrowdSummary};
 
 /// What `run --agents` was asked.
-pub struct Request {
+pub(super) struct Request {
     /// The frames, opened as `run` opens them.
     pub input: Input,
     /// Whether they are a live stream (each batch then flushed at once).
@@ -37,7 +37,7 @@ pub struct Request {
 }
 
 /// Run many agents.
-pub fn run(req: Request, model: &Arc<Model>) -> Status {
+pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
     let to_stdout = req.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
     let trace: Box<dyn Write> = match req.trace.as_deref() {
         None => Box::new(io::sink()),

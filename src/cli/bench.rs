@@ -7,7 +7,7 @@ use crate::output::report;
 
 /// Arguments of `bench`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     #[command(flatten)]
     profile: ProfileArg,
     /// Independent agents (each with its own state, one shared profile).
@@ -28,7 +28,7 @@ pub struct Args {
 }
 
 /// Run `bench`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
         Ok(l) => l,
         Err(s) => return s,

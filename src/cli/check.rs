@@ -8,7 +8,7 @@ use crate::profile::Loaded;
 
 /// Arguments of `check`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// The profile directory to check (as --profile DIR).
     #[arg(value_name = "DIR", conflicts_with = "profile")]
     dir: Option<std::path::PathBuf>,
@@ -38,7 +38,7 @@ enum Format {
 }
 
 /// Run `check`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     if let Some(code) = &args.explain {
         return explain(code);
     }

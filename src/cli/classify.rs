@@ -5,7 +5,7 @@ use crate::output::report;
 
 /// Arguments of `classify`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Valence in [-1, 1].
     #[arg(allow_hyphen_values = true)]
     valence: f64,
@@ -20,7 +20,7 @@ pub struct Args {
 }
 
 /// Run `classify`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     let in_range = |x: f64| (-1.0..=1.0).contains(&x);
     if !in_range(args.valence) || !in_range(args.arousal) {
         eprintln!(

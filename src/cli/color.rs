@@ -10,7 +10,7 @@ use anstyle::{AnsiColor, Style};
 
 /// `--color` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum ColorArg {
+pub(super) enum ColorArg {
     /// At a terminal, unless `NO_COLOR` is set.
     #[default]
     Auto,
@@ -22,7 +22,7 @@ pub enum ColorArg {
 
 impl ColorArg {
     /// clap's and anstream's name for it.
-    pub fn choice(self) -> anstream::ColorChoice {
+    pub(super) fn choice(self) -> anstream::ColorChoice {
         match self {
             ColorArg::Auto => anstream::ColorChoice::Auto,
             ColorArg::Always => anstream::ColorChoice::Always,
@@ -33,7 +33,7 @@ impl ColorArg {
 
 /// The `--color` given on the command line, read before clap parses it (so
 /// that clap's own errors are coloured, or not, as asked).
-pub fn from_args(args: &[std::ffi::OsString]) -> ColorArg {
+pub(super) fn from_args(args: &[std::ffi::OsString]) -> ColorArg {
     let mut choice = ColorArg::Auto;
     let mut next_is_value = false;
     for a in args.iter().filter_map(|a| a.to_str()) {
@@ -60,7 +60,7 @@ pub fn from_args(args: &[std::ffi::OsString]) -> ColorArg {
 }
 
 /// Whether styles reach stdout (for diffs written by `test`).
-pub fn on_stdout() -> bool {
+pub(super) fn on_stdout() -> bool {
     anstream::AutoStream::choice(&io::stdout()) != anstream::ColorChoice::Never
 }
 
@@ -77,7 +77,7 @@ const GUTTER: Style = Style::new()
 const BOLD: Style = Style::new().bold();
 
 /// Write rendered diagnostics to stderr, styled where stderr takes styles.
-pub fn eprint_diagnostics(text: &str) {
+pub(super) fn eprint_diagnostics(text: &str) {
     let mut err = anstream::stderr().lock();
     let mut mark = ERROR;
     for line in text.split_inclusive('\n') {

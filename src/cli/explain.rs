@@ -18,7 +18,7 @@ use crate::source::SourceMap;
 
 /// Arguments of `explain`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// A trace written with `run --trace FILE --why`, or percept frames
     /// (JSON Lines; `-` or nothing: standard input), which are replayed
     /// explaining, one frame per tick, as `run` does.
@@ -47,7 +47,7 @@ pub struct Args {
 }
 
 /// Run `explain`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     if !args.at.is_finite() || args.since.is_some_and(|s| !s.is_finite()) {
         eprintln!("error: --at and --since are times in seconds");
         return Status::Usage;

@@ -16,7 +16,7 @@ use crate::source::SourceMap;
 
 /// Arguments of `fit`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// The fit file: the parameters and their bounds, the scenarios to fit
     /// on and to hold out, the seed and the budget.
     #[arg(value_name = "FIT.toml")]
@@ -46,7 +46,7 @@ pub struct Args {
 }
 
 /// Run `fit`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     let (loaded, _) = match load_model(args.profile.profile.as_deref()) {
         Ok(l) => l,
         Err(s) => return s,

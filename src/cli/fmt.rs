@@ -14,7 +14,7 @@ use crate::syntax::format;
 
 /// Arguments of `fmt`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// `.motive` files, or folders of them (default: the `motives/` folder
     /// of the profile, `--profile DIR` or the current directory); `-`
     /// formats standard input to standard output (for editors).
@@ -30,7 +30,7 @@ pub struct Args {
 }
 
 /// Run `fmt`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     if args.paths.len() == 1 && args.paths.iter().all(|p| p.as_os_str() == "-") {
         return stdin(args.check);
     }

@@ -24,14 +24,14 @@ const STARTER: &[(&str, &str)] = &[
 
 /// Arguments of `init`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// The folder to create (or an empty one to fill).
     #[arg(value_name = "DIR")]
     dir: PathBuf,
 }
 
 /// Run `init`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     let dir = &args.dir;
     match std::fs::read_dir(dir).map(|mut entries| entries.next().is_some()) {
         Ok(true) => {

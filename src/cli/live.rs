@@ -16,11 +16,11 @@ use crate::output::xml::Dialect;
 use crate::serve::{self, Publisher, Registry, Server};
 
 /// The address `--serve` binds when given no value.
-pub const DEFAULT_ADDR: &str = "127.0.0.1:7878";
+pub(super) const DEFAULT_ADDR: &str = "127.0.0.1:7878";
 
 /// `--serve [ADDR]` and `--allow-origin`.
 #[derive(Debug, clap::Args)]
-pub struct ServeArgs {
+pub(super) struct ServeArgs {
     /// Serve a live dashboard of the run in a web browser, on ADDR
     /// (default 127.0.0.1:7878; a bare port means 127.0.0.1); the address
     /// is printed on stderr. After the input ends it stays up until Ctrl-C.
@@ -35,7 +35,7 @@ pub struct ServeArgs {
 /// A bind address from the command line: `HOST:PORT`, or a bare port on
 /// loopback. Names are looked up (`localhost:7878`).
 #[cfg(feature = "serve")]
-pub fn parse_addr(text: &str) -> Result<SocketAddr, String> {
+pub(super) fn parse_addr(text: &str) -> Result<SocketAddr, String> {
     let text = text.trim();
     if let Ok(port) = text.trim_start_matches(':').parse::<u16>() {
         return Ok(SocketAddr::from(([127, 0, 0, 1], port)));
@@ -48,7 +48,7 @@ pub fn parse_addr(text: &str) -> Result<SocketAddr, String> {
 
 /// Say where the server is, and warn if other machines can reach it.
 #[cfg(feature = "serve")]
-pub fn announce(what: &str, server: &Server, guarded: bool) {
+pub(super) fn announce(what: &str, server: &Server, guarded: bool) {
     let addr = server.addr();
     let shown = if addr.ip().is_unspecified() {
         format!("http://127.0.0.1:{} (and every interface)", addr.port())
@@ -76,7 +76,7 @@ pub fn announce(what: &str, server: &Server, guarded: bool) {
 
 /// The `--allow-origin` origin, checked.
 #[cfg(feature = "serve")]
-pub fn origin(text: Option<&str>) -> Result<Option<serve::Origin>, Status> {
+pub(super) fn origin(text: Option<&str>) -> Result<Option<serve::Origin>, Status> {
     text.map(serve::Origin::parse).transpose().map_err(|e| {
         eprintln!("error: --allow-origin {e}");
         Status::Usage
@@ -84,7 +84,7 @@ pub fn origin(text: Option<&str>) -> Result<Option<serve::Origin>, Status> {
 }
 
 /// The dashboard of a run: its server, and the publisher the run feeds.
-pub struct Dashboard {
+pub(super) struct Dashboard {
     #[cfg(feature = "serve")]
     server: Server,
     #[cfg(feature = "serve")]
@@ -94,7 +94,7 @@ pub struct Dashboard {
 impl Dashboard {
     /// Start serving if `--serve` was given; the agent is called `agent`.
     #[cfg(feature = "serve")]
-    pub fn start(
+    pub(super) fn start(
         args: &ServeArgs,
         model: &Arc<Model>,
         origin_label: &str,
@@ -132,7 +132,7 @@ impl Dashboard {
 
     /// Without the `serve` feature, `--serve` is refused.
     #[cfg(not(feature = "serve"))]
-    pub fn start(
+    pub(super) fn start(
         args: &ServeArgs,
         _model: &Arc<Model>,
         _origin_label: &str,
@@ -149,13 +149,13 @@ impl Dashboard {
 
     /// The publisher for the run to feed (once).
     #[cfg(feature = "serve")]
-    pub fn publisher(&mut self) -> Option<Publisher> {
+    pub(super) fn publisher(&mut self) -> Option<Publisher> {
         self.publisher.take()
     }
 
     /// The input ended: keep the page up until a signal.
     #[cfg(feature = "serve")]
-    pub fn linger(self, stop: &Arc<AtomicBool>) {
+    pub(super) fn linger(self, stop: &Arc<AtomicBool>) {
         if stop.load(Ordering::Relaxed) {
             return;
         }
@@ -168,5 +168,5 @@ impl Dashboard {
 
     /// Without the `serve` feature there is never a dashboard to keep.
     #[cfg(not(feature = "serve"))]
-    pub fn linger(self, _stop: &Arc<AtomicBool>) {}
+    pub(super) fn linger(self, _stop: &Arc<AtomicBool>) {}
 }

@@ -7,7 +7,7 @@ use super::Status;
 use crate::lsp::transport;
 
 /// Serve one editor over stdio until it shuts down.
-pub fn run() -> Status {
+pub(super) fn run() -> Status {
     let (connection, threads) = transport::connect(io::BufReader::new(io::stdin()), io::stdout());
     let served = crate::lsp::serve(connection);
     // The writer thread flushes the last response; the reader ends with

@@ -74,7 +74,7 @@ use crate::profile::{self, Loaded, ProfileSource};
 /// actions for a dialog system.
 #[derive(Debug, Parser)]
 #[command(name = "appraise", version, propagate_version = true)]
-pub struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     command: Command,
     /// When to colour the output: `auto` (at a terminal, unless NO_COLOR
@@ -275,7 +275,7 @@ fn missing(command: &str, feature: &str) -> Status {
 
 /// Choose and load the profile, saying on stderr which one is used. A
 /// `--profile` that is not a directory is a usage error.
-pub fn load_profile(dir: Option<&Path>) -> Result<Loaded, Status> {
+pub(crate) fn load_profile(dir: Option<&Path>) -> Result<Loaded, Status> {
     load_profile_saying(dir, true)
 }
 
@@ -296,13 +296,13 @@ fn load_profile_saying(dir: Option<&Path>, say: bool) -> Result<Loaded, Status> 
 
 /// Load a profile that must be clean: print its diagnostics and fail if
 /// not; else the loaded profile and its model.
-pub fn load_model(dir: Option<&Path>) -> Result<(Loaded, Arc<Model>), Status> {
+pub(crate) fn load_model(dir: Option<&Path>) -> Result<(Loaded, Arc<Model>), Status> {
     load_model_saying(dir, true)
 }
 
 /// [`load_model`], saying which profile only if `say` (`-q` does not;
 /// a profile with errors is reported all the same).
-pub fn load_model_saying(dir: Option<&Path>, say: bool) -> Result<(Loaded, Arc<Model>), Status> {
+pub(crate) fn load_model_saying(dir: Option<&Path>, say: bool) -> Result<(Loaded, Arc<Model>), Status> {
     let loaded = load_profile_saying(dir, say)?;
     match loaded.model.clone() {
         Some(model) => Ok((loaded, model)),
@@ -324,12 +324,12 @@ fn io_status(loaded: &Loaded) -> Option<Status> {
 
 /// Print every diagnostic, rustc style, on stderr (coloured where it
 /// takes colour).
-pub fn print_human(loaded: &Loaded) {
+pub(crate) fn print_human(loaded: &Loaded) {
     color::eprint_diagnostics(&human(loaded));
 }
 
 /// Every diagnostic, rustc style, each followed by a blank line.
-pub fn human(loaded: &Loaded) -> String {
+pub(crate) fn human(loaded: &Loaded) -> String {
     loaded
         .diagnostics
         .iter()
@@ -338,7 +338,7 @@ pub fn human(loaded: &Loaded) -> String {
 }
 
 /// `--rate HZ` of `run` and `serve`: a positive number of frames a second.
-pub fn frame_rate(hz: f64) -> Result<(), Status> {
+pub(crate) fn frame_rate(hz: f64) -> Result<(), Status> {
     if hz.is_finite() && hz > 0.0 {
         return Ok(());
     }
@@ -348,7 +348,7 @@ pub fn frame_rate(hz: f64) -> Result<(), Status> {
 
 /// `--profile DIR`, shared by the commands that load one.
 #[derive(Debug, clap::Args)]
-pub struct ProfileArg {
+pub(crate) struct ProfileArg {
     /// Profile directory (default: the current directory if it has
     /// `motives/`, else the embedded ROBIN profile).
     #[arg(long, value_name = "DIR")]

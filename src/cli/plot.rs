@@ -7,7 +7,7 @@ use crate::plot::{self, Figure, Format};
 
 /// Arguments of `plot`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// A trace written by `appraise run --trace FILE` (the JSON format).
     #[arg(value_name = "TRACE")]
     trace: PathBuf,
@@ -50,7 +50,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 }
 
 /// Run `plot`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     let Some(format) = Format::of(&args.out) else {
         eprintln!("error: `{}`: the output must end in .svg or .png", args.out.display());
         return Status::Usage;

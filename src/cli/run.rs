@@ -21,11 +21,11 @@ use crate::output::xml::Dialect;
 use crate::replay::{DEFAULT_RATE_HZ, Session};
 
 /// The dashboard's name for the one agent a run drives.
-pub const RUN_AGENT: &str = "robot";
+pub(super) const RUN_AGENT: &str = "robot";
 
 /// Arguments of `run`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Percept frames, JSON Lines (`-` or nothing: standard input).
     #[arg(value_name = "PERCEPTS")]
     input: Option<PathBuf>,
@@ -169,7 +169,7 @@ impl From<TraceFormat> for TraceKind {
 }
 
 /// Run `run`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     if let Err(s) = check_numbers(args) {
         return s;
     }

@@ -5,13 +5,13 @@ use crate::output::schema;
 
 /// Arguments of `schema`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     #[command(flatten)]
     profile: ProfileArg,
 }
 
 /// Print the schema on stdout.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
         Ok(l) => l,
         Err(s) => return s,

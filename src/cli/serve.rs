@@ -16,7 +16,7 @@ const MAX_MAX_AGENTS: usize = 1_000_000;
 
 /// Arguments of `serve`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Where to listen: HOST:PORT, or a port on 127.0.0.1.
     #[arg(value_name = "ADDR", default_value = DEFAULT_ADDR)]
     addr: String,
@@ -52,7 +52,7 @@ pub struct Args {
 }
 
 /// Run `serve`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     if let Err(s) = super::frame_rate(args.rate) {
         return s;
     }

@@ -10,14 +10,14 @@ use super::{Cli, Status};
 
 /// Arguments of `completions`.
 #[derive(Debug, clap::Args)]
-pub struct CompletionArgs {
+pub(super) struct CompletionArgs {
     /// The shell: bash, zsh, fish, elvish or powershell.
     #[arg(value_enum, value_name = "SHELL")]
     shell: clap_complete::Shell,
 }
 
 /// Print the completion script of a shell.
-pub fn completions(args: &CompletionArgs) -> Status {
+pub(super) fn completions(args: &CompletionArgs) -> Status {
     let mut command = Cli::command();
     let mut out = Vec::new();
     clap_complete::generate(args.shell, &mut command, "appraise", &mut out);
@@ -25,7 +25,7 @@ pub fn completions(args: &CompletionArgs) -> Status {
 }
 
 /// Print the man page (roff): `appraise man > appraise.1`.
-pub fn man() -> Status {
+pub(super) fn man() -> Status {
     let mut out = Vec::new();
     let command = Cli::command();
     if let Err(e) = clap_mangen::Man::new(command.clone()).render(&mut out) {

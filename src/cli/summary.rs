@@ -12,7 +12,7 @@ use crate::output::report::RunSummary;
 const UNSEEN: usize = usize::MAX;
 
 /// Counts gathered while replaying.
-pub struct Summary {
+pub(super) struct Summary {
     /// Frames run.
     pub ticks: u64,
     /// Frames rejected.
@@ -37,7 +37,7 @@ pub struct Summary {
 
 impl Summary {
     /// An empty summary for a model.
-    pub fn new(model: &Model) -> Self {
+    pub(super) fn new(model: &Model) -> Self {
         let mut s = Summary {
             ticks: 0,
             skipped: 0,
@@ -56,7 +56,7 @@ impl Summary {
     }
 
     /// Point the counters at a (reloaded) model's ids, matching by name.
-    pub fn rebind(&mut self, model: &Model) {
+    pub(super) fn rebind(&mut self, model: &Model) {
         self.winner_slot = model
             .motives
             .iter()
@@ -77,7 +77,7 @@ impl Summary {
     }
 
     /// Count one tick. Each frame's dt goes to the winner that held before it.
-    pub fn add(&mut self, model: &Model, t: &Tick) {
+    pub(super) fn add(&mut self, model: &Model, t: &Tick) {
         self.ticks += 1;
         self.first_t.get_or_insert(t.t);
         self.last_t = t.t;
@@ -111,7 +111,7 @@ impl Summary {
     }
 
     /// The summary as the JSON report's data.
-    pub fn report(&self) -> RunSummary<'_> {
+    pub(super) fn report(&self) -> RunSummary<'_> {
         RunSummary {
             ticks: self.ticks,
             seconds: self.seconds(),
@@ -128,7 +128,7 @@ impl Summary {
     }
 
     /// A few lines of text.
-    pub fn render(&self) -> String {
+    pub(super) fn render(&self) -> String {
         let span = self.seconds();
         let mut out = format!("{} tick{} over {span:.2} s", self.ticks, plural(self.ticks));
         if self.stopped {

@@ -15,7 +15,7 @@ use crate::source::SourceMap;
 
 /// Arguments of `test`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Scenario files or folders (default: the profile's
     /// `tests/scenarios/`); an argument that is not a file or folder is a
     /// name filter: only scenarios whose name contains it run.
@@ -38,7 +38,7 @@ pub struct Args {
 }
 
 /// Run `test`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
         Ok(l) => l,
         Err(s) => return s,

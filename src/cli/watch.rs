@@ -17,7 +17,7 @@ use crate::model::Model;
 use crate::profile::Origin;
 
 /// One rebuild of the profile after an edit.
-pub struct Reloaded {
+pub(super) struct Reloaded {
     /// The new model, if the edited profile is clean.
     pub model: Option<Arc<Model>>,
     /// Its diagnostics as `check` prints them (the errors that kept it out,
@@ -28,7 +28,7 @@ pub struct Reloaded {
 }
 
 /// A running watch.
-pub struct Watch {
+pub(super) struct Watch {
     models: Receiver<Reloaded>,
     #[cfg(feature = "watch")]
     _watcher: notify::RecommendedWatcher,
@@ -37,7 +37,7 @@ pub struct Watch {
 /// `--watch` of `run` and `ros`: the watch of the profile's directory if
 /// asked for; a usage error for the embedded profile, a folder that cannot
 /// be watched, or a build without the `watch` feature.
-pub fn start_for(origin: &Origin, wanted: bool) -> Result<Option<Watch>, Status> {
+pub(super) fn start_for(origin: &Origin, wanted: bool) -> Result<Option<Watch>, Status> {
     match (origin, wanted) {
         (_, false) => Ok(None),
         (Origin::Embedded, true) => {
@@ -110,7 +110,7 @@ impl Watch {
 
     /// The rebuilds since the last call, oldest first (none: no
     /// allocation).
-    pub fn reloads(&self) -> Vec<Reloaded> {
+    pub(super) fn reloads(&self) -> Vec<Reloaded> {
         self.models.try_iter().collect()
     }
 }

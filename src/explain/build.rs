@@ -199,7 +199,7 @@ pub struct ActionCause {
 }
 
 /// Explain one trace line that carries `why`.
-pub fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Explanation, ExplainError> {
+pub(super) fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Result<Explanation, ExplainError> {
     let Some(why) = line.why.as_ref() else {
         return Err(ExplainError::NoWhy(line.tick + 1));
     };

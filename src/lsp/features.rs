@@ -22,7 +22,7 @@ use crate::vocab;
 /// Completions for the place: property keys at the start of a property,
 /// a channel's symbols after `CHANNEL ==` or inside `in {`, motive names
 /// in the hierarchy, else names a condition can use.
-pub fn completion(server: &Server, p: CompletionParams) -> Option<CompletionResponse> {
+pub(super) fn completion(server: &Server, p: CompletionParams) -> Option<CompletionResponse> {
     let uri = &p.text_document_position.text_document.uri;
     let text = server.text(uri).unwrap_or_default();
     let at = text::offset(&text, p.text_document_position.position, server.encoding());
@@ -114,7 +114,7 @@ fn symbol_context(line: &str) -> Option<&str> {
 /// Where the name under the cursor is declared: a motive's `motive NAME`,
 /// a channel's table in `emotions/`, a symbol's place in its channel's
 /// `values`.
-pub fn definition(server: &Server, p: GotoDefinitionParams) -> Option<GotoDefinitionResponse> {
+pub(super) fn definition(server: &Server, p: GotoDefinitionParams) -> Option<GotoDefinitionResponse> {
     let uri = &p.text_document_position_params.text_document.uri;
     let text = server.text(uri).unwrap_or_default();
     let at = text::offset(&text, p.text_document_position_params.position, server.encoding());
@@ -173,7 +173,7 @@ fn declaration(loaded: &Loaded, word: &str, enc: Encoding) -> Option<Location> {
 
 /// Every use of the name under the cursor in the profile's `.motive` files,
 /// and its declaration if asked.
-pub fn references(server: &Server, p: ReferenceParams) -> Option<Vec<Location>> {
+pub(super) fn references(server: &Server, p: ReferenceParams) -> Option<Vec<Location>> {
     let uri = &p.text_document_position.text_document.uri;
     let text = server.text(uri).unwrap_or_default();
     let at = text::offset(&text, p.text_document_position.position, server.encoding());
@@ -198,7 +198,7 @@ pub fn references(server: &Server, p: ReferenceParams) -> Option<Vec<Location>> 
 
 /// Rename a motive everywhere it is written: its declaration, the
 /// hierarchy, conditions, and the behaviour tables.
-pub fn rename(server: &Server, p: RenameParams) -> Result<WorkspaceEdit, String> {
+pub(super) fn rename(server: &Server, p: RenameParams) -> Result<WorkspaceEdit, String> {
     let uri = &p.text_document_position.text_document.uri;
     let text = server.text(uri).unwrap_or_default();
     let at = text::offset(&text, p.text_document_position.position, server.encoding());
@@ -335,7 +335,7 @@ fn motive_values(text: &str, name: &str) -> Vec<(usize, usize)> {
 
 /// The outline of a `.motive` file: its motives with their properties,
 /// and the hierarchy.
-pub fn symbols(server: &Server, p: DocumentSymbolParams) -> Option<DocumentSymbolResponse> {
+pub(super) fn symbols(server: &Server, p: DocumentSymbolParams) -> Option<DocumentSymbolResponse> {
     let text = server.text(&p.text_document.uri).unwrap_or_default();
     let tree = crate::syntax::parse(crate::source::FileId(0), &text).0?;
     let enc = server.encoding();
@@ -403,7 +403,7 @@ pub fn symbols(server: &Server, p: DocumentSymbolParams) -> Option<DocumentSymbo
 
 /// The whole document laid out by `appraise fmt` (nothing if it does not
 /// parse, or is laid out already).
-pub fn format(server: &Server, p: DocumentFormattingParams) -> Option<Vec<TextEdit>> {
+pub(super) fn format(server: &Server, p: DocumentFormattingParams) -> Option<Vec<TextEdit>> {
     let text = server.text(&p.text_document.uri).unwrap_or_default();
     if !p.text_document.uri.path().ends_with(".motive") {
         return None;
@@ -419,7 +419,7 @@ pub fn format(server: &Server, p: DocumentFormattingParams) -> Option<Vec<TextEd
 }
 
 /// A quick fix for every did-you-mean in the range asked about.
-pub fn code_actions(server: &Server, p: CodeActionParams) -> Option<Vec<CodeActionOrCommand>> {
+pub(super) fn code_actions(server: &Server, p: CodeActionParams) -> Option<Vec<CodeActionOrCommand>> {
     let uri = &p.text_document.uri;
     let (_, loaded) = server.load(uri)?;
     let enc = server.encoding();

@@ -8,7 +8,7 @@ use super::text;
 use crate::model::{Change, ChannelKind, Model};
 
 /// What each property means, for hovers.
-pub const PROPERTIES: &[(&str, &str)] = &[
+pub(super) const PROPERTIES: &[(&str, &str)] = &[
     (
         "type",
         "`event` (S changes by steps per tick) or `time` (by rates per second)",
@@ -57,7 +57,7 @@ fn change(c: Change) -> String {
 }
 
 /// What the word under the cursor is.
-pub fn hover(server: &Server, p: HoverParams) -> Option<Hover> {
+pub(super) fn hover(server: &Server, p: HoverParams) -> Option<Hover> {
     let uri = &p.text_document_position_params.text_document.uri;
     let text = server.text(uri).unwrap_or_default();
     let at = text::offset(&text, p.text_document_position_params.position, server.encoding());

@@ -9,7 +9,7 @@ use super::{Area, Point, Px, err, tick_label};
 use crate::model::{EmotionId, Model};
 
 /// Time colour: dark blue → green → yellow, like viridis.
-pub fn time_colour(f: f64) -> RGBColor {
+pub(super) fn time_colour(f: f64) -> RGBColor {
     const STOPS: [(f64, (f64, f64, f64)); 4] = [
         (0.0, (68.0, 1.0, 84.0)),
         (0.35, (49.0, 104.0, 142.0)),
@@ -27,7 +27,12 @@ pub fn time_colour(f: f64) -> RGBColor {
 }
 
 /// The disk, the trajectory, the winner changes and the colour bar.
-pub fn circumplex<DB: DrawingBackend>(area: &Area<DB>, points: &[Point], model: &Model, px: Px) -> Result<(), String>
+pub(super) fn circumplex<DB: DrawingBackend>(
+    area: &Area<DB>,
+    points: &[Point],
+    model: &Model,
+    px: Px,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -152,7 +157,7 @@ where
 
 /// A word's label on the disk.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Label {
+pub(super) struct Label {
     /// The word as shown (`at ease`).
     pub text: String,
     /// Its angle, degrees.
@@ -171,7 +176,7 @@ pub struct Label {
 /// its angle's height (at radius 1.1) as the others allow, within
 /// `[-limit, limit]`; labels right of the axis start right of it and those
 /// left of it end left of it, so the two columns cannot meet.
-pub fn word_labels(model: &Model, line: f64, limit: f64) -> Vec<Label> {
+pub(super) fn word_labels(model: &Model, line: f64, limit: f64) -> Vec<Label> {
     let (mut right, mut left) = (Vec::new(), Vec::new());
     for i in 0..model.space.words() {
         let id = EmotionId(i as u16);

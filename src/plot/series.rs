@@ -8,7 +8,7 @@ use super::{Area, Point, Px, err, tick_label};
 use crate::model::Model;
 
 /// The three panels, one above the other.
-pub fn panels<DB: DrawingBackend>(area: &Area<DB>, points: &[Point], model: &Model, px: Px) -> Result<(), String>
+pub(super) fn panels<DB: DrawingBackend>(area: &Area<DB>, points: &[Point], model: &Model, px: Px) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {

@@ -15,10 +15,10 @@ use crate::tables::{self, Spanned};
 
 /// Largest number of frames a timeline may generate (almost three hours at
 /// 10 Hz; longer sessions belong in a recording).
-pub const MAX_FRAMES: usize = 100_000;
+pub(super) const MAX_FRAMES: usize = 100_000;
 
 /// Largest recording a scenario may replay, in bytes.
-pub const MAX_RECORDING_BYTES: u64 = 64 << 20;
+pub(super) const MAX_RECORDING_BYTES: u64 = 64 << 20;
 
 /// A resolved scenario, ready to run.
 #[derive(Debug)]

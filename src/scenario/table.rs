@@ -7,7 +7,7 @@ use crate::tables::{Spanned, SpannedMap};
 /// A whole scenario file.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ScenarioFile {
+pub(super) struct ScenarioFile {
     /// What the scenario shows.
     pub description: Option<String>,
     /// Frames per second of the timeline (default 10).
@@ -29,7 +29,7 @@ pub struct ScenarioFile {
 /// over from the previous segment unless `clear` is set.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SegmentTable {
+pub(super) struct SegmentTable {
     /// Seconds (required; checked by the resolver so that a misspelt key
     /// does not hide the rest of the segment).
     pub duration: Option<Spanned<f64>>,
@@ -52,7 +52,7 @@ pub struct SegmentTable {
 /// (`from`, `to`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ExpectTable {
+pub(super) struct ExpectTable {
     /// The first tick at or after this time.
     pub at: Option<Spanned<f64>>,
     /// Start of a range (inclusive).
@@ -78,7 +78,7 @@ pub struct ExpectTable {
 /// One name or several.
 #[derive(Debug, Deserialize)]
 #[serde(untagged)]
-pub enum OneOrMany {
+pub(super) enum OneOrMany {
     /// One.
     One(String),
     /// Several.
@@ -88,7 +88,7 @@ pub enum OneOrMany {
 /// What an expected action must have; every field is optional.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ActionTable {
+pub(super) struct ActionTable {
     /// Its emotion.
     pub emotion: Option<Spanned<String>>,
     /// Its winning motive (`"none"` for none).

@@ -13,7 +13,7 @@ use appraise::profile::{self, Loaded, ProfileSource};
 /// replacing (or adding to) its own. An overlay is a text file made of
 /// sections, each starting with a line `=== path` (or `=== delete path`);
 /// lines before the first section describe the fixture.
-pub fn overlay(text: &str) -> ProfileSource {
+pub(crate) fn overlay(text: &str) -> ProfileSource {
     let mut source = ProfileSource::embedded();
     let mut current: Option<(String, String)> = None;
     for line in text.split_inclusive('\n') {
@@ -38,7 +38,7 @@ pub fn overlay(text: &str) -> ProfileSource {
 }
 
 /// Load a source and render every diagnostic as a user would see it.
-pub fn rendered(loaded: &Loaded) -> String {
+pub(crate) fn rendered(loaded: &Loaded) -> String {
     let mut out = String::new();
     for d in &loaded.diagnostics {
         out.push_str(&render::human(d, &loaded.sources));
@@ -53,23 +53,23 @@ pub fn rendered(loaded: &Loaded) -> String {
 }
 
 /// Load an overlay and render its diagnostics.
-pub fn check_overlay(text: &str) -> String {
+pub(crate) fn check_overlay(text: &str) -> String {
     rendered(&profile::load(overlay(text)))
 }
 
 /// The repository root.
-pub fn root() -> &'static Path {
+pub(crate) fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// A fresh temporary directory, removed when dropped (also on failure).
-pub fn tempdir() -> tempfile::TempDir {
+pub(crate) fn tempdir() -> tempfile::TempDir {
     tempfile::Builder::new().prefix("appraise-test-").tempdir().unwrap()
 }
 
 /// A copy of the shipped profile in a fresh temporary directory; the
 /// profile is the directory itself.
-pub fn profile_copy() -> tempfile::TempDir {
+pub(crate) fn profile_copy() -> tempfile::TempDir {
     let dir = tempdir();
     for folder in ["motives", "emotions", "behaviours"] {
         std::fs::create_dir_all(dir.path().join(folder)).unwrap();
@@ -82,21 +82,21 @@ pub fn profile_copy() -> tempfile::TempDir {
 }
 
 /// Replace `from` by `to` in a file (which must contain it).
-pub fn edit(path: &Path, from: &str, to: &str) {
+pub(crate) fn edit(path: &Path, from: &str, to: &str) {
     let text = std::fs::read_to_string(path).unwrap();
     assert!(text.contains(from), "{} has no `{from}`", path.display());
     std::fs::write(path, text.replacen(from, to, 1)).unwrap();
 }
 
 /// Replace every `from` by `to` in a file (which must contain it).
-pub fn edit_all(path: &Path, from: &str, to: &str) {
+pub(crate) fn edit_all(path: &Path, from: &str, to: &str) {
     let text = std::fs::read_to_string(path).unwrap();
     assert!(text.contains(from), "{} has no `{from}`", path.display());
     std::fs::write(path, text.replace(from, to)).unwrap();
 }
 
 /// What a run of the binary did.
-pub struct Out {
+pub(crate) struct Out {
     /// Exit status (`None` if killed by a signal).
     pub code: Option<i32>,
     /// Standard output, lossily decoded.
@@ -110,7 +110,7 @@ impl Out {
     /// with each `(path, label)` replaced by its label (temporary
     /// directories differ from run to run) and the repository root by
     /// `[ROOT]`.
-    pub fn shown(&self, paths: &[(&Path, &str)]) -> String {
+    pub(crate) fn shown(&self, paths: &[(&Path, &str)]) -> String {
         let mut text = format!(
             "exit: {}\n--- stdout\n{}--- stderr\n{}",
             self.code.map_or("signal".to_string(), |c| c.to_string()),
@@ -130,7 +130,7 @@ impl Out {
 
 /// Run the binary in `cwd`, feeding `stdin` (written from a thread, so a
 /// large input cannot deadlock against a full stdout pipe).
-pub fn appraise_in(cwd: &Path, args: &[&str], stdin: Option<&[u8]>) -> Out {
+pub(crate) fn appraise_in(cwd: &Path, args: &[&str], stdin: Option<&[u8]>) -> Out {
     let mut child = Command::new(env!("CARGO_BIN_EXE_appraise"))
         .args(args)
         .current_dir(cwd)
@@ -159,33 +159,33 @@ pub fn appraise_in(cwd: &Path, args: &[&str], stdin: Option<&[u8]>) -> Out {
 
 impl Out {
     /// (exit status, or -1 if killed; stdout; stderr).
-    pub fn parts(self) -> (i32, String, String) {
+    pub(crate) fn parts(self) -> (i32, String, String) {
         (self.code.unwrap_or(-1), self.stdout, self.stderr)
     }
 }
 
 /// Run the binary in the repository root.
-pub fn appraise(args: &[&str]) -> Out {
+pub(crate) fn appraise(args: &[&str]) -> Out {
     appraise_in(root(), args, None)
 }
 
 /// Run the binary in the repository root with `input` on stdin.
-pub fn appraise_stdin(args: &[&str], input: &[u8]) -> Out {
+pub(crate) fn appraise_stdin(args: &[&str], input: &[u8]) -> Out {
     appraise_in(root(), args, Some(input))
 }
 
 /// A path as a `&str` argument.
-pub fn arg(p: &Path) -> &str {
+pub(crate) fn arg(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
 /// `dir/rel` as an owned path.
-pub fn join(dir: &Path, rel: &str) -> PathBuf {
+pub(crate) fn join(dir: &Path, rel: &str) -> PathBuf {
     dir.join(rel)
 }
 
 /// Lines numbered from 1, as `Crowd::feed` takes them.
-pub fn numbered(lines: &[String]) -> Vec<(u64, String)> {
+pub(crate) fn numbered(lines: &[String]) -> Vec<(u64, String)> {
     lines
         .iter()
         .enumerate()
@@ -194,7 +194,7 @@ pub fn numbered(lines: &[String]) -> Vec<(u64, String)> {
 }
 
 /// A JSON array of strings (`null` or anything else panics: a test helper).
-pub fn strings(value: &serde_json::Value) -> Vec<String> {
+pub(crate) fn strings(value: &serde_json::Value) -> Vec<String> {
     value
         .as_array()
         .unwrap()

@@ -16,7 +16,7 @@ use crate::host::Clock;
 use crate::input::{LineError, LineReader};
 
 /// What the loop does next.
-pub enum Flow {
+pub(super) enum Flow {
     /// Go on.
     Go,
     /// The run ends with this status.
@@ -25,7 +25,7 @@ pub enum Flow {
 
 /// What lines feed: the steps of the loop that differ between one agent
 /// and many.
-pub trait Target {
+pub(super) trait Target {
     /// Whether SIGINT/SIGTERM asked to stop.
     fn stopped(&self) -> bool;
 
@@ -67,7 +67,7 @@ pub trait Target {
 
 /// A regular file, line by line on this thread; `start`: the start of the
 /// run by `clock`.
-pub fn file<T: Target>(
+pub(super) fn file<T: Target>(
     target: &mut T,
     mut lines: LineReader<Box<dyn BufRead + Send>>,
     clock: &dyn Clock,
@@ -94,7 +94,7 @@ pub fn file<T: Target>(
 
 /// A live stream: the messages of [`super::spawn_reader`], stamped by
 /// `clock`; `start`: the start of the run by that clock.
-pub fn live<T: Target>(target: &mut T, rx: &Receiver<Msg>, clock: &dyn Clock, start: Instant) -> Status {
+pub(super) fn live<T: Target>(target: &mut T, rx: &Receiver<Msg>, clock: &dyn Clock, start: Instant) -> Status {
     loop {
         if target.stopped() {
             return target.end(Status::Ok, "stopped by a signal");
@@ -148,6 +148,6 @@ fn message<T: Target>(target: &mut T, msg: Msg, start: Instant) -> Option<Status
 }
 
 /// Seconds from `start` to now, by `clock`.
-pub fn since(clock: &dyn Clock, start: Instant) -> f64 {
+pub(super) fn since(clock: &dyn Clock, start: Instant) -> f64 {
     clock.now().saturating_duration_since(start).as_secs_f64()
 }

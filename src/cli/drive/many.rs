@@ -20,7 +20,7 @@ use crate::input::LineError;
 const BATCH: usize = 4096;
 
 /// The crowd, its outputs and what the loop keeps for it.
-pub struct Many {
+pub(crate) struct Many {
     /// The agents.
     pub crowd: Crowd,
     /// Their actions (a sink when the trace is on stdout).
@@ -43,7 +43,7 @@ pub struct Many {
 
 impl Many {
     /// A crowd fed from `source`, nothing held yet.
-    pub fn new(crowd: Crowd, actions: Box<dyn Write>, trace: Box<dyn Write>, source: String) -> Self {
+    pub(crate) fn new(crowd: Crowd, actions: Box<dyn Write>, trace: Box<dyn Write>, source: String) -> Self {
         Many {
             crowd,
             actions,
@@ -59,7 +59,7 @@ impl Many {
 
     /// Run until the input ends or something stops the run; the outputs
     /// are flushed.
-    pub fn run(&mut self, input: Input) -> Status {
+    pub(crate) fn run(&mut self, input: Input) -> Status {
         // Many agents take time from their frames alone: the clock only
         // stamps a live stream's lines.
         let clock = crate::host::Wall;

@@ -29,11 +29,11 @@ mod reader;
 mod sinks;
 
 use lines::{Flow, Target};
-pub use many::Many;
-pub use pace::Pace;
-pub use port::Port;
-pub use reader::{Msg, spawn_reader};
-pub use sinks::{Sinks, write_tick};
+pub(super) use many::Many;
+pub(super) use pace::Pace;
+pub(super) use port::Port;
+pub(super) use reader::{Msg, spawn_reader};
+pub(super) use sinks::{Sinks, write_tick};
 
 /// Longest wait for input before the loop looks at the stop flag again.
 const POLL: Duration = Duration::from_millis(50);
@@ -44,7 +44,7 @@ use crate::serve::Publisher;
 
 /// How ticks are made.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Mode {
+pub(super) enum Mode {
     /// One frame, one tick.
     PerFrame,
     /// Sampled and held, ticking at this rate (Hz).
@@ -53,7 +53,7 @@ pub enum Mode {
 
 /// Where time comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TimeSource {
+pub(super) enum TimeSource {
     /// The frames' `t`.
     Frames,
     /// A monotonic clock, from the start of the run.
@@ -61,7 +61,7 @@ pub enum TimeSource {
 }
 
 /// The input of a run.
-pub enum Input {
+pub(super) enum Input {
     /// A regular file, read on this thread or decoded ahead on another
     /// ([`super::ahead`]); a FIFO or a device is [`Input::Live`].
     File(LineReader<Box<dyn BufRead + Send>>),
@@ -73,7 +73,7 @@ pub enum Input {
 }
 
 /// Where each tick goes: the outputs, the summary, the dashboard.
-pub struct Outputs {
+pub(super) struct Outputs {
     /// Actions and trace.
     pub sinks: Sinks,
     /// What is counted.
@@ -125,7 +125,7 @@ impl Outputs {
 }
 
 /// Everything the loop works on.
-pub struct Driver<'a> {
+pub(super) struct Driver<'a> {
     /// The agent.
     pub session: Session,
     /// Where ticks go.
@@ -152,7 +152,7 @@ pub struct Driver<'a> {
 
 impl Driver<'_> {
     /// Run until the input ends or something stops the run.
-    pub fn run(&mut self, input: Input) -> Status {
+    pub(super) fn run(&mut self, input: Input) -> Status {
         let clock = Arc::clone(&self.clock);
         let start = clock.now();
         if let (Mode::Ticks(_), TimeSource::Wall) = (self.mode, self.time) {

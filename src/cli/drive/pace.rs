@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 /// `--realtime`: ticks leave no earlier than their `t` after the first
 /// one's, so a recording plays at the pace it was recorded.
-pub struct Pace {
+pub(crate) struct Pace {
     /// The first tick's time and when it left; reset on a new clock.
     origin: Option<(f64, Instant)>,
     stop: Arc<AtomicBool>,
@@ -18,7 +18,7 @@ const PACE_SLICE: Duration = Duration::from_millis(20);
 
 impl Pace {
     /// Pacing that a signal (`stop`) interrupts.
-    pub fn new(stop: Arc<AtomicBool>) -> Pace {
+    pub(crate) fn new(stop: Arc<AtomicBool>) -> Pace {
         Pace { origin: None, stop }
     }
 

@@ -14,7 +14,7 @@ use crate::replay::Ticked;
 /// Where channel values come from when they do not come as lines (a ROS
 /// node's subscriptions), and where each tick leaves by besides the run's
 /// own outputs (its publishers).
-pub trait Port {
+pub(crate) trait Port {
     /// The values that came since the last call, in order.
     fn poll(&mut self) -> Vec<(ChannelId, Slot)>;
     /// A reloaded profile: `Ok` if the port follows it (both are then

@@ -11,7 +11,7 @@ use crate::host::Clock;
 use crate::input::{LineError, LineReader};
 
 /// One thing the reader thread saw.
-pub enum Msg {
+pub(crate) enum Msg {
     /// A line, with its number and when it arrived (by the run's clock).
     Line(u64, Result<String, LineError>, Instant),
     /// The end of the stream, or why reading stopped.
@@ -24,7 +24,7 @@ const QUEUE: usize = 4096;
 
 /// Read a live stream on a thread of its own, each line stamped by
 /// `clock` when it arrives.
-pub fn spawn_reader(input: Box<dyn BufRead + Send>, clock: Arc<dyn Clock>) -> Receiver<Msg> {
+pub(crate) fn spawn_reader(input: Box<dyn BufRead + Send>, clock: Arc<dyn Clock>) -> Receiver<Msg> {
     let (tx, rx): (SyncSender<Msg>, Receiver<Msg>) = sync_channel(QUEUE);
     std::thread::spawn(move || {
         let mut lines = LineReader::new(input);

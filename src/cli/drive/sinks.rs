@@ -11,7 +11,7 @@ use crate::output::xml::Dialect;
 use crate::replay::Ticked;
 
 /// Where output goes, and whether to flush after every frame.
-pub struct Sinks {
+pub(crate) struct Sinks {
     /// Set by SIGINT/SIGTERM.
     pub stop: Option<Arc<AtomicBool>>,
     /// The actions' stream (none when the trace takes stdout).
@@ -37,7 +37,7 @@ impl Sinks {
     /// No output of its own (a host that publishes its ticks elsewhere,
     /// as `ros` does): the action's XML is still made, for the dashboard.
     #[cfg_attr(not(feature = "ros2"), allow(dead_code))] // only `ros` has no output of its own
-    pub fn silent(stop: Arc<AtomicBool>, dialect: Dialect) -> Sinks {
+    pub(crate) fn silent(stop: Arc<AtomicBool>, dialect: Dialect) -> Sinks {
         Sinks {
             stop: Some(stop),
             actions: None,
@@ -53,7 +53,7 @@ impl Sinks {
 
 /// Write the action (if any) and the trace line of a tick; flush both when
 /// live, so that speech, gesture and face leave together and at once.
-pub fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
+pub(crate) fn write_tick(sinks: &mut Sinks, done: &Ticked<'_>) -> io::Result<()> {
     sinks.action_xml.clear();
     sinks.trace_line.clear();
     let done = if sinks.why {

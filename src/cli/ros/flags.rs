@@ -8,7 +8,7 @@ use crate::ros::node::NodeConfig;
 
 /// A ROS 2 middleware.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Rmw {
+pub(crate) enum Rmw {
     /// DDS, as rmw_fastrtps_cpp and rmw_cyclonedds_cpp speak it.
     Dds,
     /// rmw_zenoh_cpp.

@@ -21,13 +21,13 @@ use crate::output::{report, xml};
 use crate::replay::Session;
 use crate::ros::map::{self, Map};
 use crate::source::SourceMap;
-pub use flags::Rmw;
+pub(super) use flags::Rmw;
 use flags::check;
 use port::RosPort;
 
 /// Arguments of `ros`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     #[command(flatten)]
     profile: ProfileArg,
     /// The mapping from REP-155 topics to the profile's channels (default:
@@ -97,7 +97,7 @@ pub struct Args {
 }
 
 /// Run `ros`.
-pub fn run(args: &Args) -> Status {
+pub(super) fn run(args: &Args) -> Status {
     if let Err(e) = check(args) {
         eprintln!("error: {e}");
         return Status::Usage;

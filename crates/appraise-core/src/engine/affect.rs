@@ -6,7 +6,14 @@ use crate::model::{ChannelId, Combine, Decay, DecayWhen, IntensityForm, Model};
 
 /// Combine the stimulus channels' intensities, weight them by zone (or the
 /// weighted form), then set or decay arousal.
-pub fn arousal<L: Listener>(model: &Model, agent: &mut Agent, slots: &[Slot], dt: f64, out: &mut Tick, why: &mut L) {
+pub(super) fn arousal<L: Listener>(
+    model: &Model,
+    agent: &mut Agent,
+    slots: &[Slot],
+    dt: f64,
+    out: &mut Tick,
+    why: &mut L,
+) {
     let a = &model.arousal;
     let (stimulus, source) = stimulus(model, slots);
     why.stimulus(slots, source);
@@ -52,7 +59,7 @@ pub fn arousal<L: Listener>(model: &Model, agent: &mut Agent, slots: &[Slot], dt
 /// intensities, combined by max, sum (clamped to 1) or mean; 0 with none.
 /// Also the channel whose percept was the strongest (the first of equals),
 /// with its intensity.
-pub fn stimulus(model: &Model, slots: &[Slot]) -> (f64, Option<(ChannelId, f64)>) {
+pub(super) fn stimulus(model: &Model, slots: &[Slot]) -> (f64, Option<(ChannelId, f64)>) {
     let mut count = 0u32;
     let mut acc = 0.0f64;
     let mut strongest: Option<(ChannelId, f64)> = None;
@@ -87,7 +94,7 @@ pub fn stimulus(model: &Model, slots: &[Slot]) -> (f64, Option<(ChannelId, f64)>
 }
 
 /// Algorithm 2: move V toward the target S by at most `weight`, clamp.
-pub fn valence_step(v: f64, target: f64, weight: f64) -> f64 {
+pub(super) fn valence_step(v: f64, target: f64, weight: f64) -> f64 {
     let step = (target - v).abs().min(weight);
     let v = if target >= v { v + step } else { v - step };
     v.clamp(-1.0, 1.0)

@@ -10,7 +10,7 @@ use crate::model::{Change, Model, Motive, MotiveId};
 /// Step every motive; return the winner (the highest active motive). A
 /// listening `why` hears the truth of every condition: all are evaluated
 /// up front then, and the step decides on those very values.
-pub fn step<L: Listener>(
+pub(super) fn step<L: Listener>(
     model: &Model,
     agent: &mut Agent,
     slots: &[Slot],

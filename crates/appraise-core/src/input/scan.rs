@@ -14,7 +14,7 @@
 
 /// A value of the plain frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Value<'a> {
+pub(super) enum Value<'a> {
     /// `null`.
     Null,
     /// `true` or `false`.
@@ -28,7 +28,7 @@ pub enum Value<'a> {
 /// Hand each member of a plain frame to `each`, in order. Returns whether
 /// the whole line was a plain frame and `each` took every member; on
 /// `false` nothing is known about the line.
-pub fn members<'a>(line: &'a str, each: impl FnMut(&'a str, Value<'a>) -> bool) -> bool {
+pub(super) fn members<'a>(line: &'a str, each: impl FnMut(&'a str, Value<'a>) -> bool) -> bool {
     struct ByText<F>(F);
     impl<'a, F: FnMut(&'a str, Value<'a>) -> bool> Members<'a> for ByText<F> {
         fn member(&mut self, _: usize, key: Key<'a>, value: Value<'a>) -> bool {
@@ -44,7 +44,7 @@ pub fn members<'a>(line: &'a str, each: impl FnMut(&'a str, Value<'a>) -> bool) 
 
 /// A member's key: its text, or the key the visitor expected there.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Key<'a> {
+pub(super) enum Key<'a> {
     /// The key at this place was [`Members::expected`]'s.
     Expected,
     /// Any other key.
@@ -55,7 +55,7 @@ pub enum Key<'a> {
 /// they are read: the lines of a recording have the same keys in the same
 /// order, so a key checked byte for byte against the expected one needs
 /// neither a scan for its end nor a lookup.
-pub trait Members<'a> {
+pub(super) trait Members<'a> {
     /// The key likely at member `k`, without its quotes. It must have no
     /// quote, backslash or control character, as a scanned key has none.
     fn expected(&self, k: usize) -> Option<&[u8]> {
@@ -68,7 +68,7 @@ pub trait Members<'a> {
 }
 
 /// [`members`] through a [`Members`] visitor.
-pub fn visit<'a>(line: &'a str, to: &mut impl Members<'a>) -> bool {
+pub(super) fn visit<'a>(line: &'a str, to: &mut impl Members<'a>) -> bool {
     let mut s = Scanner { text: line, at: 0 };
     s.skip_ws();
     if !s.eat(b'{') {
@@ -113,7 +113,7 @@ pub fn visit<'a>(line: &'a str, to: &mut impl Members<'a>) -> bool {
 /// and symbols of frames are short, and a call to `memcmp` costs more than
 /// comparing them.
 #[inline]
-pub fn same(a: &[u8], b: &[u8]) -> bool {
+pub(super) fn same(a: &[u8], b: &[u8]) -> bool {
     if a.len() != b.len() {
         return false;
     }

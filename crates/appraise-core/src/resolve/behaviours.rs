@@ -17,18 +17,18 @@ use crate::tables::{
 };
 
 /// Largest number of candidates in a profile.
-pub const MAX_CANDIDATES: usize = 10_000;
+pub(super) const MAX_CANDIDATES: usize = 10_000;
 /// Largest number of gestures, and of faces.
-pub const MAX_VOCABULARY: usize = 4096;
+pub(super) const MAX_VOCABULARY: usize = 4096;
 /// Longest speech text, in characters.
-pub const MAX_SPEECH: usize = 2_000;
+pub(super) const MAX_SPEECH: usize = 2_000;
 /// BML gesture modes.
 const MODES: [&str; 3] = ["LEFT_HAND", "RIGHT_HAND", "BOTH_HANDS"];
 
 /// Resolve every behaviours file together, against the emotion space and
 /// the motive names as far as they resolved: every entry and every
 /// candidate is checked whatever else failed.
-pub fn resolve(
+pub(super) fn resolve(
     cx: &mut Cx<'_>,
     parsed: &Parsed<BehavioursFile>,
     t: &Tables,

@@ -10,12 +10,12 @@ use crate::syntax::ast::Unit;
 use crate::tables::{self, ChannelTable, ChannelType, EmotionsFile};
 
 /// Largest number of symbols a channel may declare (they form a 64-bit set).
-pub const MAX_SYMBOLS: usize = 64;
+pub(super) const MAX_SYMBOLS: usize = 64;
 /// Largest number of channels.
-pub const MAX_CHANNELS: usize = 1024;
+pub(super) const MAX_CHANNELS: usize = 1024;
 
 /// Resolve the channels of every emotions file, in the order they are written.
-pub fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> (Vec<Channel>, Names) {
+pub(super) fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> (Vec<Channel>, Names) {
     let mut names = Names::default();
     let mut out = Vec::new();
     for (file, f) in &parsed.files {

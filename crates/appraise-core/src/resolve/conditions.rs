@@ -10,10 +10,10 @@ use crate::model::{ChannelId, ChannelKind, HoldId, MotiveId, Op, ZoneId};
 use crate::syntax::ast::{CmpOp, Expr, ExprKind, Ident, Operand, Quantity, Unit};
 
 /// Largest number of hold timers in a profile (each is per-agent state).
-pub const MAX_HOLDS: usize = 1024;
+pub(super) const MAX_HOLDS: usize = 1024;
 
 /// What the compiler can see.
-pub struct Scope<'a> {
+pub(super) struct Scope<'a> {
     /// Channels and zones.
     pub tables: &'a Tables,
     /// Motives.
@@ -23,7 +23,7 @@ pub struct Scope<'a> {
 }
 
 /// The compiler: appends ops and counts hold timers.
-pub struct Compiler {
+pub(super) struct Compiler {
     /// Ops of the condition being compiled.
     pub ops: Vec<Op>,
     /// Hold timers allocated so far (across conditions).
@@ -37,7 +37,7 @@ enum Lhs<'a> {
 
 impl Compiler {
     /// Compile one condition; `None` if it had errors (already reported).
-    pub fn condition(&mut self, cx: &mut Cx<'_>, scope: &Scope<'_>, e: &Expr) -> Option<Vec<Op>> {
+    pub(super) fn condition(&mut self, cx: &mut Cx<'_>, scope: &Scope<'_>, e: &Expr) -> Option<Vec<Op>> {
         self.ops.clear();
         let depth = self.expr(cx, scope, e)?;
         if depth > MAX_STACK {

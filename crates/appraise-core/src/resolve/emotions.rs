@@ -14,11 +14,11 @@ use crate::source::{FileId, Span};
 use crate::tables::{self, Broken, EmotionsFile, Spanned};
 
 /// Largest number of emotion words (ids and lookup tables are bytes).
-pub const MAX_EMOTIONS: usize = 250;
+pub(super) const MAX_EMOTIONS: usize = 250;
 
 /// What the emotion tables resolve to; a part that did not resolve is
 /// `None`, and the rest is still there.
-pub struct Tables {
+pub(super) struct Tables {
     /// Channels by id.
     pub channels: Vec<Channel>,
     /// Channel names -> ids.
@@ -45,7 +45,7 @@ pub struct Tables {
 }
 
 /// Resolve every emotions file together.
-pub fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> Tables {
+pub(super) fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> Tables {
     let (channels, channel_names) = channels::resolve(cx, parsed);
     let (space, space_valid, emotion_spans, emotions_written) = space(cx, parsed);
     let arousal = single(

@@ -8,10 +8,10 @@ use crate::syntax::ast::{Entry, MotiveDecl, MotiveFile};
 use crate::tables::Broken;
 
 /// Largest number of motives (the engine keeps their activity in 64 bits).
-pub const MAX_MOTIVES: usize = 64;
+pub(super) const MAX_MOTIVES: usize = 64;
 
 /// The motives in priority order.
-pub struct Order<'a> {
+pub(super) struct Order<'a> {
     /// Declarations, highest priority first.
     pub motives: Vec<&'a MotiveDecl>,
     /// Motive names -> priority.
@@ -40,7 +40,7 @@ pub struct Order<'a> {
 /// Check definitions against the hierarchy and order the motives. With no
 /// hierarchy (or several) the order is empty or the first one's, and the
 /// motives are still all checked.
-pub fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a> {
+pub(super) fn resolve<'a>(cx: &mut Cx<'_>, parsed: &'a Parsed<MotiveFile>) -> Order<'a> {
     let complete = !parsed.broken.whole();
     let mut defined = Names::default();
     let mut decls: Vec<&MotiveDecl> = Vec::new();

@@ -12,7 +12,7 @@ use crate::tables::{self, EmotionsFile, MoodTable, PersonalityTable, Spanned};
 const MAX_SECONDS: f64 = 86_400.0;
 
 /// What the mood tables resolve to.
-pub struct Resolved {
+pub(super) struct Resolved {
     /// The mood, when `[mood]` is there and sound.
     pub mood: Option<Mood>,
     /// Whether a `[mood]` table was written (sound or not, or lost to a
@@ -22,7 +22,7 @@ pub struct Resolved {
 }
 
 /// Resolve `[mood]` and `[personality]` across the files of `emotions/`.
-pub fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> Resolved {
+pub(super) fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> Resolved {
     let mood = single(cx, parsed, "emotions", "mood", |f| f.mood.as_ref(), Needed::Optional);
     let personality = single(
         cx,

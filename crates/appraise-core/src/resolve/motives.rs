@@ -10,13 +10,13 @@ use crate::model::{Change, ChannelId, ChannelKind, Cond, Motive, MotiveKind, Pro
 use crate::source::Span;
 use crate::syntax::ast::{Expr, MotiveDecl, Property, Value};
 
-pub use crate::vocab::PROPERTY_KEYS as KEYS;
+pub(super) use crate::vocab::PROPERTY_KEYS as KEYS;
 
 /// Resolve every motive in priority order; returns the motives, the shared
 /// condition program and the number of hold timers, if all of them resolved
 /// and the hierarchy placed them. Motives outside the order are checked too,
 /// on a scratch program, so that their problems are reported at once.
-pub fn resolve(cx: &mut Cx<'_>, tables: &Tables, order: &Order<'_>) -> Option<(Vec<Motive>, Program, usize)> {
+pub(super) fn resolve(cx: &mut Cx<'_>, tables: &Tables, order: &Order<'_>) -> Option<(Vec<Motive>, Program, usize)> {
     let mut program = Program::default();
     let mut compiler = Compiler {
         ops: Vec::new(),

@@ -7,14 +7,14 @@ use crate::source::Span;
 
 /// Names defined so far, in definition order, with their spans.
 #[derive(Debug, Default)]
-pub struct Names {
+pub(super) struct Names {
     index: HashMap<String, usize>,
     spans: Vec<(String, Span)>,
 }
 
 impl Names {
     /// Define `name`; report a duplicate and return `None` if it exists.
-    pub fn define(&mut self, cx: &mut Cx<'_>, what: &str, name: &str, span: Span) -> Option<usize> {
+    pub(super) fn define(&mut self, cx: &mut Cx<'_>, what: &str, name: &str, span: Span) -> Option<usize> {
         if let Some(&i) = self.index.get(name) {
             let first = self.spans.get(i).map_or(span, |s| s.1);
             cx.report(duplicate(what, name, span, first));
@@ -27,18 +27,18 @@ impl Names {
     }
 
     /// The index of a defined name.
-    pub fn get(&self, name: &str) -> Option<usize> {
+    pub(super) fn get(&self, name: &str) -> Option<usize> {
         self.index.get(name).copied()
     }
 
     /// All names in definition order.
-    pub fn iter(&self) -> impl Iterator<Item = &str> {
+    pub(super) fn iter(&self) -> impl Iterator<Item = &str> {
         self.spans.iter().map(|s| s.0.as_str())
     }
 }
 
 /// Whether `name` is a valid identifier of the motive language.
-pub fn is_ident(name: &str) -> bool {
+pub(super) fn is_ident(name: &str) -> bool {
     let mut chars = name.chars();
     chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')

@@ -47,7 +47,7 @@ fn show_entries(entries: &[Entry]) -> String {
 }
 
 /// Render one condition in prefix form.
-pub fn show_expr(e: &Expr) -> String {
+pub(super) fn show_expr(e: &Expr) -> String {
     match &e.kind {
         ExprKind::And(items) => list("and", items),
         ExprKind::Or(items) => list("or", items),

@@ -9,7 +9,7 @@ pub const MAX_NESTING: usize = 32;
 
 /// Reject files that are too large or nest too deeply. Brackets inside
 /// comments are skipped; the scan is linear and allocation-free.
-pub fn check(file: FileId, text: &str) -> Result<(), Diagnostic> {
+pub(super) fn check(file: FileId, text: &str) -> Result<(), Diagnostic> {
     crate::files::check_size(text)?;
     let mut depth = 0usize;
     let mut in_comment = false;

@@ -20,7 +20,7 @@ struct Lower {
 }
 
 /// Lower the `file` pair; also returns the problems that did not stop it.
-pub fn file(file: FileId, root: Pair<'_, Rule>) -> Result<(MotiveFile, Vec<Diagnostic>)> {
+pub(super) fn file(file: FileId, root: Pair<'_, Rule>) -> Result<(MotiveFile, Vec<Diagnostic>)> {
     let cx = Lower {
         file,
         problems: std::cell::RefCell::new(Vec::new()),

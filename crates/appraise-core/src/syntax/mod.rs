@@ -27,7 +27,7 @@ mod grammar {
 
     #[derive(pest_derive::Parser)]
     #[grammar = "../grammar/motive.pest"]
-    pub struct MotiveParser;
+    pub(super) struct MotiveParser;
 }
 
 use grammar::{MotiveParser, Rule};

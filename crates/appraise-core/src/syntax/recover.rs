@@ -12,7 +12,7 @@ use std::ops::Range;
 /// The byte range to blank for an error at `at`, and what is lost: a path
 /// `["motive", NAME]` for each motive whose body or header is in it,
 /// `["hierarchy"]` if the hierarchy is.
-pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<Vec<String>>)> {
+pub(super) fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<Vec<String>>)> {
     let keys = crate::vocab::PROPERTY_KEYS;
     let headers = ["motive", "hierarchy"];
     let lines = line_starts(text);
@@ -113,14 +113,14 @@ pub fn region(text: &str, at: usize) -> Option<(Range<usize>, Vec<Vec<String>>)>
 
 /// The blocks still open at the end of `text`: how many, and the motive
 /// whose block it is (for a file cut short, recovered by closing them).
-pub fn open_at_end(text: &str) -> (usize, Option<String>) {
+pub(super) fn open_at_end(text: &str) -> (usize, Option<String>) {
     let (depth, block) = depth_at(text, text.len());
     (usize::try_from(depth).unwrap_or(0), block)
 }
 
 /// `text` with the bytes of `range` made blanks (line breaks kept, so that
 /// every later position is where it was).
-pub fn blank(text: &str, range: Range<usize>) -> String {
+pub(super) fn blank(text: &str, range: Range<usize>) -> String {
     text.char_indices()
         .map(|(i, c)| {
             if range.contains(&i) && c != '\n' {
