@@ -180,6 +180,33 @@ fn a_thousand_interleaved_agents_each_get_their_output_alone() {
     }
 }
 
+/// `--strict` stops at the first bad line, on any number of threads: the
+/// output is exactly that of the lines before it, the summary counts what
+/// was written, and that line is the one reported.
+#[test]
+fn strict_stops_at_the_first_bad_line() {
+    let model = profile::load(ProfileSource::embedded()).model.unwrap();
+    let (lines, _) = interleaved();
+    let first_bad = lines.iter().position(|l| l.contains("no_such_channel")).unwrap();
+    assert!(first_bad > 100 && first_bad + 100 < 4096, "a bad line mid-batch");
+    let (before_actions, before_trace, _) = replay(&model, &lines[..first_bad], 1);
+    for threads in [1, 2] {
+        let mut crowd = Crowd::new(&model, options(threads)).stopping_at_the_first_bad_line();
+        let numbered = common::numbered(&lines);
+        let (mut actions, mut trace) = (Vec::new(), Vec::new());
+        let bad = crowd.feed(&numbered[..4096], &mut actions, &mut trace).unwrap();
+        assert_eq!(bad.len(), 1, "{bad:?}");
+        assert_eq!(bad[0].line, first_bad as u64 + 1);
+        assert!(
+            actions == before_actions,
+            "{threads} threads: actions after the bad line"
+        );
+        assert!(trace == before_trace, "{threads} threads: trace after the bad line");
+        let ticks = String::from_utf8(trace).unwrap().lines().count() as u64;
+        assert_eq!(crowd.stats().ticks, ticks, "{threads} threads");
+    }
+}
+
 #[test]
 fn lines_without_an_agent_and_unusable_options_are_refused() {
     let dir = tempfile::tempdir().unwrap();

@@ -57,7 +57,13 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
     };
     let mut options = req.options;
     options.actions = !to_stdout;
-    let mut many = Many::new(Crowd::new(model, options), actions, trace, req.source);
+    let crowd = Crowd::new(model, options);
+    let crowd = if req.strict {
+        crowd.stopping_at_the_first_bad_line()
+    } else {
+        crowd
+    };
+    let mut many = Many::new(crowd, actions, trace, req.source);
     many.live = req.live;
     many.strict = req.strict;
     many.stop = req.stop;

@@ -96,11 +96,10 @@ struct Worker {
     items: Vec<(usize, usize, bool)>,
     actions: Vec<u8>,
     trace: Vec<u8>,
-    /// (batch position, actions end, trace end): each piece starts where
-    /// the previous ended.
-    pieces: Vec<(usize, usize, usize)>,
+    /// (batch position, actions end, trace end, acted): each piece starts
+    /// where the previous ended.
+    pieces: Vec<(usize, usize, usize, bool)>,
     bad: Vec<(usize, FrameError)>,
-    stats: Stats,
 }
 
 /// The agents of a stream.
@@ -113,6 +112,8 @@ pub struct Crowd {
     workers: Vec<Worker>,
     next_worker: usize,
     stats: Stats,
+    /// Stop at the first bad line: nothing after it is ticked or written.
+    strict: bool,
 }
 
 impl Crowd {
@@ -130,7 +131,6 @@ impl Crowd {
                 trace: Vec::new(),
                 pieces: Vec::new(),
                 bad: Vec::new(),
-                stats: Stats::default(),
             })
             .collect();
         Crowd {
@@ -142,17 +142,20 @@ impl Crowd {
             workers,
             next_worker: 0,
             stats: Stats::default(),
+            strict: false,
         }
+    }
+
+    /// Stop at the first bad line (`--strict`): a batch is ticked and
+    /// written up to it, and it is the one bad line returned.
+    pub fn stopping_at_the_first_bad_line(mut self) -> Self {
+        self.strict = true;
+        self
     }
 
     /// Counts so far.
     pub fn stats(&self) -> Stats {
-        let mut s = self.stats;
-        for w in &self.workers {
-            s.ticks += w.stats.ticks;
-            s.actions += w.stats.actions;
-        }
-        s
+        self.stats
     }
 
     /// Agents alive now.
@@ -184,6 +187,9 @@ impl Crowd {
                         agent: None,
                         error,
                     });
+                    if self.strict {
+                        break;
+                    }
                     continue;
                 }
             };
@@ -200,19 +206,23 @@ impl Crowd {
                 w.items.push((pos, member, r.end));
             }
         }
+        let strict = self.strict;
         if self.workers.len() == 1 {
             for w in &mut self.workers {
-                w.run(lines);
+                w.run(lines, strict);
             }
         } else {
             std::thread::scope(|s| {
                 for w in &mut self.workers {
-                    s.spawn(move || w.run(lines));
+                    s.spawn(move || w.run(lines, strict));
                 }
             });
         }
         self.write(lines, actions, trace, &mut bad)?;
         bad.sort_by_key(|b| b.line);
+        if strict {
+            bad.truncate(1);
+        }
         Ok(bad)
     }
 
@@ -248,6 +258,17 @@ impl Crowd {
         trace: &mut impl Write,
         bad: &mut Vec<Bad>,
     ) -> io::Result<()> {
+        // Under `strict`, output stops at the first bad line: a routing
+        // error (routing stopped there) or a worker's (each stops at its
+        // own first).
+        let until = match self.strict {
+            true => {
+                let routed = bad.first().and_then(|b| lines.iter().position(|l| l.0 == b.line));
+                let ticked = self.workers.iter().filter_map(|w| w.bad.first().map(|b| b.0)).min();
+                routed.into_iter().chain(ticked).min().unwrap_or(usize::MAX)
+            }
+            false => usize::MAX,
+        };
         // Each worker's pieces are in line order: merge them.
         let mut heads = vec![0usize; self.workers.len()];
         let mut starts = vec![(0usize, 0usize); self.workers.len()];
@@ -261,15 +282,20 @@ impl Crowd {
                         .get(heads.get(i).copied().unwrap_or(usize::MAX))
                         .map(|p| (p.0, i))
                 })
+                .filter(|(pos, _)| *pos < until)
                 .min();
             let Some((_, i)) = next else { break };
             let (Some(w), Some(head), Some(start)) = (self.workers.get(i), heads.get_mut(i), starts.get_mut(i)) else {
                 break;
             };
-            if let Some(&(_, a_end, t_end)) = w.pieces.get(*head) {
+            if let Some(&(_, a_end, t_end, acted)) = w.pieces.get(*head) {
                 actions.write_all(w.actions.get(start.0..a_end).unwrap_or(&[]))?;
                 trace.write_all(w.trace.get(start.1..t_end).unwrap_or(&[]))?;
                 *start = (a_end, t_end);
+                // Counted as written, so a summary counts what the output
+                // has.
+                self.stats.ticks += 1;
+                self.stats.actions += u64::from(acted);
             }
             *head += 1;
         }
@@ -299,7 +325,7 @@ impl Crowd {
 
 impl Worker {
     /// Tick this worker's lines of a batch.
-    fn run(&mut self, lines: &[(u64, String)]) {
+    fn run(&mut self, lines: &[(u64, String)], strict: bool) {
         self.actions.clear();
         self.trace.clear();
         self.pieces.clear();
@@ -315,20 +341,20 @@ impl Worker {
                 Ok(None) => continue,
                 Err(e) => {
                     self.bad.push((pos, e));
+                    if strict {
+                        break;
+                    }
                     continue;
                 }
             }
             let resync = m.session.take_resynced();
             let done = m.session.last_ticked(resync);
-            self.stats.ticks += 1;
-            if done.tick.action.is_some() {
-                self.stats.actions += 1;
-            }
+            let acted = done.tick.action.is_some();
             // Writing into memory cannot fail.
             let _ = self
                 .writer
                 .write(&done, Some(&m.id), &mut self.actions, &mut self.trace);
-            self.pieces.push((pos, self.actions.len(), self.trace.len()));
+            self.pieces.push((pos, self.actions.len(), self.trace.len(), acted));
         }
     }
 }

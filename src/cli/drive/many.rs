@@ -134,15 +134,18 @@ impl Target for Many {
                 Flow::Go
             }
             Err(e) => {
+                // The lines before it run first, so that reports come in
+                // the lines' order and `--strict` stops at the first bad
+                // line (a batch's bounds change nothing in the output).
+                if let Flow::Done(s) = self.tick_held() {
+                    return Flow::Done(s);
+                }
                 self.bad_lines += 1;
                 report(&self.source, number, None, None, &e.to_string());
-                if !self.strict {
-                    return Flow::Go;
-                }
-                // The lines before the bad one still run.
-                match self.tick_held() {
-                    Flow::Go => Flow::Done(Status::Failure),
-                    done => done,
+                if self.strict {
+                    Flow::Done(Status::Failure)
+                } else {
+                    Flow::Go
                 }
             }
         }
