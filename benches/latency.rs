@@ -84,7 +84,7 @@ fn acting(frames: &[String]) -> Vec<bool> {
     let writer = std::thread::spawn(move || stdin.write_all(all.as_bytes()).unwrap());
     let acts: Vec<bool> = stdout
         .lines()
-        .map(|l| !l.unwrap().ends_with("\"action\":null}"))
+        .map(|l| !serde_json::from_str::<serde_json::Value>(&l.unwrap()).unwrap()["action"].is_null())
         .collect();
     writer.join().unwrap();
     child.wait().unwrap();
@@ -120,6 +120,7 @@ fn actions(rounds: usize, pause: Duration) {
     stdout.read_to_end(&mut rest).unwrap();
     assert!(rest.is_empty(), "an action that the trace did not announce");
     child.wait().unwrap();
+    assert!(!micros.is_empty(), "no frame acted");
     report(
         &mut micros,
         &format!(

@@ -1,4 +1,5 @@
-//! The `appraise` command line; everything lives in [`appraise::cli`].
+//! The `appraise` command line; everything lives in the library, behind
+//! [`appraise::main`].
 
 fn main() -> std::process::ExitCode {
     appraise::main()

@@ -190,9 +190,13 @@ fn strict_stops_at_the_first_bad_line() {
     let first_bad = lines.iter().position(|l| l.contains("no_such_channel")).unwrap();
     assert!(first_bad > 100 && first_bad + 100 < 4096, "a bad line mid-batch");
     let (before_actions, before_trace, _) = replay(&model, &lines[..first_bad], 1);
+    let mut before = Crowd::new(&model, options(1));
+    let numbered = common::numbered(&lines);
+    before
+        .feed(&numbered[..first_bad], &mut Vec::new(), &mut Vec::new())
+        .unwrap();
     for threads in [1, 2] {
         let mut crowd = Crowd::new(&model, options(threads)).stopping_at_the_first_bad_line();
-        let numbered = common::numbered(&lines);
         let (mut actions, mut trace) = (Vec::new(), Vec::new());
         let bad = crowd.feed(&numbered[..4096], &mut actions, &mut trace).unwrap();
         assert_eq!(bad.len(), 1, "{bad:?}");
@@ -204,6 +208,8 @@ fn strict_stops_at_the_first_bad_line() {
         assert!(trace == before_trace, "{threads} threads: trace after the bad line");
         let ticks = String::from_utf8(trace).unwrap().lines().count() as u64;
         assert_eq!(crowd.stats().ticks, ticks, "{threads} threads");
+        // Agents started and ended count up to the bad line, too.
+        assert_eq!(crowd.stats(), before.stats(), "{threads} threads");
     }
 }
 

@@ -95,9 +95,13 @@ fn test_module_files(rel: &str, text: &str) -> Vec<String> {
     let Ok(file) = syn::parse_file(text) else {
         return Vec::new();
     };
-    let dir = match rel.strip_suffix("mod.rs").or_else(|| rel.strip_suffix("lib.rs")) {
-        Some(d) => d.to_string(),
-        None => format!("{}/", rel.trim_end_matches(".rs")),
+    // `a/mod.rs`, `lib.rs` and `main.rs` declare their children beside
+    // them; `a.rs` in `a/`.
+    let (parent, name) = rel.rsplit_once('/').map_or(("", rel), |(p, n)| (p, n));
+    let dir = match name {
+        "mod.rs" | "lib.rs" | "main.rs" if parent.is_empty() => String::new(),
+        "mod.rs" | "lib.rs" | "main.rs" => format!("{parent}/"),
+        _ => format!("{}/", rel.trim_end_matches(".rs")),
     };
     file.items
         .iter()
@@ -623,6 +627,8 @@ fn out_of_line_test_modules_are_test_items() {
     let text = "//! x\n#[cfg(test)]\nmod tests;\nmod wire;\n";
     assert_eq!(test_module_files("cli/drive/mod.rs", text), ["cli/drive/tests.rs"]);
     assert_eq!(test_module_files("cli/run.rs", text), ["cli/run/tests.rs"]);
+    assert_eq!(test_module_files("lib.rs", text), ["tests.rs"]);
+    assert_eq!(test_module_files("cli/xmod.rs", text), ["cli/xmod/tests.rs"]);
     assert!(test_module_files("cli/run.rs", "//! x\nmod tests;\n").is_empty());
     assert!(
         sources().iter().all(|s| s.rel != "cli/drive/tests.rs"),

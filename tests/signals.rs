@@ -117,6 +117,38 @@ fn many_agents_on_a_silent_pipe_end_on_sigint() {
     drop(stdin);
 }
 
+/// A producer faster than the ticks keeps `run --agents`' queue full:
+/// SIGINT still ends the run at once, not at the end of an endless input.
+#[test]
+fn many_agents_on_a_busy_pipe_end_on_sigint() {
+    let mut child = Command::new(BIN)
+        .args(["run", "--agents", "-", "--summary", "json"])
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    // Writes until the run has ended and the pipe breaks.
+    let writer = std::thread::spawn(move || {
+        for i in 0u64.. {
+            let line = format!(
+                "{{\"agent\": \"a{}\", \"t\": {}.0, \"human_present\": true}}\n",
+                i % 50,
+                i / 50
+            );
+            if stdin.write_all(line.as_bytes()).is_err() {
+                return;
+            }
+        }
+    });
+    std::thread::sleep(Duration::from_millis(500));
+    let (summary, stderr) = summary_after_sigint(&mut child);
+    assert!(summary["ticks"].as_u64().unwrap() > 0, "{stderr}");
+    writer.join().unwrap();
+}
+
 /// Interrupted mid-replay, the summary counts exactly the ticks the
 /// trace has.
 #[test]

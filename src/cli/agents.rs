@@ -74,7 +74,9 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
         let summary = CrowdSummary {
             agents: s.agents,
             ended: s.ended,
-            running: crowd.alive() as u64,
+            // Equal to the agents alive, and under `--strict` counts only
+            // the lines before the stop.
+            running: s.agents.saturating_sub(s.ended),
             ticks: s.ticks,
             actions: s.actions,
             bad_lines,

@@ -112,8 +112,18 @@ pub struct Crowd {
     workers: Vec<Worker>,
     next_worker: usize,
     stats: Stats,
-    /// Stop at the first bad line: nothing after it is ticked or written.
+    /// Stop at the first bad line: nothing after it is written or counted
+    /// (another worker may have ticked past it; the run ends there).
     strict: bool,
+    /// Under `strict`, the agents a batch started or ended, by position:
+    /// those past the first bad line are not counted.
+    changes: Vec<(usize, Change)>,
+}
+
+/// An agent a line started or ended.
+enum Change {
+    Started(String),
+    Ended,
 }
 
 impl Crowd {
@@ -143,11 +153,12 @@ impl Crowd {
             next_worker: 0,
             stats: Stats::default(),
             strict: false,
+            changes: Vec::new(),
         }
     }
 
-    /// Stop at the first bad line (`--strict`): a batch is ticked and
-    /// written up to it, and it is the one bad line returned.
+    /// Stop at the first bad line (`--strict`): a batch is written and
+    /// counted up to it, and it is the one bad line returned.
     pub fn stopping_at_the_first_bad_line(mut self) -> Self {
         self.strict = true;
         self
@@ -175,6 +186,7 @@ impl Crowd {
         for w in &mut self.workers {
             w.items.clear();
         }
+        self.changes.clear();
         for (pos, (n, line)) in lines.iter().enumerate() {
             if line.trim().is_empty() {
                 continue;
@@ -196,11 +208,19 @@ impl Crowd {
             let (worker, member) = match self.ids.get(r.agent.as_ref()) {
                 Some(&slot) => slot,
                 None if r.end => continue,
-                None => self.start(&r.agent),
+                None => {
+                    if self.strict {
+                        self.changes.push((pos, Change::Started(r.agent.to_string())));
+                    }
+                    self.start(&r.agent)
+                }
             };
             if r.end {
                 self.ids.remove(r.agent.as_ref());
                 self.stats.ended += 1;
+                if self.strict {
+                    self.changes.push((pos, Change::Ended));
+                }
             }
             if let Some(w) = self.workers.get_mut(worker) {
                 w.items.push((pos, member, r.end));
@@ -269,6 +289,16 @@ impl Crowd {
             }
             false => usize::MAX,
         };
+        // What lines past it started or ended is not counted.
+        for (_, change) in self.changes.drain(..).filter(|(pos, _)| *pos >= until) {
+            match change {
+                Change::Started(id) => {
+                    self.stats.agents = self.stats.agents.saturating_sub(1);
+                    self.ids.remove(&id);
+                }
+                Change::Ended => self.stats.ended = self.stats.ended.saturating_sub(1),
+            }
+        }
         // Each worker's pieces are in line order: merge them.
         let mut heads = vec![0usize; self.workers.len()];
         let mut starts = vec![(0usize, 0usize); self.workers.len()];

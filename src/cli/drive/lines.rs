@@ -80,10 +80,7 @@ pub(super) fn file<T: Target>(
         let (number, line) = match lines.next_line() {
             Ok(Some(l)) => l,
             Ok(None) => return target.finish(),
-            Err(e) => {
-                eprintln!("error: reading frames: {e}");
-                return Status::Usage;
-            }
+            Err(e) => return unreadable(target, &e),
         };
         let now = since(clock, start);
         if let Flow::Done(s) = target.line(number, line, now) {
@@ -101,9 +98,14 @@ pub(super) fn live<T: Target>(target: &mut T, rx: &Receiver<Msg>, clock: &dyn Cl
         }
         // Lines that came while the loop was busy go first, each after the
         // ticks due before it arrived.
+        // A producer faster than the ticks keeps the queue full: the stop
+        // flag is looked at before each line, not only once it is empty.
         while let Ok(msg) = rx.try_recv() {
             if let Some(s) = message(target, msg, start) {
                 return s;
+            }
+            if target.stopped() {
+                return target.end(Status::Ok, "stopped by a signal");
             }
         }
         if let Flow::Done(s) = target.caught_up() {
@@ -140,11 +142,17 @@ fn message<T: Target>(target: &mut T, msg: Msg, start: Instant) -> Option<Status
             }
         }
         Msg::End(None) => Some(target.finish()),
-        Msg::End(Some(e)) => {
-            eprintln!("error: reading frames: {e}");
-            Some(Status::Usage)
-        }
+        Msg::End(Some(e)) => Some(unreadable(target, &e)),
     }
+}
+
+/// The input could not be read on: the lines held before go out first.
+fn unreadable<T: Target>(target: &mut T, e: &io::Error) -> Status {
+    if let Flow::Done(s) = target.caught_up() {
+        return s;
+    }
+    eprintln!("error: reading frames: {e}");
+    Status::Usage
 }
 
 /// Seconds from `start` to now, by `clock`.

@@ -74,7 +74,8 @@ impl Many {
         };
         for w in [&mut self.actions, &mut self.trace] {
             if let Err(e) = w.flush() {
-                if e.kind() != io::ErrorKind::BrokenPipe {
+                // A write error the loop reported already is not said twice.
+                if e.kind() != io::ErrorKind::BrokenPipe && status != Status::Usage {
                     eprintln!("error: writing output: {e}");
                     return Status::Usage;
                 }

@@ -1,8 +1,10 @@
-//! The one tick loop of `appraise run` and `appraise ros`: lines in (from a
-//! file, or from a reader thread for a live stream) or channel values
-//! polled from a [`Port`] (a ROS node), ticks out, in either time model
-//! (one frame one tick, or sampled and held at `--tick-rate`), until the
-//! input ends, a signal asks to stop, `--duration` is up, or stdout closes.
+//! The one tick loop of `appraise run`, `run --agents` and `appraise ros`:
+//! lines in (from a file, or from a reader thread for a live stream, through
+//! [`lines`]) or channel values polled from a [`Port`] (a ROS node), ticks
+//! out, in either time model (one frame one tick, or sampled and held at
+//! `--tick-rate`), until the input ends, a signal asks to stop, `--duration`
+//! is up, or stdout closes. One agent is a [`Driver`]; many in one stream
+//! are [`Many`], the same loop's other [`lines::Target`].
 //!
 //! A live stream is read on its own thread into a bounded channel, so the
 //! loop can keep the tick rate, notice SIGINT/SIGTERM and swap a reloaded
