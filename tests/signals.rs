@@ -25,6 +25,21 @@ fn spawn(args: &[&str]) -> Child {
         .unwrap()
 }
 
+/// The binary on `args`, fed through a pipe: the child (stderr piped,
+/// stdout as given) and its stdin.
+fn spawn_fed(args: &[&str], stdout: Stdio) -> (Child, std::process::ChildStdin) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(stdout)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdin = child.stdin.take().unwrap();
+    (child, stdin)
+}
+
 fn interrupt(child: &Child) {
     let ok = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
@@ -88,15 +103,10 @@ fn a_fifo_run_streams_and_ends_on_sigint() {
 /// the same loop as one agent's run.
 #[test]
 fn many_agents_on_a_silent_pipe_end_on_sigint() {
-    let mut child = Command::new(BIN)
-        .args(["run", "--agents", "-", "--trace", "-", "--summary", "json"])
-        .current_dir(root())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stdin = child.stdin.take().unwrap();
+    let (mut child, mut stdin) = spawn_fed(
+        &["run", "--agents", "-", "--trace", "-", "--summary", "json"],
+        Stdio::piped(),
+    );
     let mut out = BufReader::new(child.stdout.take().unwrap());
     let mut line = String::new();
     for agent in ["a", "b"] {
@@ -121,15 +131,7 @@ fn many_agents_on_a_silent_pipe_end_on_sigint() {
 /// SIGINT still ends the run at once, not at the end of an endless input.
 #[test]
 fn many_agents_on_a_busy_pipe_end_on_sigint() {
-    let mut child = Command::new(BIN)
-        .args(["run", "--agents", "-", "--summary", "json"])
-        .current_dir(root())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stdin = child.stdin.take().unwrap();
+    let (mut child, mut stdin) = spawn_fed(&["run", "--agents", "-", "--summary", "json"], Stdio::null());
     // Writes until the run has ended and the pipe breaks.
     let writer = std::thread::spawn(move || {
         for i in 0u64.. {
@@ -146,6 +148,31 @@ fn many_agents_on_a_busy_pipe_end_on_sigint() {
     std::thread::sleep(Duration::from_millis(500));
     let (summary, stderr) = summary_after_sigint(&mut child);
     assert!(summary["ticks"].as_u64().unwrap() > 0, "{stderr}");
+    writer.join().unwrap();
+}
+
+/// A run blocked writing to a stdout nobody reads cannot end cleanly: the
+/// first SIGINT waits with it, the second ends it at once, status 130.
+#[test]
+fn a_second_sigint_ends_a_run_blocked_on_its_stdout() {
+    let (mut child, mut stdin) = spawn_fed(&["run", "-", "--trace", "-"], Stdio::piped());
+    let writer = std::thread::spawn(move || {
+        for i in 0u64.. {
+            if writeln!(stdin, "{{\"t\": {i}.0}}").is_err() {
+                return;
+            }
+        }
+    });
+    // Nobody reads stdout: the pipe fills and the run blocks on it.
+    std::thread::sleep(Duration::from_millis(500));
+    interrupt(&child);
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the first signal waits for the write"
+    );
+    interrupt(&child);
+    assert_eq!(wait_at_most(&mut child, Duration::from_secs(5)), 130);
     writer.join().unwrap();
 }
 

@@ -3,8 +3,7 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use super::{Status, load_model};
@@ -85,11 +84,7 @@ pub(super) fn run(args: &Args) -> Status {
     let progress = !args.json && std::io::stderr().is_terminal();
     // SIGINT ends the search after the generation running: the best so
     // far is reported and written, as at the end of the budget.
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
+    let stop = super::stop_on_signal();
     let outcome = fit::search(&problem, &spec, threads, |evals, best| {
         if progress {
             eprint!("\r{evals} evaluations, best {best:.4}   ");

@@ -60,6 +60,7 @@ mod watch;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
@@ -182,6 +183,22 @@ enum Command {
         after_help = "Exit status: 0 classified, 1 a profile with errors, 2 a usage error (such as a value outside [-1, 1])."
     )]
     Classify(classify::Args),
+}
+
+/// The flag SIGINT and SIGTERM set, for a command to end cleanly (outputs
+/// flushed, the summary printed, `fit`'s best written). A second signal
+/// ends the process at once with status 130, so a run blocked on a stdout
+/// nobody reads can always be stopped. If a handler cannot be installed
+/// the default (an abrupt end) stays.
+pub(crate) fn stop_on_signal() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
+    stop
 }
 
 /// How a command ended.

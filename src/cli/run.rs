@@ -5,7 +5,7 @@ use std::io::{self, BufRead, BufReader, BufWriter, IsTerminal, Write};
 use std::path::PathBuf;
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use super::drive::{self, Driver, Input, Mode, Outputs, Pace, Sinks, TimeSource};
 use super::live::Dashboard;
@@ -195,7 +195,7 @@ pub(super) fn run(args: &Args) -> Status {
         Ok(t) => t,
         Err(s) => return s,
     };
-    let stop = on_signal();
+    let stop = super::stop_on_signal();
     let sinks = match sinks(args, live || watch.is_some(), &stop) {
         Ok(s) => s,
         Err(s) => return s,
@@ -232,16 +232,6 @@ pub(super) fn run(args: &Args) -> Status {
         d.linger(&stop);
     }
     status
-}
-
-/// The flag SIGINT and SIGTERM set: the loop sees it, outputs are flushed
-/// and the summary printed. If a handler cannot be installed the default
-/// (an abrupt end) stays.
-fn on_signal() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&stop);
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    stop
 }
 
 /// What the lines come from, as a message names it.
@@ -475,7 +465,7 @@ fn agents(args: &Args, model: &Arc<Model>) -> Status {
             input,
             live,
             source: source(args),
-            stop: on_signal(),
+            stop: super::stop_on_signal(),
             trace: args.trace.clone(),
             strict: args.strict,
             quiet: args.quiet,

@@ -2,7 +2,7 @@
 //! dashboard to watch any of them.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
 use super::live::{self, DEFAULT_ADDR};
 use super::run::DialectArg;
@@ -129,11 +129,7 @@ pub(super) fn run(args: &Args) -> Status {
         "create an agent with `curl -X POST http://{}/api/agents` (see README, \"HTTP API\"); Ctrl-C stops",
         server.addr()
     );
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
+    let stop = super::stop_on_signal();
     server.wait_until(|| stop.load(Ordering::Relaxed));
     eprintln!("stopped by a signal");
     Status::Ok

@@ -38,7 +38,8 @@ pub(super) fn man() -> Status {
          For every command: \\fB0\\fR success, \\fB1\\fR the input is wrong (a profile with \
          errors, a failed scenario, a bad frame under \\-\\-strict, a trace that does not fit the \
          profile), \\fB2\\fR a usage or I/O error (a bad option, a file or profile folder that cannot \
-         be read). Each command's section says what its statuses mean.\n"
+         be read), \\fB130\\fR a second SIGINT or SIGTERM, which ends a command at once when the \
+         first could not end it cleanly (a stdout nobody reads). Each command's section says what its statuses mean.\n"
     );
     // One section per command, as `git help` pages have, with its options.
     for sub in command.get_subcommands().filter(|s| s.get_name() != "help") {

@@ -9,7 +9,6 @@ mod port;
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::drive::{Driver, Input, Mode, Outputs, Sinks, TimeSource};
 use super::live::Dashboard;
@@ -119,11 +118,7 @@ pub(super) fn run(args: &Args) -> Status {
         Ok(p) => p,
         Err(s) => return s,
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
+    let stop = super::stop_on_signal();
     let label = loaded.origin.to_string();
     #[cfg_attr(not(feature = "serve"), allow(unused_mut))]
     let mut dashboard = match Dashboard::start(&args.serve, &model, &label, xml::Dialect::Bml, &args.name, expressions)
