@@ -127,6 +127,9 @@ fn usage_and_io_errors_exit_2() {
         appraise(&["bench", "--threads", "0"]),
         appraise(&["classify", "2", "3"]),
         appraise(&["check", "--explain", "E9999"]),
+        // A directory given as frames, for one agent and for many.
+        appraise(&["run", arg(dir.path()), "-q"]),
+        appraise(&["run", "--agents", arg(dir.path()), "-q"]),
     ];
     let shown: Vec<String> = runs.iter().map(|r| r.shown(&[(dir.path(), "[TMP]")])).collect();
     assert!(runs.iter().all(|r| r.code == Some(2)));

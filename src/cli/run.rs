@@ -269,6 +269,10 @@ fn open_input(args: &Args, clock: Arc<dyn Clock>) -> Result<(Input, bool), Statu
     let stdin_live = || io::stdin().is_terminal() || !std::fs::metadata("/dev/stdin").is_ok_and(|m| m.is_file());
     match args.input.as_deref() {
         Some(p) if p.as_os_str() != "-" => match File::open(p) {
+            Ok(f) if f.metadata().is_ok_and(|m| m.is_dir()) => {
+                eprintln!("error: `{}` is a directory, not a file of frames", p.display());
+                Err(Status::Usage)
+            }
             // A FIFO or a device is a live stream: read on its own thread
             // (so a signal ends the run whatever the read waits for), each
             // frame flushed.
