@@ -182,6 +182,8 @@ impl Target for Many {
 
 /// A bad line, as `FILE:LINE:COLUMN:` and its agent when it named one.
 fn report(source: &str, line: u64, column: Option<usize>, agent: Option<&str>, error: &str) {
+    // A too-long line's message says "skipped" already.
+    let error = error.strip_suffix("; skipped").unwrap_or(error);
     let at = match column {
         Some(c) => format!("{source}:{line}:{c}"),
         None => format!("{source}:{line}"),
