@@ -260,9 +260,9 @@ fn lines_without_an_agent_and_unusable_options_are_refused() {
     );
     let (code, _, err) = run(&["--strict"]);
     assert_eq!(code, 1, "{err}");
-    let (code, _, err) = run(&["--watch"]);
+    let (code, _, err) = run(&["--realtime"]);
     assert_eq!(code, 2);
-    assert!(err.contains("--watch is not available with --agents"), "{err}");
+    assert!(err.contains("--realtime is not available with --agents"), "{err}");
     let (code, _, err) = run(&["--agent-key", "human_present"]);
     assert_eq!(code, 2);
     assert!(err.contains("`human_present` is a channel of the profile"), "{err}");

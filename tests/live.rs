@@ -84,6 +84,26 @@ impl Live {
         false
     }
 
+    /// Send `frame` until SelfEntertainment's S steps by more than 0.01
+    /// (an edit took), for at most 10 s; the last step. `last` and `sent`
+    /// follow along.
+    fn until_it_steps(&mut self, frame: &str, last: &mut serde_json::Value, sent: &mut i32) -> f64 {
+        let s = |v: &serde_json::Value| v["motives"]["SelfEntertainment"]["satisfaction"].as_f64().unwrap();
+        let start = Instant::now();
+        let mut step = 0.0;
+        while start.elapsed() < Duration::from_secs(10) {
+            let prev = s(last);
+            *last = self.frame(frame);
+            *sent += 1;
+            step = s(last) - prev;
+            if step > 0.01 {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        step
+    }
+
     fn finish(mut self) -> (i32, String) {
         drop(self.stdin);
         let status = self.child.wait().unwrap();
@@ -91,6 +111,15 @@ impl Live {
         let err = self.stderr.lock().unwrap().clone();
         (status.code().unwrap_or(-1), err)
     }
+}
+
+/// Make SelfEntertainment's rate a hundred times larger in the profile at
+/// `dir`; the motive file's path.
+fn faster_entertainment(dir: &std::path::Path) -> std::path::PathBuf {
+    let path = dir.join("motives/self_entertainment.motive");
+    let original = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, original.replace("pos_rate    0.03/s", "pos_rate    0.3/s")).unwrap();
+    path
 }
 
 #[test]
@@ -124,21 +153,8 @@ fn watch_swaps_a_clean_edit_in_and_keeps_running_on_a_broken_one() {
     assert!((s(&last).unwrap() - before - 0.003).abs() < 1e-9);
 
     // A clean edit: the rate a hundred times larger.
-    let path = dir.path().join("motives/self_entertainment.motive");
-    let original = std::fs::read_to_string(&path).unwrap();
-    std::fs::write(&path, original.replace("pos_rate    0.03/s", "pos_rate    0.3/s")).unwrap();
-    let start = Instant::now();
-    let mut step = 0.0;
-    while start.elapsed() < Duration::from_secs(10) {
-        let prev = s(&last).unwrap();
-        last = live.frame("{}");
-        sent += 1;
-        step = s(&last).unwrap() - prev;
-        if step > 0.01 {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let path = faster_entertainment(dir.path());
+    let step = live.until_it_steps("{}", &mut last, &mut sent);
     assert!((step - 0.03).abs() < 1e-9, "the edit did not take: step {step}");
     assert!(live.wait_stderr("profile reloaded"));
     // The state carried over: S went on from where it was, it did not restart.
@@ -161,6 +177,46 @@ fn watch_swaps_a_clean_edit_in_and_keeps_running_on_a_broken_one() {
     let (code, err) = live.finish();
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("error[E0002]"), "{err}");
+}
+
+/// `run --agents --watch`: an edit reaches every agent at once, each
+/// going on from its own state, and no line is lost.
+#[test]
+fn watch_swaps_an_edit_into_every_agent() {
+    let dir = profile_copy();
+    let d = dir.path().to_str().unwrap().to_string();
+    let mut live = Live::start(&["run", "--agents", "--watch", "--profile", &d, "-", "--trace", "-"]);
+    let s = |v: &serde_json::Value| v["motives"]["SelfEntertainment"]["satisfaction"].as_f64();
+    // Nobody there: SelfEntertainment engages after 3 s (30 lines at 10 Hz).
+    let mut last = [serde_json::Value::Null, serde_json::Value::Null];
+    let mut sent = 0;
+    for _ in 0..35 {
+        for (i, agent) in ["a", "b"].iter().enumerate() {
+            last[i] = live.frame(&format!("{{\"agent\":\"{agent}\"}}"));
+            assert_eq!(last[i]["agent"], *agent);
+            sent += 1;
+        }
+    }
+    let before: Vec<f64> = last.iter().map(|v| s(v).unwrap()).collect();
+    faster_entertainment(dir.path());
+    // The swap comes at a line: agent a's lines go on until one steps at
+    // the new rate.
+    let step = live.until_it_steps("{\"agent\":\"a\"}", &mut last[0], &mut sent);
+    assert!((step - 0.03).abs() < 1e-9, "the edit did not take: step {step}");
+    assert!(live.wait_stderr("profile reloaded (before line"));
+    // Agent b, silent meanwhile, steps at the new rate from its own state.
+    let prev = s(&last[1]).unwrap();
+    last[1] = live.frame("{\"agent\":\"b\"}");
+    sent += 1;
+    let step = s(&last[1]).unwrap() - prev;
+    assert!((step - 0.03).abs() < 1e-9, "b: the edit did not take: step {step}");
+    assert_eq!(last[1]["tick"], 35, "b: a line was lost");
+    for (i, agent) in ["a", "b"].iter().enumerate() {
+        assert!(s(&last[i]).unwrap() > before[i], "{agent} restarted");
+    }
+    let (code, err) = live.finish();
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains(&format!("{} ticks", sent)), "{err}");
 }
 
 #[test]

@@ -10,6 +10,7 @@ use std::sync::atomic::AtomicBool;
 
 use super::Status;
 use super::drive::{Input, Many};
+use super::watch::Watch;
 use crate::crowd::{Crowd, Options};
 use crate::model::Model;
 use crate::output::report::{self, CrowdSummary};
@@ -34,6 +35,8 @@ pub(super) struct Request {
     pub options: Options,
     /// Set by SIGINT/SIGTERM.
     pub stop: Arc<AtomicBool>,
+    /// The profile watcher, under `--watch`.
+    pub watch: Option<Watch>,
 }
 
 /// Run many agents.
@@ -64,7 +67,10 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
         crowd
     };
     let mut many = Many::new(crowd, actions, trace, req.source);
-    many.live = req.live;
+    // A watched profile flushes each batch, as `run --watch` does each tick.
+    many.live = req.live || req.watch.is_some();
+    let watch = req.watch;
+    many.watch = watch.as_ref();
     many.strict = req.strict;
     many.stop = req.stop;
     let status = many.run(req.input);

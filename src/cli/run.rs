@@ -10,6 +10,7 @@ use std::sync::atomic::AtomicBool;
 use super::drive::{self, Driver, Input, Mode, Outputs, Pace, Sinks, TimeSource};
 use super::live::Dashboard;
 use super::summary::Summary;
+use super::watch::Watch;
 use super::{ProfileArg, Status, load_model_saying};
 use crate::crowd::{Options, TraceKind};
 use crate::host::Clock;
@@ -178,13 +179,13 @@ pub(super) fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let model = &model;
-    if args.agents || args.agent_key.is_some() {
-        return agents(args, model);
-    }
     let watch = match super::watch::start_for(&loaded.origin, args.watch) {
         Ok(w) => w,
         Err(status) => return status,
     };
+    if args.agents || args.agent_key.is_some() {
+        return agents(args, model, watch);
+    }
     let clock = crate::host::wall();
     let (input, live) = match open_input(args, Arc::clone(&clock)) {
         Ok(i) => i,
@@ -420,9 +421,8 @@ fn finish(args: &Args, driver: Driver<'_>, status: Status) -> (Status, Arc<Atomi
 }
 
 /// `run --agents`.
-fn agents(args: &Args, model: &Arc<Model>) -> Status {
+fn agents(args: &Args, model: &Arc<Model>, watch: Option<Watch>) -> Status {
     let others = [
-        (args.watch, "--watch"),
         (args.realtime, "--realtime"),
         (args.tick_rate.is_some(), "--tick-rate"),
         (args.clock == Some(ClockArg::Wall), "--clock wall"),
@@ -470,6 +470,7 @@ fn agents(args: &Args, model: &Arc<Model>) -> Status {
             live,
             source: source(args),
             stop: super::stop_on_signal(),
+            watch,
             trace: args.trace.clone(),
             strict: args.strict,
             quiet: args.quiet,

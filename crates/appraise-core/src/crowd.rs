@@ -169,6 +169,18 @@ impl Crowd {
         self.stats
     }
 
+    /// Run every agent, and those to come, on a reloaded profile: each
+    /// keeps its state as [`Session::swap_model`] carries it over. The
+    /// agent key and `end` stay what they were.
+    pub fn swap_model(&mut self, model: &Arc<Model>) {
+        self.model = Arc::clone(model);
+        for w in &mut self.workers {
+            for m in w.members.iter_mut().flatten() {
+                m.session.swap_model(Arc::clone(model));
+            }
+        }
+    }
+
     /// Agents alive now.
     pub fn alive(&self) -> usize {
         self.ids.len()

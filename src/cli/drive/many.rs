@@ -11,6 +11,7 @@ use std::time::Duration;
 use super::lines::{Flow, Target};
 use super::{Input, POLL};
 use crate::cli::Status;
+use crate::cli::watch::Watch;
 use crate::crowd::Crowd;
 use crate::host::Clock;
 use crate::input::LineError;
@@ -20,7 +21,7 @@ use crate::input::LineError;
 const BATCH: usize = 4096;
 
 /// The crowd, its outputs and what the loop keeps for it.
-pub(crate) struct Many {
+pub(crate) struct Many<'a> {
     /// The agents.
     pub crowd: Crowd,
     /// Their actions (a sink when the trace is on stdout).
@@ -37,11 +38,15 @@ pub(crate) struct Many {
     pub source: String,
     /// Lines not used, so far.
     pub bad_lines: u64,
+    /// The profile watcher, under `--watch`.
+    pub watch: Option<&'a Watch>,
+    /// Profiles swapped in.
+    pub reloads: u64,
     /// Lines held for the next batch.
     pending: Vec<(u64, String)>,
 }
 
-impl Many {
+impl Many<'_> {
     /// A crowd fed from `source`, nothing held yet.
     pub(crate) fn new(crowd: Crowd, actions: Box<dyn Write>, trace: Box<dyn Write>, source: String) -> Self {
         Many {
@@ -53,6 +58,8 @@ impl Many {
             stop: Arc::new(AtomicBool::new(false)),
             source,
             bad_lines: 0,
+            watch: None,
+            reloads: 0,
             pending: Vec::with_capacity(BATCH),
         }
     }
@@ -82,6 +89,26 @@ impl Many {
             }
         }
         status
+    }
+
+    /// Swap in the profiles the watcher rebuilt, before line `number`: the
+    /// lines held run on the profile they came under.
+    fn reload(&mut self, number: u64) -> Flow {
+        let Some(watch) = self.watch else {
+            return Flow::Go;
+        };
+        for reloaded in watch.reloads() {
+            let Some(model) = reloaded.model else {
+                continue;
+            };
+            if let Flow::Done(s) = self.tick_held() {
+                return Flow::Done(s);
+            }
+            self.crowd.swap_model(&model);
+            self.reloads += 1;
+            eprintln!("profile reloaded (before line {number})");
+        }
+        Flow::Go
     }
 
     /// Tick the lines held, write their outputs in the lines' order and
@@ -120,12 +147,15 @@ impl Many {
     }
 }
 
-impl Target for Many {
+impl Target for Many<'_> {
     fn stopped(&self) -> bool {
         self.stop.load(Ordering::Relaxed)
     }
 
     fn line(&mut self, number: u64, line: Result<&str, LineError>, _arrival: f64) -> Flow {
+        if let Flow::Done(s) = self.reload(number) {
+            return Flow::Done(s);
+        }
         match line {
             Ok(text) => {
                 self.pending.push((number, text.to_string()));
