@@ -93,7 +93,7 @@ enum Command {
     Check(check::Args),
     /// Replay percept frames (JSON Lines): actions on stdout, trace on request.
     #[command(
-        after_help = "Exit status: 0 the stream was replayed (bad frames are reported on stderr and skipped), 1 a bad frame under --strict or a profile with errors, 2 a usage or I/O error."
+        after_help = "Exit status: 0 the stream was replayed (bad frames are reported on stderr and skipped), 1 a bad frame under --strict or a profile with errors, 2 a usage or I/O error, 130 a second SIGINT or SIGTERM (the first ends the run cleanly)."
     )]
     Run(run::Args),
     /// Run scenarios: check expectations, compare with golden outcomes.
@@ -117,7 +117,7 @@ enum Command {
     /// expression, actions and trace out.
     #[cfg(feature = "ros2")]
     #[command(
-        after_help = "Exit status: 0 the run ended (a signal, or --duration), 1 a profile or mapping with errors, 2 a usage error or a session that cannot be opened."
+        after_help = "Exit status: 0 the run ended (a signal, or --duration), 1 a profile or mapping with errors, 2 a usage error or a session that cannot be opened, 130 a second SIGINT or SIGTERM."
     )]
     Ros(ros::Args),
     /// Run as a ROS 2 node (not in this build: it needs the `ros2` feature).
@@ -126,7 +126,7 @@ enum Command {
     /// Serve many agents over HTTP on one profile, with the live dashboard.
     #[cfg(feature = "serve")]
     #[command(
-        after_help = "Exit status: 0 stopped by a signal, 1 a profile with errors, 2 a usage error or an address that cannot be bound."
+        after_help = "Exit status: 0 stopped by a signal, 1 a profile with errors, 2 a usage error or an address that cannot be bound, 130 a second SIGINT or SIGTERM."
     )]
     Serve(serve::Args),
     /// Serve many agents over HTTP (not in this build: it needs the `serve` feature).
@@ -170,7 +170,7 @@ enum Command {
     /// Tune a profile's numbers to annotated scenarios (CMA-ES): a tuned
     /// copy with the values edited in place, and a report before and after.
     #[command(
-        after_help = "Exit status: 0 every fitted expectation is met, 1 some are not (the best found is still reported and written), or the fit file or a scenario has errors, 2 a usage or I/O error."
+        after_help = "Exit status: 0 every fitted expectation is met, 1 some are not (the best found is still reported and written), or the fit file or a scenario has errors, 2 a usage or I/O error, 130 a second SIGINT or SIGTERM (the first stops after the generation running and writes the best)."
     )]
     #[cfg(feature = "fit")]
     Fit(fit::Args),
