@@ -45,6 +45,11 @@ def drive(base, ids, batch, seed0):
     done = []
     for n, agent in ids:
         status, body = client.call("POST", "/api/agents", json.dumps({"id": agent, "seed": seed0 + n}))
+        if status == 409:
+            raise RuntimeError(
+                f"creating {agent}: it exists already (an earlier run?): use another --prefix, "
+                "restart the server, or pass --delete to remove a run's agents at its end"
+            )
         if status != 201:
             raise RuntimeError(f"creating {agent}: {status} {body}")
         frames = RECORDINGS[n % len(RECORDINGS)].read_text().splitlines()
