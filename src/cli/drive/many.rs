@@ -40,8 +40,6 @@ pub(crate) struct Many<'a> {
     pub bad_lines: u64,
     /// The profile watcher, under `--watch`.
     pub watch: Option<&'a Watch>,
-    /// Profiles swapped in.
-    pub reloads: u64,
     /// Lines held for the next batch.
     pending: Vec<(u64, String)>,
 }
@@ -59,7 +57,6 @@ impl Many<'_> {
             source,
             bad_lines: 0,
             watch: None,
-            reloads: 0,
             pending: Vec::with_capacity(BATCH),
         }
     }
@@ -105,7 +102,6 @@ impl Many<'_> {
                 return Flow::Done(s);
             }
             self.crowd.swap_model(&model);
-            self.reloads += 1;
             eprintln!("profile reloaded (before line {number})");
         }
         Flow::Go
