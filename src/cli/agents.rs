@@ -71,7 +71,6 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
     many.live = req.live || req.watch.is_some();
     let watch = req.watch;
     many.watch = watch.as_ref();
-    many.strict = req.strict;
     many.stop = req.stop;
     let status = many.run(req.input);
     let (crowd, bad_lines) = (&many.crowd, many.bad_lines);

@@ -164,6 +164,11 @@ impl Crowd {
         self
     }
 
+    /// Whether it stops at the first bad line.
+    pub fn stops_at_the_first_bad_line(&self) -> bool {
+        self.strict
+    }
+
     /// Counts so far.
     pub fn stats(&self) -> Stats {
         self.stats

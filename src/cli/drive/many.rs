@@ -30,8 +30,6 @@ pub(crate) struct Many<'a> {
     pub trace: Box<dyn Write>,
     /// A live stream: each batch is flushed as soon as it is written.
     pub live: bool,
-    /// Stop at the first bad line.
-    pub strict: bool,
     /// Set by SIGINT/SIGTERM.
     pub stop: Arc<AtomicBool>,
     /// What the lines come from, as a message names it.
@@ -52,7 +50,6 @@ impl Many<'_> {
             actions,
             trace,
             live: false,
-            strict: false,
             stop: Arc::new(AtomicBool::new(false)),
             source,
             bad_lines: 0,
@@ -136,7 +133,7 @@ impl Many<'_> {
                 &b.error.to_string(),
             );
         }
-        if self.strict && !bad.is_empty() {
+        if self.crowd.stops_at_the_first_bad_line() && !bad.is_empty() {
             return Flow::Done(Status::Failure);
         }
         self.written(flushed)
@@ -169,7 +166,7 @@ impl Target for Many<'_> {
                 }
                 self.bad_lines += 1;
                 report(&self.source, number, None, None, &e.to_string());
-                if self.strict {
+                if self.crowd.stops_at_the_first_bad_line() {
                     Flow::Done(Status::Failure)
                 } else {
                     Flow::Go
