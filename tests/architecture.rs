@@ -877,6 +877,14 @@ fn nothing_points_at_documents_outside_the_repository() {
     ] {
         texts.push((f.to_string(), std::fs::read_to_string(Path::new(ROOT).join(f)).unwrap()));
     }
+    // The book's chapters too.
+    for entry in std::fs::read_dir(Path::new(ROOT).join("docs/src")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            let rel = path.strip_prefix(ROOT).unwrap().display().to_string();
+            texts.push((rel, std::fs::read_to_string(&path).unwrap()));
+        }
+    }
     for (rel, text) in texts {
         for (n, line) in text.lines().enumerate() {
             assert!(

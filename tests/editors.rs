@@ -1,7 +1,7 @@
 //! The editors, for real: the VS Code extension's TextMate grammar, tested
 //! with `vscode-tmgrammar-test` (npm) on the annotated files in
 //! `editors/vscode/test/` (needs `npm ci` in `editors/vscode/`); the
-//! README's Neovim snippet in Debian's Neovim against `appraise lsp`.
+//! book's Neovim snippet in Debian's Neovim against `appraise lsp`.
 //! `.ci/run` provides both; without them a test says so and passes,
 //! unless `CI` is set.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -36,7 +36,7 @@ fn the_textmate_grammar_scopes_the_annotated_files() {
     assert_eq!(text.matches("run successfuly").count(), 2, "{text}");
 }
 
-/// The README's Neovim snippet, as pasted, in the real Neovim (Debian's;
+/// The book's Neovim snippet (docs/src/editors.md), as pasted, in the real Neovim (Debian's;
 /// `.ci/run` installs it): diagnostics for a `.motive` file and for a
 /// behaviour table of a profile; no server for a TOML file elsewhere.
 #[test]
@@ -50,8 +50,11 @@ fn the_readmes_neovim_snippet_gets_diagnostics_in_real_neovim() {
         "{}",
         String::from_utf8_lossy(&version.stdout).lines().next().unwrap_or("")
     );
-    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
-    let after = readme.split_once("```lua\n").expect("the README has a Lua snippet").1;
+    let chapter = std::fs::read_to_string(common::root().join("docs/src/editors.md")).unwrap();
+    let after = chapter
+        .split_once("```lua\n")
+        .expect("the Editors chapter has a Lua snippet")
+        .1;
     let snippet = after.split_once("```").unwrap().0;
     let profile = common::profile_copy();
     let init = profile.path().join("init.lua");

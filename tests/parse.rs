@@ -54,16 +54,16 @@ fn deep_nesting_is_refused_not_overflowed() {
 }
 
 #[test]
-fn readme_motive_examples_parse() {
-    let readme = include_str!("../README.md");
-    let blocks: Vec<&str> = readme
+fn the_books_motive_examples_parse() {
+    let language = include_str!("../docs/src/language.md");
+    let blocks: Vec<&str> = language
         .split("```motive\n")
         .skip(1)
         .map(|b| b.split("```").next().unwrap())
         .collect();
     assert!(blocks.len() >= 3);
     for block in blocks {
-        let out = parse("README.md", block);
+        let out = parse("language.md", block);
         assert!(!out.contains("error["), "{out}");
     }
 }

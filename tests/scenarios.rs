@@ -73,10 +73,10 @@ fn bad_scenario_diagnostics() {
 }
 
 #[test]
-fn the_readme_scenario_runs_and_holds() {
+fn the_books_scenario_runs_and_holds() {
     let model = profile::load(ProfileSource::embedded()).model.unwrap();
-    let readme = include_str!("../README.md");
-    let block = readme
+    let chapter = include_str!("../docs/src/scenarios.md");
+    let block = chapter
         .split("```toml\n")
         .find(|b| b.starts_with("description"))
         .unwrap()
@@ -84,7 +84,7 @@ fn the_readme_scenario_runs_and_holds() {
         .next()
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("readme.toml");
+    let path = dir.path().join("book.toml");
     std::fs::write(&path, block).unwrap();
     let mut sources = SourceMap::default();
     let s =
