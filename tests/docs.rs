@@ -336,6 +336,29 @@ fn every_example_of_the_readme_and_the_book_prints_what_it_shows() {
     );
 }
 
+/// Every relative link of a page (`](path)`, `](path#anchor)`) names a file
+/// or folder that exists beside the page: mdBook does not check them.
+#[test]
+fn every_link_of_the_readme_and_the_book_leads_to_a_file() {
+    let mut broken = Vec::new();
+    for path in pages() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            for piece in line.split("](").skip(1) {
+                let target = piece.split(')').next().unwrap().split('#').next().unwrap();
+                if target.is_empty() || target.contains("://") {
+                    continue;
+                }
+                if !path.parent().unwrap().join(target).exists() {
+                    let page = path.strip_prefix(common::root()).unwrap().display().to_string();
+                    broken.push(format!("{page}:{}: {target}", n + 1));
+                }
+            }
+        }
+    }
+    assert!(broken.is_empty(), "links to nothing:\n{}", broken.join("\n"));
+}
+
 /// The checker itself, on a page made for it: a changed output fails, the
 /// elisions match what they stand for, a wrong status fails, and bless
 /// writes what was printed, keeping the elisions.
