@@ -31,6 +31,14 @@
 //! in place of what its page shows, keeping a block's elisions: the lines
 //! before its first `...` and after its last stay as many as they were (and
 //! as they were, where they still match), the middle is one `...`.
+// The pages show the default build: `fit` and `plot` among others.
+#![cfg(all(
+    feature = "fit",
+    feature = "plot",
+    feature = "serve",
+    feature = "watch",
+    feature = "lsp"
+))]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 mod common;
