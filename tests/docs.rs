@@ -31,8 +31,10 @@
 //! in place of what its page shows, keeping a block's elisions: the lines
 //! before its first `...` and after its last stay as many as they were (and
 //! as they were, where they still match), the middle is one `...`.
-// The pages show the default build: `fit` and `plot` among others.
+// The pages show the default build (`fit` and `plot` among others) on a
+// Unix shell (bash, symbolic links).
 #![cfg(all(
+    unix,
     feature = "fit",
     feature = "plot",
     feature = "serve",
