@@ -16,7 +16,7 @@
 //!
 //! The blocks of one page run in order, from one scratch folder made for
 //! the page: it holds a symbolic link to every top-level entry of the
-//! repository, so a command sees the paths of the repository root
+//! repository that git tracks, so a command sees the paths of the repository root
 //! (`examples/`, `profiles/lively/`, the default profile), while what it
 //! writes at the top (`my_robot/`, `trace.jsonl`) stays in the scratch
 //! folder. `appraise` is the binary under test (first on `PATH`), and
@@ -206,13 +206,35 @@ fn expected_status(command: &str) -> i32 {
 }
 
 /// A scratch folder that looks like the repository root: a link to each
-/// of its top-level entries but `.git` and `target`.
+/// of its top-level entries that git tracks (so that a `my_robot/` or a
+/// `trace.jsonl` someone left at the root is neither seen nor written
+/// through); without git, to each entry but `.git` and `target`.
 fn scratch() -> tempfile::TempDir {
     let dir = common::tempdir();
+    let tracked = Command::new("git")
+        .args(["ls-files", "-z"])
+        .current_dir(common::root())
+        .output()
+        .ok()
+        .filter(|out| out.status.success())
+        .map(|out| {
+            let mut names: Vec<String> = String::from_utf8_lossy(&out.stdout)
+                .split('\0')
+                .filter_map(|path| path.split('/').next())
+                .filter(|name| !name.is_empty())
+                .map(str::to_string)
+                .collect();
+            names.dedup();
+            names
+        });
     for entry in std::fs::read_dir(common::root()).unwrap() {
         let entry = entry.unwrap();
-        let name = entry.file_name();
-        if name != ".git" && name != "target" {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let wanted = match &tracked {
+            Some(names) => names.contains(&name),
+            None => name != ".git" && name != "target",
+        };
+        if wanted {
             std::os::unix::fs::symlink(entry.path(), dir.path().join(&name)).unwrap();
         }
     }
