@@ -185,7 +185,7 @@ fn blessed(shown: &[String], actual: &[String]) -> Vec<String> {
         if line_matches(pattern, line) {
             pattern.clone()
         } else {
-            line.clone()
+            shortened(pattern, line)
         }
     };
     let mut out: Vec<String> = head.iter().zip(actual).map(|(p, l)| keep(p, l)).collect();
@@ -193,6 +193,25 @@ fn blessed(shown: &[String], actual: &[String]) -> Vec<String> {
     let from = actual.len() - tail.len();
     out.extend(tail.iter().zip(&actual[from..]).map(|(p, l)| keep(p, l)));
     out
+}
+
+/// A line that no longer matches a pattern ending in `[..]` (the page
+/// showed only its start): as long a start of the new line, cut after a
+/// `>` or a space, then `[..]`. Any other line whole.
+fn shortened(pattern: &str, line: &str) -> String {
+    let Some(prefix) = pattern.strip_suffix("[..]").filter(|p| !p.contains("[..]")) else {
+        return line.to_string();
+    };
+    let mut end = prefix.len().min(line.len());
+    while !line.is_char_boundary(end) {
+        end -= 1;
+    }
+    let cut = line[..end].rfind(['>', ' ']).map_or(end, |at| at + 1);
+    if cut >= line.len() {
+        line.to_string()
+    } else {
+        format!("{}[..]", &line[..cut])
+    }
 }
 
 /// The exit status a command says it ends with (`# exit N`), else 0.
@@ -426,6 +445,11 @@ fn bless_keeps_the_lines_around_an_elision() {
         lines("a[..]\n...\ny")
     );
     assert_eq!(blessed(&lines("a\n...\nz"), &lines("b")), lines("b"));
+    // A line whose start was shown keeps as long a start, cut after a tag.
+    assert_eq!(
+        blessed(&lines("<a><b>one</b>[..]\n...\nz"), &lines("<a><b>two</b><c/>\nc\ny")),
+        lines("<a><b>two</b>[..]\n...\ny")
+    );
     assert!(matches(&lines("...\n"), &[]));
     assert!(line_matches("a[..]b[..]c", "aXbYc"));
     assert!(!line_matches("a[..]b[..]c", "aXcYb"));
