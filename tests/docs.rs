@@ -30,7 +30,8 @@
 //! `DOCS_BLESS=1 cargo test --test docs` writes what each command printed
 //! in place of what its page shows, keeping a block's elisions: the lines
 //! before its first `...` and after its last stay as many as they were (and
-//! as they were, where they still match), the middle is one `...`.
+//! as they were, where they still match; a line shown by its start, ending
+//! in `[..]`, keeps as long a start), the middle is one `...`.
 // The pages show the default build (`fit` and `plot` among others) on a
 // Unix shell (bash, symbolic links).
 #![cfg(all(
