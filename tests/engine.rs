@@ -136,6 +136,33 @@ fn classify_finds_the_sector_of_the_exact_angle() {
         let r = (k as f64 * 0.0036).to_radians();
         points.push((0.7 * r.cos(), 0.7 * r.sin()));
     }
+    // West and the origin from negative zeros (atan2 gives -180 there).
+    points.extend([(-0.5, -0.0), (-0.0, 0.5), (-0.0, -0.5), (1e-300, -0.0), (-1e-300, -0.0)]);
+    // The pseudo-angle lookup's bucket boundaries, in every quadrant and at
+    // several radii: quadrant 0's point (1 - q, q) has pseudo-angle q
+    // exactly for a q of a few bits, and the others are its turns.
+    for b in 0..=256 {
+        let q = f64::from(b) / 256.0;
+        for radius in [1e-200, 0.3, 1.0, 1e200] {
+            let (x, y) = (radius * (1.0 - q), radius * q);
+            points.extend([(x, y), (-y, x), (-x, -y), (y, -x)]);
+            for nudge in [1.0 + 1e-15, 1.0 - 1e-15] {
+                points.extend([(x * nudge, y), (-y * nudge, x), (-x, -y * nudge), (y, -x * nudge)]);
+            }
+        }
+    }
+    // Random points of every scale (a property test with a fixed seed).
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..200_000 {
+        let scale = 10f64.powf(uniform() * 40.0 - 20.0);
+        points.push(((uniform() - 0.5) * scale, (uniform() - 0.5) * scale));
+    }
     for (v, a) in points {
         let (fast, by_angle) = exact(v, a);
         assert_eq!(fast, by_angle, "at ({v:e}, {a:e})");

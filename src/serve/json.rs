@@ -105,7 +105,7 @@ pub fn profile(model: &Model, origin: &str, version: u64, expressions: &Expressi
                     ChannelKind::Symbol(v) => Some(v.as_slice()),
                     _ => None,
                 },
-                stimulus: model.arousal.stimuli.iter().any(|s| s.index() == i),
+                stimulus: model.arousal.stimuli.iter().any(|s| s.channel.index() == i),
             })
             .collect(),
     };

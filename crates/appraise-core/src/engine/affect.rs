@@ -6,6 +6,7 @@ use crate::model::{ChannelId, Combine, Decay, DecayWhen, IntensityForm, Model};
 
 /// Combine the stimulus channels' intensities, weight them by zone (or the
 /// weighted form), then set or decay arousal.
+#[inline(always)]
 pub(super) fn arousal<L: Listener>(
     model: &Model,
     agent: &mut Agent,
@@ -59,20 +60,17 @@ pub(super) fn arousal<L: Listener>(
 /// intensities, combined by max, sum (clamped to 1) or mean; 0 with none.
 /// Also the channel whose percept was the strongest (the first of equals),
 /// with its intensity.
+#[inline(always)]
 pub(super) fn stimulus(model: &Model, slots: &[Slot]) -> (f64, Option<(ChannelId, f64)>) {
     let mut count = 0u32;
     let mut acc = 0.0f64;
     let mut strongest: Option<(ChannelId, f64)> = None;
-    for &c in &model.arousal.stimuli {
+    for stimulus in &model.arousal.stimuli {
+        let c = stimulus.channel;
         let Some(Slot::Symbol(i)) = slots.get(c.index()) else {
             continue;
         };
-        let Some(x) = model
-            .channels
-            .get(c.index())
-            .and_then(|ch| ch.intensity.as_ref())
-            .and_then(|t| t.get(usize::from(*i)))
-        else {
+        let Some(x) = stimulus.intensity.get(usize::from(*i)) else {
             continue;
         };
         count += 1;

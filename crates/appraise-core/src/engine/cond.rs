@@ -93,15 +93,15 @@ pub fn eval(program: &Program, cond: Cond, env: &Env<'_>, own: Own, holds: &mut 
 /// [`Program::atoms`]). Atoms are pure tests of the frame, the zone and the
 /// previous tick's active motives, so one mask serves every motive. It is
 /// read through the program's [`AtomPlan`](crate::model::atoms::AtomPlan): each slot once, and a lookup.
-#[inline]
+#[inline(always)]
 pub fn atoms(program: &Program, env: &Env<'_>) -> u64 {
     let plan = &program.plan;
     let mut mask = plan.zones.get(usize::from(env.zone.0)).copied().unwrap_or(0);
     for ch in &plan.channels {
         mask |= match env.slots.get(ch.channel.index()).copied().unwrap_or_default() {
             Slot::Absent | Slot::Bool(false) => 0,
-            Slot::Bool(true) => ch.present | ch.truthy,
-            Slot::Symbol(i) => ch.present | ch.symbols.get(usize::from(i)).copied().unwrap_or(0),
+            Slot::Bool(true) => ch.on_true,
+            Slot::Symbol(i) => ch.on_symbol.get(usize::from(i)).copied().unwrap_or(ch.present),
             Slot::Number(x) => ch.numbers.iter().fold(ch.present, |mask, &(bit, op, v)| {
                 mask | u64::from(compare(x, op, v)).checked_shl(u32::from(bit)).unwrap_or(0)
             }),
@@ -137,7 +137,9 @@ pub fn eval_masked(program: &Program, cond: &Cond, mask: u64, env: &Env<'_>, own
     }
 }
 
-fn hold(slot: Option<&mut f64>, now_true: bool, t: f64, secs: f64) -> bool {
+/// A hold timer's step: whether `now_true` has held for `secs` by `t`.
+#[inline(always)]
+pub fn hold(slot: Option<&mut f64>, now_true: bool, t: f64, secs: f64) -> bool {
     let Some(since) = slot else { return false };
     if !now_true {
         *since = f64::INFINITY;

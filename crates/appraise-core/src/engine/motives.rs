@@ -5,11 +5,12 @@ use super::cond::{self, Env, Own};
 use super::why::{Listener, MotiveWhy};
 use super::{Agent, Event, MotiveReport, MotiveState, Slot, Tick};
 use crate::model::Cond;
-use crate::model::{Change, Model, Motive, MotiveId};
+use crate::model::{Change, Model, Motive, MotiveId, Tabled};
 
 /// Step every motive; return the winner (the highest active motive). A
 /// listening `why` hears the truth of every condition: all are evaluated
 /// up front then, and the step decides on those very values.
+#[inline(never)]
 pub(super) fn step<L: Listener>(
     model: &Model,
     agent: &mut Agent,
@@ -26,37 +27,70 @@ pub(super) fn step<L: Listener>(
     };
     let atoms = cond::atoms(&model.program, &env);
     let mut active_mask = 0u64;
-    let mut winner = None;
-    for (i, (m, st)) in model.motives.iter().zip(agent.motives.iter_mut()).enumerate() {
-        if let Some(Slot::Id(h)) = m.once_per.and_then(|c| slots.get(c.index())) {
-            if st.partner != Some(*h) {
-                st.partner = Some(*h);
-                st.done = false;
+    // Motive i's bit of the mask: 0 past the 64th (the resolver allows no more).
+    let mut bit = 1u64;
+    let Agent {
+        motives: states, holds, ..
+    } = agent;
+    for (i, (m, (st, report))) in model
+        .motives
+        .iter()
+        .zip(states.iter_mut().zip(out.motives.iter_mut()))
+        .enumerate()
+    {
+        let inhibited = active_mask != 0;
+        if let Some(channel) = m.once_per {
+            if let Some(Slot::Id(h)) = slots.get(channel.index()) {
+                if st.partner != Some(*h) {
+                    st.partner = Some(*h);
+                    st.done = false;
+                }
             }
         }
-        let own = Own {
+        let own = || Own {
             s: if st.engaged { st.s } else { f64::NAN },
             max: m.max,
             min: m.min,
         };
-        let inhibited = active_mask != 0;
         let event = match &m.tabled {
-            // The fast path: every condition is a lookup in the atom mask,
+            // The fast path: every condition is terms over the atom mask,
             // evaluated only when its value is needed.
-            Some(tables) if !L::ON => {
-                let mask = if tables.own { cond::with_own(atoms, own) } else { atoms };
-                decide(m, st, inhibited, out.dt, |which| {
-                    match which {
-                        Which::Triggering => tables.triggering,
-                        Which::Satisfying => tables.satisfying,
-                        Which::Dissatisfying => tables.dissatisfying,
-                        Which::Release => tables.release,
-                    }
-                    .eval(mask)
-                })
+            Some(tabled) if !L::ON => {
+                // An idle motive's own bits are 0 (its S is NaN to them).
+                let mask = if tabled.own && st.engaged {
+                    cond::with_own(atoms, own())
+                } else {
+                    atoms
+                };
+                let [triggering, satisfying, dissatisfying, release] = &tabled.conds;
+                if tabled.timed != 0 {
+                    let held = held(tabled, mask, holds, t);
+                    let value = |k: usize, terms: &crate::model::cond::Terms| {
+                        if tabled.timed >> k & 1 == 1 {
+                            held >> k & 1 == 1
+                        } else {
+                            terms.eval(mask)
+                        }
+                    };
+                    decide(m, st, inhibited, out.dt, |which| match which {
+                        Which::Triggering => value(Tabled::TRIGGERING, triggering),
+                        Which::Satisfying => value(Tabled::SATISFYING, satisfying),
+                        Which::Dissatisfying => value(Tabled::DISSATISFYING, dissatisfying),
+                        Which::Release if tabled.implicit_release => !value(Tabled::TRIGGERING, triggering),
+                        Which::Release => value(Tabled::RELEASE, release),
+                    })
+                } else {
+                    decide(m, st, inhibited, out.dt, |which| match which {
+                        Which::Triggering => triggering.eval(mask),
+                        Which::Satisfying => satisfying.eval(mask),
+                        Which::Dissatisfying => dissatisfying.eval(mask),
+                        Which::Release => release.eval(mask),
+                    })
+                }
             }
             _ => {
-                let holds = &mut agent.holds;
+                let holds = &mut *holds;
+                let own = own();
                 let mask = cond::with_own(atoms, own);
                 let mut eval = |c: &Cond| cond::eval_masked(&model.program, c, mask, &env, own, holds);
                 // Conditions with hold timers run every tick, so that the
@@ -97,28 +131,49 @@ pub(super) fn step<L: Listener>(
                 })
             }
         };
-        let active = st.engaged && m.min < st.s && st.s < m.max;
-        if active {
-            active_mask |= 1u64.checked_shl(i as u32).unwrap_or(0);
-            winner = winner.or(Some(MotiveId(i as u16)));
-        }
-        if let Some(r) = out.motives.get_mut(i) {
-            *r = MotiveReport {
-                engaged: st.engaged,
-                satisfaction: st.engaged.then_some(st.s),
-                active,
-                inhibited,
-                event,
-            };
-        }
+        active_mask |= report_on(m, st, inhibited, event, bit, report);
+        bit <<= 1;
     }
     agent.active = active_mask;
-    winner
+    // The highest active motive is the lowest bit of the mask.
+    (active_mask != 0).then(|| MotiveId(active_mask.trailing_zeros() as u16))
+}
+
+/// A motive's report after its step; `bit` if it is active (S strictly
+/// between its thresholds while engaged), else 0.
+#[inline(always)]
+fn report_on(m: &Motive, st: &MotiveState, inhibited: bool, event: Event, bit: u64, report: &mut MotiveReport) -> u64 {
+    let active = st.engaged && m.min < st.s && st.s < m.max;
+    *report = MotiveReport {
+        engaged: st.engaged,
+        satisfaction: st.engaged.then_some(st.s),
+        active,
+        inhibited,
+        event,
+    };
+    if active { bit } else { 0 }
+}
+
+/// The values of a fast-path motive's held conditions, bit k for the
+/// condition at place k of [`Tabled::conds`]: they run every tick, so that
+/// their timers see every frame, as the general path runs them.
+fn held(tabled: &Tabled, mask: u64, holds: &mut [f64], t: f64) -> u8 {
+    let mut values = 0u8;
+    let mut todo = tabled.timed;
+    while todo != 0 {
+        let k = todo.trailing_zeros() as usize;
+        todo &= todo - 1;
+        if let (Some(Some((id, secs))), Some(terms)) = (tabled.timers.get(k), tabled.conds.get(k)) {
+            values |= u8::from(cond::hold(holds.get_mut(id.index()), terms.eval(mask), t, *secs)) << k;
+        }
+    }
+    values
 }
 
 /// A motive's conditions, with the defaults made explicit: no
 /// `dissatisfying` always holds, no `release` is `not triggering`. The
-/// discriminants are the places of the early values (`pre`) in `step`.
+/// discriminants are the places of the early values (`pre`) in `step`, and
+/// of the conditions in [`Tabled::conds`].
 #[derive(Debug, Clone, Copy)]
 enum Which {
     Triggering = 0,
@@ -129,6 +184,7 @@ enum Which {
 
 /// One motive's step: engage, release, keep while inhibited, or update S;
 /// `truth` tells a condition's value, asked only when it is needed.
+#[inline(always)]
 fn decide(m: &Motive, st: &mut MotiveState, inhibited: bool, dt: f64, mut truth: impl FnMut(Which) -> bool) -> Event {
     if !st.engaged {
         if !truth(Which::Triggering) {
@@ -160,6 +216,7 @@ fn decide(m: &Motive, st: &mut MotiveState, inhibited: bool, dt: f64, mut truth:
 }
 
 /// Apply the satisfying or dissatisfying change to S and clamp it.
+#[inline(always)]
 fn update(m: &Motive, s: &mut f64, satisfying: bool, dissatisfying: bool, dt: f64) -> Event {
     let (change, event) = if satisfying {
         (m.on_satisfy, Event::Satisfying)

@@ -143,6 +143,7 @@ impl Selector {
     /// Observe this tick's pair (and the mood's class, which chooses among
     /// the candidates, not when to act): the action if one is due, and why
     /// it acted or did not.
+    #[inline(always)]
     pub fn decide(
         &mut self,
         model: &Model,

@@ -20,10 +20,11 @@ pub struct ChannelAtoms {
     pub channel: ChannelId,
     /// Atoms true for any value but absent and `false` (`present`).
     pub present: u64,
-    /// Atoms true for `true` (a bool channel's test).
-    pub truthy: u64,
-    /// Atoms true for symbol `i`, by `i` (set membership).
-    pub symbols: Vec<u64>,
+    /// Atoms true for `true`: `present` and a bool channel's test.
+    pub on_true: u64,
+    /// Atoms true for symbol `i`, by `i`: `present` and set membership
+    /// (a symbol past the end makes only `present` true).
+    pub on_symbol: Vec<u64>,
     /// `channel OP value` atoms: (bit, OP, value), true for a number.
     pub numbers: Vec<(u8, CmpOp, f64)>,
 }
@@ -34,7 +35,7 @@ pub struct AtomPlan {
     /// Every channel some atom reads, in the order first read.
     pub channels: Vec<ChannelAtoms>,
     /// For each zone id, the zone atoms it makes true.
-    pub zones: Vec<u64>,
+    pub zones: [u64; 256],
     /// `active MOTIVE` atoms: (bit, motive).
     pub active: Vec<(u8, MotiveId)>,
 }
@@ -43,7 +44,7 @@ impl Default for AtomPlan {
     fn default() -> Self {
         AtomPlan {
             channels: Vec::new(),
-            zones: vec![0; usize::from(u8::MAX) + 1],
+            zones: [0; 256],
             active: Vec::new(),
         }
     }
@@ -61,21 +62,25 @@ impl AtomPlan {
             self.channels.push(ChannelAtoms {
                 channel: c,
                 present: 0,
-                truthy: 0,
-                symbols: Vec::new(),
+                on_true: 0,
+                on_symbol: Vec::new(),
                 numbers: Vec::new(),
             });
         }
         let entry = channel.and_then(|c| self.channels.iter_mut().find(|e| e.channel == c));
         match (atom, entry) {
-            (Op::Bool(_), Some(e)) => e.truthy |= bit,
-            (Op::Present(_), Some(e)) => e.present |= bit,
+            (Op::Bool(_), Some(e)) => e.on_true |= bit,
+            (Op::Present(_), Some(e)) => {
+                e.present |= bit;
+                e.on_true |= bit;
+                e.on_symbol.iter_mut().for_each(|mask| *mask |= bit);
+            }
             (Op::InSet(_, set), Some(e)) => {
                 let len = (u64::BITS - set.leading_zeros()) as usize;
-                if e.symbols.len() < len {
-                    e.symbols.resize(len, 0);
+                if e.on_symbol.len() < len {
+                    e.on_symbol.resize(len, e.present);
                 }
-                for (s, mask) in e.symbols.iter_mut().enumerate() {
+                for (s, mask) in e.on_symbol.iter_mut().enumerate() {
                     if set >> s & 1 == 1 {
                         *mask |= bit;
                     }

@@ -127,6 +127,142 @@ impl Table {
     }
 }
 
+/// Most terms a [`Terms`] holds: two cover every condition that is one
+/// `and` or one `or` of tests, and a few more, and are tested without a
+/// branch.
+pub const MAX_TERMS: usize = 2;
+
+/// A [`Table`] as a sum of products over the atom mask: the condition holds
+/// when some term's atoms have the term's values (`mask & care == want`),
+/// or, for a table whose complement has fewer terms, when none does. Most
+/// conditions are one term (`human_present and not skeleton`; `satisfied or
+/// not human_present` is the negation of one), so a tick tests a masked
+/// word or two instead of gathering each input bit into a table index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Terms {
+    /// `(care, want)` pairs; the first `len` are used.
+    terms: [(u64, u64); MAX_TERMS],
+    /// How many terms are used.
+    len: u8,
+    /// Whether the value is the terms' negation.
+    negated: bool,
+}
+
+impl Terms {
+    /// The terms that always hold.
+    pub const ALWAYS: Terms = Terms {
+        terms: [(0, 0); MAX_TERMS],
+        len: 1,
+        negated: false,
+    };
+
+    /// A term that never holds (`mask & 0` is never 1): the filler of a
+    /// table that is never true.
+    const NEVER: (u64, u64) = (0, 1);
+
+    /// The terms of the negation.
+    pub fn complement(self) -> Terms {
+        Terms {
+            negated: !self.negated,
+            ..self
+        }
+    }
+
+    /// A table's terms, from whichever of it and its complement has fewer;
+    /// None when both need more than [`MAX_TERMS`].
+    pub fn of(table: Table) -> Option<Terms> {
+        let plain = cover(table, false);
+        let flipped = cover(table, true);
+        let (terms, negated) = match (plain, flipped) {
+            (Some(p), Some(f)) if f.len() < p.len() => (f, true),
+            (Some(p), _) => (p, false),
+            (None, Some(f)) => (f, true),
+            (None, None) => return None,
+        };
+        // Unused places are never read but by `reads_own`; the first term
+        // never holds for a table that is never true.
+        let filler = terms.first().copied().unwrap_or(Self::NEVER);
+        let mut out = Terms {
+            terms: [filler; MAX_TERMS],
+            len: terms.len() as u8,
+            negated,
+        };
+        for (slot, term) in out.terms.iter_mut().zip(terms) {
+            *slot = term;
+        }
+        Some(out)
+    }
+
+    /// Whether it reads the motive's own `satisfied` or `abandoned` bit.
+    pub fn reads_own(&self) -> bool {
+        let own = 1u64 << SATISFIED_BIT | 1u64 << ABANDONED_BIT;
+        self.used().iter().any(|&(care, _)| care & own != 0)
+    }
+
+    fn used(&self) -> &[(u64, u64)] {
+        self.terms.get(..usize::from(self.len)).unwrap_or(&self.terms)
+    }
+
+    /// The condition's value, given the atom mask of this tick (with the
+    /// motive's own bits): what [`Table::eval`] gives.
+    #[inline(always)]
+    pub fn eval(&self, mask: u64) -> bool {
+        let [(c0, w0), (c1, w1)] = self.terms;
+        let hit = mask & c0 == w0 || (self.len > 1 && mask & c1 == w1);
+        hit != self.negated
+    }
+}
+
+/// A cover of a table's true assignments (of its false ones, `flip`) by
+/// at most [`MAX_TERMS`] products of its inputs, as `(care, want)` masks
+/// over the atom mask: the prime implicants, taken greedily by how many
+/// uncovered assignments each covers. Exact: every product holds only on
+/// assignments of the set, and every assignment of the set is covered.
+fn cover(table: Table, flip: bool) -> Option<Vec<(u64, u64)>> {
+    let arity = u32::from(table.arity);
+    let inputs = table.inputs.get(..table.arity as usize)?;
+    let value = |a: u64| ((table.bits >> a) & 1 == 1) != flip;
+    let all = 1u64 << arity;
+    let mut uncovered: Vec<u64> = (0..all).filter(|&a| value(a)).collect();
+    // A product over the inputs: `care` bits fixed to `want`'s, the rest free.
+    let fits = |care: u64, want: u64| (0..all).filter(|a| a & care == want).all(value);
+    let mut implicants = Vec::new();
+    for care in 0..all {
+        for want in (0..all).filter(|w| w & !care == 0) {
+            if fits(care, want) {
+                implicants.push((care, want));
+            }
+        }
+    }
+    // Prime: no other implicant with a subset of its fixed inputs covers it.
+    let prime = |&(care, want): &(u64, u64)| {
+        !implicants
+            .iter()
+            .any(|&(c, w)| c != care && c & care == c && want & c == w)
+    };
+    let primes: Vec<(u64, u64)> = implicants.iter().copied().filter(prime).collect();
+    let mut chosen = Vec::new();
+    while !uncovered.is_empty() {
+        let best = primes
+            .iter()
+            .max_by_key(|&&(c, w)| uncovered.iter().filter(|&&a| a & c == w).count())?;
+        uncovered.retain(|&a| a & best.0 != best.1);
+        chosen.push(*best);
+        if chosen.len() > MAX_TERMS {
+            return None;
+        }
+    }
+    // From inputs to atom-mask bits.
+    let spread = |bits: u64| {
+        inputs
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| bits >> j & 1 == 1)
+            .fold(0u64, |m, (_, &bit)| m | 1u64.checked_shl(u32::from(bit)).unwrap_or(0))
+    };
+    Some(chosen.into_iter().map(|(c, w)| (spread(c), spread(w))).collect())
+}
+
 /// All compiled conditions of a model.
 #[derive(Debug, Clone, Default)]
 pub struct Program {
@@ -260,4 +396,83 @@ pub fn postfix(ops: &[Op], mut leaf: impl FnMut(Op) -> bool, mut hold: impl FnMu
         }
     }
     stack & 1 == 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A table over `arity` inputs at scattered bits of the mask (the
+    /// motive's own bits among them), with the given truth bits.
+    fn table(bits: u64, arity: u8) -> Table {
+        let places = [3, SATISFIED_BIT, 0, 17, ABANDONED_BIT, 40];
+        let mut inputs = [ZERO_BIT; TABLE_ATOMS];
+        for (slot, &bit) in inputs.iter_mut().zip(&places).take(usize::from(arity)) {
+            *slot = bit;
+        }
+        Table { bits, inputs, arity }
+    }
+
+    /// Masks that set every assignment of the inputs, each with the other
+    /// bits of the mask zero, one or noise.
+    fn masks(t: &Table) -> Vec<u64> {
+        let mut out = Vec::new();
+        for assignment in 0..1u64 << t.arity {
+            let inputs = t.inputs.iter().take(usize::from(t.arity)).enumerate();
+            let set = inputs.fold(0u64, |m, (j, &bit)| m | ((assignment >> j) & 1) << bit);
+            let used = t
+                .inputs
+                .iter()
+                .take(usize::from(t.arity))
+                .fold(0u64, |m, &b| m | 1 << b);
+            for noise in [0, !0u64, 0x5a5a_5a5a_a5a5_a5a5, 0x0123_4567_89ab_cdef] {
+                out.push(set | (noise & !used & !(1 << ZERO_BIT)));
+            }
+        }
+        out
+    }
+
+    /// Terms mean what their table means, for every table of up to four
+    /// inputs and a spread of tables of five and six, whenever they fit in
+    /// two terms (every table of up to two inputs does).
+    #[test]
+    fn terms_agree_with_their_tables() {
+        let mut tables = Vec::new();
+        for arity in 0..=4u8 {
+            for bits in 0..1u64 << (1u64 << arity) {
+                tables.push(table(bits, arity));
+            }
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..300 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            tables.push(table(state, 5 + (state >> 63) as u8));
+        }
+        let mut fitted = 0;
+        for t in &tables {
+            let Some(terms) = Terms::of(*t) else {
+                assert!(t.arity > 2, "a table of {} inputs fits two terms: {t:?}", t.arity);
+                continue;
+            };
+            fitted += 1;
+            for mask in masks(t) {
+                assert_eq!(terms.eval(mask), t.eval(mask), "{t:?} at {mask:#x}: {terms:?}");
+            }
+            let own = t.reads_own();
+            assert_eq!(terms.reads_own() && own, terms.reads_own(), "{t:?}: {terms:?}");
+            assert_eq!(terms.complement().eval(0), !terms.eval(0));
+        }
+        // And/or of any inputs is one term, or the negation of one.
+        let and4 = table(1 << 15, 4);
+        let or4 = table(!1u64 & 0xffff, 4);
+        for t in [and4, or4] {
+            let terms = Terms::of(t).unwrap();
+            assert_eq!(terms.len, 1, "{t:?}: {terms:?}");
+        }
+        // Every table of up to two inputs fits (2 + 4 + 16 of them), and
+        // some of three and four; most random tables of more need more terms.
+        assert!(fitted > 2 + 4 + 16 + 256, "{fitted} of {} fit", tables.len());
+    }
 }

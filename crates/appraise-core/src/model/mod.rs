@@ -197,50 +197,83 @@ pub struct Motive {
     pub group: Option<usize>,
     /// The hold timers its conditions use (contiguous ids).
     pub holds: std::ops::Range<u16>,
-    /// Its four conditions as truth tables, when each has one and none
-    /// has a hold timer ([`Motive::tabulate`]): the tick's fast path.
+    /// Its four conditions as terms over the atom mask, when each has a
+    /// table, held as a whole or not held ([`Motive::tabulate`]): the
+    /// tick's fast path.
     pub tabled: Option<Tabled>,
 }
 
-/// A motive's conditions as truth tables over the atom mask, defaults made
-/// explicit: no `dissatisfying` is a table that always holds, no `release`
-/// the complement of `triggering`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A motive's conditions as terms over the atom mask (see
+/// [`cond::Terms`]), in the order of [`Tabled::TRIGGERING`] and the others,
+/// defaults made explicit: no `dissatisfying` always holds, no `release` is
+/// `not triggering`. A condition held as a whole (`not human_present for
+/// 3s`) is its inner condition's terms and a timer.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tabled {
-    /// When an idle motive engages.
-    pub triggering: cond::Table,
-    /// When S rises.
-    pub satisfying: cond::Table,
-    /// When S falls (unless it rises).
-    pub dissatisfying: cond::Table,
-    /// When an engaged motive disengages.
-    pub release: cond::Table,
-    /// Whether a table reads the motive's own `satisfied` or `abandoned`.
+    /// Triggering, satisfying, dissatisfying and release.
+    pub conds: [cond::Terms; 4],
+    /// For a condition held as a whole, its timer and the seconds it needs.
+    pub timers: [Option<(HoldId, f64)>; 4],
+    /// Bit k: condition k is held (its timer must see every tick).
+    pub timed: u8,
+    /// No `release` was given and `triggering` is held: release is the
+    /// negation of the held value (for a `triggering` that is not held, the
+    /// release's terms are its complement).
+    pub implicit_release: bool,
+    /// Whether a condition reads the motive's own `satisfied` or `abandoned`.
     pub own: bool,
 }
 
+impl Tabled {
+    /// The place of `triggering` in [`Tabled::conds`].
+    pub const TRIGGERING: usize = 0;
+    /// The place of `satisfying`.
+    pub const SATISFYING: usize = 1;
+    /// The place of `dissatisfying`.
+    pub const DISSATISFYING: usize = 2;
+    /// The place of `release`.
+    pub const RELEASE: usize = 3;
+}
+
 impl Motive {
-    /// Its conditions as tables, when all of them are tabled without a
-    /// hold timer.
-    pub fn tabulate(&self) -> Option<Tabled> {
-        let plain = |c: &Cond| c.table.filter(|_| !c.has_holds);
-        let triggering = plain(&self.triggering)?;
-        let table = |c: &Option<Cond>, default| match c {
-            Some(c) => plain(c),
-            None => Some(default),
+    /// Its conditions as terms, when each of them has a table (held as a
+    /// whole or not held) that fits in [`cond::MAX_TERMS`] terms.
+    pub fn tabulate(&self, program: &Program) -> Option<Tabled> {
+        // A condition's terms, and its timer when it is held as a whole.
+        let compile = |c: &Cond| -> Option<(cond::Terms, Option<(HoldId, f64)>)> {
+            let terms = cond::Terms::of(c.table?)?;
+            match c.held_by {
+                None if !c.has_holds => Some((terms, None)),
+                Some(at) => match program.ops.get(at as usize) {
+                    Some(Op::Hold(id, secs)) => Some((terms, Some((*id, *secs)))),
+                    _ => None,
+                },
+                None => None,
+            }
         };
-        let satisfying = plain(&self.satisfying)?;
-        let dissatisfying = table(&self.dissatisfying, cond::Table::ALWAYS)?;
-        let release = table(&self.release, triggering.complement())?;
-        let own = [triggering, satisfying, dissatisfying, release]
-            .iter()
-            .any(cond::Table::reads_own);
+        let always = (cond::Terms::ALWAYS, None);
+        let triggering = compile(&self.triggering)?;
+        let satisfying = compile(&self.satisfying)?;
+        let dissatisfying = match &self.dissatisfying {
+            Some(c) => compile(c)?,
+            None => always,
+        };
+        let release = match (&self.release, triggering) {
+            (Some(c), _) => compile(c)?,
+            (None, (terms, None)) => (terms.complement(), None),
+            (None, (_, Some(_))) => always,
+        };
+        let all = [triggering, satisfying, dissatisfying, release];
         Some(Tabled {
-            triggering,
-            satisfying,
-            dissatisfying,
-            release,
-            own,
+            conds: all.map(|(terms, _)| terms),
+            timers: all.map(|(_, timer)| timer),
+            timed: all
+                .iter()
+                .enumerate()
+                .filter(|(_, (_, timer))| timer.is_some())
+                .fold(0, |mask, (k, _)| mask | 1 << k),
+            implicit_release: self.release.is_none() && triggering.1.is_some(),
+            own: all.iter().any(|(terms, _)| terms.reads_own()),
         })
     }
 }
@@ -339,8 +372,18 @@ pub struct Arousal {
     pub distance: ChannelId,
     /// Zones, nearest first; the last is where an absent distance puts a person.
     pub zones: Vec<Zone>,
-    /// Stimulus channels (symbol channels with intensity tables).
-    pub stimuli: Vec<ChannelId>,
+    /// Stimulus channels (symbol channels with intensity tables), with
+    /// their tables: a tick reads them without looking the channel up.
+    pub stimuli: Vec<Stimulus>,
+}
+
+/// A stimulus channel and the intensity of each of its symbols.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stimulus {
+    /// The channel.
+    pub channel: ChannelId,
+    /// The intensity of symbol `i`, by `i`.
+    pub intensity: Vec<f64>,
 }
 
 impl Arousal {

@@ -3,6 +3,9 @@
 
 use super::EmotionId;
 
+mod radius;
+pub use radius::neutral_threshold;
+
 /// The emotion words sorted by angle, plus `neutral` as the last id.
 #[derive(Debug, Clone)]
 pub struct EmotionSpace {
@@ -27,6 +30,12 @@ pub struct EmotionSpace {
     pseudo_edges: Vec<(f64, EmotionId)>,
     /// For each pseudo-angle bucket, the number of edges below its start.
     pseudo_lut: Vec<u8>,
+    /// For each pseudo-angle bucket with no edge in it nor within
+    /// [`EDGE_MARGIN`] of it, its one sector; [`MIXED`] for the others.
+    bucket_sector: Vec<u16>,
+    /// The sectors of the points on the axes, by [`axis`]: `atan2` of such
+    /// a point is one of five values, whatever its distance from the origin.
+    axes: [EmotionId; 5],
     /// Below this radius the state is neutral.
     neutral_radius: f64,
     /// The smallest V² + A² whose square root is not below the neutral
@@ -129,42 +138,36 @@ fn pseudo_angle(x: f64, y: f64) -> f64 {
 /// either computation (~1e-15), far below any sector's width.
 const EDGE_MARGIN: f64 = 1e-9;
 
-/// The smallest `x` with `sqrt(x) >= radius`. The correctly rounded square
-/// root never decreases, so for any `x`, `sqrt(x) < radius` exactly when
-/// `x` is below it (NaN on both sides for a NaN radius).
-pub fn neutral_threshold(radius: f64) -> f64 {
-    if radius.is_nan() {
-        return f64::NAN;
-    }
-    if radius <= 0.0 {
-        return 0.0;
-    }
-    let mut t = radius * radius;
-    while t > 0.0 && below(t).sqrt() >= radius {
-        t = below(t);
-    }
-    while t.sqrt() < radius {
-        t = above(t);
-    }
-    t
-}
-
-/// The float just above a non-negative `x` (infinity for infinity).
-fn above(x: f64) -> f64 {
-    if x == f64::INFINITY {
-        x
-    } else {
-        f64::from_bits(x.abs().to_bits() + 1)
-    }
-}
-
-/// The float just below a positive `x` (0 for 0).
-fn below(x: f64) -> f64 {
-    if x > 0.0 { f64::from_bits(x.to_bits() - 1) } else { 0.0 }
-}
-
 /// Buckets of the pseudo-angle lookup: 256 per quadrant.
 const PSEUDO_BUCKETS: usize = 1024;
+
+/// A bucket of [`EmotionSpace::bucket_sector`] that holds an edge.
+const MIXED: u16 = u16::MAX;
+
+/// Coordinates beyond which the pseudo-angle's sums could overflow.
+const HUGE: f64 = 1e300;
+
+/// Which of `atan2`'s values on the axes a finite point with a zero
+/// coordinate has: 0 (east, or the origin from +0), π (west, from +0
+/// arousal), -π (west, from -0), π/2 (north), -π/2 (south).
+fn axis(x: f64, y: f64) -> usize {
+    if y == 0.0 {
+        if x > 0.0 || (x == 0.0 && x.is_sign_positive()) {
+            0
+        } else if y.is_sign_positive() {
+            1
+        } else {
+            2
+        }
+    } else if y > 0.0 {
+        3
+    } else {
+        4
+    }
+}
+
+/// A point on each of the axes, in [`axis`] order.
+const AXIS_POINTS: [(f64, f64); 5] = [(1.0, 0.0), (-1.0, 0.0), (-1.0, -0.0), (0.0, 1.0), (0.0, -1.0)];
 
 impl EmotionSpace {
     /// Build from (name, angle) pairs, which must be non-empty with distinct
@@ -207,9 +210,10 @@ impl EmotionSpace {
                 pseudo_edges.partition_point(|&(e, _)| e < start) as u8
             })
             .collect();
+        let bucket_sector = bucket_sectors(&pseudo_edges);
         let mut names: Vec<String> = words.into_iter().map(|w| w.0).collect();
         names.push("neutral".to_string());
-        EmotionSpace {
+        let mut space = EmotionSpace {
             names,
             angles,
             lower,
@@ -218,10 +222,14 @@ impl EmotionSpace {
             below_lut,
             pseudo_edges,
             pseudo_lut,
+            bucket_sector,
+            axes: [EmotionId(0); 5],
             neutral_radius,
             neutral_below: neutral_threshold(neutral_radius),
             vocabulary: RUSSELL_VOCABULARY.to_string(),
-        }
+        };
+        space.axes = AXIS_POINTS.map(|(x, y)| space.sector(angle_deg(x, y)));
+        space
     }
 
     /// Below this radius the state is neutral.
@@ -282,10 +290,10 @@ impl EmotionSpace {
     /// [`EDGE_MARGIN`] of an edge, on an axis, or for non-finite input, the
     /// sector comes from the angle itself, so a point on the boundary falls
     /// where the angle says.
-    #[inline]
+    #[inline(always)]
     pub fn classify(&self, valence: f64, arousal: f64) -> Classification {
         let sector = self
-            .sector_by_pseudo_angle(valence, arousal)
+            .quick_sector(valence, arousal)
             .unwrap_or_else(|| self.sector(angle_deg(valence, arousal)));
         // `radius() < neutral_radius`, without the square root.
         let emotion = if valence * valence + arousal * arousal < self.neutral_below {
@@ -301,10 +309,31 @@ impl EmotionSpace {
         }
     }
 
+    /// The sector of a finite point that is not too far out: on an axis
+    /// from the table of the axes; elsewhere from its pseudo-angle's bucket
+    /// when no edge is near it, else by [`EmotionSpace::sector_by_pseudo_angle`]
+    /// (None within [`EDGE_MARGIN`] of an edge).
+    #[inline(always)]
+    fn quick_sector(&self, x: f64, y: f64) -> Option<EmotionId> {
+        if !(x.abs() < HUGE && y.abs() < HUGE) {
+            return None;
+        }
+        if x == 0.0 || y == 0.0 {
+            return self.axes.get(axis(x, y)).copied();
+        }
+        let q = pseudo_angle(x, y);
+        // q * 256 is exact, so the bucket is exactly the one q falls in.
+        match self.bucket_sector.get((q * (PSEUDO_BUCKETS as f64 / 4.0)) as usize) {
+            Some(&sector) if sector != MIXED => Some(EmotionId(sector)),
+            _ => self.sector_by_pseudo_angle(x, y),
+        }
+    }
+
     /// The sector of a point off the axes and away from every edge (and
     /// not so far out that the pseudo-angle's sums overflow).
+    #[cold]
+    #[inline(never)]
     fn sector_by_pseudo_angle(&self, x: f64, y: f64) -> Option<EmotionId> {
-        const HUGE: f64 = 1e300;
         if !(x.abs() < HUGE && y.abs() < HUGE && x != 0.0 && y != 0.0) {
             return None;
         }
@@ -330,6 +359,8 @@ impl EmotionSpace {
     }
 
     /// The word whose half-open sector [lower, next lower) holds `angle`.
+    #[cold]
+    #[inline(never)]
     pub fn sector(&self, angle: f64) -> EmotionId {
         let Some(&base) = self.lower.first() else {
             return self.neutral();
@@ -371,6 +402,30 @@ impl EmotionSpace {
     }
 }
 
+/// For each pseudo-angle bucket, its sector when no edge (nor an edge's
+/// copy a turn below or above) lies in the bucket or within
+/// [`EDGE_MARGIN`] of it: every pseudo-angle in such a bucket is then clear
+/// of the edges and has the same edges below it, so
+/// [`EmotionSpace::sector_by_pseudo_angle`] would give that sector for it.
+fn bucket_sectors(edges: &[(f64, EmotionId)]) -> Vec<u16> {
+    let width = 4.0 / PSEUDO_BUCKETS as f64;
+    (0..PSEUDO_BUCKETS)
+        .map(|b| {
+            let (lo, hi) = (b as f64 * width, (b + 1) as f64 * width);
+            let near = |e: f64| (lo - EDGE_MARGIN..=hi + EDGE_MARGIN).contains(&e);
+            if edges.is_empty() || edges.iter().any(|&(e, _)| near(e) || near(e - 4.0) || near(e + 4.0)) {
+                return MIXED;
+            }
+            let above = edges.partition_point(|&(e, _)| e <= lo);
+            let lower = match above.checked_sub(1) {
+                Some(i) => edges.get(i),
+                None => edges.last(),
+            };
+            lower.map_or(MIXED, |&(_, id)| id.0)
+        })
+        .collect()
+}
+
 /// An edge's pseudo-angle from its angle in degrees and its unit vector;
 /// edges on an axis take the quadrant boundary exactly.
 fn edge_pseudo_angle(deg: f64, x: f64, y: f64) -> f64 {
@@ -388,42 +443,4 @@ fn edge_pseudo_angle(deg: f64, x: f64, y: f64) -> f64 {
 fn wrap(d: f64) -> f64 {
     let d = if d < 0.0 { d + 360.0 } else { d };
     if d >= 360.0 { d - 360.0 } else { d }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{above, below, neutral_threshold};
-
-    /// Below the threshold is below the radius, for squared radii on both
-    /// sides of it, at every scale, and for the odd ones.
-    #[test]
-    fn the_squared_radius_decides_as_the_radius_does() {
-        let mut radii = vec![0.1, 0.2, 0.05, 1.5, 1.0, 0.3, 1e-300, 5e-324, 1e200, 1.7e308, 0.0, -0.1];
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        for _ in 0..2_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            radii.push((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0);
-        }
-        for r in radii {
-            let t = neutral_threshold(r);
-            let mut xs = vec![0.0, -0.0, f64::INFINITY, f64::NAN, r * r];
-            let (mut up, mut down) = (t, t);
-            for _ in 0..4 {
-                xs.extend([up, down]);
-                up = above(up);
-                down = below(down);
-            }
-            // A squared radius is never negative.
-            for x in xs.into_iter().filter(|x| x.is_nan() || *x >= 0.0) {
-                assert_eq!(
-                    x.sqrt() < r,
-                    x < t,
-                    "radius {r:e}, squared radius {x:e}, threshold {t:e}"
-                );
-            }
-        }
-        assert!(neutral_threshold(f64::NAN).is_nan());
-    }
 }

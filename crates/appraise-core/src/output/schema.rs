@@ -21,7 +21,7 @@ pub fn frame(model: &Model, origin: &str) -> String {
         }),
     );
     for (i, c) in model.channels.iter().enumerate() {
-        let stimulus = model.arousal.stimuli.iter().any(|s| s.index() == i);
+        let stimulus = model.arousal.stimuli.iter().any(|s| s.channel.index() == i);
         let mut p = Map::new();
         match &c.kind {
             ChannelKind::Bool => {

@@ -98,8 +98,12 @@ pub(super) fn model(
     let stimuli = channels
         .iter()
         .enumerate()
-        .filter(|(_, c)| c.intensity.is_some())
-        .map(|(i, _)| ChannelId(i as u16))
+        .filter_map(|(i, c)| {
+            Some(crate::model::Stimulus {
+                channel: ChannelId(i as u16),
+                intensity: c.intensity.clone()?,
+            })
+        })
         .collect();
     let arousal = match (form, distance, decay) {
         (Some(form), Some(distance), Some(decay)) => Some(Arousal {

@@ -31,7 +31,7 @@ pub(super) fn resolve(cx: &mut Cx<'_>, tables: &Tables, order: &Order<'_>) -> Op
             Some(mut m) => {
                 m.group = group;
                 m.holds = first_hold..compiler.holds as u16;
-                m.tabled = m.tabulate();
+                m.tabled = m.tabulate(&program);
                 out.push(m);
             }
             None => ok = false,
