@@ -13,6 +13,9 @@ pub struct Expect {
     pub from: f64,
     /// The end of the range; `None` for `at`.
     pub to: Option<f64>,
+    /// The share of the window's ticks at which each check must hold
+    /// (1: every tick).
+    pub share: f64,
     /// What must hold.
     pub checks: Vec<Check>,
 }
@@ -69,10 +72,11 @@ pub fn check(model: &Model, expects: &[Expect], ticks: &[Tick]) -> Vec<Failure> 
 }
 
 /// How far a run is from meeting one expectation, in [0, 1]: 0 when it is
-/// met, else the mean over the window's ticks of how far each check is
-/// (an emotion: the angle to the nearest acceptable sector over 180°; a
-/// satisfaction range: the distance to it over 2; anything else: 0 or 1).
-/// It gives a search a slope where the count of failures is flat.
+/// met, else the mean over the window's ticks (the `share` of them that
+/// are nearest) of how far each check is (an emotion: the angle to the
+/// nearest acceptable sector over 180°; a satisfaction range: the distance
+/// to it over 2; anything else: 0 or 1). It gives a search a slope where
+/// the count of failures is flat.
 pub fn distance(model: &Model, e: &Expect, ticks: &[Tick]) -> f64 {
     let w = window(e, ticks);
     if w.is_empty() {
@@ -87,7 +91,12 @@ pub fn distance(model: &Model, e: &Expect, ticks: &[Tick]) -> f64 {
                     .any(|t| t.action.as_ref().is_some_and(|x| action_matches(model, a, x)));
                 if hit { 0.0 } else { 1.0 }
             }
-            c => w.iter().map(|t| tick_distance(model, c, t)).sum::<f64>() / w.len() as f64,
+            c => {
+                let mut each: Vec<f64> = w.iter().map(|t| tick_distance(model, c, t)).collect();
+                each.sort_by(f64::total_cmp);
+                let counted = needed(e.share, each.len());
+                each.iter().take(counted).sum::<f64>() / counted.max(1) as f64
+            }
         };
     }
     (total / e.checks.len().max(1) as f64).clamp(0.0, 1.0)
@@ -154,8 +163,11 @@ pub fn margin(model: &Model, e: &Expect, ticks: &[Tick]) -> f64 {
     let mut counted = 0usize;
     for c in &e.checks {
         if let Check::Emotion(set) = c {
-            let sum: f64 = w.iter().map(|t| (depth(model, set, t) / 20.0).min(1.0)).sum();
-            total += sum / w.len() as f64;
+            let mut each: Vec<f64> = w.iter().map(|t| (depth(model, set, t) / 20.0).min(1.0)).collect();
+            // The deepest ticks first: a share of the window is what must hold.
+            each.sort_by(|a, b| b.total_cmp(a));
+            let k = needed(e.share, each.len());
+            total += each.iter().take(k).sum::<f64>() / k.max(1) as f64;
             counted += 1;
         }
     }
@@ -208,6 +220,13 @@ fn outside_arc(angle: f64, lo: f64, hi: f64) -> f64 {
 
 const EPS: f64 = 1e-9;
 
+/// How many of `n` ticks a check must hold at, for a share of them (at
+/// least one).
+fn needed(share: f64, n: usize) -> usize {
+    let k = (share * n as f64 - EPS).ceil();
+    if k < 1.0 { 1 } else { (k as usize).min(n) }
+}
+
 fn window<'a>(e: &Expect, ticks: &'a [Tick]) -> &'a [Tick] {
     let start = ticks.partition_point(|t| t.t < e.from - EPS);
     let end = match e.to {
@@ -257,14 +276,35 @@ pub fn check_one(model: &Model, e: &Expect, ticks: &[Tick]) -> Option<Failure> {
             }
             continue;
         }
-        for t in w {
-            if let Some(message) = tick_check(model, c, t) {
-                return Some(Failure {
-                    span: e.span,
-                    t: t.t,
-                    message: format!("at {:.2} s: {message}", t.t),
-                });
+        if e.share >= 1.0 {
+            for t in w {
+                if let Some(message) = tick_check(model, c, t) {
+                    return Some(Failure {
+                        span: e.span,
+                        t: t.t,
+                        message: format!("at {:.2} s: {message}", t.t),
+                    });
+                }
             }
+            continue;
+        }
+        let missed: Vec<(f64, String)> = w
+            .iter()
+            .filter_map(|t| tick_check(model, c, t).map(|m| (t.t, m)))
+            .collect();
+        let held = w.len() - missed.len();
+        if held < needed(e.share, w.len()) {
+            let (t, first) = missed.first().cloned().unwrap_or_default();
+            return Some(Failure {
+                span: e.span,
+                t,
+                message: format!(
+                    "{when}: it holds at {held} of {} ticks ({:.0} %), expected at least {:.0} %; first at {t:.2} s: {first}",
+                    w.len(),
+                    100.0 * held as f64 / w.len() as f64,
+                    100.0 * e.share
+                ),
+            });
         }
     }
     None

@@ -62,6 +62,7 @@ impl Cx<'_> {
                 None
             }
         };
+        let share = self.share(t, window.is_some_and(|(_, to)| to.is_some()), &mut ok);
         let mut checks = Vec::new();
         if let Some(w) = &t.winner {
             match self.motive(w) {
@@ -142,7 +143,42 @@ impl Cx<'_> {
             return None;
         }
         let (from, to) = window?;
-        ok.then_some(Expect { span, from, to, checks })
+        ok.then_some(Expect {
+            span,
+            from,
+            to,
+            share,
+            checks,
+        })
+    }
+
+    /// `share`: in (0, 1], and only over a range (`at` is one tick).
+    fn share(&mut self, t: &ExpectTable, range: bool, ok: &mut bool) -> f64 {
+        let Some(share) = &t.share else {
+            return 1.0;
+        };
+        let value = *share.get_ref();
+        let problem = if !(value > 0.0 && value <= 1.0) {
+            Some(format!(
+                "`share` is a part of the range's ticks, in (0, 1], not {value}"
+            ))
+        } else if !range {
+            Some("`share` needs a range: `from` and `to` (`at` checks one tick)".to_string())
+        } else {
+            None
+        };
+        match problem {
+            Some(message) => {
+                self.diags.push(
+                    Diagnostic::new(Code::Scenario, message)
+                        .at(self.span(share))
+                        .help("e.g. `share = 0.75`: each check holds at three ticks in four of the range"),
+                );
+                *ok = false;
+                1.0
+            }
+            None => value,
+        }
     }
 
     fn action(&mut self, a: &ActionTable) -> Option<ActionCheck> {

@@ -48,8 +48,8 @@ pub(super) struct SegmentTable {
     pub cycle: Option<SpannedMap<Vec<toml::Value>>>,
 }
 
-/// `[[expect]]`: checks at a time (`at`) or over every tick of a range
-/// (`from`, `to`).
+/// `[[expect]]`: checks at a time (`at`) or over the ticks of a range
+/// (`from`, `to`): every tick, or a `share` of them.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct ExpectTable {
@@ -59,6 +59,10 @@ pub(super) struct ExpectTable {
     pub from: Option<Spanned<f64>>,
     /// End of a range (inclusive).
     pub to: Option<Spanned<f64>>,
+    /// The share of the range's ticks at which each check must hold, in
+    /// (0, 1]; default 1, every tick. A person's "the robot is happy here"
+    /// means most of the time, not at every tenth of a second.
+    pub share: Option<Spanned<f64>>,
     /// The winning motive, or `"none"`.
     pub winner: Option<Spanned<String>>,
     /// The emotion, or one of several.
