@@ -1,6 +1,8 @@
-//! The paper's scenarios in `tests/scenarios/`: every expectation holds and
-//! every outcome matches its committed golden file. Bad scenario files get
-//! positioned diagnostics (one fixture per problem).
+//! Scenarios: the paper's (`profiles/paper/tests/scenarios/`) hold on the
+//! paper's profile, and the default profile meets the windows of every
+//! example recording (`tests/scenarios/`) and of the held-out sessions
+//! (`tests/heldout/`), each outcome matching its committed golden file.
+//! Bad scenario files get positioned diagnostics (one fixture per problem).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
 
@@ -9,10 +11,16 @@ use appraise::profile::{self, ProfileSource};
 use appraise::scenario::{self, golden};
 use appraise::source::SourceMap;
 
-#[test]
-fn every_scenario_meets_its_expectations_and_golden() {
-    let model = profile::load(ProfileSource::embedded()).model.unwrap();
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenarios");
+/// The profile with the paper's published values.
+fn paper() -> std::sync::Arc<appraise::model::Model> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper");
+    profile::load(ProfileSource::from_dir(&dir)).model.unwrap()
+}
+
+/// Run every scenario of a folder: each meets its expectations and its
+/// golden file. The names, sorted.
+fn every_scenario_of(model: &std::sync::Arc<appraise::model::Model>, folder: &str) -> Vec<String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(folder);
     let mut names = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
@@ -20,9 +28,9 @@ fn every_scenario_meets_its_expectations_and_golden() {
             continue;
         }
         let mut sources = SourceMap::default();
-        let s = scenario::load(&path, &model, &mut sources)
-            .unwrap_or_else(|d| panic!("{}", render::human(&d[0], &sources)));
-        let outcome = scenario::run(&model, &s);
+        let s =
+            scenario::load(&path, model, &mut sources).unwrap_or_else(|d| panic!("{}", render::human(&d[0], &sources)));
+        let outcome = scenario::run(model, &s);
         assert!(outcome.failures.is_empty(), "{}: {:?}", s.name, outcome.failures);
         assert!(outcome.bad_lines.is_empty());
         let committed = std::fs::read_to_string(golden::path_for(&path)).unwrap();
@@ -39,8 +47,13 @@ fn every_scenario_meets_its_expectations_and_golden() {
         names.push(s.name);
     }
     names.sort();
+    names
+}
+
+#[test]
+fn the_papers_scenarios_hold_on_the_papers_profile() {
     assert_eq!(
-        names,
+        every_scenario_of(&paper(), "profiles/paper/tests/scenarios"),
         [
             "annoyed",
             "command",
@@ -52,6 +65,31 @@ fn every_scenario_meets_its_expectations_and_golden() {
             "two_partners"
         ]
     );
+}
+
+#[test]
+fn the_default_profile_meets_every_window_of_every_example() {
+    let model = profile::load(ProfileSource::embedded()).model.unwrap();
+    let names = every_scenario_of(&model, "tests/scenarios");
+    let mut examples: Vec<String> =
+        std::fs::read_dir(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"))
+            .unwrap()
+            .filter_map(|e| {
+                let p = e.unwrap().path();
+                (p.extension().is_some_and(|x| x == "jsonl"))
+                    .then(|| format!("recorded_{}", p.file_stem().unwrap().to_str().unwrap()))
+            })
+            .collect();
+    examples.push("first_encounter".to_string());
+    examples.sort();
+    assert_eq!(names, examples, "one scenario of windows per example recording");
+}
+
+#[test]
+fn the_default_profile_meets_the_held_out_windows() {
+    let model = profile::load(ProfileSource::embedded()).model.unwrap();
+    let names = every_scenario_of(&model, "tests/heldout");
+    assert_eq!(names.len(), 7, "{names:?}");
 }
 
 #[test]
@@ -74,7 +112,8 @@ fn bad_scenario_diagnostics() {
 
 #[test]
 fn the_readme_scenario_runs_and_holds() {
-    let model = profile::load(ProfileSource::embedded()).model.unwrap();
+    // The README's scenario describes the paper's Interact (Table I).
+    let model = paper();
     let readme = include_str!("../README.md");
     let block = readme
         .split("```toml\n")
