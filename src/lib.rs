@@ -19,14 +19,14 @@
 //! let loaded = profile::load(ProfileSource::embedded());
 //! let model = loaded.model.expect("the default profile is clean");
 //! let mut session = Session::new(&model, 10.0, 0);
-//! // Nobody there: after three seconds the robot entertains itself.
+//! // Nobody there: the robot keeps itself busy, calm and content.
 //! for i in 0..40 {
 //!     session.feed(&format!(r#"{{"t": {}}}"#, f64::from(i) / 10.0)).unwrap();
 //! }
 //! let tick = session.last();
 //! let winner = tick.winner.map(|m| model.motives[m.index()].name.as_str());
 //! assert_eq!(winner, Some("SelfEntertainment"));
-//! assert_eq!(model.space.name(tick.emotion.emotion), "sleepy");
+//! assert_eq!(model.space.name(tick.emotion.emotion), "calm");
 //! ```
 
 pub use appraise_core::{

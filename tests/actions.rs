@@ -15,8 +15,10 @@ use proptest::prelude::*;
 use quick_xml::Reader;
 use quick_xml::events::Event;
 
+/// The paper's profile: its actions are the recorded snapshots (the
+/// default profile's are held by `tests/believable.rs` and the goldens).
 fn model() -> Arc<Model> {
-    profile::load(ProfileSource::embedded()).model.unwrap()
+    profile::load(common::paper()).model.unwrap()
 }
 
 fn recordings() -> Vec<(String, String)> {
@@ -257,7 +259,7 @@ proptest! {
     #[test]
     fn speech_round_trips_or_is_refused_at_load(speech in "(\\PC|[\"'<>&\\\\\u{0}-\u{1f}\u{7f}]){1,40}") {
         let overlay = format!("=== behaviours/zz.toml\n[[behaviour]]\nemotion = \"content\"\nmotive = \"SelfEntertainment\"\ncandidates = [{{ speech = {} }}]\n", toml_string(&speech));
-        let loaded = profile::load(common::overlay(&overlay));
+        let loaded = profile::load(common::paper_overlay(&overlay));
         match &loaded.model {
             None => {
                 let d = loaded.diagnostics.iter().find(|d| d.is_error()).unwrap();

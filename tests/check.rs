@@ -50,7 +50,7 @@ fn the_embedded_profile_is_the_shipped_one() {
 
 #[test]
 fn interact_has_table_one_values() {
-    let model = profile::load(ProfileSource::embedded()).model.unwrap();
+    let model = profile::load(common::paper()).model.unwrap();
     let m = &model.motives[model.motive_by_name("Interact").unwrap().index()];
     assert_eq!((m.max, m.min, m.initial), (0.9, -0.8, 0.0));
     assert_eq!(m.on_satisfy, appraise::model::Change::Step(0.003));

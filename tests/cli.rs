@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{appraise, appraise_in, appraise_stdin, arg, edit, profile_copy, root, tempdir};
+use common::{appraise, appraise_in, appraise_stdin, arg, edit, paper_copy, profile_copy, root, tempdir};
 use insta::assert_snapshot;
 
 #[test]
@@ -22,7 +22,7 @@ fn check_uses_the_embedded_profile_elsewhere() {
 
 #[test]
 fn misspelt_looking_is_positioned_with_a_hint_and_a_fix() {
-    let dir = profile_copy();
+    let dir = paper_copy();
     let path = dir.path().join("motives/interact.motive");
     edit(&path, "looking == forward", "lokking == forward");
     let d = arg(dir.path());
@@ -49,7 +49,7 @@ fn five_broken_files_give_five_errors_at_once() {
     std::fs::create_dir(&profile).unwrap();
     for folder in ["motives", "emotions", "behaviours"] {
         std::fs::create_dir(profile.join(folder)).unwrap();
-        for e in std::fs::read_dir(root().join(folder)).unwrap() {
+        for e in std::fs::read_dir(root().join("profiles/paper").join(folder)).unwrap() {
             let p = e.unwrap().path();
             std::fs::copy(&p, profile.join(folder).join(p.file_name().unwrap())).unwrap();
         }
@@ -100,7 +100,7 @@ fn five_broken_files_give_five_errors_at_once() {
 
 #[test]
 fn warnings_pass_unless_denied() {
-    let dir = profile_copy();
+    let dir = paper_copy();
     edit(
         &dir.path().join("motives/interact.motive"),
         "pos_step    0.003",
@@ -210,7 +210,7 @@ fn a_byte_order_mark_is_skipped_and_untimed_frames_follow_timed_ones() {
 
 #[test]
 fn editing_a_copied_profile_changes_the_trace_without_a_rebuild() {
-    let dir = profile_copy();
+    let dir = paper_copy();
     let d = arg(dir.path());
     let trace = || {
         appraise(&[
@@ -235,18 +235,22 @@ fn editing_a_copied_profile_changes_the_trace_without_a_rebuild() {
     assert_eq!(before.lines().count(), after.lines().count());
 }
 
-/// A copy of the profile with the shipped scenarios, their recordings
+/// A copy of the paper's profile with its scenarios, their recordings
 /// pointed at the repository.
 fn profile_with_scenarios() -> tempfile::TempDir {
-    let dir = profile_copy();
+    let dir = paper_copy();
     let scen = dir.path().join("tests/scenarios");
     std::fs::create_dir_all(&scen).unwrap();
-    for entry in std::fs::read_dir(root().join("tests/scenarios")).unwrap() {
+    for entry in std::fs::read_dir(root().join("profiles/paper/tests/scenarios")).unwrap() {
         let p = entry.unwrap().path();
         std::fs::copy(&p, scen.join(p.file_name().unwrap())).unwrap();
     }
     let rec = scen.join("recorded_first_encounter.toml");
-    edit(&rec, "../../examples/", &format!("{}/examples/", root().display()));
+    edit(
+        &rec,
+        "../../../../examples/",
+        &format!("{}/examples/", root().display()),
+    );
     dir
 }
 

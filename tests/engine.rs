@@ -11,15 +11,17 @@ use std::sync::Arc;
 use appraise::engine::{ArousalEvent, Event, Tick};
 use appraise::model::{EmotionId, Model};
 use appraise::output::trace;
-use appraise::profile::{self, ProfileSource};
+use appraise::profile;
 use appraise::replay::Session;
 
+/// The paper's profile: these tests hold the engine to Table I and
+/// Algorithms 1 and 2 with the published values.
 fn model() -> Arc<Model> {
-    profile::load(ProfileSource::embedded()).model.unwrap()
+    profile::load(common::paper()).model.unwrap()
 }
 
 fn overlay_model(text: &str) -> Arc<Model> {
-    let loaded = profile::load(common::overlay(text));
+    let loaded = profile::load(common::paper_overlay(text));
     assert!(loaded.model.is_some(), "{}", common::rendered(&loaded));
     loaded.model.unwrap()
 }
@@ -503,9 +505,13 @@ fn trace_lines_are_json_with_the_spec_fields() {
 
 // ------------------------------------------------------------------ arousal options
 
-/// The default profile's `emotions/appraisal.toml` with a change.
+/// The paper's `emotions/appraisal.toml` with a change.
 fn arousal_variant(from: &str, to: &str) -> Arc<Model> {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/emotions/appraisal.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/profiles/paper/emotions/appraisal.toml"
+    ))
+    .unwrap();
     assert!(text.contains(from));
     overlay_model(&format!("=== emotions/appraisal.toml\n{}", text.replacen(from, to, 1)))
 }
@@ -573,12 +579,16 @@ fn the_two_readings_of_algorithm_one() {
 
 #[test]
 fn step_and_rate_exclude_each_other() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/emotions/appraisal.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/profiles/paper/emotions/appraisal.toml"
+    ))
+    .unwrap();
     let check = |to: &str| {
-        common::check_overlay(&format!(
+        common::rendered(&profile::load(common::paper_overlay(&format!(
             "=== emotions/appraisal.toml\n{}",
             text.replacen("step = 0.25", to, 1)
-        ))
+        ))))
     };
     let both = check("step = 0.25\nrate = 2.5");
     assert!(

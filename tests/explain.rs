@@ -25,8 +25,9 @@ fn appraise(args: &[&str]) -> (i32, String, String) {
     common::appraise(args).parts()
 }
 
+/// The paper's profile, whose scenario `annoyed` is the paper's example.
 fn model() -> Arc<Model> {
-    profile::load(ProfileSource::embedded()).model.unwrap()
+    profile::load(common::paper()).model.unwrap()
 }
 
 fn recordings() -> Vec<PathBuf> {
@@ -44,8 +45,9 @@ fn recordings() -> Vec<PathBuf> {
 /// explaining: the same trace, and a `why` that agrees with the tick.
 #[test]
 fn explaining_changes_no_tick_and_why_agrees_with_each_tick() {
-    // The paper's profile, and the lively one (per-second decay, decaying
-    // only when nothing is perceived).
+    // The paper's profile, the lively one (per-second decay, decaying only
+    // when nothing is perceived) and the default (the held-out sessions are
+    // its timelines).
     let lively = profile::load(ProfileSource::from_dir(&root().join("profiles/lively")))
         .model
         .unwrap();
@@ -55,8 +57,12 @@ fn explaining_changes_no_tick_and_why_agrees_with_each_tick() {
         "the lively profile reads Algorithm 1 the other way"
     );
     for (model, scenarios) in [
-        (model(), root().join("tests/scenarios")),
+        (model(), root().join("profiles/paper/tests/scenarios")),
         (lively, root().join("profiles/lively/tests/scenarios")),
+        (
+            profile::load(ProfileSource::embedded()).model.unwrap(),
+            root().join("tests/heldout"),
+        ),
     ] {
         explaining_agrees(model, &scenarios);
     }
@@ -81,7 +87,8 @@ fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
             }
         }
     }
-    // The paper's scenarios are timelines; the lively ones recordings.
+    // The paper's scenarios and the held-out sessions are timelines; the
+    // lively ones recordings.
     let timelines_expected = if scenarios.to_string_lossy().contains("lively") {
         0
     } else {
@@ -210,7 +217,14 @@ fn json(text: &str) -> serde_json::Value {
 
 #[test]
 fn the_annoyed_scenario_is_explained_by_its_winner_condition_and_stimulus() {
-    let (code, text, err) = appraise(&["explain", "tests/scenarios/annoyed.toml", "--at", "5.5"]);
+    let (code, text, err) = appraise(&[
+        "explain",
+        "profiles/paper/tests/scenarios/annoyed.toml",
+        "--at",
+        "5.5",
+        "--profile",
+        "profiles/paper",
+    ]);
     assert_eq!(code, 0, "{err}");
     for want in [
         "At 5.50 s (tick 55) the robot is annoyed",
@@ -224,13 +238,21 @@ fn the_annoyed_scenario_is_explained_by_its_winner_condition_and_stimulus() {
         assert!(text.contains(want), "missing {want:?} in:\n{text}");
     }
     // The JSON agrees with the trace line of that tick, as `run` writes it.
-    let (code, out, err) = appraise(&["explain", "tests/scenarios/annoyed.toml", "--at", "5.5", "--json"]);
+    let (code, out, err) = appraise(&[
+        "explain",
+        "profiles/paper/tests/scenarios/annoyed.toml",
+        "--at",
+        "5.5",
+        "--json",
+        "--profile",
+        "profiles/paper",
+    ]);
     assert_eq!(code, 0, "{err}");
     let report = json(&out);
     let at = &report["at"];
     let model = model();
     let s = scenario::load(
-        &root().join("tests/scenarios/annoyed.toml"),
+        &root().join("profiles/paper/tests/scenarios/annoyed.toml"),
         &model,
         &mut SourceMap::default(),
     )

@@ -21,12 +21,12 @@ fn appraise(args: &[&str]) -> (i32, String, String) {
     common::appraise(args).parts()
 }
 
-/// A copy of the default profile with Interact's steps far off, and a fit
-/// file for them on the shipped scenarios.
+/// A copy of the paper's profile with Interact's steps far off (Table I's
+/// are the answer), and a fit file for them on the paper's scenarios.
 fn off_profile(dir: &Path) -> (PathBuf, PathBuf) {
+    let copy = common::paper_copy();
     let profile = dir.join("off");
-    let (code, _, err) = appraise(&["init", profile.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+    std::fs::rename(copy.path(), &profile).unwrap();
     let motive = profile.join("motives/interact.motive");
     let text = std::fs::read_to_string(&motive).unwrap();
     let off = text
@@ -39,7 +39,7 @@ fn off_profile(dir: &Path) -> (PathBuf, PathBuf) {
         &fit,
         format!(
             "scenarios = [\"{}\"]\nseed = 4\nevaluations = 600\n\n[[param]]\nname = \"Interact.pos_step\"\nmin = 0.0005\nmax = 0.5\n\n[[param]]\nname = \"Interact.neg_step\"\nmin = -0.5\nmax = -0.001\n",
-            root().join("tests/scenarios").display()
+            root().join("profiles/paper/tests/scenarios").display()
         ),
     )
     .unwrap();
@@ -119,7 +119,7 @@ fn fit_brings_every_expectation_back_deterministically() {
     assert_eq!(code, 0, "{err}");
     // The tuned profile meets the expectations when run by `test` (the
     // goldens are the paper profile's, so only expectations are asked).
-    let scenarios = root().join("tests/scenarios");
+    let scenarios = root().join("profiles/paper/tests/scenarios");
     let (code, stdout, err) = appraise(&[
         "test",
         "--profile",
@@ -174,7 +174,7 @@ fn the_moods_numbers_and_durations_are_tunable() {
 
 #[test]
 fn the_catalogue_names_every_written_number_and_apply_edits_only_those() {
-    let source = ProfileSource::embedded();
+    let source = common::paper();
     let all = params::catalogue(&source);
     let names: Vec<&str> = all.iter().map(|p| p.name.as_str()).collect();
     for want in [
@@ -231,11 +231,11 @@ fn a_bad_fit_file_gets_positioned_diagnostics() {
         &fit,
         format!(
             "scenarios = [\"{s}\", \"nowhere\"]\nholdout = [\"{s}/annoyed.toml\"]\n\n[[param]]\nname = \"Interact.pos_stp\"\nmin = 0.0\nmax = 1.0\n\n[[param]]\nname = \"arousal.step\"\nmin = 0.5\nmax = 0.1\n\n[[param]]\nname = \"behaviour.0.candidates.0.amount\"\nmin = 0.0\nmax = 1.0\n",
-            s = root().join("tests/scenarios").display()
+            s = root().join("profiles/paper/tests/scenarios").display()
         ),
     )
     .unwrap();
-    let (code, _, err) = appraise(&["fit", fit.to_str().unwrap()]);
+    let (code, _, err) = appraise(&["fit", fit.to_str().unwrap(), "--profile", "profiles/paper"]);
     assert_eq!(code, 1, "{err}");
     let f = fit.display().to_string();
     for want in [

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{profile_copy, root};
+use common::{paper_copy, root};
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::process::{Child, ChildStdin, Command, Stdio};
@@ -135,7 +135,7 @@ fn a_pipe_gets_every_line_as_soon_as_its_frame_is_processed() {
 
 #[test]
 fn watch_swaps_a_clean_edit_in_and_keeps_running_on_a_broken_one() {
-    let dir = profile_copy();
+    let dir = paper_copy();
     let d = dir.path().to_str().unwrap().to_string();
     let mut live = Live::start(&["run", "--watch", "--profile", &d, "-", "--trace", "-"]);
     let s = |v: &serde_json::Value| v["motives"]["SelfEntertainment"]["satisfaction"].as_f64();
@@ -183,7 +183,7 @@ fn watch_swaps_a_clean_edit_in_and_keeps_running_on_a_broken_one() {
 /// going on from its own state, and no line is lost.
 #[test]
 fn watch_swaps_an_edit_into_every_agent() {
-    let dir = profile_copy();
+    let dir = paper_copy();
     let d = dir.path().to_str().unwrap().to_string();
     let mut live = Live::start(&["run", "--agents", "--watch", "--profile", &d, "-", "--trace", "-"]);
     let s = |v: &serde_json::Value| v["motives"]["SelfEntertainment"]["satisfaction"].as_f64();

@@ -36,7 +36,7 @@ fn the_lively_profile_meets_its_annotations_and_the_paper_profile_does_not() {
     let (code, out, _) = appraise(&[
         "test",
         "--profile",
-        ".",
+        "profiles/paper",
         "--no-golden",
         "profiles/lively/tests/scenarios",
     ]);
@@ -45,7 +45,7 @@ fn the_lively_profile_meets_its_annotations_and_the_paper_profile_does_not() {
         out.ends_with("1 passed, 11 failed; 2 of 18 expectations met\n"),
         "{out}"
     );
-    let (_, out, _) = appraise(&[&["test", "--profile", ".", "--no-golden"][..], &held].concat());
+    let (_, out, _) = appraise(&[&["test", "--profile", "profiles/paper", "--no-golden"][..], &held].concat());
     assert!(out.ends_with("0 passed, 4 failed; 0 of 6 expectations met\n"), "{out}");
     // Every held-out scenario is held out by the fit file.
     let fit = std::fs::read_to_string(root().join("profiles/lively/fit.toml")).unwrap();

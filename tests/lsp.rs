@@ -117,7 +117,7 @@ fn at(line: u64, character: u64) -> Value {
 
 #[test]
 fn an_editor_session() {
-    let dir = common::profile_copy();
+    let dir = common::paper_copy();
     let root = dir.path().canonicalize().unwrap();
     let interact_path = root.join("motives/interact.motive");
     let interact = uri(&interact_path);

@@ -14,7 +14,16 @@ use appraise::profile::{self, Loaded, ProfileSource};
 /// sections, each starting with a line `=== path` (or `=== delete path`);
 /// lines before the first section describe the fixture.
 pub(crate) fn overlay(text: &str) -> ProfileSource {
-    let mut source = ProfileSource::embedded();
+    overlay_on(ProfileSource::embedded(), text)
+}
+
+/// The paper's profile with an overlay fixture's files (see [`overlay`]).
+pub(crate) fn paper_overlay(text: &str) -> ProfileSource {
+    overlay_on(paper(), text)
+}
+
+fn overlay_on(base: ProfileSource, text: &str) -> ProfileSource {
+    let mut source = base;
     let mut current: Option<(String, String)> = None;
     for line in text.split_inclusive('\n') {
         if let Some(rest) = line.strip_prefix("=== ") {
@@ -67,13 +76,28 @@ pub(crate) fn tempdir() -> tempfile::TempDir {
     tempfile::Builder::new().prefix("appraise-test-").tempdir().unwrap()
 }
 
-/// A copy of the shipped profile in a fresh temporary directory; the
-/// profile is the directory itself.
+/// The paper's profile (`profiles/paper/`): Table I and Algorithms 1 and 2
+/// with the published values, for the tests that hold the engine to them.
+pub(crate) fn paper() -> ProfileSource {
+    ProfileSource::from_dir(&root().join("profiles/paper"))
+}
+
+/// A copy of the shipped (default) profile in a fresh temporary directory;
+/// the profile is the directory itself.
 pub(crate) fn profile_copy() -> tempfile::TempDir {
+    copy_of(root())
+}
+
+/// A copy of the paper's profile in a fresh temporary directory.
+pub(crate) fn paper_copy() -> tempfile::TempDir {
+    copy_of(&root().join("profiles/paper"))
+}
+
+fn copy_of(from: &Path) -> tempfile::TempDir {
     let dir = tempdir();
     for folder in ["motives", "emotions", "behaviours"] {
         std::fs::create_dir_all(dir.path().join(folder)).unwrap();
-        for entry in std::fs::read_dir(root().join(folder)).unwrap() {
+        for entry in std::fs::read_dir(from.join(folder)).unwrap() {
             let p = entry.unwrap().path();
             std::fs::copy(&p, dir.path().join(folder).join(p.file_name().unwrap())).unwrap();
         }

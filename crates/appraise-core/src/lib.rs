@@ -18,24 +18,25 @@
 //! let loaded = profile::load(ProfileSource::embedded());
 //! let model = loaded.model.expect("the default profile is clean");
 //! let mut session = Session::new(&model, 10.0, 0);
-//! // Nobody there: three frames, a tenth of a second apart.
+//! // Nobody there: ten frames, a tenth of a second apart.
 //! let mut actions = Vec::new();
-//! for frame in [r#"{"t": 0.0}"#, r#"{"t": 0.1}"#, r#"{"t": 0.2}"#] {
-//!     session.feed(frame).expect("a valid frame");
+//! for i in 0..10 {
+//!     session.feed(&format!(r#"{{"t": {}}}"#, f64::from(i) / 10.0)).expect("a valid frame");
 //!     let tick = session.last();
 //!     if let Some(action) = tick.action.as_ref() {
 //!         xml::write_action(&mut actions, &model, tick, action, Dialect::Bml, false).unwrap();
 //!     }
 //! }
-//! // No motive is engaged; arousal sinks and the robot grows sleepy...
+//! // The robot entertains itself; arousal sinks and it grows calm...
 //! let tick = session.last();
-//! assert_eq!(tick.winner, None);
-//! assert_eq!(model.space.name(tick.emotion.emotion), "sleepy");
+//! let winner = tick.winner.map(|m| model.motives[m.index()].name.as_str());
+//! assert_eq!(winner, Some("SelfEntertainment"));
+//! assert_eq!(model.space.name(tick.emotion.emotion), "calm");
 //! // ...and says so: one BML document (speech, gesture, face, EmotionML).
 //! let actions = String::from_utf8(actions).unwrap();
 //! assert!(actions.starts_with("<bml"));
-//! assert!(actions.contains("Maybe I will take a nap."));
-//! assert!(actions.contains(r#"<category name="sleepy"/>"#));
+//! assert!(actions.contains("Let me hum a little tune."));
+//! assert!(actions.contains(r#"<category name="calm"/>"#));
 //! ```
 
 pub mod clock;

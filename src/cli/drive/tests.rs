@@ -119,6 +119,6 @@ fn wall_clock_silence_is_not_a_clock_jump() {
     // The first tick comes before the first update; after it the person
     // is held in the intimate zone all along, through the silence.
     let zones: Vec<&str> = trace.iter().map(|v| v["zone"].as_str().unwrap()).collect();
-    assert_eq!(zones[0], "public");
+    assert_eq!(zones[0], "beyond", "no distance yet: the last zone");
     assert!(zones.iter().skip(1).all(|z| *z == "intimate"), "{zones:?}");
 }
