@@ -91,6 +91,9 @@ pub fn distance(model: &Model, e: &Expect, ticks: &[Tick]) -> f64 {
                     .any(|t| t.action.as_ref().is_some_and(|x| action_matches(model, a, x)));
                 if hit { 0.0 } else { 1.0 }
             }
+            // Every tick: summed in the window's order, which keeps every
+            // fit on such expectations (lively's) the same to the bit.
+            c if e.share >= 1.0 => w.iter().map(|t| tick_distance(model, c, t)).sum::<f64>() / w.len() as f64,
             c => {
                 let mut each: Vec<f64> = w.iter().map(|t| tick_distance(model, c, t)).collect();
                 each.sort_by(f64::total_cmp);
@@ -164,8 +167,10 @@ pub fn margin(model: &Model, e: &Expect, ticks: &[Tick]) -> f64 {
     for c in &e.checks {
         if let Check::Emotion(set) = c {
             let mut each: Vec<f64> = w.iter().map(|t| (depth(model, set, t) / 20.0).min(1.0)).collect();
-            // The deepest ticks first: a share of the window is what must hold.
-            each.sort_by(|a, b| b.total_cmp(a));
+            if e.share < 1.0 {
+                // The deepest ticks first: a share of the window is what must hold.
+                each.sort_by(|a, b| b.total_cmp(a));
+            }
             let k = needed(e.share, each.len());
             total += each.iter().take(k).sum::<f64>() / k.max(1) as f64;
             counted += 1;
