@@ -50,6 +50,11 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
             "ros",
             "--rmw",
             "zenoh",
+            // The paper's profile: what the encounter asserts (the wave
+            // completes Greeting, too close makes SelfPreservation win) is
+            // the paper's dynamics, which this bridge test holds fixed.
+            "--profile",
+            "profiles/paper",
             "--why",
             "--serve",
             &dashboard,

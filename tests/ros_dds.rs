@@ -66,7 +66,9 @@ fn netns_works() -> Result<(), String> {
 /// The pipeline's report.
 fn pipeline(venv: &std::path::Path, trace: &std::path::Path) -> Value {
     let script = format!(
-        ". tests/rclpy/env.sh '{}' && exec python tests/rclpy/pipeline.py '{}' . '{}'",
+        // The paper's profile: the motives the pipeline checks (Greeting
+        // completes, SelfPreservation, ObeyHumans win) follow its dynamics.
+        ". tests/rclpy/env.sh '{}' && exec python tests/rclpy/pipeline.py '{}' profiles/paper '{}'",
         venv.display(),
         env!("CARGO_BIN_EXE_appraise"),
         trace.display()
