@@ -94,19 +94,30 @@ pub fn run(model: &Arc<Model>, frames: &[Frame], agents: usize, ticks: u64, thre
     }
 }
 
+/// The frame stride between neighbouring agents (a prime).
+const STRIDE: usize = 7919;
+
 /// One worker: ticks outer, agents inner, one reused report.
 fn drive(model: &Model, frames: &[Frame], group: &mut [Agent], first: usize, ticks: u64) -> u64 {
     let mut report = Tick::new(model);
     let mut actions = 0;
     let len = frames.len().max(1);
+    // A fixed stride spreads the agents over the whole loop: agent `first +
+    // i` is at frame `((first + i) * STRIDE + tick) % len`, stepped here
+    // without a division per agent (the harness's cost is not the tick's).
+    let stride = STRIDE % len;
     for tick in 0..ticks {
         let t = tick as f64 * 0.1;
-        for (i, agent) in group.iter_mut().enumerate() {
-            // A fixed stride spreads the agents over the whole loop.
-            let at = ((first + i) * 7919 + tick as usize) % len;
-            let Some(frame) = frames.get(at) else { continue };
-            engine::tick_at(model, agent, &frame.slots, t, &mut report);
-            actions += u64::from(report.action.is_some());
+        let mut at = (first * STRIDE + tick as usize) % len;
+        for agent in group.iter_mut() {
+            if let Some(frame) = frames.get(at) {
+                engine::tick_at(model, agent, &frame.slots, t, &mut report);
+                actions += u64::from(report.action.is_some());
+            }
+            at += stride;
+            if at >= len {
+                at -= len;
+            }
         }
     }
     actions

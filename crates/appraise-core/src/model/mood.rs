@@ -4,6 +4,8 @@
 //! mapping of the Big Five). Optional: a profile without `[mood]` has none,
 //! and runs exactly as before.
 
+use std::cell::Cell;
+
 /// The Big Five, each in [-1, 1].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Personality {
@@ -109,17 +111,44 @@ impl Mood {
         }
         let radius = emotion.0.hypot(emotion.1).min(1.0);
         let pull = 1.0 - (-dt * radius / self.pull).exp();
-        let back = 1.0 - (-dt * std::f64::consts::LN_2 / self.half_life).exp();
+        let back = back_share(dt, self.half_life);
         let mut dv = pull * (emotion.0 - mood.0) + back * (self.baseline.0 - mood.0);
         let mut da = pull * (emotion.1 - mood.1) + back * (self.baseline.1 - mood.1);
-        let length = dv.hypot(da);
-        if length > self.max_step {
-            let k = self.max_step / length;
-            dv *= k;
-            da *= k;
+        // A move whose coordinates are both within half of max_step is no
+        // longer than sqrt(2)/2 of it (and `hypot` is within an ulp of the
+        // length), so it needs no length. Doubling is exact, and NaN fails
+        // the test: such a move takes the long way, as it always did.
+        let short = dv.abs() * 2.0 <= self.max_step && da.abs() * 2.0 <= self.max_step;
+        if !short {
+            let length = dv.hypot(da);
+            if length > self.max_step {
+                let k = self.max_step / length;
+                dv *= k;
+                da *= k;
+            }
         }
         ((mood.0 + dv).clamp(-1.0, 1.0), (mood.1 + da).clamp(-1.0, 1.0))
     }
+}
+
+thread_local! {
+    /// The last `(dt, half_life)` (as bits) and its return share: a run's
+    /// frames mostly come at one rate, so one `exp` serves them all.
+    static BACK_SHARE: Cell<(u64, u64, f64)> = const { Cell::new((0, 0, 0.0)) };
+}
+
+/// The share of the way back to the baseline a mood goes in `dt` seconds
+/// (`dt > 0`): `1 - exp(-dt ln 2 / half_life)`, computed once per distinct
+/// `(dt, half_life)` in a row, which gives the same bits as every time.
+fn back_share(dt: f64, half_life: f64) -> f64 {
+    let key = (dt.to_bits(), half_life.to_bits());
+    let (d, h, share) = BACK_SHARE.get();
+    if (d, h) == key {
+        return share;
+    }
+    let share = 1.0 - (-dt * std::f64::consts::LN_2 / half_life).exp();
+    BACK_SHARE.set((key.0, key.1, share));
+    share
 }
 
 #[cfg(test)]

@@ -322,8 +322,13 @@ impl EmotionSpace {
             return self.axes.get(axis(x, y)).copied();
         }
         let q = pseudo_angle(x, y);
-        // q * 256 is exact, so the bucket is exactly the one q falls in.
-        match self.bucket_sector.get((q * (PSEUDO_BUCKETS as f64 / 4.0)) as usize) {
+        // q * 256 is exact, so the bucket is exactly the one q falls in; q
+        // is in [0, 4], so converting through u16 truncates as through
+        // usize, with a shorter saturation.
+        match self
+            .bucket_sector
+            .get(usize::from((q * (PSEUDO_BUCKETS as f64 / 4.0)) as u16))
+        {
             Some(&sector) if sector != MIXED => Some(EmotionId(sector)),
             _ => self.sector_by_pseudo_angle(x, y),
         }
