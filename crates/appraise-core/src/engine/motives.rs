@@ -55,8 +55,14 @@ pub(super) fn step<L: Listener>(
         let event = match &m.tabled {
             // The fast path: every condition is terms over the atom mask,
             // evaluated only when its value is needed.
+            // An idle motive without timers needs only its triggering, over
+            // the atoms alone (an idle motive's own bits are 0: its S is NaN
+            // to them).
+            Some(tabled) if !L::ON && tabled.timed == 0 && !st.engaged => {
+                let [triggering, ..] = &tabled.conds;
+                idle(m, st, triggering.eval(atoms))
+            }
             Some(tabled) if !L::ON => {
-                // An idle motive's own bits are 0 (its S is NaN to them).
                 let mask = if tabled.own && st.engaged {
                     cond::with_own(atoms, own())
                 } else {
@@ -187,15 +193,7 @@ enum Which {
 #[inline(always)]
 fn decide(m: &Motive, st: &mut MotiveState, inhibited: bool, dt: f64, mut truth: impl FnMut(Which) -> bool) -> Event {
     if !st.engaged {
-        if !truth(Which::Triggering) {
-            Event::None
-        } else if st.done {
-            Event::Blocked
-        } else {
-            st.engaged = true;
-            st.s = m.initial;
-            Event::Engaged
-        }
+        idle(m, st, truth(Which::Triggering))
     } else if truth(Which::Release) {
         st.engaged = false;
         Event::Released
@@ -212,6 +210,21 @@ fn decide(m: &Motive, st: &mut MotiveState, inhibited: bool, dt: f64, mut truth:
         } else {
             event
         }
+    }
+}
+
+/// An idle motive's step: engage when triggered, unless `once per` is
+/// done for this partner.
+#[inline(always)]
+fn idle(m: &Motive, st: &mut MotiveState, triggered: bool) -> Event {
+    if !triggered {
+        Event::None
+    } else if st.done {
+        Event::Blocked
+    } else {
+        st.engaged = true;
+        st.s = m.initial;
+        Event::Engaged
     }
 }
 
