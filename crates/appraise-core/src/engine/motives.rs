@@ -10,7 +10,8 @@ use crate::model::{Change, Model, Motive, MotiveId, Tabled};
 /// Step every motive; return the winner (the highest active motive). A
 /// listening `why` hears the truth of every condition: all are evaluated
 /// up front then, and the step decides on those very values.
-#[inline(never)]
+/// Inlined into the tick: its frame and the tick's share registers.
+#[inline(always)]
 pub(super) fn step<L: Listener>(
     model: &Model,
     agent: &mut Agent,
