@@ -10,7 +10,8 @@ use crate::model::{Change, Model, Motive, MotiveId, Tabled};
 /// Step every motive; return the winner (the highest active motive). A
 /// listening `why` hears the truth of every condition: all are evaluated
 /// up front then, and the step decides on those very values.
-/// Inlined into the tick: its frame and the tick's share registers.
+/// Inlined into the tick: measured, the call's spills cost more than the
+/// larger function does.
 #[inline(always)]
 pub(super) fn step<L: Listener>(
     model: &Model,
@@ -53,12 +54,11 @@ pub(super) fn step<L: Listener>(
             max: m.max,
             min: m.min,
         };
+        // The fast path: every condition is terms over the atom mask,
+        // evaluated only when its value is needed. An idle motive without
+        // timers needs only its triggering, over the atoms alone (an idle
+        // motive's own bits are 0: its S is NaN to them).
         let event = match &m.tabled {
-            // The fast path: every condition is terms over the atom mask,
-            // evaluated only when its value is needed.
-            // An idle motive without timers needs only its triggering, over
-            // the atoms alone (an idle motive's own bits are 0: its S is NaN
-            // to them).
             Some(tabled) if !L::ON && tabled.timed == 0 && !st.engaged => {
                 let [triggering, ..] = &tabled.conds;
                 idle(m, st, triggering.eval(atoms))

@@ -192,6 +192,73 @@ mod tests {
         assert_eq!(extreme.baseline().1, 1.0, "clamped");
     }
 
+    /// The step as written out in full: every `exp` and both lengths
+    /// computed each time.
+    fn step_in_full(m: &Mood, mood: (f64, f64), emotion: (f64, f64), dt: f64) -> (f64, f64) {
+        if dt <= 0.0 {
+            return mood;
+        }
+        let radius = emotion.0.hypot(emotion.1).min(1.0);
+        let pull = 1.0 - (-dt * radius / m.pull).exp();
+        let back = 1.0 - (-dt * std::f64::consts::LN_2 / m.half_life).exp();
+        let mut dv = pull * (emotion.0 - mood.0) + back * (m.baseline.0 - mood.0);
+        let mut da = pull * (emotion.1 - mood.1) + back * (m.baseline.1 - mood.1);
+        let length = dv.hypot(da);
+        if length > m.max_step {
+            let k = m.max_step / length;
+            dv *= k;
+            da *= k;
+        }
+        ((mood.0 + dv).clamp(-1.0, 1.0), (mood.1 + da).clamp(-1.0, 1.0))
+    }
+
+    /// The step's shortcuts (the return share kept from the last step with
+    /// the same dt and half-life, no length for a short move) give the
+    /// bits of the step in full: on random points with gaps that repeat
+    /// and change, moves short, long and near max_step, and two moods
+    /// taking turns (so the kept share is another's at times).
+    #[test]
+    fn the_shortcuts_give_the_full_steps_bits() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let moods = [
+            mood(),
+            Mood {
+                half_life: 7.0,
+                pull: 0.5,
+                max_step: 0.3,
+                ..mood()
+            },
+        ];
+        let gaps = [0.1, 0.1, 0.033, 1.0 / 7.0, 2.5, 0.0, -1.0, 40.0];
+        let (mut short, mut long) = (0, 0);
+        for k in 0..200_000 {
+            let m = &moods[k % 2 * usize::from(next() < 0.5)];
+            let at = |x: f64| 2.0 * x - 1.0;
+            let (p, e) = ((at(next()), at(next())), (at(next()), at(next())));
+            let dt = gaps[(next() * gaps.len() as f64) as usize % gaps.len()];
+            let full = step_in_full(m, p, e, dt);
+            let got = m.step(p, e, dt);
+            assert_eq!(
+                (got.0.to_bits(), got.1.to_bits()),
+                (full.0.to_bits(), full.1.to_bits()),
+                "{p:?} toward {e:?} after {dt}s"
+            );
+            let moved = (full.0 - p.0).hypot(full.1 - p.1);
+            if dt > 0.0 && moved < m.max_step * 0.5 {
+                short += 1;
+            } else if moved > m.max_step * 0.99 {
+                long += 1;
+            }
+        }
+        assert!(short > 10_000 && long > 10_000, "short {short}, long {long}");
+    }
+
     /// No step is longer than max_step, even after a long gap.
     #[test]
     fn a_step_is_bounded() {
