@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Instructions per agent-tick of `appraise bench`, for the paper's profile
-# (the default) and profiles/lively: callgrind counts a run of 100 ticks and
-# one of 200, and the difference over the extra agent-ticks is the tick's
-# cost, start-up and loading cancelled out. Instruction counts repeat on a
-# shared machine where timings do not; this reports them and fails on no
-# figure (it is a record in CI's log, not a timed test).
+# (profiles/paper), profiles/lively and the default profile: callgrind
+# counts a run of 100 ticks and one of 200, and the difference over the
+# extra agent-ticks is the tick's cost, start-up and loading cancelled out.
+# Instruction counts repeat on a shared machine where timings do not; this
+# reports them and fails on no figure (it is a record in CI's log, not a
+# timed test).
 #
 # usage: benches/instructions.sh [BIN]   (default target/release/appraise)
 # AGENTS (default 2000) sets the agents per run; the figure is the same per
@@ -24,7 +25,7 @@ count() {
   valgrind --tool=callgrind --callgrind-out-file="$tmp/out" "$bin" bench "$@" >/dev/null 2>&1
   sed -n 's/^totals: \([0-9]*\).*/\1/p' "$tmp/out"
 }
-for profile in "default" "profiles/lively"; do
+for profile in "profiles/paper" "profiles/lively" "default"; do
   args=(--agents "$agents")
   [ "$profile" = default ] || args+=(--profile "$profile")
   short=$(count "${args[@]}" --ticks 100)
