@@ -197,7 +197,10 @@ pub(super) fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let stop = super::stop_on_signal();
-    let sinks = match sinks(args, live || watch.is_some(), &stop) {
+    // A live stream, a paced replay and a watched profile show each tick
+    // as it is made, wherever the output goes; a file replayed as fast as
+    // it can be keeps the big buffers.
+    let sinks = match sinks(args, live || args.realtime || watch.is_some(), &stop) {
         Ok(s) => s,
         Err(s) => return s,
     };

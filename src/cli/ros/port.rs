@@ -33,6 +33,7 @@ pub(super) struct RosPort {
     /// The mapping file (`None`: the built-in one), read again on a reload.
     map_path: Option<PathBuf>,
     map: Map,
+    /// `--trace FILE`: each line flushed as it is written (a node is live).
     trace: Option<BufWriter<File>>,
     /// How a tick is written: BML actions, the JSON trace line.
     writer: TickWriter,
@@ -129,7 +130,9 @@ impl RosPort {
             self.node.publish_text(Text::Actions, &doc, now_ns)?;
         }
         if let Some(w) = self.trace.as_mut() {
-            w.write_all(&self.line).map_err(|e| e.to_string())?;
+            w.write_all(&self.line)
+                .and_then(|()| w.flush())
+                .map_err(|e| e.to_string())?;
         }
         let line = String::from_utf8_lossy(&self.line).trim_end().to_string();
         self.node.publish_text(Text::Trace, &line, now_ns)?;
