@@ -48,7 +48,10 @@ fn soon(path: &std::path::Path, start: Instant, what: &str, ready: impl Fn(&str)
         if ready(&text) {
             return text;
         }
-        assert!(start.elapsed() < SOON, "{what} not written {SOON:?} into the replay: {text:?}");
+        assert!(
+            start.elapsed() < SOON,
+            "{what} not written {SOON:?} into the replay: {text:?}"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
 }
@@ -80,8 +83,14 @@ fn a_paced_replay_writes_to_a_pipe_and_a_file_as_it_goes() {
 fn a_paced_replay_writes_to_a_file_on_stdout_as_it_goes() {
     let dir = tempdir();
     for (extra, name, ready) in [
-        (&[][..], "the first action", (|t: &str| t.contains("id=\"a1\"")) as fn(&str) -> bool),
-        (&["--trace", "-"][..], "the trace on stdout", |t: &str| t.lines().count() >= 3),
+        (
+            &[][..],
+            "the first action",
+            (|t: &str| t.contains("id=\"a1\"")) as fn(&str) -> bool,
+        ),
+        (&["--trace", "-"][..], "the trace on stdout", |t: &str| {
+            t.lines().count() >= 3
+        }),
     ] {
         let out = dir.path().join("out");
         let start = Instant::now();

@@ -224,3 +224,97 @@ fn an_interrupted_fit_writes_its_best() {
     assert!(out.join("motives/interact.motive").is_file());
     assert!(out.join("tests/scenarios").is_dir());
 }
+
+/// Two SIGINTs close together, as `timeout -s INT` sends them (to the
+/// child, then to its group): the run ends, and the trace file and the
+/// actions (stdout, a file here) hold every tick made before it.
+#[test]
+fn timeout_s_int_keeps_every_tick_made() {
+    let dir = tempdir();
+    let (trace, actions) = (dir.path().join("int.trace"), dir.path().join("out.xml"));
+    let code = Command::new("timeout")
+        .args(["-s", "INT", "--preserve-status", "2", BIN])
+        .args([
+            "run",
+            "examples/first_encounter.jsonl",
+            "--realtime",
+            "--trace",
+            arg(&trace),
+        ])
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(&actions).unwrap())
+        .stderr(Stdio::null())
+        .status()
+        .unwrap()
+        .code();
+    // 0 if the run noticed the first signal before the second came.
+    assert!(matches!(code, Some(0 | 130)), "{code:?}");
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let ticks: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    // Ticks every 0.1 s from the start: 2 s make about 20 (a debug build
+    // on a loaded machine starts late).
+    assert!(ticks.len() >= 10, "{} ticks in the trace", ticks.len());
+    assert!(text.ends_with('\n'));
+    let out = std::fs::read_to_string(&actions).unwrap();
+    assert!(out.contains("id=\"a1\""), "the action due at 0.2 s: {out:?}");
+}
+
+/// A second signal while the run is stuck writing to a stderr nobody
+/// reads (a report per bad line): status 130, and the trace and the
+/// actions, two files, are flushed: every frame before the last bad line
+/// reported has its tick in the trace.
+#[test]
+fn a_second_signal_flushes_the_files_of_a_stuck_run() {
+    let dir = tempdir();
+    let (frames, trace, actions) = (
+        dir.path().join("frames.jsonl"),
+        dir.path().join("trace.jsonl"),
+        dir.path().join("out.xml"),
+    );
+    // A good frame, then a bad line, 20,000 times.
+    let mut text = String::new();
+    for i in 0..20_000 {
+        let present = (i / 50) % 2 == 1;
+        text.push_str(&format!(
+            "{{\"t\": {:.1}, \"human_present\": {present}}}\nx\n",
+            f64::from(i) * 0.1
+        ));
+    }
+    std::fs::write(&frames, text).unwrap();
+    let mut child = Command::new(BIN)
+        .args(["run", arg(&frames), "--trace", arg(&trace)])
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(&actions).unwrap())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Nobody reads stderr: its pipe fills and the run blocks on a report.
+    std::thread::sleep(Duration::from_millis(800));
+    interrupt(&child);
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the first signal waits for the write"
+    );
+    interrupt(&child);
+    assert_eq!(wait_at_most(&mut child, Duration::from_secs(5)), 130);
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    // The last bad line reported: `frames.jsonl:2N:1: …`, after N frames.
+    let reported: u64 = stderr
+        .lines()
+        .filter_map(|l| l.split(':').nth(1)?.parse().ok())
+        .max()
+        .unwrap();
+    let written = std::fs::read_to_string(&trace).unwrap();
+    assert!(written.ends_with('\n'), "a whole trace line last");
+    let ticks = written.lines().count() as u64;
+    assert!(
+        ticks >= reported / 2,
+        "{ticks} ticks in the trace, {reported} lines reported"
+    );
+    let out = std::fs::read_to_string(&actions).unwrap();
+    assert!(out.is_empty() || out.ends_with('\n'), "whole action documents");
+}

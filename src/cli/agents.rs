@@ -2,14 +2,14 @@
 //! its agent (see `crate::crowd`), driven by the one line loop
 //! (`drive::Many`): the same input, signals and ends as `run`.
 
-use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, Write};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use super::Status;
 use super::drive::{Input, Many};
+use super::rescue::{BUFFER, Saved};
 use super::watch::Watch;
 use crate::crowd::{Crowd, Options};
 use crate::model::Model;
@@ -44,19 +44,16 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
     let to_stdout = req.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
     let trace: Box<dyn Write> = match req.trace.as_deref() {
         None => Box::new(io::sink()),
-        Some(_) if to_stdout => Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock())),
-        Some(p) => match File::create(p) {
-            Ok(f) => Box::new(BufWriter::with_capacity(1 << 16, f)),
-            Err(e) => {
-                eprintln!("error: cannot create `{}`: {e}", p.display());
-                return Status::Usage;
-            }
+        Some(_) if to_stdout => Box::new(Saved::stdout(BUFFER)),
+        Some(p) => match Saved::create(p) {
+            Ok(w) => Box::new(w),
+            Err(s) => return s,
         },
     };
     let actions: Box<dyn Write> = if to_stdout {
         Box::new(io::sink())
     } else {
-        Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock()))
+        Box::new(Saved::stdout(BUFFER))
     };
     let mut options = req.options;
     options.actions = !to_stdout;

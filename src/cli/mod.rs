@@ -46,6 +46,7 @@ mod live;
 mod lsp;
 #[cfg(feature = "plot")]
 mod plot;
+mod rescue;
 #[cfg(feature = "ros2")]
 mod ros;
 mod run;
@@ -187,14 +188,17 @@ enum Command {
 
 /// The flag SIGINT and SIGTERM set, for a command to end cleanly (outputs
 /// flushed, the summary printed, `fit`'s best written). A second signal
-/// ends the process at once with status 130, so a run blocked on a stdout
-/// nobody reads can always be stopped. If a handler cannot be installed
-/// the default (an abrupt end) stays.
+/// ends the process with status 130, so a run blocked on a stdout nobody
+/// reads can always be stopped; what was computed is flushed first
+/// ([`rescue::save_all`]: files at once, a pipe if it takes it within
+/// [`rescue::GRACE`]). If a handler cannot be installed the default (an
+/// abrupt end) stays.
 pub(crate) fn stop_on_signal() -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
     let _ = ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::Relaxed) {
+            rescue::save_all();
             std::process::exit(130);
         }
     });

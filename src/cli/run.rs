@@ -1,7 +1,7 @@
 //! `appraise run`: replay percept frames, print actions and the trace.
 
 use std::fs::File;
-use std::io::{self, BufRead, BufReader, BufWriter, IsTerminal, Write};
+use std::io::{self, BufRead, BufReader, IsTerminal, Write};
 use std::path::PathBuf;
 
 use std::sync::Arc;
@@ -9,6 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use super::drive::{self, Driver, Input, Mode, Outputs, Pace, Sinks, TimeSource};
 use super::live::Dashboard;
+use super::rescue::{BUFFER, Saved};
 use super::summary::Summary;
 use super::watch::Watch;
 use super::{ProfileArg, Status, load_model_saying};
@@ -354,17 +355,10 @@ fn sinks(args: &Args, live: bool, stop: &Arc<AtomicBool>) -> Result<Sinks, Statu
     }
     let trace: Option<Box<dyn Write>> = match args.trace.as_deref() {
         None => None,
-        Some(_) if to_stdout => Some(Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock()))),
-        Some(p) => match File::create(p) {
-            Ok(f) => Some(Box::new(BufWriter::with_capacity(1 << 16, f))),
-            Err(e) => {
-                eprintln!("error: cannot create `{}`: {e}", p.display());
-                return Err(Status::Usage);
-            }
-        },
+        Some(_) if to_stdout => Some(Box::new(Saved::stdout(BUFFER))),
+        Some(p) => Some(Box::new(Saved::create(p)?)),
     };
-    let actions: Option<Box<dyn Write>> =
-        (!to_stdout).then(|| Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock())) as Box<dyn Write>);
+    let actions: Option<Box<dyn Write>> = (!to_stdout).then(|| Box::new(Saved::stdout(BUFFER)) as Box<dyn Write>);
     Ok(Sinks {
         stop: Some(Arc::clone(stop)),
         writer: TickWriter::new(

@@ -1,8 +1,7 @@
 //! The node as the driver's port: the chosen middleware behind the
 //! transport seam, the people it reports, and each tick published.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::SystemTime;
@@ -11,6 +10,7 @@ use super::flags::{Rmw, localhost_only, node_config, rmw};
 use super::{Args, load_map};
 use crate::cli::Status;
 use crate::cli::drive::Port;
+use crate::cli::rescue::Saved;
 use crate::engine::Slot;
 use crate::model::{ChannelId, Model};
 use crate::output::tick::{TickWriter, TraceKind};
@@ -34,7 +34,7 @@ pub(super) struct RosPort {
     map_path: Option<PathBuf>,
     map: Map,
     /// `--trace FILE`: each line flushed as it is written (a node is live).
-    trace: Option<BufWriter<File>>,
+    trace: Option<Saved>,
     /// How a tick is written: BML actions, the JSON trace line.
     writer: TickWriter,
     /// The action document being written.
@@ -75,10 +75,7 @@ impl RosPort {
             node.describe()
         );
         let trace = match &args.trace {
-            Some(p) => Some(BufWriter::new(File::create(p).map_err(|e| {
-                eprintln!("error: cannot create `{}`: {e}", p.display());
-                Status::Usage
-            })?)),
+            Some(p) => Some(Saved::create(p)?),
             None => None,
         };
         let mut port = RosPort {
