@@ -6,11 +6,12 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
+use super::inputs::{self, Inputs};
 use super::{Status, load_model};
 use crate::diag::render;
 use crate::fit::{self, Problem, report, spec};
 use crate::output;
-use crate::profile::ProfileSource;
+use crate::profile::{Origin, ProfileSource};
 use crate::source::SourceMap;
 
 /// Arguments of `fit`.
@@ -67,7 +68,7 @@ pub(super) fn run(args: &Args) -> Status {
         spec.evaluations = n.clamp(1, spec::MAX_EVALUATIONS);
     }
     if let Some(out) = &args.out {
-        if let Err(s) = writable(out, args.force) {
+        if let Err(s) = writable(out, args.force).and_then(|()| refuse_own_input(args, out, &source)) {
             return s;
         }
     }
@@ -136,6 +137,44 @@ pub(super) fn run(args: &Args) -> Status {
     }
     let met = report.fitted.passed_after == report.fitted.total;
     if met { Status::Ok } else { Status::Failure }
+}
+
+/// `--out` may write over nothing the fit reads: not the profile tuned,
+/// nor its files, the fit file or its scenarios (through a link), nor
+/// inside its `tests/` (which is copied into it). Checked before the
+/// search.
+fn refuse_own_input(args: &Args, out: &Path, source: &ProfileSource) -> Result<(), Status> {
+    let refuse = |why: String| {
+        eprintln!(
+            "error: --out `{}` {why}: writing there would destroy what the fit reads\n  = help: write the tuned profile into a new folder",
+            out.display()
+        );
+        Err(Status::Usage)
+    };
+    if let Origin::Dir(root) = &source.origin {
+        if inputs::same(out, root) {
+            return refuse(format!("is the profile it tunes, `{}`", root.display()));
+        }
+    }
+    let tests = profile_tests(args);
+    if let Some(t) = tests.as_deref().filter(|t| inputs::inside(out, t)) {
+        return refuse(format!("is inside `{}`, which is copied into it", t.display()));
+    }
+    let mut read = Inputs::new();
+    read.add_profile(&source.origin);
+    read.add(&args.fit, "the fit file");
+    for (rel, _) in &source.files {
+        read.refuse("--out", &out.join(rel))?;
+    }
+    if let Some(t) = &tests {
+        read.add_tree(t, "a scenario of the profile (or its golden file or recording)", 0);
+        let mut copied = Inputs::new();
+        copied.add_tree(&out.join("tests"), "", 0);
+        for (path, _) in copied.listed() {
+            read.refuse("--out", path)?;
+        }
+    }
+    Ok(())
 }
 
 /// The profile's own `tests/` folder, if it has one.

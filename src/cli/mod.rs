@@ -41,6 +41,7 @@ mod explain;
 mod fit;
 mod fmt;
 mod init;
+mod inputs;
 mod live;
 #[cfg(feature = "lsp")]
 mod lsp;

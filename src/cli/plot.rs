@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use super::inputs::Inputs;
 use super::{ProfileArg, Status, load_model};
 use crate::plot::{self, Figure, Format};
 
@@ -69,10 +70,16 @@ pub(super) fn run(args: &Args) -> Status {
             return Status::Failure;
         }
     };
-    let (_, model) = match load_model(args.profile.profile.as_deref()) {
+    let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
         Ok(l) => l,
         Err(s) => return s,
     };
+    let mut inputs = Inputs::new();
+    inputs.add(&args.trace, "the trace it plots");
+    inputs.add_profile(&loaded.origin);
+    if let Err(s) = inputs.refuse("--out", &args.out) {
+        return s;
+    }
     if let Some(difference) = plot::mismatch(&trace, &model) {
         eprintln!(
             "error: `{}` was not made with this profile: {difference}",

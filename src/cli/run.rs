@@ -8,6 +8,7 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use super::drive::{self, Driver, Input, Mode, Outputs, Pace, Sinks, TimeSource};
+use super::inputs::Inputs;
 use super::live::Dashboard;
 use super::rescue::{BUFFER, Saved};
 use super::summary::Summary;
@@ -179,6 +180,9 @@ pub(super) fn run(args: &Args) -> Status {
         Ok(l) => l,
         Err(s) => return s,
     };
+    if let Err(s) = refuse_own_input(args, &loaded.origin) {
+        return s;
+    }
     let model = &model;
     let watch = match super::watch::start_for(&loaded.origin, args.watch) {
         Ok(w) => w,
@@ -237,6 +241,21 @@ pub(super) fn run(args: &Args) -> Status {
         d.linger(&stop);
     }
     status
+}
+
+/// Neither the trace nor stdout may be the frames or a file of the
+/// profile: checked before anything is created.
+fn refuse_own_input(args: &Args, profile: &crate::profile::Origin) -> Result<(), Status> {
+    let mut inputs = Inputs::new();
+    match args.input.as_deref() {
+        Some(p) if p.as_os_str() != "-" => inputs.add(p, "the frames this run reads"),
+        _ => inputs.add_stdin("the frames this run reads on standard input"),
+    }
+    inputs.add_profile(profile);
+    if let Some(trace) = args.trace.as_deref().filter(|p| p.as_os_str() != "-") {
+        inputs.refuse("--trace", trace)?;
+    }
+    inputs.refuse_stdout()
 }
 
 /// What the lines come from, as a message names it.

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+use super::inputs::Inputs;
 use super::{ProfileArg, Status, load_model};
 use crate::diag::render;
 use crate::model::Model;
@@ -80,6 +81,9 @@ pub(super) fn run(args: &Args) -> Status {
         eprintln!("error: no scenarios (`*.toml`){names} in {}", places.join(", "));
         return Status::Usage;
     }
+    if let Err(s) = refuse_own_input(args, &loaded.origin, &files) {
+        return s;
+    }
     let colour = super::color::on_stdout();
     let mut cases = Vec::new();
     let mut blessed = Vec::new();
@@ -130,6 +134,26 @@ pub(super) fn run(args: &Args) -> Status {
         expectations.1
     );
     if failed > 0 { Status::Failure } else { Status::Ok }
+}
+
+/// Neither a golden file `--bless` writes nor `--junit` may be a scenario
+/// or a file of the profile (through a link): checked before any runs.
+fn refuse_own_input(args: &Args, profile: &Origin, files: &[PathBuf]) -> Result<(), Status> {
+    let mut inputs = Inputs::new();
+    inputs.add_profile(profile);
+    for f in files {
+        inputs.add(f, "a scenario");
+    }
+    if let Some(junit) = &args.junit {
+        inputs.refuse("--junit", junit)?;
+    }
+    if args.bless {
+        for f in files {
+            let help = "a golden file is a file of its own beside its scenario: remove the link and bless again";
+            inputs.refuse_saying("--bless", &golden::path_for(f), help)?;
+        }
+    }
+    Ok(())
 }
 
 fn plural(n: usize) -> &'static str {
@@ -243,6 +267,14 @@ fn one(model: &Arc<Model>, path: &Path, args: &Args, colour: bool) -> CaseResult
                 golden_path.display()
             ));
         }
+        (true, false) if is_the_recording(&golden_path, scenario.recording.as_deref()) => {
+            let problem = format!(
+                "not blessed: {} is the same file as the recording it replays",
+                golden_path.display()
+            );
+            report.push(format!("  {problem}"));
+            failures.push(problem);
+        }
         (true, false) => match std::fs::write(&golden_path, &outcome.golden) {
             Ok(()) => {
                 let (removed, added) = diff
@@ -287,6 +319,15 @@ fn one(model: &Arc<Model>, path: &Path, args: &Args, colour: bool) -> CaseResult
         blessed,
         expectations: (all - outcome.failures.len(), all),
     }
+}
+
+/// Whether a golden file is a scenario's recording (a link to it).
+fn is_the_recording(golden: &Path, recording: Option<&Path>) -> bool {
+    let mut inputs = Inputs::new();
+    if let Some(r) = recording {
+        inputs.add(r, "the recording it replays");
+    }
+    inputs.holds(golden).is_some()
 }
 
 /// A diff line, coloured on a terminal.

@@ -14,5 +14,5 @@ mod resolve;
 pub mod run;
 mod table;
 
-pub use resolve::{Input, Scenario, load, load_text};
+pub use resolve::{Input, Scenario, load, load_text, recording_at, recording_path};
 pub use run::{Outcome, run, ticks};

@@ -33,6 +33,9 @@ pub struct Scenario {
     pub file: FileId,
     /// What to feed the engine.
     pub input: Input,
+    /// The recording's path (relative to the working directory), for a
+    /// scenario that replays one.
+    pub recording: Option<PathBuf>,
     /// Behaviour seed.
     pub seed: u64,
     /// Frame rate for recordings without `t`.
@@ -117,10 +120,25 @@ pub fn load_text(
         path: path.to_path_buf(),
         file,
         input: input.unwrap_or(Input::Timeline(Vec::new())),
+        recording: parsed.recording.as_ref().map(|r| recording_path(path, r.get_ref())),
         seed,
         rate,
         expects,
     })
+}
+
+/// Where a scenario's `recording` is: relative to the scenario file.
+pub fn recording_path(scenario: &Path, recording: &str) -> PathBuf {
+    scenario.parent().unwrap_or(Path::new(".")).join(recording)
+}
+
+/// Where a scenario's text names its recording: the byte range of the
+/// quoted value, and the value (none for a timeline, or a file that does
+/// not parse).
+pub fn recording_at(text: &str) -> Option<(std::ops::Range<usize>, String)> {
+    let parsed: ScenarioFile = toml::from_str(text).ok()?;
+    let rec = parsed.recording?;
+    Some((rec.span(), rec.into_inner()))
 }
 
 /// What resolving one scenario file needs.
@@ -160,7 +178,7 @@ impl Cx<'_> {
     }
 
     fn recording(&mut self, scenario: &Path, rec: &Spanned<String>) -> Option<Input> {
-        let path = scenario.parent().unwrap_or(Path::new(".")).join(rec.get_ref());
+        let path = recording_path(scenario, rec.get_ref());
         match crate::files::read_text(&path, MAX_RECORDING_BYTES) {
             Ok(text) => Some(Input::Recording(text)),
             Err(crate::files::ReadError::TooLarge(..)) => {
