@@ -230,7 +230,7 @@ fn a_bad_fit_file_gets_positioned_diagnostics() {
     std::fs::write(
         &fit,
         format!(
-            "scenarios = [\"{s}\", \"nowhere\"]\nholdout = [\"{s}/annoyed.toml\"]\n\n[[param]]\nname = \"Interact.pos_stp\"\nmin = 0.0\nmax = 1.0\n\n[[param]]\nname = \"arousal.step\"\nmin = 0.5\nmax = 0.1\n\n[[param]]\nname = \"behaviour.0.candidates.0.amount\"\nmin = 0.0\nmax = 1.0\n",
+            "scenarios = [\"{s}\", \"{s}/annoyed.toml\", \"nowhere\", \"nowhere.toml\"]\nholdout = [\"{s}/annoyed.toml\"]\n\n[[param]]\nname = \"Interact.pos_stp\"\nmin = 0.0\nmax = 1.0\n\n[[param]]\nname = \"arousal.step\"\nmin = 0.5\nmax = 0.1\n\n[[param]]\nname = \"behaviour.0.candidates.0.amount\"\nmin = 0.0\nmax = 1.0\n",
             s = root().join("tests/scenarios").display()
         ),
     )
@@ -244,8 +244,10 @@ fn a_bad_fit_file_gets_positioned_diagnostics() {
         "`Interact.pos_step`".to_string(),
         "error[E0402]: `min` must be below `max` (0.5 >= 0.1)".to_string(),
         format!("{f}:11:7"),
-        "error[E0402]: cannot read `nowhere`".to_string(),
-        "is both fitted on and held out".to_string(),
+        "error[E0402]: cannot read `nowhere`: not a `.toml` file or a folder".to_string(),
+        "error[E0402]: cannot read `nowhere.toml`: no such file".to_string(),
+        // Named in both lists; held out of a folder fitted on is fine.
+        "annoyed.toml` is both fitted on and held out".to_string(),
         "error[E0402]: `behaviour.0.candidates.0.amount` is written in more than one place".to_string(),
         "name one: `behaviours/emotions.toml:behaviour.0.candidates.0.amount`, `behaviours/motives.toml:behaviour.0.candidates.0.amount`".to_string(),
     ] {
@@ -256,4 +258,99 @@ fn a_bad_fit_file_gets_positioned_diagnostics() {
     // A fit file that cannot be read is an I/O error.
     let (code, _, err) = appraise(&["fit", "no-such-fit.toml"]);
     assert_eq!(code, 2, "{err}");
+}
+
+/// The lively profile and the recordings its scenarios replay
+/// (`../../../../examples/…`), laid out under `dir` as in the repository.
+fn lively_layout(dir: &Path) {
+    let copy = |from: &Path, to: &Path| {
+        let status = std::process::Command::new("cp")
+            .arg("-r")
+            .arg(from)
+            .arg(to)
+            .status()
+            .unwrap();
+        assert!(status.success());
+    };
+    std::fs::create_dir_all(dir.join("profiles")).unwrap();
+    copy(&root().join("profiles/lively"), &dir.join("profiles/lively"));
+    copy(&root().join("examples"), &dir.join("examples"));
+}
+
+/// `fit --out DIR` at another depth than the profile (outside the
+/// repository, as the README's example): the copied scenarios find their
+/// recordings, so `appraise test --profile DIR` passes at once. A fit
+/// that starts from the written values with a budget of one writes the
+/// profile again, so even the goldens match.
+#[test]
+fn a_tuned_copy_tests_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let repo = dir.path().join("repo");
+    lively_layout(&repo);
+    std::fs::write(
+        repo.join("once.toml"),
+        "scenarios = [\"profiles/lively/tests/scenarios\"]\nevaluations = 1\n\n[[param]]\nname = \"Interact.pos_step\"\nmin = 0.0001\nmax = 0.05\n",
+    )
+    .unwrap();
+    let out = dir.path().join("elsewhere/tuned");
+    let fit = common::appraise_in(
+        &repo,
+        &[
+            "fit",
+            "once.toml",
+            "--profile",
+            "profiles/lively",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert_eq!(fit.code, Some(0), "{}", fit.stderr);
+    assert!(
+        fit.stderr
+            .contains("12 scenarios' `recording` rewritten to name the same files from there"),
+        "{}",
+        fit.stderr
+    );
+    let scenario = std::fs::read_to_string(out.join("tests/scenarios/command.toml")).unwrap();
+    assert!(
+        scenario.contains("recording = \"../../../../repo/examples/command.jsonl\""),
+        "{scenario}"
+    );
+    let test = common::appraise_in(dir.path(), &["test", "--profile", out.to_str().unwrap()], None);
+    assert_eq!(test.code, Some(0), "{}{}", test.stdout, test.stderr);
+    assert!(test.stdout.contains("12 passed, 0 failed"), "{}", test.stdout);
+}
+
+/// The README's fit file runs as written, where it says it lives
+/// (`profiles/lively/tune.toml`): a held-out scenario inside the folder
+/// fitted on is left out of the fit, not a contradiction.
+#[test]
+fn the_readmes_fit_file_runs_as_written() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let start = readme
+        .find("# profiles/lively/tune.toml")
+        .expect("the README's fit file");
+    let block = &readme[start..];
+    let block = &block[..block.find("```").unwrap()];
+    let dir = tempfile::tempdir().unwrap();
+    lively_layout(dir.path());
+    std::fs::write(dir.path().join("profiles/lively/tune.toml"), block).unwrap();
+    let fit = common::appraise_in(
+        dir.path(),
+        &[
+            "fit",
+            "profiles/lively/tune.toml",
+            "--profile",
+            "profiles/lively",
+            "--evaluations",
+            "24",
+        ],
+        None,
+    );
+    assert!(matches!(fit.code, Some(0 | 1)), "{}", fit.stderr);
+    assert!(!fit.stderr.contains("error"), "{}", fit.stderr);
+    let (fitted, held) = fit.stdout.split_once("held out:").unwrap();
+    assert!(held.contains("  ignored "), "{}", fit.stdout);
+    assert!(!fitted.contains("  ignored "), "{}", fit.stdout);
 }

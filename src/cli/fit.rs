@@ -12,6 +12,7 @@ use crate::diag::render;
 use crate::fit::{self, Problem, report, spec};
 use crate::output;
 use crate::profile::{Origin, ProfileSource};
+use crate::scenario;
 use crate::source::SourceMap;
 
 /// Arguments of `fit`.
@@ -123,12 +124,21 @@ pub(super) fn run(args: &Args) -> Status {
         }
         // What `appraise test --profile OUT` needs: the scenarios and goldens.
         if let Some(tests) = profile_tests(args) {
-            if let Err(e) = copy_tree(&tests, &out.join("tests")) {
+            let mut copy = Copy {
+                root: std::fs::canonicalize(&tests).unwrap_or_else(|_| tests.clone()),
+                repointed: 0,
+            };
+            if let Err(e) = copy.tree(&tests, &out.join("tests")) {
                 eprintln!("error: cannot copy `{}`: {e}", tests.display());
                 return Status::Usage;
             }
+            let repointed = match copy.repointed {
+                0 => String::new(),
+                1 => "1 scenario's `recording` rewritten to name the same file from there; ".to_string(),
+                n => format!("{n} scenarios' `recording` rewritten to name the same files from there; "),
+            };
             eprintln!(
-                "copied `{}` (its goldens are the original's: `appraise test --profile {} --bless` records the tuned ones)",
+                "copied `{}` ({repointed}its goldens are the original's: `appraise test --profile {} --bless` records the tuned ones)",
                 tests.display(),
                 out.display()
             );
@@ -184,19 +194,91 @@ fn profile_tests(args: &Args) -> Option<PathBuf> {
     (tests.join("scenarios").is_dir() && root.join("motives").is_dir()).then_some(tests)
 }
 
-/// Copy a folder's files, recursively, into `to`.
-fn copy_tree(from: &Path, to: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(to)?;
-    for entry in std::fs::read_dir(from)? {
-        let path = entry?.path();
-        let target = to.join(path.file_name().unwrap_or_default());
-        if path.is_dir() {
-            copy_tree(&path, &target)?;
-        } else if path.is_file() {
-            std::fs::copy(&path, &target)?;
+/// Copying the profile's `tests/` beside the tuned profile, so that
+/// `appraise test --profile OUT` runs at once: a scenario's `recording`
+/// outside the folder (`../../../../examples/x.jsonl`) is rewritten to
+/// name the same file from the copy's place.
+struct Copy {
+    /// The folder copied, canonical: a recording inside it is copied too
+    /// and keeps its relative path.
+    root: PathBuf,
+    /// Scenarios whose `recording` was rewritten.
+    repointed: usize,
+}
+
+impl Copy {
+    /// Copy a folder's files, recursively, into `to`.
+    fn tree(&mut self, from: &Path, to: &Path) -> std::io::Result<()> {
+        std::fs::create_dir_all(to)?;
+        for entry in std::fs::read_dir(from)? {
+            let path = entry?.path();
+            let target = to.join(path.file_name().unwrap_or_default());
+            if path.is_dir() {
+                self.tree(&path, &target)?;
+            } else if path.is_file() {
+                match self.repointed(&path, &target) {
+                    Some(text) => {
+                        std::fs::write(&target, text)?;
+                        self.repointed += 1;
+                    }
+                    None => {
+                        std::fs::copy(&path, &target)?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A scenario's text with its `recording` named from `to`'s folder,
+    /// if it replays a file outside the folder copied.
+    fn repointed(&self, from: &Path, to: &Path) -> Option<String> {
+        if from.extension().is_none_or(|x| x != "toml") {
+            return None;
+        }
+        let text = std::fs::read_to_string(from).ok()?;
+        let (span, recording) = scenario::recording_at(&text)?;
+        let original = std::fs::canonicalize(scenario::recording_path(from, &recording)).ok()?;
+        if original.starts_with(&self.root) {
+            return None;
+        }
+        let base = std::fs::canonicalize(to.parent()?).ok()?;
+        let named = relative(&base, &original);
+        Some(format!(
+            "{}{}{}",
+            text.get(..span.start)?,
+            toml_string(named.to_str()?),
+            text.get(span.end..)?
+        ))
+    }
+}
+
+/// `target` named from the folder `base` (both canonical): `..` up to
+/// their common ancestor, then down; `target` itself if they share none.
+fn relative(base: &Path, target: &Path) -> PathBuf {
+    let (b, t): (Vec<_>, Vec<_>) = (base.components().collect(), target.components().collect());
+    let common = b.iter().zip(&t).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return target.to_path_buf();
+    }
+    let mut named: PathBuf = std::iter::repeat_n("..", b.len() - common).collect();
+    named.extend(t.iter().skip(common));
+    named
+}
+
+/// A TOML basic string holding `s`.
+fn toml_string(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04X}", u32::from(c))),
+            c => out.push(c),
         }
     }
-    Ok(())
+    out.push('"');
+    out
 }
 
 fn report_diagnostics(diags: &[crate::diag::Diagnostic], sources: &SourceMap) -> Status {

@@ -180,11 +180,14 @@ pub fn load(path: &Path, profile: &ProfileSource, sources: &mut SourceMap) -> Re
         diags
             .push(Diagnostic::new(Code::Limit, format!("more than {MAX_PARAMS} parameters")).at(Span::new(file, 0, 0)));
     }
-    let paths = |list: &[Spanned<String>], diags: &mut Vec<Diagnostic>| -> Vec<PathBuf> {
+    // Each scenario, and whether it was named itself (not found in a folder).
+    let paths = |list: &[Spanned<String>], diags: &mut Vec<Diagnostic>| -> Vec<(PathBuf, bool)> {
         let mut out = Vec::new();
         for entry in list {
-            match scenario_files(&base.join(entry.get_ref())) {
-                Ok(found) if !found.is_empty() => out.extend(found),
+            let path = base.join(entry.get_ref());
+            let named = !crate::files::is_dir(&path);
+            match scenario_files(&path) {
+                Ok(found) if !found.is_empty() => out.extend(found.into_iter().map(|f| (f, named))),
                 Ok(_) => diags.push(
                     Diagnostic::new(Code::Fit, format!("`{}` holds no scenario (`.toml`)", entry.get_ref()))
                         .at(span(entry.span())),
@@ -198,15 +201,17 @@ pub fn load(path: &Path, profile: &ProfileSource, sources: &mut SourceMap) -> Re
         }
         out
     };
-    let scenarios = paths(parsed.scenarios.get_ref(), &mut diags);
-    let holdout = paths(&parsed.holdout, &mut diags);
+    let mut scenarios = paths(parsed.scenarios.get_ref(), &mut diags);
+    let holdout: Vec<PathBuf> = paths(&parsed.holdout, &mut diags).into_iter().map(|(p, _)| p).collect();
     if parsed.scenarios.get_ref().is_empty() {
         diags.push(
             Diagnostic::new(Code::Fit, "`scenarios` is empty: the search needs something to fit")
                 .at(span(parsed.scenarios.span())),
         );
     }
-    if let Some(both) = scenarios.iter().find(|s| holdout.contains(s)) {
+    // A scenario held out is not fitted on, though its folder is; one
+    // named in both lists is a contradiction.
+    if let Some((both, _)) = scenarios.iter().find(|(s, named)| *named && holdout.contains(s)) {
         diags.push(
             Diagnostic::new(
                 Code::Fit,
@@ -216,6 +221,8 @@ pub fn load(path: &Path, profile: &ProfileSource, sources: &mut SourceMap) -> Re
             .help("a held-out scenario tells how the fit does on what it has not seen"),
         );
     }
+    scenarios.retain(|(s, _)| !holdout.contains(s));
+    let scenarios: Vec<PathBuf> = scenarios.into_iter().map(|(p, _)| p).collect();
     let count = |v: &Option<Spanned<i64>>, what: &str, default: u64, max: u64, diags: &mut Vec<Diagnostic>| match v {
         None => Some(default),
         Some(x) if *x.get_ref() >= 1 && (*x.get_ref() as u64) <= max => Some(*x.get_ref() as u64),
@@ -253,6 +260,8 @@ fn scenario_files(path: &Path) -> std::io::Result<Vec<PathBuf>> {
         crate::files::list(path, "toml")
     } else if path.extension().is_some_and(|e| e == "toml") && crate::files::is_file(path) {
         Ok(vec![path.to_path_buf()])
+    } else if path.extension().is_some_and(|e| e == "toml") {
+        Err(std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"))
     } else {
         Err(std::io::Error::new(
             std::io::ErrorKind::NotFound,
