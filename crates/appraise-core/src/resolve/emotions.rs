@@ -47,6 +47,7 @@ pub(super) struct Tables {
 /// Resolve every emotions file together.
 pub(super) fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> Tables {
     let (channels, channel_names) = channels::resolve(cx, parsed);
+    let broken = without_channels(cx, parsed, channels.is_empty());
     let (space, space_valid, emotion_spans, emotions_written) = space(cx, parsed);
     let arousal = single(
         cx,
@@ -68,7 +69,7 @@ pub(super) fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> Tables 
         weight: non_negative(cx, file, &v.get_ref().weight, "valence weight"),
     });
     let (arousal, zone_names, zones_known) = match arousal {
-        Some((file, a)) => arousal::model(cx, file, a.get_ref(), &channels, &channel_names, &parsed.broken),
+        Some((file, a)) => arousal::model(cx, file, a.get_ref(), &channels, &channel_names, &broken),
         None => (None, Names::default(), false),
     };
     Tables {
@@ -82,8 +83,23 @@ pub(super) fn resolve(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>) -> Tables 
         emotions_written,
         arousal,
         valence,
-        broken: parsed.broken.clone(),
+        broken,
     }
+}
+
+/// What of `emotions/` is lost, counting the channels as lost when none
+/// is declared at all (a missing `percepts.toml`): that is said once, and
+/// the conditions that name channels are not each reported unknown.
+fn without_channels(cx: &mut Cx<'_>, parsed: &Parsed<EmotionsFile>, none: bool) -> Broken {
+    let mut broken = parsed.broken.clone();
+    if none && !broken.section("channels") {
+        cx.report(
+            Diagnostic::new(Code::MissingProperty, "no percept channels: no `[channels]` table in `emotions/`")
+                .help("the channels are what frames carry and conditions read: `emotions/percepts.toml` declares them (`[channels.human_present]`, `type = \"bool\"`); `appraise init DIR` writes a profile with one to start from"),
+        );
+        broken.push(vec!["channels".to_string()]);
+    }
+    broken
 }
 
 /// Emotion space, whether it may run (its radius is right), the valid

@@ -80,8 +80,8 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
         return (None, vec![d.at(Span::new(file, 0, 0))], Broken::all());
     }
     let (doc, errors) = DeTable::parse_recoverable(text);
-    if !errors.is_empty() {
-        diags.extend(errors.iter().map(|e| diagnostic(file, e)));
+    if let Some(first) = errors.first() {
+        diags.push(first_syntax_error(file, text, first, errors.len() - 1));
         return (None, diags, Broken::all());
     }
     let span = doc.span();
@@ -312,6 +312,40 @@ fn diagnostic(file: FileId, e: &toml::de::Error) -> Diagnostic {
         Some(h) => d.or_help(h),
         None => d,
     }
+}
+
+/// The first syntax error of a file, alone: after one, the parser's
+/// recovery rarely finds its feet again, so the errors after it mostly
+/// follow from it (one unescaped quote in a speech string made 197).
+/// `more`: how many came after it.
+fn first_syntax_error(file: FileId, text: &str, e: &toml::de::Error, more: usize) -> Diagnostic {
+    let mut d = diagnostic(file, e);
+    let quote = e.span().is_some_and(|at| after_a_closing_quote(text, at.start));
+    if quote {
+        d = d.help(
+            "a string ended here, before its text did: a `\"` inside a string is written `\\\"`, \
+             or the whole string in single quotes ('say \"hi\"')",
+        );
+    }
+    if more > 0 {
+        let rest = format!(
+            "{more} more syntax error{} after this one in the file are not shown: they usually follow from it",
+            if more == 1 { "" } else { "s" }
+        );
+        d.help = Some(match d.help.take() {
+            Some(h) => format!("{h}; {rest}"),
+            None => rest,
+        });
+    }
+    d
+}
+
+/// Whether `at` is a word right after a `"` that ended a string early
+/// (`"You are "too" close"`): the mark of a quote left unescaped.
+fn after_a_closing_quote(text: &str, at: usize) -> bool {
+    let before = text.get(..at).unwrap_or_default();
+    let after = text.get(at..).unwrap_or_default();
+    before.ends_with('"') && after.chars().next().is_some_and(char::is_alphanumeric)
 }
 
 /// A misspelt key or value and what serde expected instead.
