@@ -267,3 +267,27 @@ fn lines_without_an_agent_and_unusable_options_are_refused() {
     assert_eq!(code, 2);
     assert!(err.contains("`human_present` is a channel of the profile"), "{err}");
 }
+
+/// One message per mistake: a one-agent recording read as many agents
+/// says so once, with what to do, not once per line; and a line that is
+/// not valid JSON is blamed on the field it broke in, at its column, as
+/// one agent's run says it, not on the agent key.
+#[test]
+fn a_one_agent_file_and_broken_json_each_say_their_cause_once() {
+    let out = common::appraise(&["run", "examples/nobody.jsonl", "--agents", "-q"]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    assert_eq!(
+        out.stderr,
+        "examples/nobody.jsonl:1: field `agent`: no `agent`: in a stream of many agents every line names its agent; skipped\n\
+         hint: a recording of one agent names none; replay it without --agents (`appraise run FILE`); lines without an agent are not reported again\n\
+         199 more lines named no agent (not shown)\n"
+    );
+    let lines = "{\"agent\":\"a\",\"t\":0.5,\"face\":tru}\n{\"agent\":\"a\",\"t\":0.6,\"looking\":forward}\n{\"t\":0.7,\"agent\":\"b\",\"face\":true,}\n";
+    let out = common::appraise_stdin(&["run", "--agents", "-", "-q"], lines.as_bytes());
+    assert_eq!(
+        out.stderr,
+        "<stdin>:1:32: field `face`: not valid JSON: expected `true`, `false` or `null` (a frame is one JSON object a line); skipped\n\
+         <stdin>:2:33: field `looking`: not valid JSON: expected `true`, `false` or `null` (a frame is one JSON object a line); skipped\n\
+         <stdin>:3:34: not valid JSON: a comma before the end of the object; skipped\n"
+    );
+}

@@ -71,6 +71,9 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
     many.stop = req.stop;
     let status = many.run(req.input);
     let (crowd, bad_lines) = (&many.crowd, many.bad_lines);
+    if many.unnamed > 1 {
+        eprintln!("{} more lines named no agent (not shown)", many.unnamed - 1);
+    }
     if !req.quiet {
         let s = crowd.stats();
         let summary = CrowdSummary {

@@ -38,6 +38,8 @@ pub(crate) struct Many<'a> {
     pub bad_lines: u64,
     /// The profile watcher, under `--watch`.
     pub watch: Option<&'a Watch>,
+    /// Lines that named no agent (only the first is reported).
+    pub unnamed: u64,
     /// Lines held for the next batch.
     pending: Vec<(u64, String)>,
 }
@@ -54,6 +56,7 @@ impl Many<'_> {
             source,
             bad_lines: 0,
             watch: None,
+            unnamed: 0,
             pending: Vec::with_capacity(BATCH),
         }
     }
@@ -125,6 +128,19 @@ impl Many<'_> {
         };
         for b in &bad {
             self.bad_lines += 1;
+            // A one-agent recording names no agent on any line: said once.
+            if crate::input::route::names_no_agent(&b.error) {
+                self.unnamed += 1;
+                if self.unnamed > 1 {
+                    continue;
+                }
+                report(&self.source, b.line, b.error.column, None, &b.error.to_string());
+                eprintln!(
+                    "hint: a recording of one agent names none; replay it without --agents (`appraise run FILE`); \
+                     lines without an agent are not reported again"
+                );
+                continue;
+            }
             report(
                 &self.source,
                 b.line,

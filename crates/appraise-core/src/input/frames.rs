@@ -239,7 +239,7 @@ fn unexpected(got: &str) -> String {
 
 /// The 1-based column, in characters, of byte column `byte_column` (1-based,
 /// as serde counts) of a one-line text.
-fn char_column(line: &str, byte_column: usize) -> Option<usize> {
+pub(super) fn char_column(line: &str, byte_column: usize) -> Option<usize> {
     let at = byte_column.saturating_sub(1).min(line.len());
     let chars = line.get(..at).map(|s| s.chars().count())?;
     Some(chars + 1)

@@ -39,14 +39,44 @@ pub fn route_general<'a>(line: &'a str, key: &str, end_key: Option<&str>) -> Res
     let found = RouteSeed { key, end_key }
         .deserialize(&mut de)
         .and_then(|r| de.end().map(|()| r))
-        .map_err(|e| {
-            let text = e.to_string();
-            let text = text
-                .rfind(" at line ")
-                .map_or(text.as_str(), |i| text.get(..i).unwrap_or(""));
-            FrameError::new(Some(key.to_string()), super::frames::plain_words(text))
-        })?;
+        .map_err(|e| refused(line, key, &e))?;
     checked(found, key)
+}
+
+/// Why serde refused a line: a syntax error is the JSON's, at its column
+/// and in the field it stopped in (as one agent's decoder says it); any
+/// other is the agent key's.
+fn refused(line: &str, key: &str, e: &serde_json::Error) -> FrameError {
+    let text = e.to_string();
+    let text = text
+        .rfind(" at line ")
+        .map_or(text.as_str(), |i| text.get(..i).unwrap_or(""));
+    let words = super::frames::plain_words(text);
+    let syntax = matches!(
+        e.classify(),
+        serde_json::error::Category::Syntax | serde_json::error::Category::Eof
+    );
+    if !syntax {
+        return FrameError::new(Some(key.to_string()), words);
+    }
+    let err = FrameError::new(field_at(line, e.column()), format!("not valid JSON: {words}"));
+    match super::frames::char_column(line, e.column()) {
+        Some(c) => err.at_column(c),
+        None => err,
+    }
+}
+
+/// The key whose value the JSON stopped making sense in, at serde's
+/// 1-based byte `column`: the last `"key":` before it, unless a `,` ended
+/// that value first.
+fn field_at(line: &str, column: usize) -> Option<String> {
+    let before = line.get(..column.saturating_sub(1).min(line.len()))?;
+    let colon = before.rfind("\":")?;
+    if before.get(colon..)?.contains(',') {
+        return None;
+    }
+    let open = before.get(..colon)?.rfind('"')?;
+    Some(before.get(open + 1..colon)?.to_string())
 }
 
 /// The agent and `end` of a plain line ([`scan`]), as serde reads them;
@@ -77,11 +107,17 @@ fn checked<'a>(found: (Option<Cow<'a, str>>, bool), key: &str) -> Result<Route<'
             Some(key.to_string()),
             format!("an agent id is 1 to {MAX_AGENT_ID} bytes"),
         )),
-        (None, _) => Err(FrameError::new(
-            Some(key.to_string()),
-            format!("no `{key}`: in a stream of many agents every line names its agent"),
-        )),
+        (None, _) => Err(FrameError::new(Some(key.to_string()), format!("no `{key}`: {UNNAMED}"))),
     }
+}
+
+/// Why a line without its agent key is refused.
+const UNNAMED: &str = "in a stream of many agents every line names its agent";
+
+/// Whether a line was refused for naming no agent (a one-agent recording
+/// read as many agents says so on every line).
+pub fn names_no_agent(e: &FrameError) -> bool {
+    e.message.starts_with("no `") && e.message.ends_with(UNNAMED)
 }
 
 struct RouteSeed<'k> {
