@@ -103,6 +103,14 @@ pub fn load_text(
             );
             None
         }
+        (None, true) if cx.diags.is_empty() => {
+            cx.diags.push(
+                Diagnostic::new(Code::Scenario, "the scenario has nothing to run: no `[[segment]]` and no `recording`")
+                    .at(Span::new(file, 0, 0))
+                    .help("a scenario is a timeline of `[[segment]]`s (each a `duration` and the percepts), or a `recording = \"frames.jsonl\"` to replay"),
+            );
+            None
+        }
         (None, _) => Some(Input::Timeline(cx.timeline(&parsed.segment, rate))),
     };
     let expects: Vec<Expect> = parsed.expect.iter().filter_map(|e| cx.expect(e)).collect();

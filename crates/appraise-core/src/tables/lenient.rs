@@ -98,19 +98,19 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
             Err(e) => e,
         };
         let Some(at) = e.span() else {
-            diags.push(diagnostic(file, &e));
+            push_once(&mut diags, diagnostic(file, &e));
             return (None, diags, Broken::all());
         };
         // A misspelt key with a close match is read as the key it was
         // meant to be (and reported): what it holds is still checked.
         if let Some(meant) = meant_key(&e) {
             if rename_deepest(&mut root, &at, &meant) {
-                diags.push(diagnostic(file, &e));
+                push_once(&mut diags, diagnostic(file, &e));
                 continue;
             }
         }
         let Some(removed) = remove_deepest(&mut root, &at) else {
-            diags.push(diagnostic(file, &e));
+            push_once(&mut diags, diagnostic(file, &e));
             return (None, diags, Broken::all());
         };
         let missing = e
@@ -123,7 +123,7 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
                 .any(|(table, key)| *table == removed.span && (key == field || key == "*"))
         });
         if !follow_on {
-            diags.push(diagnostic(file, &e));
+            push_once(&mut diags, diagnostic(file, &e));
         }
         if let Some(key) = &removed.key {
             let key = if e.message().starts_with("unknown field") {
@@ -136,6 +136,14 @@ pub fn read<T: DeserializeOwned>(file: FileId, text: &str) -> (Option<T>, Vec<Di
         broken.paths.push(removed.path);
     }
     (None, diags, Broken::all())
+}
+
+/// Add `d` unless the same diagnostic (message and place) is there: a
+/// misspelt key read as the key it meant can fail again at the same spot.
+fn push_once(diags: &mut Vec<Diagnostic>, d: Diagnostic) {
+    if !diags.contains(&d) {
+        diags.push(d);
+    }
 }
 
 /// The key an "unknown field" error's key was probably meant to be.
