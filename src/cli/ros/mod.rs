@@ -177,7 +177,13 @@ fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
     };
     let mut sources = SourceMap::default();
     let (map, diags) = map::load(&name, &text, model, &mut sources);
+    // One misspelt channel is met once per output that names it: said once.
+    let mut shown = Vec::new();
     for d in &diags {
+        if shown.contains(&d) {
+            continue;
+        }
+        shown.push(d);
         eprintln!("{}", render::human(d, &sources));
     }
     map
