@@ -70,7 +70,9 @@ fn every_shipped_file_is_formatted() {
     let out = appraise(&["fmt", "--check"]);
     assert_eq!(out.code, Some(0), "{}{}", out.stdout, out.stderr);
     assert!(
-        out.stderr.contains("0 to format, 7 already formatted"),
+        // It names what it formats.
+        out.stderr
+            .contains("0 to format, 7 already formatted, 0 with syntax errors (left alone), in `./motives`\n"),
         "{}",
         out.stderr
     );

@@ -39,7 +39,7 @@ pub(super) struct Args {
     #[arg(long, value_name = "ID")]
     agent: Option<String>,
     /// Seed of the behaviour choice when replaying frames.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = super::seed)]
     seed: u64,
     /// Frame rate in Hz for frames that carry no `t`.
     #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ")]
@@ -144,6 +144,10 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
         _ => Box::new(io::stdin().lock()),
     };
     let mut lines = LineReader::new(reader);
+    let source = match path {
+        Some(p) if p.as_os_str() != "-" => p.display().to_string(),
+        _ => "<stdin>".to_string(),
+    };
     // Frames are replayed explaining, and the trace lines written are read
     // back: one reading for both inputs.
     let mut frames: Option<(Session, Vec<u8>)> = None;
@@ -153,7 +157,7 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
         let (n, line) = match lines.next_line() {
             Ok(Some((n, Ok(line)))) => (n, line),
             Ok(Some((n, Err(e)))) => {
-                eprintln!("warning: line {n}: {e}");
+                eprintln!("warning: {source}:{n}: {e}");
                 continue;
             }
             Ok(None) => return Ok(()),
@@ -167,6 +171,14 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
         }
         if !kind_known {
             kind_known = true;
+            if trace::read_line(line).is_err() && trace::is_text_line(line) {
+                eprintln!(
+                    "error: {}: this is a `--trace-format text` trace, for reading; explain needs the JSON trace \
+                     with `why` (`appraise run FRAMES --trace FILE --why`), or the frames themselves",
+                    source
+                );
+                return Err(Status::Failure);
+            }
             if trace::read_line(line).is_err() {
                 frames = Some((Session::new(model, args.rate, args.seed).explaining(), Vec::new()));
             }
@@ -190,7 +202,8 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
                     Ok(Some(_)) => {}
                     Ok(None) => continue,
                     Err(e) => {
-                        eprintln!("warning: line {n}: {e}; skipped");
+                        let at = e.column.map_or(String::new(), |c| format!(":{c}"));
+                        eprintln!("warning: {source}:{n}{at}: {e}; skipped");
                         continue;
                     }
                 }

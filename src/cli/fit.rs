@@ -36,7 +36,7 @@ pub(super) struct Args {
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Seed of the search (default: the fit file's `seed`, else 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::seed)]
     seed: Option<u64>,
     /// Budget of evaluations (default: the fit file's `evaluations`, else 2000).
     #[arg(long, value_name = "N")]

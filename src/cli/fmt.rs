@@ -73,7 +73,11 @@ pub(super) fn run(args: &Args) -> Status {
     }
     let unchanged = paths.len() - changed - broken;
     let verb = if args.check { "to format" } else { "formatted" };
-    eprintln!("{changed} {verb}, {unchanged} already formatted, {broken} with syntax errors (left alone)");
+    let places: Vec<String> = roots.iter().map(|r| format!("`{}`", r.display())).collect();
+    eprintln!(
+        "{changed} {verb}, {unchanged} already formatted, {broken} with syntax errors (left alone), in {}",
+        places.join(", ")
+    );
     if broken > 0 || (args.check && changed > 0) {
         Status::Failure
     } else {

@@ -95,6 +95,7 @@ impl Inputs {
     }
 
     /// The files listed, each with what it is.
+    #[cfg_attr(not(feature = "fit"), allow(dead_code))] // only `fit --out` lists them
     pub(crate) fn listed(&self) -> impl Iterator<Item = (&Path, &str)> {
         self.files.iter().map(|(_, p, w)| (p.as_path(), w.as_str()))
     }
@@ -157,12 +158,14 @@ impl Inputs {
 }
 
 /// Whether `a` and `b` name the same file or folder.
+#[cfg_attr(not(feature = "fit"), allow(dead_code))] // only `fit --out` asks
 pub(crate) fn same(a: &Path, b: &Path) -> bool {
     Identity::of(a).is_some_and(|x| Identity::of(b).is_some_and(|y| x == y))
 }
 
 /// Whether `path` (which may not exist yet) lies inside the folder `dir`
 /// or is it: judged by the nearest part of it that exists, through links.
+#[cfg_attr(not(feature = "fit"), allow(dead_code))] // only `fit --out` asks
 pub(crate) fn inside(path: &Path, dir: &Path) -> bool {
     let Ok(dir) = std::fs::canonicalize(dir) else {
         return false;

@@ -327,7 +327,20 @@ pub(crate) fn load_model(dir: Option<&Path>) -> Result<(Loaded, Arc<Model>), Sta
 pub(crate) fn load_model_saying(dir: Option<&Path>, say: bool) -> Result<(Loaded, Arc<Model>), Status> {
     let loaded = load_profile_saying(dir, say)?;
     match loaded.model.clone() {
-        Some(model) => Ok((loaded, model)),
+        Some(model) => {
+            let (_, warnings) = loaded.counts();
+            // A warning is the check's to show; a command that runs the
+            // profile says there is one, so that it is not missed.
+            if warnings > 0 {
+                let (s, them) = if warnings == 1 { ("", "it") } else { ("s", "them") };
+                let check = match dir {
+                    Some(d) => format!("appraise check --profile {}", d.display()),
+                    None => "appraise check".to_string(),
+                };
+                eprintln!("warning: the profile has {warnings} warning{s}: `{check}` shows {them}");
+            }
+            Ok((loaded, model))
+        }
         None => {
             print_human(&loaded);
             Err(io_status(&loaded).unwrap_or(Status::Failure))
@@ -366,6 +379,22 @@ pub(crate) fn frame_rate(hz: f64) -> Result<(), Status> {
     }
     eprintln!("error: --rate must be a positive number of frames per second, not {hz}");
     Err(Status::Usage)
+}
+
+/// `--seed N`: a whole number from 0 up, said so of `-1` or `1.5` (clap's
+/// own words are "invalid digit found in string").
+pub(crate) fn seed(text: &str) -> Result<u64, String> {
+    text.trim()
+        .parse()
+        .map_err(|_| format!("a seed is a whole number from 0 to {}", u64::MAX))
+}
+
+/// A count that must be at least 1 (`bench --ticks`).
+pub(crate) fn at_least_one(text: &str) -> Result<u64, String> {
+    match text.trim().parse::<u64>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err("a whole number of at least 1".to_string()),
+    }
 }
 
 /// `--profile DIR`, shared by the commands that load one.

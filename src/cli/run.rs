@@ -56,19 +56,19 @@ pub(super) struct Args {
     #[arg(long)]
     pretty: bool,
     /// Seed of the behaviour choice; same seed and input, same output.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = super::seed)]
     seed: u64,
     /// Stop at the first bad frame with exit status 1 (default: report it
     /// on stderr, skip it and go on).
     #[arg(long)]
     strict: bool,
     /// Frame rate in Hz for frames that carry no `t`.
-    #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ")]
+    #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ", allow_negative_numbers = true)]
     rate: f64,
     /// Tick at this fixed rate: input lines are then updates that may carry
     /// only some channels, merged into the current percepts (sample and
     /// hold; a channel's `hold` in `emotions/` makes a value expire).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     tick_rate: Option<f64>,
     /// Where time comes from: `frames` (the lines' `t`; the default for a
     /// file, so a recorded log replays byte for byte) or `wall` (a monotonic
@@ -79,7 +79,7 @@ pub(super) struct Args {
     /// Largest forward jump of `t` between two frames, in seconds; a larger
     /// one (or a step back) skips the frame, and three in a row on a new
     /// clock resynchronise the session.
-    #[arg(long, default_value_t = crate::clock::DEFAULT_MAX_GAP, value_name = "SECONDS")]
+    #[arg(long, default_value_t = crate::clock::DEFAULT_MAX_GAP, value_name = "SECONDS", allow_negative_numbers = true)]
     max_gap: f64,
     /// Watch the profile's folders; on a change, rebuild and check the whole
     /// profile and swap it in between two frames if it is clean (motive

@@ -26,11 +26,11 @@ pub(super) struct Args {
     #[arg(long, value_enum, default_value_t = DialectArg::Bml)]
     dialect: DialectArg,
     /// Frame rate in Hz for frames that carry no `t`.
-    #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ")]
+    #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ", allow_negative_numbers = true)]
     rate: f64,
     /// Base seed: an agent created without a seed gets this one mixed with
     /// its id, as `run --agents --seed N` gives it.
-    #[arg(long, default_value_t = 0, value_name = "N")]
+    #[arg(long, default_value_t = 0, value_name = "N", allow_negative_numbers = true, value_parser = super::seed)]
     seed: u64,
     /// Most agents at once; creating one more answers 429.
     #[arg(long, default_value_t = DEFAULT_MAX_AGENTS, value_name = "N")]

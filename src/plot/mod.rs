@@ -85,7 +85,7 @@ pub fn read_trace(text: &str, agent: Option<&str>) -> Result<Trace, TraceError> 
         }
         let line = match trace::read_line(text) {
             Ok(l) => l,
-            Err(_) if looks_like_text_trace(text) => return Err(TraceError::TextFormat),
+            Err(_) if trace::is_text_line(text) => return Err(TraceError::TextFormat),
             Err(e) => return Err(TraceError::Line(i + 1, e.to_string())),
         };
         if !agents.keep(line.agent.as_deref()).map_err(TraceError::Agents)? {
@@ -114,12 +114,6 @@ pub fn read_trace(text: &str, agent: Option<&str>) -> Result<Trace, TraceError> 
         return Err(TraceError::Empty);
     }
     Ok(out)
-}
-
-/// `   30 t=3.00    A=+1.000 ...`: a digest line.
-fn looks_like_text_trace(line: &str) -> bool {
-    let mut words = line.split_whitespace();
-    words.next().is_some_and(|n| n.parse::<u64>().is_ok()) && words.next().is_some_and(|t| t.starts_with("t="))
 }
 
 /// How the trace differs from the profile it is drawn with: motives or

@@ -290,6 +290,13 @@ impl AgentFilter {
     }
 }
 
+/// Whether a line is of the text trace (`--trace-format text`: the tick,
+/// then `t=…`), which is for reading, not for reading back.
+pub fn is_text_line(line: &str) -> bool {
+    let mut words = line.split_whitespace();
+    words.next().is_some_and(|n| n.parse::<u64>().is_ok()) && words.next().is_some_and(|t| t.starts_with("t="))
+}
+
 /// Read one trace line.
 pub fn read_line(text: &str) -> Result<Read<'_>, serde_json::Error> {
     serde_json::from_str(text)

@@ -1,0 +1,81 @@
+//! Each command says what it did, and each mistake in its arguments reads
+//! as the mistake it is: a profile's warnings are mentioned by the
+//! commands that run it, a text trace handed to `explain` is named, and a
+//! negative rate, a negative seed or zero ticks get their own words.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)] // tests may panic
+
+mod common;
+
+use common::{appraise, appraise_in, tempdir};
+
+#[test]
+fn run_and_test_say_that_the_profile_has_warnings() {
+    let dir = tempdir();
+    assert_eq!(appraise_in(dir.path(), &["init", "p"], None).code, Some(0));
+    let motive = dir.path().join("p/motives/interact.motive");
+    let text = std::fs::read_to_string(&motive).unwrap();
+    let warned = text.replace("neg_step    -0.02", "neg_step    0.02");
+    assert_ne!(warned, text);
+    std::fs::write(&motive, warned).unwrap();
+    let frames = common::root().join("examples/nobody.jsonl");
+    let said = "warning: the profile has 1 warning: `appraise check --profile p` shows it\n";
+    for args in [
+        &["run", frames.to_str().unwrap(), "--profile", "p", "-q"][..],
+        &["test", "--profile", "p", "--no-golden"][..],
+    ] {
+        let out = appraise_in(dir.path(), args, None);
+        assert_eq!(out.code, Some(0), "{args:?}: {}", out.stderr);
+        assert!(out.stderr.contains(said), "{args:?}: {}", out.stderr);
+    }
+    // A clean profile says nothing of warnings.
+    let out = appraise(&["run", "examples/nobody.jsonl", "-q"]);
+    assert_eq!(out.stderr, "");
+}
+
+#[test]
+fn explain_names_a_text_trace() {
+    let dir = tempdir();
+    let trace = dir.path().join("trace.txt");
+    let made = appraise(&[
+        "run",
+        "examples/first_encounter.jsonl",
+        "-q",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--trace-format",
+        "text",
+    ]);
+    assert_eq!(made.code, Some(0), "{}", made.stderr);
+    let out = appraise(&["explain", trace.to_str().unwrap(), "--at", "1"]);
+    assert_eq!(out.code, Some(1));
+    let said = format!(
+        "error: {}: this is a `--trace-format text` trace, for reading; explain needs the JSON trace with `why` \
+         (`appraise run FRAMES --trace FILE --why`), or the frames themselves\n",
+        trace.display()
+    );
+    assert!(out.stderr.ends_with(&said), "{}", out.stderr);
+}
+
+#[test]
+fn numbers_out_of_range_read_as_such() {
+    for (args, said) in [
+        (
+            &["run", "examples/nobody.jsonl", "--rate", "-5"][..],
+            "error: --rate must be a positive number of frames per second, not -5\n",
+        ),
+        (
+            &["run", "examples/nobody.jsonl", "--seed", "-1"][..],
+            "error: invalid value '-1' for '--seed <SEED>': a seed is a whole number from 0 to 18446744073709551615\n",
+        ),
+        (
+            &["bench", "--ticks", "0"][..],
+            "error: invalid value '0' for '--ticks <TICKS>': a whole number of at least 1\n",
+        ),
+    ] {
+        let out = appraise(args);
+        assert_eq!(out.code, Some(2), "{args:?}");
+        assert!(out.stderr.contains(said), "{args:?}: {}", out.stderr);
+        assert!(!out.stderr.contains("to pass '-"), "{args:?}: {}", out.stderr);
+    }
+}
