@@ -4,9 +4,9 @@
 //! shows is checked against the run's own trace, tick by tick.
 //!
 //! Needs `/usr/bin/chromium` (or `$CHROMIUM`) and `npm ci` in
-//! `tests/browser/`; `.ci/run` installs both. Without them the test says so
-//! and passes, unless `CI` is set.
-#![cfg(feature = "serve")]
+//! `tests/browser/`; `.ci/run` installs both. Without them each test is
+//! reported `ignored`, with the reason, unless `CI` is set, where it fails
+//! (`common::harness`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
 
 use std::collections::BTreeSet;
@@ -18,7 +18,25 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+mod common;
+
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn main() -> std::process::ExitCode {
+    let needs = || browser().map(|_| ());
+    common::harness::main(&[
+        common::harness::Trial {
+            name: "the_dashboard_follows_a_live_stream",
+            needs,
+            run: the_dashboard_follows_a_live_stream,
+        },
+        common::harness::Trial {
+            name: "the_face_the_mood_and_the_layout_at_1280x800",
+            needs,
+            run: the_face_the_mood_and_the_layout_at_1280x800,
+        },
+    ])
+}
 
 /// The browser and the driver, or why not.
 fn browser() -> Result<PathBuf, String> {
@@ -47,17 +65,9 @@ struct Live {
 }
 
 /// Stream `recording` at 10 Hz into `run --serve` (with `args` besides)
-/// while the page driver samples the dashboard; `None` when there is no
-/// browser here (and CI is not set).
-fn live(args: &[&str], recording: &str, viewport: &str) -> Option<Live> {
-    let chromium = match browser() {
-        Ok(c) => c,
-        Err(why) if std::env::var_os("CI").is_none() => {
-            eprintln!("skipped: {why}");
-            return None;
-        }
-        Err(why) => panic!("{why} (CI is set, so the browser test must run)"),
-    };
+/// while the page driver samples the dashboard.
+fn live(args: &[&str], recording: &str, viewport: &str) -> Live {
+    let chromium = browser().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let trace_path = dir.path().join("trace.jsonl");
     let mut app = Command::new(env!("CARGO_BIN_EXE_appraise"))
@@ -140,18 +150,15 @@ fn live(args: &[&str], recording: &str, viewport: &str) -> Option<Live> {
         trace.iter().all(|l| l.get("why").is_none()),
         "`why` in a trace without --why"
     );
-    Some(Live {
+    Live {
         seen,
         trace,
         frames: frames.len(),
-    })
+    }
 }
 
-#[test]
 fn the_dashboard_follows_a_live_stream() {
-    let Some(Live { seen, trace, frames }) = live(&[], "examples/first_encounter.jsonl", "1600x1000") else {
-        return;
-    };
+    let Live { seen, trace, frames } = live(&[], "examples/first_encounter.jsonl", "1600x1000");
     let samples = seen["samples"].as_array().unwrap();
     let shown: Vec<&Value> = samples.iter().filter(|s| !s["tick"].is_null()).collect();
     let mut ticks = Vec::new();
@@ -238,15 +245,12 @@ fn the_dashboard_follows_a_live_stream() {
 /// for each tick, the mood's point is where the trace says it is, every
 /// percept row is on screen, no two words of the circumplex overlap, and
 /// the history has its time labels.
-#[test]
 fn the_face_the_mood_and_the_layout_at_1280x800() {
-    let Some(Live { seen, trace, .. }) = live(
+    let Live { seen, trace, .. } = live(
         &["--profile", "profiles/lively"],
         "examples/too_close.jsonl",
         "1280x800",
-    ) else {
-        return;
-    };
+    );
     let map: toml::Table = std::fs::read_to_string(Path::new(ROOT).join("ros/map.toml"))
         .unwrap()
         .parse()

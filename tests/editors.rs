@@ -2,8 +2,8 @@
 //! with `vscode-tmgrammar-test` (npm) on the annotated files in
 //! `editors/vscode/test/` (needs `npm ci` in `editors/vscode/`); the
 //! README's Neovim snippet in Debian's Neovim against `appraise lsp`.
-//! `.ci/run` provides both; without them a test says so and passes,
-//! unless `CI` is set.
+//! `.ci/run` provides both; without them a test is reported `ignored`,
+//! with the reason, unless `CI` is set, where it fails (`common::harness`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -11,17 +11,34 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-#[test]
+fn main() -> std::process::ExitCode {
+    common::harness::main(&[
+        common::harness::Trial {
+            name: "the_textmate_grammar_scopes_the_annotated_files",
+            needs: || {
+                let installed = vscode().join("node_modules/vscode-tmgrammar-test").exists();
+                installed.then_some(()).ok_or("run `npm ci` in editors/vscode".into())
+            },
+            run: the_textmate_grammar_scopes_the_annotated_files,
+        },
+        common::harness::Trial {
+            name: "the_readmes_neovim_snippet_gets_diagnostics_in_real_neovim",
+            needs: || {
+                let found = Command::new("nvim").arg("--version").output().is_ok();
+                found.then_some(()).ok_or("no nvim here".into())
+            },
+            run: the_readmes_neovim_snippet_gets_diagnostics_in_real_neovim,
+        },
+    ])
+}
+
+/// The VS Code extension's folder.
+fn vscode() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("editors/vscode")
+}
+
 fn the_textmate_grammar_scopes_the_annotated_files() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("editors/vscode");
-    if !dir.join("node_modules/vscode-tmgrammar-test").exists() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must run `npm ci` in editors/vscode"
-        );
-        eprintln!("skipped: run `npm ci` in editors/vscode");
-        return;
-    }
+    let dir = vscode();
     let out = Command::new("npm")
         .args(["test", "--silent"])
         .current_dir(&dir)
@@ -39,13 +56,8 @@ fn the_textmate_grammar_scopes_the_annotated_files() {
 /// The README's Neovim snippet, as pasted, in the real Neovim (Debian's;
 /// `.ci/run` installs it): diagnostics for a `.motive` file and for a
 /// behaviour table of a profile; no server for a TOML file elsewhere.
-#[test]
 fn the_readmes_neovim_snippet_gets_diagnostics_in_real_neovim() {
-    let Ok(version) = Command::new("nvim").arg("--version").output() else {
-        assert!(std::env::var_os("CI").is_none(), "CI must install neovim");
-        eprintln!("skipped: no nvim here");
-        return;
-    };
+    let version = Command::new("nvim").arg("--version").output().unwrap();
     eprintln!(
         "{}",
         String::from_utf8_lossy(&version.stdout).lines().next().unwrap_or("")
