@@ -414,7 +414,8 @@ fn finish(args: &Args, driver: Driver<'_>, status: Status) -> (Status, Arc<Atomi
     } = driver;
     for w in [sinks.actions.as_mut(), sinks.trace.as_mut()].into_iter().flatten() {
         if let Err(e) = w.flush() {
-            if e.kind() != io::ErrorKind::BrokenPipe {
+            // A write error the loop reported already is not said twice.
+            if e.kind() != io::ErrorKind::BrokenPipe && status != Status::Usage {
                 eprintln!("error: writing output: {e}");
                 return (Status::Usage, stop);
             }
