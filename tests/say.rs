@@ -79,3 +79,25 @@ fn numbers_out_of_range_read_as_such() {
         assert!(!out.stderr.contains("to pass '-"), "{args:?}: {}", out.stderr);
     }
 }
+
+/// A one-number change to a profile: `test` says where the run first
+/// departs from the golden file and why, before the diff; `--stat` says
+/// only that.
+#[test]
+fn a_golden_diff_starts_with_the_first_difference() {
+    let dir = tempdir();
+    assert_eq!(appraise_in(dir.path(), &["init", "p"], None).code, Some(0));
+    let motive = dir.path().join("p/motives/interact.motive");
+    let text = std::fs::read_to_string(&motive).unwrap();
+    std::fs::write(&motive, text.replace("pos_step    0.003", "pos_step    0.01")).unwrap();
+    let first = "  first difference at tick 40 (t=4.00): Interact 0.003 -> 0.010; 103 of 146 lines differ\n";
+    let out = appraise_in(dir.path(), &["test", "--profile", "p"], None);
+    assert_eq!(out.code, Some(1));
+    let (before, diff) = out.stdout.split_once("--- first_encounter.golden (committed)\n").unwrap();
+    assert!(before.ends_with(first), "{}", out.stdout);
+    assert!(diff.contains("@@ -40,108 +40,110 @@"), "{}", out.stdout);
+    let out = appraise_in(dir.path(), &["test", "--profile", "p", "--stat"], None);
+    assert_eq!(out.code, Some(1));
+    assert!(out.stdout.contains(first), "{}", out.stdout);
+    assert!(!out.stdout.contains("@@"), "{}", out.stdout);
+}

@@ -33,6 +33,10 @@ pub(super) struct Args {
     /// profile on the lively profile's scenarios).
     #[arg(long, conflicts_with = "bless")]
     no_golden: bool,
+    /// For a golden file that differs, say only where the run first departs
+    /// from it and how many lines differ, not the whole diff.
+    #[arg(long, conflicts_with = "bless")]
+    stat: bool,
     /// Also write the results as JUnit XML to FILE (for CI dashboards).
     #[arg(long, value_name = "FILE")]
     junit: Option<PathBuf>,
@@ -297,7 +301,15 @@ fn one(model: &Arc<Model>, path: &Path, args: &Args, colour: bool) -> CaseResult
                     golden_path.display()
                 );
                 report.push(format!("  {problem}:"));
-                report.extend(diff.iter().map(|l| paint(l, colour)));
+                if let Some(first) = committed
+                    .as_deref()
+                    .and_then(|c| golden::first_divergence(c, &outcome.golden))
+                {
+                    report.push(format!("  {first}"));
+                }
+                if !args.stat {
+                    report.extend(diff.iter().map(|l| paint(l, colour)));
+                }
                 failures.push(problem);
             }
             None => {

@@ -91,3 +91,62 @@ pub fn counts(diff: &[Line]) -> (usize, usize) {
     let n = |k| diff.iter().filter(|l| l.kind == k).count();
     (n(Kind::Removed), n(Kind::Added))
 }
+
+/// Where a run first departs from its golden file, in words: the tick,
+/// its time and what differs on it (`Interact 0.006 -> 0.020, emotion
+/// neutral -> content`), then how many lines differ in all; `None` when
+/// the two agree (comment lines aside).
+pub fn first_divergence(golden: &str, actual: &str) -> Option<String> {
+    let body = |t: &'_ str| -> Vec<String> { t.lines().filter(|l| !l.starts_with('#')).map(str::to_string).collect() };
+    let (old, new) = (body(golden), body(actual));
+    let len = old.len().max(new.len());
+    let at = (0..len).find(|&i| old.get(i) != new.get(i))?;
+    let differ = (0..len).filter(|&i| old.get(i) != new.get(i)).count();
+    let what = match (old.get(at), new.get(at)) {
+        (Some(o), Some(n)) => describe(o, n),
+        (Some(o), None) => format!("where this run ends, before `{}`", o.trim()),
+        (None, Some(n)) => format!("where the golden file ends; this run goes on: `{}`", n.trim()),
+        (None, None) => return None,
+    };
+    Some(format!("first difference {what}; {differ} of {len} lines differ"))
+}
+
+/// The difference between two lines: field by field for two text-trace
+/// lines of the same tick, else the lines themselves.
+fn describe(old: &str, new: &str) -> String {
+    let (o, n) = (fields(old), fields(new));
+    match (o.first(), o.get(1), n.first(), n.get(1)) {
+        (Some(tick), Some(t), Some(tick_n), Some(t_n)) if tick == tick_n && t == t_n && t.0 == "t" => {
+            let mut changes = Vec::new();
+            for (key, was) in o.iter().skip(2) {
+                let now = n.iter().find(|(k, _)| k == key).map_or("none", |(_, v)| v.as_str());
+                if was != now {
+                    changes.push(format!("{key} {was} -> {now}"));
+                }
+            }
+            for (key, now) in n.iter().skip(2).filter(|(k, _)| !o.iter().any(|(ko, _)| ko == k)) {
+                changes.push(format!("{key} none -> {now}"));
+            }
+            format!("at tick {} (t={}): {}", tick.1, t.1, changes.join(", "))
+        }
+        _ => format!("at `{}` (this run: `{}`)", old.trim(), new.trim()),
+    }
+}
+
+/// A text-trace line as (name, value) pairs: `t=0.10` and `A=+0.250` by
+/// their names, the leading tick number as `tick`, an action `!a3` as
+/// `action`, a bare word as the `emotion` (or the mood's `mood word`).
+fn fields(line: &str) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    for (i, token) in line.split_whitespace().enumerate() {
+        let pair = match token.split_once('=') {
+            Some((k, v)) => (k.to_string(), v.to_string()),
+            None if i == 0 => ("tick".to_string(), token.to_string()),
+            None if token.starts_with('!') => ("action".to_string(), token.trim_start_matches('!').to_string()),
+            None if out.last().is_some_and(|(k, _)| k == "mood") => ("mood word".to_string(), token.to_string()),
+            None => ("emotion".to_string(), token.to_string()),
+        };
+        out.push(pair);
+    }
+    out
+}
