@@ -249,7 +249,10 @@ fn lines_without_an_agent_and_unusable_options_are_refused() {
         err.contains("f.jsonl:3: field `agent`: expected an agent id string, found the number 7"),
         "{err}"
     );
-    assert!(err.contains("1 agents (0 ended, 1 still running), 1 ticks"), "{err}");
+    assert!(
+        err.contains("1 agent (0 ended, 1 still running), 1 tick, 0 actions, 3 bad lines"),
+        "{err}"
+    );
     // The same counts as one JSON object, the last line on stderr.
     let (code, _, err) = run(&["--summary", "json"]);
     assert_eq!(code, 0, "{err}");

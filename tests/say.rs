@@ -93,7 +93,10 @@ fn a_golden_diff_starts_with_the_first_difference() {
     let first = "  first difference at tick 40 (t=4.00): Interact 0.003 -> 0.010; 103 of 146 lines differ\n";
     let out = appraise_in(dir.path(), &["test", "--profile", "p"], None);
     assert_eq!(out.code, Some(1));
-    let (before, diff) = out.stdout.split_once("--- first_encounter.golden (committed)\n").unwrap();
+    let (before, diff) = out
+        .stdout
+        .split_once("--- first_encounter.golden (committed)\n")
+        .unwrap();
     assert!(before.ends_with(first), "{}", out.stdout);
     assert!(diff.contains("@@ -40,108 +40,110 @@"), "{}", out.stdout);
     let out = appraise_in(dir.path(), &["test", "--profile", "p", "--stat"], None);

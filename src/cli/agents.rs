@@ -89,9 +89,19 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
         if req.summary_json {
             eprintln!("{}", report::crowd_summary(&summary));
         } else {
+            let plural = |n: u64| if n == 1 { "" } else { "s" };
             eprintln!(
-                "{} agents ({} ended, {} still running), {} ticks, {} actions, {} bad lines",
-                summary.agents, summary.ended, summary.running, summary.ticks, summary.actions, summary.bad_lines
+                "{} agent{} ({} ended, {} still running), {} tick{}, {} action{}, {} bad line{}",
+                summary.agents,
+                plural(summary.agents),
+                summary.ended,
+                summary.running,
+                summary.ticks,
+                plural(summary.ticks),
+                summary.actions,
+                plural(summary.actions),
+                summary.bad_lines,
+                plural(summary.bad_lines)
             );
         }
     }

@@ -15,6 +15,8 @@ const UNSEEN: usize = usize::MAX;
 pub(super) struct Summary {
     /// Frames run.
     pub ticks: u64,
+    /// Actions sent.
+    pub actions: u64,
     /// Frames rejected.
     pub skipped: u64,
     /// Profile reloads.
@@ -40,6 +42,7 @@ impl Summary {
     pub(super) fn new(model: &Model) -> Self {
         let mut s = Summary {
             ticks: 0,
+            actions: 0,
             skipped: 0,
             reloads: 0,
             stopped: false,
@@ -79,6 +82,7 @@ impl Summary {
     /// Count one tick. Each frame's dt goes to the winner that held before it.
     pub(super) fn add(&mut self, model: &Model, t: &Tick) {
         self.ticks += 1;
+        self.actions += u64::from(t.action.is_some());
         self.first_t.get_or_insert(t.t);
         self.last_t = t.t;
         if let Some((_, secs)) = self.winners.get_mut(self.last_winner) {
@@ -112,16 +116,20 @@ impl Summary {
 
     /// The summary as the JSON report's data.
     pub(super) fn report(&self) -> RunSummary<'_> {
+        // Sums of the frames' dt carry float noise (0.8999999999999999):
+        // the summary says milliseconds.
+        let ms = |s: f64| (s * 1000.0).round() / 1000.0;
         RunSummary {
             ticks: self.ticks,
-            seconds: self.seconds(),
+            actions: self.actions,
+            seconds: ms(self.seconds()),
             bad_frames: self.skipped,
             reloads: self.reloads,
             winners: self
                 .winners
                 .iter()
                 .enumerate()
-                .map(|(i, (n, s))| ((i > 0).then_some(n.as_str()), *s))
+                .map(|(i, (n, s))| ((i > 0).then_some(n.as_str()), ms(*s)))
                 .collect(),
             emotions: self.emotions.iter().map(|(e, n)| (e.as_str(), *n)).collect(),
         }
@@ -131,6 +139,9 @@ impl Summary {
     pub(super) fn render(&self) -> String {
         let span = self.seconds();
         let mut out = format!("{} tick{} over {span:.2} s", self.ticks, plural(self.ticks));
+        if self.actions > 0 {
+            let _ = write!(out, ", {} action{}", self.actions, plural(self.actions));
+        }
         if self.stopped {
             out.push_str(", stopped at a bad frame");
         } else if self.skipped > 0 {

@@ -77,6 +77,8 @@ pub fn bench(r: &BenchFigures) -> String {
 pub struct RunSummary<'a> {
     /// Frames run as ticks.
     pub ticks: u64,
+    /// Actions sent.
+    pub actions: u64,
     /// From the first tick's `t` to the last's, in seconds.
     pub seconds: f64,
     /// Frames rejected as bad input.
@@ -127,6 +129,7 @@ pub fn run_summary(s: &RunSummary<'_>) -> String {
     #[derive(Serialize)]
     struct Out<'a> {
         ticks: u64,
+        actions: u64,
         seconds: f64,
         bad_frames: u64,
         reloads: u64,
@@ -135,6 +138,7 @@ pub fn run_summary(s: &RunSummary<'_>) -> String {
     }
     let out = Out {
         ticks: s.ticks,
+        actions: s.actions,
         seconds: s.seconds,
         bad_frames: s.bad_frames,
         reloads: s.reloads,
