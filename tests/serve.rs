@@ -864,3 +864,51 @@ fn a_second_stamp_on_a_new_clock_says_why() {
         "the third agreeing stamp resynchronises: {body}"
     );
 }
+
+/// When the run's input ends (its publisher goes), the live stream sends
+/// `ended` after the last board and stays open, keep-alives only: a closed
+/// stream would have the page reconnect, red, for good.
+#[test]
+fn the_live_stream_says_the_run_is_over_and_stays_open() {
+    let model = model();
+    let (publisher, app) = run_dashboard(&model);
+    let rt = streaming_runtime();
+    let request = Request::builder()
+        .uri("/api/agents/robot/live")
+        .body(Body::empty())
+        .unwrap();
+    let response = rt.block_on(app.clone().oneshot(request)).unwrap();
+    drop(publisher);
+    let started = Instant::now();
+    let events = rt.block_on(read_events(response.into_body(), Duration::from_millis(1200), |_| {
+        false
+    }));
+    let names: Vec<&str> = events.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["board", "ended"]);
+    assert!(started.elapsed() >= Duration::from_millis(1100), "the stream closed");
+}
+
+/// An id channel's value is shown as `why` shows it (the hash of its
+/// text), so that the dashboard shows the partner change, not `true`.
+#[test]
+fn the_board_shows_which_partner() {
+    let model = model();
+    let (mut publisher, app) = run_dashboard(&model);
+    let mut session = Session::new(&model, 10.0, 0);
+    let mut shown = Vec::new();
+    for partner in ["p1", "p2"] {
+        session
+            .feed(&format!("{{\"human_present\": true, \"partner\": \"{partner}\"}}"))
+            .unwrap();
+        publisher.observe(session.last_ticked(false));
+        publisher.flush();
+        let (status, _, body) = call(&app, Method::GET, "/api/agents/robot", "");
+        assert_eq!(status, StatusCode::OK, "{body}");
+        shown.push(json(&body)["percepts"]["partner"].clone());
+    }
+    let hash = |text: &str| match appraise::engine::Slot::id(text) {
+        appraise::engine::Slot::Id(h) => format!("#{h:016x}"),
+        _ => unreachable!(),
+    };
+    assert_eq!(shown, [hash("p1"), hash("p2")]);
+}

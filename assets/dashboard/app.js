@@ -427,6 +427,15 @@ function follow(agent) {
     status.textContent = gone ? `agent ${agent} is gone` : "reconnecting…";
     status.className = "status down";
   };
+  // No board will come any more: the run's input ended (the last tick
+  // stays shown, to pause and scrub), or the agent was deleted.
+  source.addEventListener("ended", async () => {
+    if (source !== mine) return;
+    mine.close();
+    const agents = await listAgents().catch(() => []);
+    status.textContent = agents.includes(agent) ? "the run is over" : `agent ${agent} is gone`;
+    status.className = "status ended";
+  });
   source.addEventListener("board", (e) => {
     if (source !== mine) return;
     latest = JSON.parse(e.data);

@@ -147,7 +147,9 @@ impl Serialize for PerceptsView<'_> {
                     map.serialize_entry(&c.name, values.get(usize::from(*i)).map_or("?", String::as_str))?
                 }
                 (Slot::Symbol(_), _) => map.serialize_entry(&c.name, "?")?,
-                (Slot::Id(_), _) => map.serialize_entry(&c.name, &true)?,
+                // An id is kept as the hash of its text (the tick needs no
+                // more): shown as `why` shows it, so a new partner shows.
+                (Slot::Id(h), _) => map.serialize_entry(&c.name, &format!("#{h:016x}"))?,
             }
         }
         map.end()

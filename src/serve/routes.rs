@@ -315,6 +315,10 @@ async fn feed_stream(State(r): Shared, body: Result<Bytes, BytesRejection>) -> R
 
 /// The board as Server-Sent Events: the current one at once, then each
 /// new one, no closer than [`PUBLISH_EVERY`] whatever the engine sends.
+/// When no board can come any more (the run's input ended, or the agent
+/// was deleted), an `ended` event says so and the stream stays open,
+/// keep-alives only: a closed stream would have the page reconnect, and
+/// read as a server gone, for good.
 async fn live(State(r): Shared, id: Id) -> Response {
     let subs = match agent_id(id).and_then(|id| r.subscribe(&id)) {
         Ok(s) => s,
@@ -324,14 +328,22 @@ async fn live(State(r): Shared, id: Id) -> Response {
     rx.mark_changed();
     // After a board is sent, the next waits PUBLISH_EVERY (a timer, not a
     // clock read: the unfold resumes when the last event was taken).
-    let updates = stream::unfold((rx, false), |(mut rx, sent)| async move {
+    let updates = stream::unfold((rx, false, false), |(mut rx, sent, ended)| async move {
+        if ended {
+            std::future::pending::<()>().await;
+        }
         if sent {
             tokio::time::sleep(PUBLISH_EVERY).await;
         }
-        rx.changed().await.ok()?;
+        if rx.changed().await.is_err() {
+            let event = SseEvent::default()
+                .event("ended")
+                .data("no more boards: the input ended");
+            return Some((Ok::<_, Infallible>(event), (rx, true, true)));
+        }
         let data = Arc::clone(&rx.borrow_and_update());
         let event = SseEvent::default().event("board").data(&*data);
-        Some((Ok::<_, Infallible>(event), (rx, true)))
+        Some((Ok::<_, Infallible>(event), (rx, true, false)))
     });
     sse(updates)
 }
