@@ -104,3 +104,26 @@ fn a_golden_diff_starts_with_the_first_difference() {
     assert!(out.stdout.contains(first), "{}", out.stdout);
     assert!(!out.stdout.contains("@@"), "{}", out.stdout);
 }
+
+/// `plot -` reads the trace from standard input, as `explain -` does; and
+/// `explain` on a folder names it.
+#[test]
+fn plot_reads_stdin_and_explain_names_what_it_cannot_read() {
+    let dir = tempdir();
+    let trace = dir.path().join("t.jsonl");
+    let made = appraise(&["run", "examples/nobody.jsonl", "-q", "--trace", trace.to_str().unwrap()]);
+    assert_eq!(made.code, Some(0), "{}", made.stderr);
+    #[cfg(feature = "plot")]
+    {
+        let out = dir.path().join("t.svg");
+        let plotted = common::appraise_stdin(
+            &["plot", "-", "--out", out.to_str().unwrap()],
+            &std::fs::read(&trace).unwrap(),
+        );
+        assert_eq!(plotted.code, Some(0), "{}", plotted.stderr);
+        assert!(std::fs::read_to_string(&out).unwrap().starts_with("<svg"));
+    }
+    let out = appraise(&["explain", "examples", "--at", "1"]);
+    assert_eq!(out.code, Some(2));
+    assert!(out.stderr.contains("error: cannot read `examples`: "), "{}", out.stderr);
+}

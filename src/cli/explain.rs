@@ -162,7 +162,7 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
             }
             Ok(None) => return Ok(()),
             Err(e) => {
-                eprintln!("error: cannot read the input: {e}");
+                eprintln!("error: cannot read `{source}`: {e}");
                 return Err(Status::Usage);
             }
         };

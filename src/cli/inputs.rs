@@ -52,8 +52,12 @@ impl Inputs {
         Inputs::default()
     }
 
-    /// `path`, described as `what` (`the frames`), if it exists.
+    /// `path`, described as `what` (`the frames`), if it is a regular file
+    /// (a device such as `/dev/null` is no one's input to destroy).
     pub(crate) fn add(&mut self, path: &Path, what: &str) {
+        if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+            return;
+        }
         if let Some(id) = Identity::of(path) {
             self.files.push((id, path.to_path_buf(), what.to_string()));
         }

@@ -9,7 +9,8 @@ use crate::plot::{self, Figure, Format};
 /// Arguments of `plot`.
 #[derive(Debug, clap::Args)]
 pub(super) struct Args {
-    /// A trace written by `appraise run --trace FILE` (the JSON format).
+    /// A trace written by `appraise run --trace FILE` (the JSON format);
+    /// `-`: standard input.
     #[arg(value_name = "TRACE")]
     trace: PathBuf,
     /// The picture to write: `.svg` or `.png`.
@@ -56,7 +57,13 @@ pub(super) fn run(args: &Args) -> Status {
         eprintln!("error: `{}`: the output must end in .svg or .png", args.out.display());
         return Status::Usage;
     };
-    let text = match std::fs::read_to_string(&args.trace) {
+    let stdin = args.trace.as_os_str() == "-";
+    let read = if stdin {
+        std::io::read_to_string(std::io::stdin())
+    } else {
+        std::fs::read_to_string(&args.trace)
+    };
+    let text = match read {
         Ok(t) => t,
         Err(e) => {
             eprintln!("error: cannot read `{}`: {e}", args.trace.display());
@@ -91,6 +98,7 @@ pub(super) fn run(args: &Args) -> Status {
     let title = match &args.title {
         Some(t) if t.is_empty() => None,
         Some(t) => Some(t.clone()),
+        None if stdin => None,
         None => args.trace.file_stem().map(|s| s.to_string_lossy().into_owned()),
     };
     let (width, height) = args.size.unwrap_or((Figure::default().width, Figure::default().height));
