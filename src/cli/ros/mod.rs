@@ -80,7 +80,7 @@ pub(super) struct Args {
     #[arg(long)]
     why: bool,
     /// Seed of the behaviour choice.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = super::seed)]
     seed: u64,
     /// Reload the profile when it changes (as `run --watch`).
     #[arg(long)]
