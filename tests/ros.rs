@@ -205,3 +205,58 @@ fn a_rep155_encounter_through_an_independent_zenoh_peer() {
     let lines = std::fs::read_to_string(&trace).unwrap().lines().count();
     assert!(lines > 200, "{lines} trace lines in 30 s at 10 Hz");
 }
+
+/// With no router where it connects (a router not started is the usual
+/// mistake), the node says so after two seconds, and goes on ticking.
+#[test]
+fn a_node_that_reaches_nobody_says_so() {
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let out = Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args(["ros", "--rmw", "zenoh", "--connect", &endpoint, "--duration", "3", "-q"])
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let said = format!(
+        "ros: no zenoh router or peer reached after 2 s (connecting to {endpoint}, listening on nothing): is `rmw_zenohd` running? still trying\n"
+    );
+    assert!(stderr.contains(&said), "{stderr}");
+}
+
+/// A mapping file that cannot be read is a usage error (2), as a file
+/// is for every command; before any network.
+#[test]
+fn a_mapping_that_cannot_be_read_is_a_usage_error() {
+    let out = Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args(["ros", "--rmw", "zenoh", "--map", "nope.toml", "--duration", "1"])
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("error: cannot read `nope.toml`: no such file"),
+        "{stderr}"
+    );
+}
+
+/// One misspelt channel in a mapping is one diagnostic, however many
+/// outputs name it; before any network.
+#[test]
+fn a_misspelt_channel_in_the_mapping_is_said_once() {
+    let dir = common::tempdir();
+    let map = std::fs::read_to_string(common::root().join("ros/map.toml")).unwrap();
+    let bad = map.replacen("channel = \"facial_expression\"", "channel = \"facial_expresion\"", 1);
+    assert_ne!(bad, map);
+    let path = dir.path().join("badmap.toml");
+    std::fs::write(&path, bad).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_appraise"))
+        .args(["ros", "--rmw", "zenoh", "--map", common::arg(&path), "--duration", "1"])
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.matches("error[E0100]").count(), 1, "{stderr}");
+}

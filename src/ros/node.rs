@@ -199,6 +199,12 @@ impl Transport for Node {
         format!("zenoh id {}", self.name.zid)
     }
 
+    fn reaches_anyone(&self) -> Option<bool> {
+        let info = self.session.info();
+        let routers = info.routers_zid().wait().count();
+        Some(routers > 0 || info.peers_zid().wait().count() > 0)
+    }
+
     fn subscribe(&mut self, topic: &str, kind: &Kind) -> Result<(), String> {
         let (dds, hash) = type_of(self.scheme, kind.type_name());
         let id = self.next_id;

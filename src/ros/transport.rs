@@ -147,6 +147,11 @@ pub trait Transport {
     fn publish_expression(&mut self, e: &Expression, now_ns: i64) -> Result<(), String>;
     /// Publish an action document or a trace line.
     fn publish_text(&mut self, which: Text, text: &str, now_ns: i64) -> Result<(), String>;
+    /// Whether the node reaches another participant (a router or a peer),
+    /// where the middleware can tell (zenoh can; DDS discovery is not asked).
+    fn reaches_anyone(&self) -> Option<bool> {
+        None
+    }
 }
 
 /// The subscriptions the node holds, kept equal to what the mapping and the

@@ -105,6 +105,12 @@ pub(super) fn run(args: &Args) -> Status {
         Ok(l) => l,
         Err(s) => return s,
     };
+    // A mapping that cannot be read is a usage error, as a file is for
+    // every command; one with errors is a failure.
+    if let Some(p) = args.map.as_ref().filter(|p| !p.is_file()) {
+        eprintln!("error: cannot read `{}`: no such file", p.display());
+        return Status::Usage;
+    }
     let Some(map) = load_map(args.map.as_ref(), &model) else {
         return Status::Failure;
     };

@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::SystemTime;
+use std::time::{Duration, Instant, SystemTime};
 
 use super::flags::{Rmw, localhost_only, node_config, rmw};
 use super::{Args, load_map};
@@ -43,7 +43,18 @@ pub(super) struct RosPort {
     line: Vec<u8>,
     /// `--why`: trace lines carry their explanation.
     why: bool,
+    /// Where the node connects and listens, for the warning below.
+    endpoints: String,
+    /// When the node opened: a node that reaches nobody for [`ALONE_AFTER`]
+    /// says so (a router not started is the usual mistake).
+    opened: Instant,
+    /// Whether that was said, and whether someone was reached since.
+    alone_said: bool,
+    reached: bool,
 }
+
+/// How long a node may reach nobody before it says so.
+const ALONE_AFTER: Duration = Duration::from_secs(2);
 
 impl RosPort {
     /// Join the graph on the chosen middleware, subscribe, open the trace
@@ -89,12 +100,47 @@ impl RosPort {
             action: Vec::new(),
             line: Vec::new(),
             why: args.why,
+            endpoints: format!(
+                "connecting to {}, listening on {}",
+                list(&config.connect),
+                list(&config.listen)
+            ),
+            opened: Instant::now(),
+            alone_said: false,
+            reached: false,
         };
         port.follow();
         Ok(port)
     }
 
     /// Subscriptions to what the mapping and the people tracked now ask for.
+    /// Say once that the node reaches no router or peer yet, and once that
+    /// it does after that.
+    fn say_whether_alone(&mut self) {
+        if self.reached {
+            return;
+        }
+        match self.node.reaches_anyone() {
+            Some(false) if !self.alone_said && self.opened.elapsed() >= ALONE_AFTER => {
+                eprintln!(
+                    "ros: no zenoh router or peer reached after {} s ({}): is `rmw_zenohd` running? still trying",
+                    ALONE_AFTER.as_secs(),
+                    self.endpoints
+                );
+                self.alone_said = true;
+            }
+            Some(false) => {}
+            Some(true) => {
+                if self.alone_said {
+                    eprintln!("ros: reached a zenoh router or peer");
+                }
+                self.reached = true;
+            }
+            // The middleware cannot tell: nothing to say.
+            None => self.reached = true,
+        }
+    }
+
     fn follow(&mut self) {
         if let Err(e) = self.follower.follow(self.node.as_mut(), &self.people) {
             eprintln!("ros: {e}");
@@ -155,6 +201,7 @@ impl RosPort {
 
 impl Port for RosPort {
     fn poll(&mut self) -> Vec<(ChannelId, Slot)> {
+        self.say_whether_alone();
         let (mut events, mut problems) = (Vec::new(), Vec::new());
         self.node.poll(&mut events, &mut problems);
         for p in problems {
@@ -196,5 +243,14 @@ impl Drop for RosPort {
         if let Some(t) = self.trace.as_mut() {
             let _ = t.flush();
         }
+    }
+}
+
+/// Endpoints for a message: `tcp/127.0.0.1:7447, …`, or `nothing`.
+fn list(endpoints: &[String]) -> String {
+    if endpoints.is_empty() {
+        "nothing".to_string()
+    } else {
+        endpoints.join(", ")
     }
 }
