@@ -11,15 +11,17 @@ use std::sync::Arc;
 use appraise::engine::{ArousalEvent, Event, Tick};
 use appraise::model::{EmotionId, Model};
 use appraise::output::trace;
-use appraise::profile::{self, ProfileSource};
+use appraise::profile;
 use appraise::replay::Session;
 
+/// The paper's profile: these tests hold the engine to Table I and
+/// Algorithms 1 and 2 with the published values.
 fn model() -> Arc<Model> {
-    profile::load(ProfileSource::embedded()).model.unwrap()
+    profile::load(common::paper()).model.unwrap()
 }
 
 fn overlay_model(text: &str) -> Arc<Model> {
-    let loaded = profile::load(common::overlay(text));
+    let loaded = profile::load(common::paper_overlay(text));
     assert!(loaded.model.is_some(), "{}", common::rendered(&loaded));
     loaded.model.unwrap()
 }
@@ -135,6 +137,33 @@ fn classify_finds_the_sector_of_the_exact_angle() {
     for k in 0..100_000 {
         let r = (k as f64 * 0.0036).to_radians();
         points.push((0.7 * r.cos(), 0.7 * r.sin()));
+    }
+    // West and the origin from negative zeros (atan2 gives -180 there).
+    points.extend([(-0.5, -0.0), (-0.0, 0.5), (-0.0, -0.5), (1e-300, -0.0), (-1e-300, -0.0)]);
+    // The pseudo-angle lookup's bucket boundaries, in every quadrant and at
+    // several radii: quadrant 0's point (1 - q, q) has pseudo-angle q
+    // exactly for a q of a few bits, and the others are its turns.
+    for b in 0..=256 {
+        let q = f64::from(b) / 256.0;
+        for radius in [1e-200, 0.3, 1.0, 1e200] {
+            let (x, y) = (radius * (1.0 - q), radius * q);
+            points.extend([(x, y), (-y, x), (-x, -y), (y, -x)]);
+            for nudge in [1.0 + 1e-15, 1.0 - 1e-15] {
+                points.extend([(x * nudge, y), (-y * nudge, x), (-x, -y * nudge), (y, -x * nudge)]);
+            }
+        }
+    }
+    // Random points of every scale (a property test with a fixed seed).
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..200_000 {
+        let scale = 10f64.powf(uniform() * 40.0 - 20.0);
+        points.push(((uniform() - 0.5) * scale, (uniform() - 0.5) * scale));
     }
     for (v, a) in points {
         let (fast, by_angle) = exact(v, a);
@@ -503,9 +532,13 @@ fn trace_lines_are_json_with_the_spec_fields() {
 
 // ------------------------------------------------------------------ arousal options
 
-/// The default profile's `emotions/appraisal.toml` with a change.
+/// The paper's `emotions/appraisal.toml` with a change.
 fn arousal_variant(from: &str, to: &str) -> Arc<Model> {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/emotions/appraisal.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/profiles/paper/emotions/appraisal.toml"
+    ))
+    .unwrap();
     assert!(text.contains(from));
     overlay_model(&format!("=== emotions/appraisal.toml\n{}", text.replacen(from, to, 1)))
 }
@@ -573,12 +606,16 @@ fn the_two_readings_of_algorithm_one() {
 
 #[test]
 fn step_and_rate_exclude_each_other() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/emotions/appraisal.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/profiles/paper/emotions/appraisal.toml"
+    ))
+    .unwrap();
     let check = |to: &str| {
-        common::check_overlay(&format!(
+        common::rendered(&profile::load(common::paper_overlay(&format!(
             "=== emotions/appraisal.toml\n{}",
             text.replacen("step = 0.25", to, 1)
-        ))
+        ))))
     };
     let both = check("step = 0.25\nrate = 2.5");
     assert!(

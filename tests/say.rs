@@ -15,7 +15,7 @@ fn run_and_test_say_that_the_profile_has_warnings() {
     assert_eq!(appraise_in(dir.path(), &["init", "p"], None).code, Some(0));
     let motive = dir.path().join("p/motives/interact.motive");
     let text = std::fs::read_to_string(&motive).unwrap();
-    let warned = text.replace("neg_step    -0.02", "neg_step    0.02");
+    let warned = text.replace("pos_step       0.002", "pos_step       -0.002");
     assert_ne!(warned, text);
     std::fs::write(&motive, warned).unwrap();
     let frames = common::root().join("examples/nobody.jsonl");
@@ -89,8 +89,10 @@ fn a_golden_diff_starts_with_the_first_difference() {
     assert_eq!(appraise_in(dir.path(), &["init", "p"], None).code, Some(0));
     let motive = dir.path().join("p/motives/interact.motive");
     let text = std::fs::read_to_string(&motive).unwrap();
-    std::fs::write(&motive, text.replace("pos_step    0.003", "pos_step    0.01")).unwrap();
-    let first = "  first difference at tick 40 (t=4.00): Interact 0.003 -> 0.010; 103 of 146 lines differ\n";
+    let changed = text.replace("pos_step       0.002", "pos_step       0.01");
+    assert_ne!(changed, text);
+    std::fs::write(&motive, changed).unwrap();
+    let first = "  first difference at tick 40 (t=4.00): V +0.702 -> +0.710, Interact 0.702 -> 0.710; 103 of 146 lines differ\n";
     let out = appraise_in(dir.path(), &["test", "--profile", "p"], None);
     assert_eq!(out.code, Some(1));
     let (before, diff) = out
@@ -98,7 +100,11 @@ fn a_golden_diff_starts_with_the_first_difference() {
         .split_once("--- first_encounter.golden (committed)\n")
         .unwrap();
     assert!(before.ends_with(first), "{}", out.stdout);
-    assert!(diff.contains("@@ -40,108 +40,110 @@"), "{}", out.stdout);
+    assert!(
+        diff.starts_with("+++ first_encounter (this run)\n@@ -40,"),
+        "{}",
+        out.stdout
+    );
     let out = appraise_in(dir.path(), &["test", "--profile", "p", "--stat"], None);
     assert_eq!(out.code, Some(1));
     assert!(out.stdout.contains(first), "{}", out.stdout);
