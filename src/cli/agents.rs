@@ -2,14 +2,14 @@
 //! its agent (see `crate::crowd`), driven by the one line loop
 //! (`drive::Many`): the same input, signals and ends as `run`.
 
-use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, Write};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use super::Status;
 use super::drive::{Input, Many};
+use super::rescue::{BUFFER, Saved};
 use super::watch::Watch;
 use crate::crowd::{Crowd, Options};
 use crate::model::Model;
@@ -44,19 +44,16 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
     let to_stdout = req.trace.as_deref().is_some_and(|p| p.as_os_str() == "-");
     let trace: Box<dyn Write> = match req.trace.as_deref() {
         None => Box::new(io::sink()),
-        Some(_) if to_stdout => Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock())),
-        Some(p) => match File::create(p) {
-            Ok(f) => Box::new(BufWriter::with_capacity(1 << 16, f)),
-            Err(e) => {
-                eprintln!("error: cannot create `{}`: {e}", p.display());
-                return Status::Usage;
-            }
+        Some(_) if to_stdout => Box::new(Saved::stdout(BUFFER)),
+        Some(p) => match Saved::create(p) {
+            Ok(w) => Box::new(w),
+            Err(s) => return s,
         },
     };
     let actions: Box<dyn Write> = if to_stdout {
         Box::new(io::sink())
     } else {
-        Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock()))
+        Box::new(Saved::stdout(BUFFER))
     };
     let mut options = req.options;
     options.actions = !to_stdout;
@@ -74,6 +71,9 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
     many.stop = req.stop;
     let status = many.run(req.input);
     let (crowd, bad_lines) = (&many.crowd, many.bad_lines);
+    if many.unnamed > 1 {
+        eprintln!("{} more lines named no agent (not shown)", many.unnamed - 1);
+    }
     if !req.quiet {
         let s = crowd.stats();
         let summary = CrowdSummary {
@@ -89,9 +89,19 @@ pub(super) fn run(req: Request, model: &Arc<Model>) -> Status {
         if req.summary_json {
             eprintln!("{}", report::crowd_summary(&summary));
         } else {
+            let plural = |n: u64| if n == 1 { "" } else { "s" };
             eprintln!(
-                "{} agents ({} ended, {} still running), {} ticks, {} actions, {} bad lines",
-                summary.agents, summary.ended, summary.running, summary.ticks, summary.actions, summary.bad_lines
+                "{} agent{} ({} ended, {} still running), {} tick{}, {} action{}, {} bad line{}",
+                summary.agents,
+                plural(summary.agents),
+                summary.ended,
+                summary.running,
+                summary.ticks,
+                plural(summary.ticks),
+                summary.actions,
+                plural(summary.actions),
+                summary.bad_lines,
+                plural(summary.bad_lines)
             );
         }
     }

@@ -6,11 +6,13 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
+use super::inputs::{self, Inputs};
 use super::{Status, load_model};
 use crate::diag::render;
 use crate::fit::{self, Problem, report, spec};
 use crate::output;
-use crate::profile::ProfileSource;
+use crate::profile::{Origin, ProfileSource};
+use crate::scenario;
 use crate::source::SourceMap;
 
 /// Arguments of `fit`.
@@ -34,7 +36,7 @@ pub(super) struct Args {
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Seed of the search (default: the fit file's `seed`, else 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::seed)]
     seed: Option<u64>,
     /// Budget of evaluations (default: the fit file's `evaluations`, else 2000).
     #[arg(long, value_name = "N")]
@@ -67,7 +69,7 @@ pub(super) fn run(args: &Args) -> Status {
         spec.evaluations = n.clamp(1, spec::MAX_EVALUATIONS);
     }
     if let Some(out) = &args.out {
-        if let Err(s) = writable(out, args.force) {
+        if let Err(s) = writable(out, args.force).and_then(|()| refuse_own_input(args, out, &source)) {
             return s;
         }
     }
@@ -122,12 +124,21 @@ pub(super) fn run(args: &Args) -> Status {
         }
         // What `appraise test --profile OUT` needs: the scenarios and goldens.
         if let Some(tests) = profile_tests(args) {
-            if let Err(e) = copy_tree(&tests, &out.join("tests")) {
+            let mut copy = Copy {
+                root: std::fs::canonicalize(&tests).unwrap_or_else(|_| tests.clone()),
+                repointed: 0,
+            };
+            if let Err(e) = copy.tree(&tests, &out.join("tests")) {
                 eprintln!("error: cannot copy `{}`: {e}", tests.display());
                 return Status::Usage;
             }
+            let repointed = match copy.repointed {
+                0 => String::new(),
+                1 => "1 scenario's `recording` rewritten to name the same file from there; ".to_string(),
+                n => format!("{n} scenarios' `recording` rewritten to name the same files from there; "),
+            };
             eprintln!(
-                "copied `{}` (its goldens are the original's: `appraise test --profile {} --bless` records the tuned ones)",
+                "copied `{}` ({repointed}its goldens are the original's: `appraise test --profile {} --bless` records the tuned ones)",
                 tests.display(),
                 out.display()
             );
@@ -138,6 +149,44 @@ pub(super) fn run(args: &Args) -> Status {
     if met { Status::Ok } else { Status::Failure }
 }
 
+/// `--out` may write over nothing the fit reads: not the profile tuned,
+/// nor its files, the fit file or its scenarios (through a link), nor
+/// inside its `tests/` (which is copied into it). Checked before the
+/// search.
+fn refuse_own_input(args: &Args, out: &Path, source: &ProfileSource) -> Result<(), Status> {
+    let refuse = |why: String| {
+        eprintln!(
+            "error: --out `{}` {why}: writing there would destroy what the fit reads\n  = help: write the tuned profile into a new folder",
+            out.display()
+        );
+        Err(Status::Usage)
+    };
+    if let Origin::Dir(root) = &source.origin {
+        if inputs::same(out, root) {
+            return refuse(format!("is the profile it tunes, `{}`", root.display()));
+        }
+    }
+    let tests = profile_tests(args);
+    if let Some(t) = tests.as_deref().filter(|t| inputs::inside(out, t)) {
+        return refuse(format!("is inside `{}`, which is copied into it", t.display()));
+    }
+    let mut read = Inputs::new();
+    read.add_profile(&source.origin);
+    read.add(&args.fit, "the fit file");
+    for (rel, _) in &source.files {
+        read.refuse("--out", &out.join(rel))?;
+    }
+    if let Some(t) = &tests {
+        read.add_tree(t, "a scenario of the profile (or its golden file or recording)", 0);
+        let mut copied = Inputs::new();
+        copied.add_tree(&out.join("tests"), "", 0);
+        for (path, _) in copied.listed() {
+            read.refuse("--out", path)?;
+        }
+    }
+    Ok(())
+}
+
 /// The profile's own `tests/` folder, if it has one.
 fn profile_tests(args: &Args) -> Option<PathBuf> {
     let root = args.profile.profile.clone().unwrap_or_else(|| PathBuf::from("."));
@@ -145,19 +194,91 @@ fn profile_tests(args: &Args) -> Option<PathBuf> {
     (tests.join("scenarios").is_dir() && root.join("motives").is_dir()).then_some(tests)
 }
 
-/// Copy a folder's files, recursively, into `to`.
-fn copy_tree(from: &Path, to: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(to)?;
-    for entry in std::fs::read_dir(from)? {
-        let path = entry?.path();
-        let target = to.join(path.file_name().unwrap_or_default());
-        if path.is_dir() {
-            copy_tree(&path, &target)?;
-        } else if path.is_file() {
-            std::fs::copy(&path, &target)?;
+/// Copying the profile's `tests/` beside the tuned profile, so that
+/// `appraise test --profile OUT` runs at once: a scenario's `recording`
+/// outside the folder (`../../../../examples/x.jsonl`) is rewritten to
+/// name the same file from the copy's place.
+struct Copy {
+    /// The folder copied, canonical: a recording inside it is copied too
+    /// and keeps its relative path.
+    root: PathBuf,
+    /// Scenarios whose `recording` was rewritten.
+    repointed: usize,
+}
+
+impl Copy {
+    /// Copy a folder's files, recursively, into `to`.
+    fn tree(&mut self, from: &Path, to: &Path) -> std::io::Result<()> {
+        std::fs::create_dir_all(to)?;
+        for entry in std::fs::read_dir(from)? {
+            let path = entry?.path();
+            let target = to.join(path.file_name().unwrap_or_default());
+            if path.is_dir() {
+                self.tree(&path, &target)?;
+            } else if path.is_file() {
+                match self.repointed(&path, &target) {
+                    Some(text) => {
+                        std::fs::write(&target, text)?;
+                        self.repointed += 1;
+                    }
+                    None => {
+                        std::fs::copy(&path, &target)?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A scenario's text with its `recording` named from `to`'s folder,
+    /// if it replays a file outside the folder copied.
+    fn repointed(&self, from: &Path, to: &Path) -> Option<String> {
+        if from.extension().is_none_or(|x| x != "toml") {
+            return None;
+        }
+        let text = std::fs::read_to_string(from).ok()?;
+        let (span, recording) = scenario::recording_at(&text)?;
+        let original = std::fs::canonicalize(scenario::recording_path(from, &recording)).ok()?;
+        if original.starts_with(&self.root) {
+            return None;
+        }
+        let base = std::fs::canonicalize(to.parent()?).ok()?;
+        let named = relative(&base, &original);
+        Some(format!(
+            "{}{}{}",
+            text.get(..span.start)?,
+            toml_string(named.to_str()?),
+            text.get(span.end..)?
+        ))
+    }
+}
+
+/// `target` named from the folder `base` (both canonical): `..` up to
+/// their common ancestor, then down; `target` itself if they share none.
+fn relative(base: &Path, target: &Path) -> PathBuf {
+    let (b, t): (Vec<_>, Vec<_>) = (base.components().collect(), target.components().collect());
+    let common = b.iter().zip(&t).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return target.to_path_buf();
+    }
+    let mut named: PathBuf = std::iter::repeat_n("..", b.len() - common).collect();
+    named.extend(t.iter().skip(common));
+    named
+}
+
+/// A TOML basic string holding `s`.
+fn toml_string(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04X}", u32::from(c))),
+            c => out.push(c),
         }
     }
-    Ok(())
+    out.push('"');
+    out
 }
 
 fn report_diagnostics(diags: &[crate::diag::Diagnostic], sources: &SourceMap) -> Status {

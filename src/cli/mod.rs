@@ -41,11 +41,13 @@ mod explain;
 mod fit;
 mod fmt;
 mod init;
+mod inputs;
 mod live;
 #[cfg(feature = "lsp")]
 mod lsp;
 #[cfg(feature = "plot")]
 mod plot;
+mod rescue;
 #[cfg(feature = "ros2")]
 mod ros;
 mod run;
@@ -187,14 +189,17 @@ enum Command {
 
 /// The flag SIGINT and SIGTERM set, for a command to end cleanly (outputs
 /// flushed, the summary printed, `fit`'s best written). A second signal
-/// ends the process at once with status 130, so a run blocked on a stdout
-/// nobody reads can always be stopped. If a handler cannot be installed
-/// the default (an abrupt end) stays.
+/// ends the process with status 130, so a run blocked on a stdout nobody
+/// reads can always be stopped; what was computed is flushed first
+/// ([`rescue::save_all`]: files at once, a pipe if it takes it within
+/// [`rescue::GRACE`]). If a handler cannot be installed the default (an
+/// abrupt end) stays.
 pub(crate) fn stop_on_signal() -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
     let _ = ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::Relaxed) {
+            rescue::save_all();
             std::process::exit(130);
         }
     });
@@ -322,7 +327,20 @@ pub(crate) fn load_model(dir: Option<&Path>) -> Result<(Loaded, Arc<Model>), Sta
 pub(crate) fn load_model_saying(dir: Option<&Path>, say: bool) -> Result<(Loaded, Arc<Model>), Status> {
     let loaded = load_profile_saying(dir, say)?;
     match loaded.model.clone() {
-        Some(model) => Ok((loaded, model)),
+        Some(model) => {
+            let (_, warnings) = loaded.counts();
+            // A warning is the check's to show; a command that runs the
+            // profile says there is one, so that it is not missed.
+            if warnings > 0 {
+                let (s, them) = if warnings == 1 { ("", "it") } else { ("s", "them") };
+                let check = match dir {
+                    Some(d) => format!("appraise check --profile {}", d.display()),
+                    None => "appraise check".to_string(),
+                };
+                eprintln!("warning: the profile has {warnings} warning{s}: `{check}` shows {them}");
+            }
+            Ok((loaded, model))
+        }
         None => {
             print_human(&loaded);
             Err(io_status(&loaded).unwrap_or(Status::Failure))
@@ -361,6 +379,22 @@ pub(crate) fn frame_rate(hz: f64) -> Result<(), Status> {
     }
     eprintln!("error: --rate must be a positive number of frames per second, not {hz}");
     Err(Status::Usage)
+}
+
+/// `--seed N`: a whole number from 0 up, said so of `-1` or `1.5` (clap's
+/// own words are "invalid digit found in string").
+pub(crate) fn seed(text: &str) -> Result<u64, String> {
+    text.trim()
+        .parse()
+        .map_err(|_| format!("a seed is a whole number from 0 to {}", u64::MAX))
+}
+
+/// A count that must be at least 1 (`bench --ticks`).
+pub(crate) fn at_least_one(text: &str) -> Result<u64, String> {
+    match text.trim().parse::<u64>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err("a whole number of at least 1".to_string()),
+    }
 }
 
 /// `--profile DIR`, shared by the commands that load one.

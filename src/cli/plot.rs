@@ -2,13 +2,15 @@
 
 use std::path::PathBuf;
 
+use super::inputs::Inputs;
 use super::{ProfileArg, Status, load_model};
 use crate::plot::{self, Figure, Format};
 
 /// Arguments of `plot`.
 #[derive(Debug, clap::Args)]
 pub(super) struct Args {
-    /// A trace written by `appraise run --trace FILE` (the JSON format).
+    /// A trace written by `appraise run --trace FILE` (the JSON format);
+    /// `-`: standard input.
     #[arg(value_name = "TRACE")]
     trace: PathBuf,
     /// The picture to write: `.svg` or `.png`.
@@ -55,7 +57,13 @@ pub(super) fn run(args: &Args) -> Status {
         eprintln!("error: `{}`: the output must end in .svg or .png", args.out.display());
         return Status::Usage;
     };
-    let text = match std::fs::read_to_string(&args.trace) {
+    let stdin = args.trace.as_os_str() == "-";
+    let read = if stdin {
+        std::io::read_to_string(std::io::stdin())
+    } else {
+        std::fs::read_to_string(&args.trace)
+    };
+    let text = match read {
         Ok(t) => t,
         Err(e) => {
             eprintln!("error: cannot read `{}`: {e}", args.trace.display());
@@ -69,10 +77,16 @@ pub(super) fn run(args: &Args) -> Status {
             return Status::Failure;
         }
     };
-    let (_, model) = match load_model(args.profile.profile.as_deref()) {
+    let (loaded, model) = match load_model(args.profile.profile.as_deref()) {
         Ok(l) => l,
         Err(s) => return s,
     };
+    let mut inputs = Inputs::new();
+    inputs.add(&args.trace, "the trace it plots");
+    inputs.add_profile(&loaded.origin);
+    if let Err(s) = inputs.refuse("--out", &args.out) {
+        return s;
+    }
     if let Some(difference) = plot::mismatch(&trace, &model) {
         eprintln!(
             "error: `{}` was not made with this profile: {difference}",
@@ -84,6 +98,7 @@ pub(super) fn run(args: &Args) -> Status {
     let title = match &args.title {
         Some(t) if t.is_empty() => None,
         Some(t) => Some(t.clone()),
+        None if stdin => None,
         None => args.trace.file_stem().map(|s| s.to_string_lossy().into_owned()),
     };
     let (width, height) = args.size.unwrap_or((Figure::default().width, Figure::default().height));

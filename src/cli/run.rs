@@ -1,14 +1,16 @@
 //! `appraise run`: replay percept frames, print actions and the trace.
 
 use std::fs::File;
-use std::io::{self, BufRead, BufReader, BufWriter, IsTerminal, Write};
+use std::io::{self, BufRead, BufReader, IsTerminal, Write};
 use std::path::PathBuf;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use super::drive::{self, Driver, Input, Mode, Outputs, Pace, Sinks, TimeSource};
+use super::inputs::Inputs;
 use super::live::Dashboard;
+use super::rescue::{BUFFER, Saved};
 use super::summary::Summary;
 use super::watch::Watch;
 use super::{ProfileArg, Status, load_model_saying};
@@ -54,19 +56,19 @@ pub(super) struct Args {
     #[arg(long)]
     pretty: bool,
     /// Seed of the behaviour choice; same seed and input, same output.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = super::seed)]
     seed: u64,
     /// Stop at the first bad frame with exit status 1 (default: report it
     /// on stderr, skip it and go on).
     #[arg(long)]
     strict: bool,
     /// Frame rate in Hz for frames that carry no `t`.
-    #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ")]
+    #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_name = "HZ", allow_negative_numbers = true)]
     rate: f64,
     /// Tick at this fixed rate: input lines are then updates that may carry
     /// only some channels, merged into the current percepts (sample and
     /// hold; a channel's `hold` in `emotions/` makes a value expire).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     tick_rate: Option<f64>,
     /// Where time comes from: `frames` (the lines' `t`; the default for a
     /// file, so a recorded log replays byte for byte) or `wall` (a monotonic
@@ -77,7 +79,7 @@ pub(super) struct Args {
     /// Largest forward jump of `t` between two frames, in seconds; a larger
     /// one (or a step back) skips the frame, and three in a row on a new
     /// clock resynchronise the session.
-    #[arg(long, default_value_t = crate::clock::DEFAULT_MAX_GAP, value_name = "SECONDS")]
+    #[arg(long, default_value_t = crate::clock::DEFAULT_MAX_GAP, value_name = "SECONDS", allow_negative_numbers = true)]
     max_gap: f64,
     /// Watch the profile's folders; on a change, rebuild and check the whole
     /// profile and swap it in between two frames if it is clean (motive
@@ -178,6 +180,9 @@ pub(super) fn run(args: &Args) -> Status {
         Ok(l) => l,
         Err(s) => return s,
     };
+    if let Err(s) = refuse_own_input(args, &loaded.origin) {
+        return s;
+    }
     let model = &model;
     let watch = match super::watch::start_for(&loaded.origin, args.watch) {
         Ok(w) => w,
@@ -197,7 +202,10 @@ pub(super) fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let stop = super::stop_on_signal();
-    let sinks = match sinks(args, live || watch.is_some(), &stop) {
+    // A live stream, a paced replay and a watched profile show each tick
+    // as it is made, wherever the output goes; a file replayed as fast as
+    // it can be keeps the big buffers.
+    let sinks = match sinks(args, live || args.realtime || watch.is_some(), &stop) {
         Ok(s) => s,
         Err(s) => return s,
     };
@@ -233,6 +241,21 @@ pub(super) fn run(args: &Args) -> Status {
         d.linger(&stop);
     }
     status
+}
+
+/// Neither the trace nor stdout may be the frames or a file of the
+/// profile: checked before anything is created.
+fn refuse_own_input(args: &Args, profile: &crate::profile::Origin) -> Result<(), Status> {
+    let mut inputs = Inputs::new();
+    match args.input.as_deref() {
+        Some(p) if p.as_os_str() != "-" => inputs.add(p, "the frames this run reads"),
+        _ => inputs.add_stdin("the frames this run reads on standard input"),
+    }
+    inputs.add_profile(profile);
+    if let Some(trace) = args.trace.as_deref().filter(|p| p.as_os_str() != "-") {
+        inputs.refuse("--trace", trace)?;
+    }
+    inputs.refuse_stdout()
 }
 
 /// What the lines come from, as a message names it.
@@ -351,17 +374,10 @@ fn sinks(args: &Args, live: bool, stop: &Arc<AtomicBool>) -> Result<Sinks, Statu
     }
     let trace: Option<Box<dyn Write>> = match args.trace.as_deref() {
         None => None,
-        Some(_) if to_stdout => Some(Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock()))),
-        Some(p) => match File::create(p) {
-            Ok(f) => Some(Box::new(BufWriter::with_capacity(1 << 16, f))),
-            Err(e) => {
-                eprintln!("error: cannot create `{}`: {e}", p.display());
-                return Err(Status::Usage);
-            }
-        },
+        Some(_) if to_stdout => Some(Box::new(Saved::stdout(BUFFER))),
+        Some(p) => Some(Box::new(Saved::create(p)?)),
     };
-    let actions: Option<Box<dyn Write>> =
-        (!to_stdout).then(|| Box::new(BufWriter::with_capacity(1 << 16, io::stdout().lock())) as Box<dyn Write>);
+    let actions: Option<Box<dyn Write>> = (!to_stdout).then(|| Box::new(Saved::stdout(BUFFER)) as Box<dyn Write>);
     Ok(Sinks {
         stop: Some(Arc::clone(stop)),
         writer: TickWriter::new(
@@ -398,7 +414,8 @@ fn finish(args: &Args, driver: Driver<'_>, status: Status) -> (Status, Arc<Atomi
     } = driver;
     for w in [sinks.actions.as_mut(), sinks.trace.as_mut()].into_iter().flatten() {
         if let Err(e) = w.flush() {
-            if e.kind() != io::ErrorKind::BrokenPipe {
+            // A write error the loop reported already is not said twice.
+            if e.kind() != io::ErrorKind::BrokenPipe && status != Status::Usage {
                 eprintln!("error: writing output: {e}");
                 return (Status::Usage, stop);
             }

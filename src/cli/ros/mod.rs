@@ -80,7 +80,7 @@ pub(super) struct Args {
     #[arg(long)]
     why: bool,
     /// Seed of the behaviour choice.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = super::seed)]
     seed: u64,
     /// Reload the profile when it changes (as `run --watch`).
     #[arg(long)]
@@ -105,6 +105,12 @@ pub(super) fn run(args: &Args) -> Status {
         Ok(l) => l,
         Err(s) => return s,
     };
+    // A mapping that cannot be read is a usage error, as a file is for
+    // every command; one with errors is a failure.
+    if let Some(p) = args.map.as_ref().filter(|p| !p.is_file()) {
+        eprintln!("error: cannot read `{}`: no such file", p.display());
+        return Status::Usage;
+    }
     let Some(map) = load_map(args.map.as_ref(), &model) else {
         return Status::Failure;
     };
@@ -177,7 +183,13 @@ fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
     };
     let mut sources = SourceMap::default();
     let (map, diags) = map::load(&name, &text, model, &mut sources);
+    // One misspelt channel is met once per output that names it: said once.
+    let mut shown = Vec::new();
     for d in &diags {
+        if shown.contains(&d) {
+            continue;
+        }
+        shown.push(d);
         eprintln!("{}", render::human(d, &sources));
     }
     map
