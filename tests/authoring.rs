@@ -2,16 +2,50 @@
 //! clean), `schema` (what a perception bridge must send, checked by an
 //! independent JSON Schema validator against the example recordings),
 //! shell completions and the man page (generated from the CLI definition).
+//! The schema's validator is Python's `jsonschema`: without it here that
+//! test is reported ignored, with the reason (under `CI`, where `.ci/run`
+//! installs it, it fails: `common::harness`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;
 
 use std::process::Command;
 
+use common::harness::Trial;
 use common::{appraise, arg, root, tempdir};
 use serde_json::Value;
 
-#[test]
+fn main() -> std::process::ExitCode {
+    let always = || Ok(());
+    common::harness::main(&[
+        Trial {
+            name: "init_writes_a_profile_that_checks_and_tests_clean",
+            needs: always,
+            run: init_writes_a_profile_that_checks_and_tests_clean,
+        },
+        Trial {
+            name: "the_schema_names_every_channel_and_its_values",
+            needs: always,
+            run: the_schema_names_every_channel_and_its_values,
+        },
+        Trial {
+            name: "the_example_recordings_validate_against_the_schema",
+            needs: || {
+                let have = Command::new("python3").args(["-c", "import jsonschema"]).status();
+                have.is_ok_and(|s| s.success())
+                    .then_some(())
+                    .ok_or("no python3 jsonschema (`python3 -m pip install jsonschema`)".into())
+            },
+            run: the_example_recordings_validate_against_the_schema,
+        },
+        Trial {
+            name: "completions_and_the_man_page_cover_every_command",
+            needs: always,
+            run: completions_and_the_man_page_cover_every_command,
+        },
+    ])
+}
+
 fn init_writes_a_profile_that_checks_and_tests_clean() {
     let dir = tempdir();
     let profile = dir.path().join("my_robot");
@@ -61,7 +95,6 @@ fn is_key(line: &str) -> bool {
         .is_some_and(|(k, _)| !k.is_empty() && k.bytes().all(|b| b.is_ascii_lowercase() || b == b'_'))
 }
 
-#[test]
 fn the_schema_names_every_channel_and_its_values() {
     let out = appraise(&["schema"]);
     assert_eq!(out.code, Some(0), "{}", out.stderr);
@@ -83,17 +116,7 @@ fn the_schema_names_every_channel_and_its_values() {
 /// An independent validator (Python's `jsonschema`, which `.ci/run`
 /// installs) accepts every frame of every example recording and refuses
 /// the frames the decoder refuses.
-#[test]
 fn the_example_recordings_validate_against_the_schema() {
-    let have = Command::new("python3").args(["-c", "import jsonschema"]).status();
-    if !have.is_ok_and(|s| s.success()) {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must have python3 -m pip install jsonschema"
-        );
-        eprintln!("skipped: no python3 jsonschema");
-        return;
-    }
     let dir = tempdir();
     let schema = dir.path().join("frame.schema.json");
     std::fs::write(&schema, appraise(&["schema"]).stdout).unwrap();
@@ -123,7 +146,6 @@ print(n)
     assert!(frames > 500, "{frames} frames validated");
 }
 
-#[test]
 fn completions_and_the_man_page_cover_every_command() {
     let commands = [
         "check",

@@ -138,6 +138,11 @@ fn live(args: &[&str], recording: &str, viewport: &str) -> Live {
     let seen = json(String::from_utf8_lossy(&out.stdout).trim());
     assert_eq!(seen["errors"], serde_json::json!([]), "the page logged errors");
     assert!(shot.exists(), "a screenshot was taken");
+    // `APPRAISE_SCREENSHOT=docs/dashboard.png cargo test --test browser
+    // 1280x800` keeps the book's picture of the dashboard the page of today.
+    if let Some(keep) = std::env::var_os("APPRAISE_SCREENSHOT") {
+        std::fs::copy(&shot, keep).unwrap();
+    }
 
     let trace: Vec<Value> = std::fs::read_to_string(&trace_path)
         .unwrap()
@@ -295,6 +300,12 @@ fn the_face_the_mood_and_the_layout_at_1280x800() {
     }
     let ticks = layout["ticks"].as_array().unwrap();
     assert!(ticks.len() >= 5, "the history has {} labelled ticks", ticks.len());
+    // The Why panel is on screen whole, without scrolling.
+    let why = &layout["why"];
+    assert!(
+        edge(why, "top") >= 0.0 && edge(why, "left") >= 0.0 && edge(why, "bottom") <= h && edge(why, "right") <= w,
+        "the Why panel is off screen at {w}x{h}: {why}"
+    );
     // Paused and scrubbed back: the page shows an earlier tick, all of it
     // that tick's.
     let scrub = &seen["scrub"];

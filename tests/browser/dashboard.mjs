@@ -97,6 +97,7 @@ async function main() {
         percepts: [...document.querySelectorAll("tr[data-percept]")].map((r) => ({ name: r.dataset.percept, ...box(r) })),
         words: [...document.querySelectorAll("#words text")].map((t) => ({ word: t.dataset.word, ...box(t) })),
         ticks: [...document.querySelectorAll("#chart-x text")].map((t) => t.textContent),
+        why: box(document.querySelector("section.panel.why")),
       };
     });
     if (shot) await page.screenshot({ path: shot });

@@ -1,7 +1,7 @@
 //! The runner of the tests that need a tool from outside the repository
-//! (a browser and its driver, node modules, Neovim). libtest can only
-//! pass such a test when its tool is missing, and its "skipped" went
-//! unseen behind an `ok`; here a test whose tool is missing is reported
+//! (a browser and its driver, node modules, Neovim, Python's jsonschema).
+//! libtest can only pass such a test when its tool is missing, and its
+//! "skipped" went unseen behind an `ok`; here a test whose tool is missing is reported
 //! `ignored`, with the reason, in the lines and the summary `cargo test`
 //! prints. Under `CI` a missing tool fails the test instead: CI installs
 //! every tool. The command line is libtest's, as far as these tests need
