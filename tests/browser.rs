@@ -300,11 +300,12 @@ fn the_face_the_mood_and_the_layout_at_1280x800() {
     }
     let ticks = layout["ticks"].as_array().unwrap();
     assert!(ticks.len() >= 5, "the history has {} labelled ticks", ticks.len());
-    // The Why panel is on screen whole, without scrolling.
+    // The Why panel is the one below the fold at 1280x800, as the book
+    // says: whole within 1,024 px of page height, across the width.
     let why = &layout["why"];
     assert!(
-        edge(why, "top") >= 0.0 && edge(why, "left") >= 0.0 && edge(why, "bottom") <= h && edge(why, "right") <= w,
-        "the Why panel is off screen at {w}x{h}: {why}"
+        edge(why, "top") >= 0.0 && edge(why, "left") >= 0.0 && edge(why, "bottom") <= 1024.0 && edge(why, "right") <= w,
+        "the Why panel is not whole within 1280x1024: {why}"
     );
     // Paused and scrubbed back: the page shows an earlier tick, all of it
     // that tick's.
