@@ -124,9 +124,17 @@ vim.cmd("qa!")"#,
     let m = seen(&motive, true);
     assert!(m.contains(&"filetype=motive".to_string()), "{m:?}");
     assert!(m.contains(&"commentstring=// %s".to_string()), "{m:?}");
+    // Where the typo is (line:column, from 1), whatever the profile's text.
+    let edited = std::fs::read_to_string(&motive).unwrap();
+    let at = edited
+        .lines()
+        .enumerate()
+        .find_map(|(i, l)| l.find("human_presnt").map(|c| format!("{}:{}", i + 1, c + 1)))
+        .unwrap();
     assert!(
-        m.iter().any(|l| l.starts_with("6:17 unknown name `human_presnt`")),
-        "no diagnostic for the motive file: {m:?}"
+        m.iter()
+            .any(|l| l.starts_with(&format!("{at} unknown name `human_presnt`"))),
+        "no diagnostic at {at} for the motive file: {m:?}"
     );
     let t = seen(&table, true);
     assert!(
