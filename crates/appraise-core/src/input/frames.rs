@@ -30,6 +30,10 @@ pub struct FrameError {
     /// Part of a run already reported once (a clock that jumped): count
     /// it, do not print it again.
     pub quiet: bool,
+    /// Passed over by the clock (a stamp off the session's timeline),
+    /// which counts it toward a resynchronisation; any other refused
+    /// frame changed nothing.
+    pub passed_over: bool,
     /// Where in the line, 1-based, in characters: the start of the value
     /// at fault, or where the JSON stopped making sense (none for a frame
     /// that did not come as text).
@@ -43,6 +47,7 @@ impl FrameError {
             field,
             message: message.into(),
             quiet: false,
+            passed_over: false,
             column: None,
         }
     }
@@ -50,6 +55,12 @@ impl FrameError {
     /// At this column of its line (1-based, in characters).
     pub fn at_column(mut self, column: usize) -> Self {
         self.column = Some(column);
+        self
+    }
+
+    /// Mark as passed over by the clock.
+    pub fn passed_over(mut self) -> Self {
+        self.passed_over = true;
         self
     }
 

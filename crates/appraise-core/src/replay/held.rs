@@ -8,6 +8,7 @@ use crate::input::{FrameError, admit};
 use crate::model::{ChannelId, Model};
 
 /// Percepts sampled and held between ticks.
+#[derive(Clone)]
 pub(super) struct Held {
     /// The current value of each channel.
     pub(super) frame: Frame,

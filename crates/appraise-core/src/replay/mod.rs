@@ -87,6 +87,29 @@ pub enum Applied {
     Merged,
 }
 
+/// A copy of the session as it is now (a what-if branch): the same agent,
+/// clock and settings, going on apart from the original.
+impl Clone for Session {
+    fn clone(&self) -> Self {
+        Session {
+            model: Arc::clone(&self.model),
+            // The decoder holds only scratch buffers besides its keys.
+            decoder: Decoder::new(Arc::clone(&self.model)).skipping(&self.skip),
+            agent: self.agent.clone(),
+            frame: self.frame.clone(),
+            report: self.report.clone(),
+            why: self.why.clone(),
+            skip: self.skip.clone(),
+            rate: self.rate,
+            timed: self.timed,
+            clock: self.clock.clone(),
+            resynced: self.resynced,
+            admitted: self.admitted,
+            held: self.held.clone(),
+        }
+    }
+}
+
 impl Session {
     /// A fresh agent for `model`; frames without `t` are `rate_hz` apart;
     /// behaviour choices follow `seed`.
@@ -205,7 +228,9 @@ impl Session {
                 self.resynced |= resynced;
                 Ok(t)
             }
-            Verdict::Skip { report, why } => Err(FrameError::new(Some("t".to_string()), why).quiet(!report)),
+            Verdict::Skip { report, why } => {
+                Err(FrameError::new(Some("t".to_string()), why).quiet(!report).passed_over())
+            }
             Verdict::Absurd(why) => Err(FrameError::new(Some("t".to_string()), why)),
         }
     }
