@@ -23,6 +23,8 @@ from ._appraise import (
     __version__,
     check,
     classify,
+    to_columns,
+    to_pandas,
 )
 
 __all__ = [
@@ -38,4 +40,6 @@ __all__ = [
     "__version__",
     "check",
     "classify",
+    "to_columns",
+    "to_pandas",
 ]

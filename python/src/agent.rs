@@ -1,26 +1,26 @@
 //! `appraise.Agent`: one agent on a profile, fed frame by frame (`feed`)
 //! or a whole recording at once (`run`, in Rust with the GIL released),
-//! ticking as `appraise run` ticks. And the settings and the run loop it
+//! ticking as `appraise run` ticks. And the settings and the frame it
 //! shares with `appraise.Crowd`.
 
-use std::fs::File;
-use std::io::BufReader;
-use std::path::Path;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex};
 
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::PyString;
 
 use appraise_core::clock::{DEFAULT_MAX_GAP, MAX_GAP_LIMIT};
-use appraise_core::input::{FrameError, LineReader};
+use appraise_core::input::FrameError;
 use appraise_core::model::Model;
 use appraise_core::output::xml::Dialect;
-use appraise_core::replay::{DEFAULT_RATE_HZ, Session, ahead};
+use appraise_core::replay::{DEFAULT_RATE_HZ, Session};
 
-use crate::convert::{self, Item, Source, Value};
-use crate::errors::{self, FrameWarning};
+use crate::columns;
+use crate::convert::{self, Source, Value};
+use crate::errors;
+use crate::gil;
 use crate::profile::Profile;
+use crate::run::{Done, finish, run_path_ahead, run_source, two_cores};
 use crate::tick::{Actions, Record, Tick};
 
 /// The settings `Agent` and `Crowd` share, checked as `run` checks its
@@ -30,10 +30,12 @@ pub(crate) struct Settings {
     pub(crate) rate: f64,
     pub(crate) max_gap: f64,
     pub(crate) actions: Actions,
+    /// Whether each tick carries its explanation (`run --why`).
+    pub(crate) why: bool,
 }
 
 impl Settings {
-    pub(crate) fn new(rate: f64, max_gap: Option<f64>, dialect: &str, pretty: bool) -> PyResult<Settings> {
+    pub(crate) fn new(rate: f64, max_gap: Option<f64>, dialect: &str, pretty: bool, why: bool) -> PyResult<Settings> {
         if !(rate.is_finite() && rate > 0.0) {
             return Err(PyValueError::new_err(format!(
                 "rate must be a positive number of frames per second, not {rate}"
@@ -58,13 +60,35 @@ impl Settings {
             rate,
             max_gap,
             actions: Actions { dialect, pretty },
+            why,
         })
     }
 
     /// A fresh session on `model` with these settings.
     pub(crate) fn session(&self, model: &Arc<Model>, seed: u64) -> Session {
-        Session::new(model, self.rate, seed).with_max_gap(self.max_gap)
+        let session = Session::new(model, self.rate, seed).with_max_gap(self.max_gap);
+        if self.why { session.explaining() } else { session }
     }
+
+    pub(crate) fn dialect(&self) -> &'static str {
+        match self.actions.dialect {
+            Dialect::Bml => "bml",
+            Dialect::Robin => "robin",
+        }
+    }
+}
+
+/// A seed from Python: an int in [0, 2**64), refused by name otherwise.
+pub(crate) fn seed_of(seed: &Bound<'_, PyAny>) -> PyResult<u64> {
+    seed.extract::<u64>().map_err(|_| {
+        let shown = seed.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
+        let words = format!("seed must be an int in [0, 2**64), not {shown}");
+        if seed.hasattr("__index__").unwrap_or(false) {
+            pyo3::exceptions::PyOverflowError::new_err(words)
+        } else {
+            PyTypeError::new_err(words)
+        }
+    })
 }
 
 /// One frame as handed to a session.
@@ -76,7 +100,8 @@ pub(crate) enum Frame<'a> {
 impl Frame<'_> {
     /// Tick `session` on this frame: `Ok(None)` for a blank line or a
     /// frame the clock passes over without a word (as `run` does), an
-    /// error for a refused frame (the session is as it was).
+    /// error for a refused frame (the session is as it was) or for the
+    /// first frame of a run the clock passes over (`passed_over`).
     pub(crate) fn feed(
         &self,
         session: &mut Session,
@@ -92,13 +117,7 @@ impl Frame<'_> {
         match ticked {
             Ok(true) => {
                 let resync = session.take_resynced();
-                Ok(Some(Record::of(
-                    session.model(),
-                    session.last(),
-                    resync,
-                    actions,
-                    agent,
-                )))
+                Ok(Some(Record::of(session, resync, actions, agent)))
             }
             Ok(false) => Ok(None),
             Err(e) if e.quiet => Ok(None),
@@ -107,7 +126,7 @@ impl Frame<'_> {
     }
 }
 
-/// A frame given to `feed`: a dict, or a JSON line.
+/// A frame given to `feed`: a dict (or any mapping), or a JSON line.
 pub(crate) enum Given {
     Line(String),
     Pairs(Vec<(String, Value)>),
@@ -115,8 +134,8 @@ pub(crate) enum Given {
 
 impl Given {
     pub(crate) fn of(py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Given> {
-        if let Ok(d) = frame.cast::<PyDict>() {
-            convert::pairs(d)
+        if let Some(pairs) = convert::frame_pairs(frame)? {
+            pairs
                 .map(Given::Pairs)
                 .map_err(|e| errors::frame_error(py, &e, None, None))
         } else if let Ok(s) = frame.cast::<PyString>() {
@@ -134,190 +153,26 @@ impl Given {
     }
 }
 
-/// What a frame of a run gave: a tick (and its agent, in a crowd), or
-/// nothing (a blank line, a frame passed over, an agent's end).
-pub(crate) type Done = Option<(Record, Option<Arc<str>>)>;
-
-/// A bad line of a run: its number and why.
-pub(crate) enum Bad {
-    Frame(u64, FrameError),
-    Text(u64, String),
+/// What a fed frame came to, in Python: its tick; None for a blank line
+/// or a frame the clock passed over (the first of a run with a
+/// `FrameWarning`, as `run` reports it); a `FrameError` for a refused
+/// frame, which changed nothing.
+pub(crate) fn fed(py: Python<'_>, model: &Arc<Model>, done: Result<Done, FrameError>) -> PyResult<Option<Py<Tick>>> {
+    match done {
+        Ok(Some((r, agent))) => Ok(Some(Py::new(py, Tick::new(Arc::clone(model), r, agent))?)),
+        Ok(None) => Ok(None),
+        Err(e) if e.passed_over => {
+            errors::warn(py, &e.to_string())?;
+            Ok(None)
+        }
+        Err(e) => Err(errors::frame_error(py, &e, None, None)),
+    }
 }
 
-/// What a run did, before it is handed to Python.
-#[derive(Default)]
-pub(crate) struct Outcome {
-    pub(crate) ticks: Vec<(Record, Option<Arc<str>>)>,
-    /// Lines skipped (a run that is not strict).
-    pub(crate) skipped: Vec<Bad>,
-    /// The line that stopped a strict run.
-    pub(crate) stopped: Option<Bad>,
-    /// The recording could not be read.
-    pub(crate) io: Option<std::io::Error>,
-}
-
-/// Keep what a line of a run gave: a tick, nothing, or a bad line (kept
-/// as skipped, or as the end of a strict run). False when the run stops.
-fn keep(out: &mut Outcome, strict: bool, given: Result<Done, Bad>) -> bool {
-    match given {
-        Ok(Some(t)) => out.ticks.push(t),
-        Ok(None) => {}
-        Err(b) if strict => {
-            out.stopped = Some(b);
-            return false;
-        }
-        Err(b) => out.skipped.push(b),
-    }
-    true
-}
-
-/// Run every frame of `source` through `step` (a line's number and its
-/// frame), keeping the ticks; a bad line is skipped, or ends a strict
-/// run. Runs without the GIL.
-pub(crate) fn run_source(
-    source: &Source,
-    strict: bool,
-    mut step: impl FnMut(Frame<'_>) -> Result<Done, FrameError>,
-) -> Outcome {
-    let mut out = Outcome::default();
-    match source {
-        Source::Path(path) => {
-            let file = match File::open(path) {
-                Ok(f) => f,
-                Err(e) => {
-                    out.io = Some(e);
-                    return out;
-                }
-            };
-            let mut lines = LineReader::new(BufReader::with_capacity(1 << 16, file));
-            loop {
-                let given = match lines.next_line() {
-                    Ok(Some((n, Ok(text)))) => step(Frame::Line(text)).map_err(|e| Bad::Frame(n, e)),
-                    Ok(Some((n, Err(e)))) => Err(Bad::Text(n, e.to_string())),
-                    Ok(None) => break,
-                    Err(e) => {
-                        out.io = Some(e);
-                        break;
-                    }
-                };
-                if !keep(&mut out, strict, given) {
-                    break;
-                }
-            }
-        }
-        Source::Items(items) => {
-            for (n, item) in (1..).zip(items) {
-                let given = match item {
-                    Item::Line(l) => step(Frame::Line(l)),
-                    Item::Pairs(Ok(p)) => step(Frame::Pairs(p)),
-                    Item::Pairs(Err(e)) => Err(e.clone()),
-                };
-                if !keep(&mut out, strict, given.map_err(|e| Bad::Frame(n, e))) {
-                    break;
-                }
-            }
-        }
-    }
-    out
-}
-
-/// [`run_source`] on a recording file for one agent, with its lines read
-/// and decoded on a second core (the core's `replay::ahead`, as `appraise
-/// run` on a file does): the same admission and tick of each line, so the
-/// same ticks.
-fn run_path_ahead(path: &Path, strict: bool, session: &mut Session, actions: Actions) -> Outcome {
-    let mut out = Outcome::default();
-    let file = match File::open(path) {
-        Ok(f) => f,
-        Err(e) => {
-            out.io = Some(e);
-            return out;
-        }
-    };
-    let lines = LineReader::new(BufReader::with_capacity(1 << 16, file));
-    let channels = session.model().channels.len();
-    let ahead = ahead::spawn(lines, session.decoder(), channels);
-    for msg in ahead.batches.iter() {
-        let batch = match msg {
-            ahead::Msg::Batch(batch) => batch,
-            ahead::Msg::End(None) => break,
-            ahead::Msg::End(Some(e)) => {
-                out.io = Some(e);
-                break;
-            }
-        };
-        for (n, decoded) in &batch.lines {
-            let given = match decoded {
-                ahead::Decoded::Blank => Ok(None),
-                ahead::Decoded::BadLine(e) => Err(Bad::Text(*n, e.to_string())),
-                ahead::Decoded::BadFrame(e) if e.quiet => Ok(None),
-                ahead::Decoded::BadFrame(e) => Err(Bad::Frame(*n, (**e).clone())),
-                ahead::Decoded::Frame { stamp, slots } => {
-                    match session.feed_decoded(*stamp, batch.frame(*slots, channels)) {
-                        Ok(_) => {
-                            let resync = session.take_resynced();
-                            Ok(Some((
-                                Record::of(session.model(), session.last(), resync, actions, None),
-                                None,
-                            )))
-                        }
-                        Err(e) if e.quiet => Ok(None),
-                        Err(e) => Err(Bad::Frame(*n, e)),
-                    }
-                }
-            };
-            if !keep(&mut out, strict, given) {
-                return out;
-            }
-        }
-        // The decoder may have ended: then the batch is dropped.
-        let _ = ahead.recycle.try_send(batch);
-    }
-    out
-}
-
-/// Whether a second core can decode ahead.
-fn two_cores() -> bool {
-    std::thread::available_parallelism().is_ok_and(|n| n.get() > 1)
-}
-
-/// A run's outcome in Python: its ticks, a `FrameWarning` per skipped
-/// line, and the error that stopped it (a strict run's `FrameError`
-/// carries the ticks before it in `.ticks`).
-pub(crate) fn finish(py: Python<'_>, model: &Arc<Model>, source: &Source, outcome: Outcome) -> PyResult<Vec<Py<Tick>>> {
-    let file = match source {
-        Source::Path(p) => Some(p.display().to_string()),
-        Source::Items(_) => None,
-    };
-    let file = file.as_deref();
-    if let Some(e) = outcome.io {
-        return Err(e.into());
-    }
-    let warnings = py.import("warnings")?;
-    let category = py.get_type::<FrameWarning>();
-    for b in &outcome.skipped {
-        let text = match b {
-            Bad::Frame(n, e) => format!("{}: {e}", errors::place(file, *n, e.column)),
-            Bad::Text(n, e) => format!("{}: {e}", errors::place(file, *n, None)),
-        };
-        warnings.call_method1("warn", (text, &category, 2))?;
-    }
-    let ticks = outcome
-        .ticks
-        .into_iter()
-        .map(|(record, agent)| Py::new(py, Tick::new(Arc::clone(model), record, agent)))
-        .collect::<PyResult<Vec<_>>>()?;
-    match outcome.stopped {
-        None => Ok(ticks),
-        Some(b) => {
-            let err = match b {
-                Bad::Frame(n, e) => errors::frame_error(py, &e, file, Some(n)),
-                Bad::Text(n, e) => errors::line_error(py, e, file, n),
-            };
-            let _ = err.value(py).setattr("ticks", PyList::new(py, ticks)?);
-            Err(err)
-        }
-    }
+/// An agent's session, and whether it has ticked yet.
+pub(crate) struct Live {
+    session: Session,
+    ticked: bool,
 }
 
 /// One agent: its own state (motives, arousal, valence, clock, seed) on a
@@ -329,14 +184,20 @@ pub struct Agent {
     profile: Py<Profile>,
     model: Arc<Model>,
     settings: Settings,
-    session: Mutex<Session>,
+    seed: u64,
+    live: Mutex<Live>,
 }
 
 impl Agent {
-    fn session(&self) -> MutexGuard<'_, Session> {
-        // A panic cannot leave a session half-ticked: a poisoned lock is
-        // still a whole session.
-        self.session.lock().unwrap_or_else(|e| e.into_inner())
+    fn live(&self, py: Python<'_>) -> std::sync::MutexGuard<'_, Live> {
+        gil::lock(py, &self.live)
+    }
+
+    /// The last tick, rebuilt from the session (None before the first).
+    fn last_tick(&self, py: Python<'_>) -> Option<Record> {
+        let live = self.live(py);
+        live.ticked
+            .then(|| Record::of(&live.session, false, self.settings.actions, None))
     }
 }
 
@@ -344,31 +205,38 @@ impl Agent {
 impl Agent {
     /// A fresh agent on `profile` (the embedded default when None).
     /// `seed` sets its behaviour choices; `rate` is the frame rate of
-    /// frames without `t` (Hz); `max_gap` the largest accepted jump of `t`
-    /// (seconds, as `run --max-gap`); `dialect` the actions' XML, `"bml"`
-    /// or `"robin"`, indented when `pretty`.
+    /// frames without `t` (Hz, 10 by default); `max_gap` the largest
+    /// accepted jump of `t` (seconds, 30 by default); `dialect` the
+    /// actions' XML, `"bml"` or `"robin"`, indented when `pretty`; with
+    /// `why` each tick carries its explanation (`Tick.why`, as `run --why`).
     #[new]
-    #[pyo3(signature = (profile=None, seed=0, *, rate=DEFAULT_RATE_HZ, max_gap=None, dialect="bml", pretty=false))]
+    #[pyo3(signature = (profile=None, seed=0, *, rate=DEFAULT_RATE_HZ, max_gap=None, dialect="bml", pretty=false, why=false), text_signature = "(profile=None, seed=0, *, rate=10.0, max_gap=None, dialect='bml', pretty=False, why=False)")]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         profile: Option<Py<Profile>>,
-        seed: u64,
+        #[pyo3(from_py_with = seed_of)] seed: u64,
         rate: f64,
         max_gap: Option<f64>,
         dialect: &str,
         pretty: bool,
+        why: bool,
     ) -> PyResult<Agent> {
-        let settings = Settings::new(rate, max_gap, dialect, pretty)?;
+        let settings = Settings::new(rate, max_gap, dialect, pretty, why)?;
         let profile = match profile {
             Some(p) => p,
             None => Py::new(py, Profile::new(py, None)?)?,
         };
         let model = Arc::clone(&profile.get().model);
         Ok(Agent {
-            session: Mutex::new(settings.session(&model, seed)),
+            live: Mutex::new(Live {
+                session: settings.session(&model, seed),
+                ticked: false,
+            }),
             profile,
             model,
             settings,
+            seed,
         })
     }
 
@@ -378,19 +246,78 @@ impl Agent {
         self.profile.clone_ref(py)
     }
 
-    /// Tick on one frame, a dict (`{"t": 0.1, "human_present": True}`) or
-    /// a JSON line, as `appraise run` ticks on one line. Returns the tick,
-    /// or None for a blank line or a frame passed over without a word. A
-    /// bad frame raises `FrameError` and changes nothing.
-    fn feed(&self, py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Option<Py<Tick>>> {
-        let given = Given::of(py, frame)?;
-        let record = given
-            .frame()
-            .feed(&mut self.session(), self.settings.actions, None)
-            .map_err(|e| errors::frame_error(py, &e, None, None))?;
-        record
+    /// The seed of its behaviour choices.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The frame rate of frames without `t`, Hz.
+    #[getter]
+    fn rate(&self) -> f64 {
+        self.settings.rate
+    }
+
+    /// The largest accepted jump of `t`, seconds.
+    #[getter]
+    fn max_gap(&self) -> f64 {
+        self.settings.max_gap
+    }
+
+    /// The actions' XML dialect, `"bml"` or `"robin"`.
+    #[getter]
+    fn dialect(&self) -> &'static str {
+        self.settings.dialect()
+    }
+
+    /// Whether the actions' XML is indented.
+    #[getter]
+    fn pretty(&self) -> bool {
+        self.settings.actions.pretty
+    }
+
+    /// Whether each tick carries its explanation.
+    #[getter]
+    fn why(&self) -> bool {
+        self.settings.why
+    }
+
+    /// The last tick (its `resync` is False), without feeding the agent;
+    /// None before the first.
+    #[getter]
+    fn last(&self, py: Python<'_>) -> PyResult<Option<Py<Tick>>> {
+        self.last_tick(py)
             .map(|r| Py::new(py, Tick::new(Arc::clone(&self.model), r, None)))
             .transpose()
+    }
+
+    /// The mood after the last tick (`Tick.mood`), without feeding the
+    /// agent; None before the first tick or without a mood.
+    #[getter]
+    fn mood<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match self.last(py)? {
+            Some(t) => Ok(Some(t.bind(py).getattr("mood")?).filter(|m| !m.is_none())),
+            None => Ok(None),
+        }
+    }
+
+    /// Tick on one frame, a dict (`{"t": 0.1, "human_present": True}`),
+    /// any other mapping, or a JSON line, as `appraise run` ticks on one
+    /// line. Returns the tick, or None: for a blank line, and for a frame
+    /// the clock passes over (its `t` off the timeline: earlier than the
+    /// last, or past `max_gap`; the first of such a run also warns with a
+    /// `FrameWarning`, and 3 in a row on a new clock resynchronise). A
+    /// refused frame raises `FrameError` and changes nothing, the clock
+    /// included.
+    fn feed(&self, py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Option<Py<Tick>>> {
+        let given = Given::of(py, frame)?;
+        let done = {
+            let mut live = self.live(py);
+            let done = given.frame().feed(&mut live.session, self.settings.actions, None);
+            live.ticked |= matches!(done, Ok(Some(_)));
+            done.map(|r| r.map(|r| (r, None)))
+        };
+        fed(py, &self.model, done)
     }
 
     /// Tick on a whole recording: a path to a JSON Lines file (str or
@@ -398,25 +325,73 @@ impl Agent {
     /// loop runs in Rust with the GIL released. A bad line is skipped with
     /// a `FrameWarning` worded as `run` reports it; with `strict=True` it
     /// raises `FrameError` (`.line`, and the ticks before it in `.ticks`).
-    #[pyo3(signature = (source, *, strict=false))]
-    fn run(&self, py: Python<'_>, source: &Bound<'_, PyAny>, strict: bool) -> PyResult<Vec<Py<Tick>>> {
+    /// Ctrl-C stops it within a few milliseconds: the `KeyboardInterrupt`
+    /// carries the ticks made in `.ticks`, and the agent is at the last.
+    /// With `columns=True` it returns `to_columns` of the ticks, without
+    /// making a Tick of each.
+    #[pyo3(signature = (source, *, strict=false, columns=false))]
+    fn run(&self, py: Python<'_>, source: &Bound<'_, PyAny>, strict: bool, columns: bool) -> PyResult<Py<PyAny>> {
         let source = Source::of(source)?;
         let actions = self.settings.actions;
-        let outcome = py.detach(|| {
-            let mut session = self.session();
-            match &source {
-                Source::Path(path) if two_cores() => run_path_ahead(path, strict, &mut session, actions),
+        let mut outcome = py.detach(|| {
+            let mut live = self.live.lock().unwrap_or_else(|e| e.into_inner());
+            let out = match &source {
+                Source::Path(path) if two_cores() => run_path_ahead(path, strict, &mut live.session, actions),
                 _ => run_source(&source, strict, |frame| {
-                    Ok(frame.feed(&mut session, actions, None)?.map(|r| (r, None)))
+                    Ok(frame.feed(&mut live.session, actions, None)?.map(|r| (r, None)))
                 }),
-            }
+            };
+            live.ticked |= !out.ticks.is_empty();
+            out
         });
-        finish(py, &self.model, &source, outcome)
+        if columns {
+            let records = std::mem::take(&mut outcome.ticks);
+            finish(py, &self.model, &source, outcome)?;
+            return columns::of_records(py, &self.model, records.iter().map(|(r, a)| (r, a.as_deref())));
+        }
+        Ok(finish(py, &self.model, &source, outcome)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind())
     }
 
-    fn __repr__(&self) -> String {
-        let s = self.session();
-        let t = s.last();
+    /// Start the session over: the agent as it was made (same profile,
+    /// seed and settings), its clock included.
+    fn reset(&self, py: Python<'_>) {
+        let fresh = self.settings.session(&self.model, self.seed);
+        let mut live = self.live(py);
+        live.session = fresh;
+        live.ticked = false;
+    }
+
+    /// A copy of the agent as it is now, going on apart from it (a what-if
+    /// branch): the same state, clock, seed and settings.
+    fn copy(&self, py: Python<'_>) -> Agent {
+        let live = self.live(py);
+        Agent {
+            profile: self.profile.clone_ref(py),
+            model: Arc::clone(&self.model),
+            settings: self.settings,
+            seed: self.seed,
+            live: Mutex::new(Live {
+                session: live.session.clone(),
+                ticked: live.ticked,
+            }),
+        }
+    }
+
+    fn __copy__(&self, py: Python<'_>) -> Agent {
+        self.copy(py)
+    }
+
+    /// A deep copy is a copy: the profile is shared, as it is immutable.
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> Agent {
+        self.copy(py)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let live = self.live(py);
+        let t = live.session.last();
         format!(
             "<Agent at tick {} t={}: {}>",
             t.tick,

@@ -14,10 +14,12 @@ use appraise_core::input::route::{MAX_AGENT_ID, route};
 use appraise_core::model::Model;
 use appraise_core::replay::{DEFAULT_RATE_HZ, Session};
 
-use crate::agent::{self, Done, Frame, Given, Settings};
+use crate::agent::{self, Frame, Given, Settings, seed_of};
+use crate::columns;
 use crate::convert::{self, Source, Value};
-use crate::errors;
+use crate::gil;
 use crate::profile::Profile;
+use crate::run::{self, Done};
 use crate::tick::Tick;
 
 /// The agents of a stream, by id.
@@ -100,8 +102,9 @@ pub struct Crowd {
 }
 
 impl Crowd {
-    fn agents(&self) -> MutexGuard<'_, Agents> {
-        self.agents.lock().unwrap_or_else(|e| e.into_inner())
+    /// The agents, waited for without the GIL while a run holds them.
+    fn agents(&self, py: Python<'_>) -> MutexGuard<'_, Agents> {
+        gil::lock(py, &self.agents)
     }
 }
 
@@ -111,19 +114,19 @@ impl Crowd {
     /// `key` is the agent key of a frame (`run --agent-key`), `seed` the
     /// base seed; `rate`, `max_gap`, `dialect` and `pretty` as for `Agent`.
     #[new]
-    #[pyo3(signature = (profile=None, seed=0, *, key="agent", rate=DEFAULT_RATE_HZ, max_gap=None, dialect="bml", pretty=false))]
+    #[pyo3(signature = (profile=None, seed=0, *, key="agent", rate=DEFAULT_RATE_HZ, max_gap=None, dialect="bml", pretty=false), text_signature = "(profile=None, seed=0, *, key='agent', rate=10.0, max_gap=None, dialect='bml', pretty=False)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         profile: Option<Py<Profile>>,
-        seed: u64,
+        #[pyo3(from_py_with = seed_of)] seed: u64,
         key: &str,
         rate: f64,
         max_gap: Option<f64>,
         dialect: &str,
         pretty: bool,
     ) -> PyResult<Crowd> {
-        let settings = Settings::new(rate, max_gap, dialect, pretty)?;
+        let settings = Settings::new(rate, max_gap, dialect, pretty, false)?;
         let model = match profile {
             Some(p) => Arc::clone(&p.get().model),
             None => Profile::new(py, None)?.model,
@@ -147,41 +150,47 @@ impl Crowd {
 
     /// The ids of the agents alive now, in no particular order.
     #[getter]
-    fn agents_alive(&self) -> Vec<String> {
-        self.agents().live.keys().cloned().collect()
+    fn agents_alive(&self, py: Python<'_>) -> Vec<String> {
+        self.agents(py).live.keys().cloned().collect()
     }
 
-    fn __len__(&self) -> usize {
-        self.agents().live.len()
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.agents(py).live.len()
     }
 
     /// Tick the agent a frame names (a dict or a JSON line); the frame
-    /// `{"agent": ID, "end": True}` ends that agent and returns None. A
-    /// bad frame raises `FrameError` and changes nothing.
+    /// `{"agent": ID, "end": True}` ends that agent and returns None. None
+    /// too for a blank line or a frame the clock passes over, as
+    /// `Agent.feed`. A refused frame raises `FrameError` and changes
+    /// nothing.
     fn feed(&self, py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Option<Py<Tick>>> {
         let given = Given::of(py, frame)?;
-        let done = self
-            .agents()
-            .feed(given.frame())
-            .map_err(|e| errors::frame_error(py, &e, None, None))?;
-        done.map(|(r, agent)| Py::new(py, Tick::new(Arc::clone(&self.model), r, agent)))
-            .transpose()
+        let done = self.agents(py).feed(given.frame());
+        agent::fed(py, &self.model, done)
     }
 
     /// Tick a whole stream of many agents (a path, or an iterable of dicts
-    /// and JSON lines), in Rust with the GIL released; bad lines as
-    /// `Agent.run` treats them.
-    #[pyo3(signature = (source, *, strict=false))]
-    fn run(&self, py: Python<'_>, source: &Bound<'_, PyAny>, strict: bool) -> PyResult<Vec<Py<Tick>>> {
+    /// and JSON lines), in Rust with the GIL released; bad lines, Ctrl-C
+    /// and `columns` as `Agent.run` treats them.
+    #[pyo3(signature = (source, *, strict=false, columns=false))]
+    fn run(&self, py: Python<'_>, source: &Bound<'_, PyAny>, strict: bool, columns: bool) -> PyResult<Py<PyAny>> {
         let source = Source::of(source)?;
-        let outcome = py.detach(|| {
-            let mut agents = self.agents();
-            agent::run_source(&source, strict, |frame| agents.feed(frame))
+        let mut outcome = py.detach(|| {
+            let mut agents = self.agents.lock().unwrap_or_else(|e| e.into_inner());
+            run::run_source(&source, strict, |frame| agents.feed(frame))
         });
-        agent::finish(py, &self.model, &source, outcome)
+        if columns {
+            let records = std::mem::take(&mut outcome.ticks);
+            run::finish(py, &self.model, &source, outcome)?;
+            return columns::of_records(py, &self.model, records.iter().map(|(r, a)| (r, a.as_deref())));
+        }
+        Ok(run::finish(py, &self.model, &source, outcome)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind())
     }
 
-    fn __repr__(&self) -> String {
-        format!("<Crowd of {} agents>", self.agents().live.len())
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!("<Crowd of {} agents>", self.agents(py).live.len())
     }
 }

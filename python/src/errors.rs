@@ -56,8 +56,14 @@ pub(crate) fn frame_error(py: Python<'_>, e: &CoreFrameError, file: Option<&str>
     };
     let err = FrameError::new_err(text);
     let value = err.value(py);
+    // An unknown channel is at fault by its key, which the core's words
+    // name (they do not say "field", as the key is none of the profile's).
+    let field = e.field.clone().or_else(|| {
+        let rest = e.message.strip_prefix("unknown channel `")?;
+        rest.split('`').next().map(str::to_string)
+    });
     // Setting attributes on a fresh exception cannot fail but for memory.
-    let _ = value.setattr("field", e.field.clone());
+    let _ = value.setattr("field", field);
     let _ = value.setattr("message", e.message.clone());
     let _ = value.setattr("line", line);
     let _ = value.setattr("column", e.column);
@@ -80,4 +86,14 @@ pub(crate) fn profile_error(py: Python<'_>, summary: String, diagnostics: Bound<
     let err = ProfileError::new_err(summary);
     let _ = err.value(py).setattr("diagnostics", diagnostics);
     err
+}
+
+/// Warn with a `FrameWarning` attributed to the Python line that called
+/// into the engine (level 1: from native code, that is the caller's
+/// frame), so that `filterwarnings(module=...)` and the once-per-line
+/// registry work as for a warning raised in Python.
+pub(crate) fn warn(py: Python<'_>, text: &str) -> PyResult<()> {
+    let category = py.get_type::<FrameWarning>();
+    py.import("warnings")?.call_method1("warn", (text, category, 1))?;
+    Ok(())
 }

@@ -9,11 +9,15 @@
 //! recordings run in Rust with the GIL released ([`agent::Agent::run`]).
 
 mod agent;
+mod columns;
 mod convert;
 mod crowd;
 mod diagnostic;
 mod errors;
+mod gil;
 mod profile;
+mod pyvalue;
+mod run;
 mod tick;
 
 use pyo3::prelude::*;
@@ -34,5 +38,13 @@ fn _appraise(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FrameWarning", py.get_type::<errors::FrameWarning>())?;
     m.add_function(wrap_pyfunction!(profile::check, m)?)?;
     m.add_function(wrap_pyfunction!(profile::classify, m)?)?;
+    m.add_function(wrap_pyfunction!(columns::to_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(columns::to_pandas, m)?)?;
+    // A `FrameError` made by hand has the attributes the engine's have.
+    let frame_error = py.get_type::<errors::FrameError>();
+    for (name, value) in [("field", py.None()), ("line", py.None()), ("column", py.None())] {
+        frame_error.setattr(name, value)?;
+    }
+    frame_error.setattr("message", "")?;
     Ok(())
 }

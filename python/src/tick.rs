@@ -1,14 +1,23 @@
 //! `appraise.Tick`: what one tick did, as one line of `appraise run
-//! --trace` shows it (`to_dict()` is that line) with its action's XML.
+//! --trace` shows it (`to_dict()` is that line, built straight from the
+//! tick) with its action's XML.
 
+use std::borrow::Cow;
 use std::sync::Arc;
 
+use pyo3::basic::CompareOp;
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 
-use appraise_core::engine::Tick as Report;
+use appraise_core::engine::{ArousalEvent, Slot, Tick as Report, Why};
 use appraise_core::model::Model;
-use appraise_core::output::{trace, xml};
+use appraise_core::output::trace::{self, Written};
+use appraise_core::output::why::WhyView;
+use appraise_core::output::xml;
+use appraise_core::replay::Session;
+
+use crate::pyvalue;
 
 /// How a session's actions are written.
 #[derive(Debug, Clone, Copy)]
@@ -20,14 +29,21 @@ pub(crate) struct Actions {
 /// A tick as kept for Python: the report, and what the trace line and
 /// the action need besides it.
 pub(crate) struct Record {
-    report: Report,
-    resync: bool,
-    action: Option<String>,
+    pub(crate) report: Report,
+    pub(crate) resync: bool,
+    pub(crate) action: Option<String>,
+    /// The explanation and the percepts it speaks of, from a session
+    /// that explains (`why=True`).
+    pub(crate) why: Option<Box<(Why, Vec<Slot>)>>,
 }
 
 impl Record {
-    /// Keep a tick just run: a copy of its report and its action's XML.
-    pub(crate) fn of(model: &Model, report: &Report, resync: bool, actions: Actions, agent: Option<&str>) -> Record {
+    /// Keep the tick `session` just ran: a copy of its report, its
+    /// action's XML and, when the session explains, why.
+    pub(crate) fn of(session: &Session, resync: bool, actions: Actions, agent: Option<&str>) -> Record {
+        let ticked = session.last_ticked(resync);
+        let model = session.model();
+        let report = ticked.tick;
         let action = report.action.as_ref().map(|a| {
             let mut xml = Vec::new();
             // Writing into memory fails only on a profile the loader refused.
@@ -38,33 +54,70 @@ impl Record {
             report: report.clone(),
             resync,
             action,
+            why: ticked.why.map(|w| Box::new((w.clone(), ticked.percepts.to_vec()))),
         }
     }
 }
 
 /// One tick: the emotion, (valence, arousal), the winning motive, every
 /// motive, the zone, and the action emitted (its XML in `actions`).
-/// `to_dict()` is the tick's line of `appraise run --trace`, key for key.
+/// `to_dict()` is the tick's line of `appraise run --trace`, key for key;
+/// each key is also an attribute of the same value.
 #[pyclass(frozen, module = "appraise")]
 pub struct Tick {
     model: Arc<Model>,
     record: Record,
     agent: Option<Arc<str>>,
+    /// `motives`, built on first use.
+    motives: PyOnceLock<Py<PyAny>>,
 }
 
 impl Tick {
     pub(crate) fn new(model: Arc<Model>, record: Record, agent: Option<Arc<str>>) -> Tick {
-        Tick { model, record, agent }
+        Tick {
+            model,
+            record,
+            agent,
+            motives: PyOnceLock::new(),
+        }
+    }
+
+    pub(crate) fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub(crate) fn record(&self) -> &Record {
+        &self.record
+    }
+
+    pub(crate) fn agent_id(&self) -> Option<&str> {
+        self.agent.as_deref()
     }
 
     fn report(&self) -> &Report {
         &self.record.report
     }
 
-    /// The trace line, as `run --trace` writes it.
+    /// The trace line, as `run --trace` (`--why`) writes it, for `f`.
+    fn with_line<T>(&self, f: impl FnOnce(&Written<'_>) -> T) -> T {
+        let id = self.report().action.as_ref().map(xml::action_id);
+        let line = Written {
+            agent: self.agent.as_deref().map(Cow::Borrowed),
+            why: self
+                .record
+                .why
+                .as_deref()
+                .map(|(why, percepts)| WhyView::new(&self.model, self.report(), why, percepts)),
+            ..trace::line(&self.model, self.report(), id.as_deref(), self.record.resync)
+        };
+        f(&line)
+    }
+
+    /// The trace line's text (with its newline).
     fn line(&self) -> String {
         let id = self.report().action.as_ref().map(xml::action_id);
         let mut out = Vec::with_capacity(1024);
+        let why = self.record.why.as_deref().map(|(w, p)| (w, p.as_slice()));
         // Into memory: cannot fail.
         let _ = trace::write_full(
             &mut out,
@@ -73,7 +126,7 @@ impl Tick {
             id.as_deref(),
             self.record.resync,
             self.agent.as_deref(),
-            None,
+            why,
         );
         String::from_utf8(out).unwrap_or_default()
     }
@@ -117,16 +170,41 @@ impl Tick {
         self.report().arousal
     }
 
-    /// The angle of (V, A), degrees.
+    /// Whether arousal was set from the intensity (`set`) or decayed.
+    #[getter]
+    fn arousal_event(&self) -> &'static str {
+        match self.report().arousal_event {
+            ArousalEvent::Set => "set",
+            ArousalEvent::Decayed => "decayed",
+        }
+    }
+
+    /// The angle of (V, A), degrees (the trace's `angle_deg`).
+    #[getter]
+    fn angle_deg(&self) -> f64 {
+        self.report().emotion.angle_deg()
+    }
+
+    /// The angle of (V, A), degrees: `angle_deg`.
     #[getter]
     fn angle(&self) -> f64 {
-        self.report().emotion.angle_deg()
+        self.angle_deg()
     }
 
     /// The radius of (V, A).
     #[getter]
     fn radius(&self) -> f64 {
         self.report().emotion.radius()
+    }
+
+    /// The two emotion words around (V, A) and their weights.
+    #[getter]
+    fn blend<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (id, w) in self.model.space.blend(&self.report().emotion) {
+            d.set_item(self.model.space.name(id), w)?;
+        }
+        Ok(d)
     }
 
     /// The winning motive (the highest active one), or None.
@@ -157,13 +235,13 @@ impl Tick {
 
     /// Every motive by name, in priority order, as the trace has it:
     /// `state` (idle, engaged), `satisfaction` (None while idle), `active`,
-    /// `inhibited`, `event`.
+    /// `inhibited`, `event`. Built once, on first use.
     #[getter]
     fn motives<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(self
-            .to_dict(py)?
-            .get_item("motives")?
-            .unwrap_or_else(|| py.None().into_bound(py)))
+        let m = self.motives.get_or_try_init(py, || {
+            self.with_line(|l| pyvalue::to_python(py, &l.motives).map(Bound::unbind))
+        })?;
+        Ok(m.bind(py).clone())
     }
 
     /// The mood after this tick, in a profile with one: `{"valence": v,
@@ -205,11 +283,18 @@ impl Tick {
         self.record.resync
     }
 
+    /// Why the tick came out as it did, as `run --why` writes it in the
+    /// trace (an agent made with `why=True`); None otherwise.
+    #[getter]
+    fn why<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.with_line(|l| l.why.as_ref().map(|w| pyvalue::to_python(py, w)).transpose())
+    }
+
     /// The tick's trace line as a dict: what `appraise run --trace` writes
-    /// for it, key for key and number for number.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let json = py.import("json")?;
-        Ok(json.call_method1("loads", (self.line(),))?.cast_into::<PyDict>()?)
+    /// for it, key for key and number for number (`json.loads` of
+    /// `to_json()`), built without a round trip through JSON.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.with_line(|l| pyvalue::to_python(py, l))
     }
 
     /// The tick's trace line, JSON without its newline.
@@ -217,6 +302,30 @@ impl Tick {
         let mut line = self.line();
         line.truncate(line.trim_end().len());
         line
+    }
+
+    /// Two ticks are equal when their trace lines and actions are: the
+    /// same tick of the same replay, whichever agent object ran it.
+    fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
+        let py = other.py();
+        let Ok(other) = other.cast::<Tick>() else {
+            return py.NotImplemented();
+        };
+        let other = other.get();
+        let same = self.record.action == other.record.action && self.line() == other.line();
+        let answer = match op {
+            CompareOp::Eq => same,
+            CompareOp::Ne => !same,
+            _ => return py.NotImplemented(),
+        };
+        pyo3::types::PyBool::new(py, answer).to_owned().into_any().unbind()
+    }
+
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.line().hash(&mut h);
+        h.finish()
     }
 
     fn __repr__(&self) -> String {

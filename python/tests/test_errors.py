@@ -1,6 +1,7 @@
 """Diagnostics of a broken profile, refused frames, and runs with bad
 lines: what Python sees is what the command line says."""
 
+import errno
 import json
 import shutil
 import warnings
@@ -62,14 +63,14 @@ def test_a_missing_profile_folder_is_a_diagnostic(tmp_path):
 @pytest.mark.parametrize(
     "frame, field, words",
     [
-        ({"t": 0.3, "distanse": 1.0}, None, "unknown channel `distanse`; did you mean `distance`?"),
+        ({"t": 0.3, "distanse": 1.0}, "distanse", "unknown channel `distanse`; did you mean `distance`?"),
         ({"t": 0.3, "distance": -1}, "distance", "-1 is outside the valid range"),
         ({"t": 0.3, "distance": float("nan")}, "distance", "number is not finite"),
         ({"t": 0.3, "looking": "fwd"}, "looking", "unknown symbol `fwd`"),
         ({"t": 0.3, "face": 1}, "face", "expected true, false or null, found the number 1"),
         ({"t": 0.3, "face": [True]}, "face", "found an array"),
         ({"t": 0.3, "partner": {"id": 1}}, "partner", "found an object"),
-        ({"t": 0.05}, "t", "is earlier than the previous frame's 0.1"),
+        ({"t": 1e300}, "t", "is not a plausible time stamp"),
         ({"t": "soon"}, "t", 'found the string "soon"'),
         ({3: True}, None, "a key is a string, not 3"),
     ],
@@ -84,7 +85,9 @@ def test_a_bad_frame_raises_and_changes_nothing(frame, field, words):
     e = caught.value
     assert e.field == field
     assert words in e.message, e.message
-    assert str(e) == (f"field `{field}`: {e.message}" if field else e.message)
+    # An unknown channel's key is its field, but the words do not call it one.
+    unknown = e.message.startswith("unknown channel")
+    assert str(e) == (f"field `{field}`: {e.message}" if field and not unknown else e.message)
     assert e.line is None
     assert agent.feed(FRAMES[2]).to_dict() == alone.feed(FRAMES[2]).to_dict()
 
@@ -129,9 +132,25 @@ def test_a_strict_run_stops_at_the_first_bad_line(tmp_path):
     assert [t.t for t in e.ticks] == [0.0, 0.1]
 
 
-def test_a_missing_recording_is_an_os_error(tmp_path):
-    with pytest.raises(FileNotFoundError):
-        appraise.Agent().run(tmp_path / "nothing.jsonl")
+def test_a_missing_recording_is_an_os_error_naming_it(run_cli, tmp_path):
+    """D5: the path, the errno and the command line's words."""
+    missing = tmp_path / "nothing.jsonl"
+    with pytest.raises(FileNotFoundError) as caught:
+        appraise.Agent().run(missing)
+    e = caught.value
+    assert (e.errno, e.filename) == (errno.ENOENT, str(missing))
+    assert e.strerror == "cannot open the recording: No such file or directory"
+    _, _, err = run_cli("run", missing)
+    assert f"cannot open `{missing}`: No such file or directory" in err
+    with pytest.raises(IsADirectoryError) as caught:
+        appraise.Crowd().run(tmp_path)
+    e = caught.value
+    assert (e.errno, e.filename) == (errno.EISDIR, str(tmp_path))
+    assert "is a directory, not a file of frames" in str(e)
+    _, _, err = run_cli("run", tmp_path)
+    assert "is a directory, not a file of frames" in err
+    with pytest.raises(FileNotFoundError, match="feed a JSON line"):
+        appraise.Agent().run('{"t": 0.0}')
 
 
 def test_wrong_arguments_are_refused():
