@@ -1,12 +1,33 @@
 """Type stubs of the appraise package (the Rust extension `appraise._appraise`)."""
 
 import os
-from typing import Any, Iterable, Literal, Mapping, Optional, TypedDict, Union
+from typing import Any, Iterable, Literal, Mapping, Optional, TypedDict, Union, final
 
 __version__: str
 
-Frame = Union[Mapping[str, Any], str]
-"""A percept frame: a dict of channel values (with `t`, seconds), or a JSON line."""
+__all__ = [
+    "Agent",
+    "AppraiseError",
+    "Crowd",
+    "Diagnostic",
+    "Frame",
+    "FrameError",
+    "FrameWarning",
+    "MoodDict",
+    "MotiveDict",
+    "Profile",
+    "ProfileError",
+    "Source",
+    "Tick",
+    "__version__",
+    "check",
+    "classify",
+    "to_columns",
+    "to_pandas",
+]
+
+Frame = Union[Mapping[Any, Any], str]
+"""A percept frame: a mapping of channel values (with `t`, seconds), or a JSON line."""
 
 Source = Union[str, "os.PathLike[str]", Iterable[Frame]]
 """A recording: the path of a JSON Lines file, or an iterable of frames."""
@@ -35,9 +56,9 @@ class ProfileError(AppraiseError):
     """Every problem of the profile (errors and warnings), by position."""
 
 class FrameError(AppraiseError):
-    """A frame that was refused; the agent is as it was."""
+    """A frame that was refused; the agent is as it was, its clock included."""
     field: Optional[str]
-    """The field at fault (`distance`, `t`), or None."""
+    """The field at fault (`distance`, `t`, an unknown channel's key), or None."""
     message: str
     """What is wrong, in the words `appraise run` prints."""
     line: Optional[int]
@@ -48,8 +69,9 @@ class FrameError(AppraiseError):
     """Set by a strict run: the ticks before the bad line."""
 
 class FrameWarning(UserWarning):
-    """A frame skipped by a run that is not strict (`line N: ...`)."""
+    """A frame skipped by a run that is not strict (`line N: ...`), or passed over by `feed`."""
 
+@final
 class Diagnostic:
     """One problem of a profile, as `appraise check --json` reports it."""
     @property
@@ -75,9 +97,10 @@ class Diagnostic:
     @property
     def rendered(self) -> str: """As `appraise check` prints it, with the source line."""
 
+@final
 class Profile:
     """A profile, loaded and checked once; any number of agents share it."""
-    def __init__(self, path: Union[str, "os.PathLike[str]", None] = None) -> None:
+    def __new__(cls, path: Union[str, "os.PathLike[str]", None] = None) -> Profile:
         """The profile directory at `path`, or the embedded default (ROBIN).
         Raises ProfileError when it has errors."""
     @property
@@ -93,6 +116,7 @@ class Profile:
     def classify(self, valence: float, arousal: float) -> str:
         """The emotion word at (valence, arousal), each in [-1, 1]."""
 
+@final
 class Tick:
     """What one tick did; `to_dict()` is its line of `appraise run --trace`."""
     @property
@@ -108,9 +132,15 @@ class Tick:
     @property
     def arousal(self) -> float: ...
     @property
-    def angle(self) -> float: """Degrees."""
+    def arousal_event(self) -> Literal["set", "decayed"]: ...
+    @property
+    def angle_deg(self) -> float: """Degrees."""
+    @property
+    def angle(self) -> float: """`angle_deg`."""
     @property
     def radius(self) -> float: ...
+    @property
+    def blend(self) -> dict[str, float]: """The two words around (V, A) and their weights."""
     @property
     def winner(self) -> Optional[str]: ...
     @property
@@ -131,13 +161,19 @@ class Tick:
     def agent(self) -> Optional[str]: """A Crowd's agent; None for an Agent's tick."""
     @property
     def resync(self) -> bool: ...
+    @property
+    def why(self) -> Optional[dict[str, Any]]: """The explanation (`run --why`), from an Agent(why=True)."""
     def to_dict(self) -> dict[str, Any]: ...
     def to_json(self) -> str: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
 
+@final
 class Agent:
     """One agent on a profile, ticking as `appraise run` ticks."""
-    def __init__(
-        self,
+    def __new__(
+        cls,
         profile: Optional[Profile] = None,
         seed: int = 0,
         *,
@@ -145,18 +181,44 @@ class Agent:
         max_gap: Optional[float] = None,
         dialect: Literal["bml", "robin"] = "bml",
         pretty: bool = False,
-    ) -> None: ...
+        why: bool = False,
+    ) -> Agent: ...
     @property
     def profile(self) -> Profile: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def rate(self) -> float: ...
+    @property
+    def max_gap(self) -> float: ...
+    @property
+    def dialect(self) -> Literal["bml", "robin"]: ...
+    @property
+    def pretty(self) -> bool: ...
+    @property
+    def why(self) -> bool: ...
+    @property
+    def last(self) -> Optional[Tick]: """The last tick, without feeding; None before the first."""
+    @property
+    def mood(self) -> Optional[MoodDict]: """The mood after the last tick, or None."""
     def feed(self, frame: Frame) -> Optional[Tick]:
-        """Tick on one frame; None for a blank line. Raises FrameError."""
-    def run(self, source: Source, *, strict: bool = False) -> list[Tick]:
-        """Tick on a whole recording, in Rust with the GIL released."""
+        """Tick on one frame; None for a blank line or a frame the clock
+        passes over (the first of a run warns). Raises FrameError."""
+    def run(self, source: Source, *, strict: bool = False, columns: bool = False) -> Any:
+        """Tick on a whole recording, in Rust with the GIL released: a
+        list[Tick], or with `columns=True` the dict of `to_columns`."""
+    def reset(self) -> None:
+        """Start the session over, as the agent was made."""
+    def copy(self) -> Agent:
+        """A copy of the agent as it is now (a what-if branch)."""
+    def __copy__(self) -> Agent: ...
+    def __deepcopy__(self, memo: Any, /) -> Agent: ...
 
+@final
 class Crowd:
     """Many agents in one stream, as `appraise run --agents` runs them."""
-    def __init__(
-        self,
+    def __new__(
+        cls,
         profile: Optional[Profile] = None,
         seed: int = 0,
         *,
@@ -165,15 +227,21 @@ class Crowd:
         max_gap: Optional[float] = None,
         dialect: Literal["bml", "robin"] = "bml",
         pretty: bool = False,
-    ) -> None: ...
+    ) -> Crowd: ...
     @property
     def agents_alive(self) -> list[str]: ...
     def __len__(self) -> int: ...
     def feed(self, frame: Frame) -> Optional[Tick]: ...
-    def run(self, source: Source, *, strict: bool = False) -> list[Tick]: ...
+    def run(self, source: Source, *, strict: bool = False, columns: bool = False) -> Any: ...
 
 def check(path: Union[str, "os.PathLike[str]", None] = None) -> list[Diagnostic]:
     """Every diagnostic of the profile at `path` (the embedded default when None)."""
 
 def classify(valence: float, arousal: float) -> str:
     """The emotion word of the default profile at (valence, arousal)."""
+
+def to_columns(ticks: Iterable[Tick]) -> dict[str, Any]:
+    """The ticks as columns: one per key of the flattened trace line."""
+
+def to_pandas(ticks: Iterable[Tick]) -> Any:
+    """The ticks as a pandas DataFrame of `to_columns(ticks)`."""
