@@ -1,6 +1,8 @@
 """How fast the engine runs from Python: `Agent.run` on a 200,000-frame
-recording (a path, and a list of JSON lines), `Agent.feed` on dicts, and
-`Crowd.run`. For people, not CI: figures move with the machine's load.
+recording (a path, a list of JSON lines, a list of dicts, and a path into
+columns), `Agent.feed` on dicts, `Tick.to_dict`, `to_columns`, and
+`Crowd.run` of 1,000 agents. For people, not CI: figures move with the
+machine's load.
 
     python python/bench/run.py [--frames N] [--repeat R]
 
@@ -65,10 +67,29 @@ def main():
                 agent.feed(f)
 
         report["feed(dict) each"] = best(feed_all, args.repeat)
-        crowd = [{"agent": f"npc{i % 100}", **f} for i, f in enumerate(frames)]
-        report["Crowd.run(dicts), 100 agents"] = best(lambda: appraise.Crowd(profile).run(crowd), args.repeat)
+        report["run(path, columns=True)"] = best(lambda: appraise.Agent(profile).run(path, columns=True), args.repeat)
+        ticks = appraise.Agent(profile).run(path)
+        some = ticks[:20_000]
+        per_tick = {}
+        per_tick["to_dict() each"] = best(lambda: [t.to_dict() for t in some], args.repeat) * n / len(some)
+        per_tick["to_columns(ticks)"] = best(lambda: appraise.to_columns(ticks), args.repeat)
+        # 1,000 agents at once, each replaying the start of the recording:
+        # frame k of every agent, then frame k + 1 of every agent.
+        agents = 1000
+        crowd = [{"agent": f"npc{a}", **f} for f in frames[: n // agents] for a in range(agents)]
+        crowd_path = pathlib.Path(tmp) / "crowd.jsonl"
+        crowd_path.write_text("".join(json.dumps(f) + "\n" for f in crowd))
+        report_crowd = {
+            "Crowd.run(path), 1,000 agents": best(lambda: appraise.Crowd(profile).run(crowd_path), args.repeat),
+            "Crowd.run(dicts), 1,000 agents": best(lambda: appraise.Crowd(profile).run(crowd), args.repeat),
+        }
         for what, seconds in report.items():
             print(f"{what:32} {n / seconds / 1e6:6.2f} M frames/s  ({seconds * 1e3:7.1f} ms, {seconds / n * 1e9:6.0f} ns a frame)")
+        for what, seconds in per_tick.items():
+            print(f"{what:32} {n / seconds / 1e6:6.2f} M ticks/s   ({seconds * 1e3:7.1f} ms, {seconds / n * 1e9:6.0f} ns a tick)")
+        for what, seconds in report_crowd.items():
+            m = len(crowd)
+            print(f"{what:32} {m / seconds / 1e6:6.2f} M frames/s  ({seconds * 1e3:7.1f} ms, {seconds / m * 1e9:6.0f} ns a frame)")
 
 
 if __name__ == "__main__":

@@ -20,7 +20,8 @@ use crate::convert::{self, Source, Value};
 use crate::errors;
 use crate::gil;
 use crate::profile::Profile;
-use crate::run::{Done, finish, run_path_ahead, run_source, two_cores};
+use crate::run::{Done, Outcome, finish, run_path_ahead, run_source, two_cores};
+use crate::stream::Run;
 use crate::tick::{Actions, Record, Tick};
 
 /// The settings `Agent` and `Crowd` share, checked as `run` checks its
@@ -189,6 +190,18 @@ pub struct Agent {
 }
 
 impl Agent {
+    pub(crate) fn model_arc(&self) -> Arc<Model> {
+        Arc::clone(&self.model)
+    }
+
+    /// Run `f` on the agent's session, from code without the GIL.
+    pub(crate) fn with_session(&self, f: impl FnOnce(&mut Session, Actions) -> Outcome) -> Outcome {
+        let mut live = self.live.lock().unwrap_or_else(|e| e.into_inner());
+        let out = f(&mut live.session, self.settings.actions);
+        live.ticked |= !out.ticks.is_empty();
+        out
+    }
+
     fn live(&self, py: Python<'_>) -> std::sync::MutexGuard<'_, Live> {
         gil::lock(py, &self.live)
     }
@@ -353,6 +366,15 @@ impl Agent {
             .into_pyobject(py)?
             .into_any()
             .unbind())
+    }
+
+    /// Tick on a recording as `run` does, a chunk (16,384 frames) at a
+    /// time: an iterator of the ticks, for a recording whose ticks do not
+    /// fit in memory at once. Bad lines warn as each chunk is read; with
+    /// `strict=True` the bad line raises after the ticks before it.
+    #[pyo3(signature = (source, *, strict=false))]
+    fn iter_run(slf: &Bound<'_, Self>, source: &Bound<'_, PyAny>, strict: bool) -> PyResult<Run> {
+        Run::new(slf.py(), slf.clone().unbind(), source, strict)
     }
 
     /// Start the session over: the agent as it was made (same profile,

@@ -183,6 +183,25 @@ pub(crate) enum Item {
     Pairs(Result<Vec<(String, Value)>, FrameError>),
 }
 
+impl Item {
+    /// An item of a run's input: a mapping, or a JSON line.
+    pub(crate) fn of(item: &Bound<'_, PyAny>) -> PyResult<Item> {
+        if let Some(pairs) = frame_pairs(item)? {
+            Ok(Item::Pairs(pairs))
+        } else if let Ok(s) = item.cast::<PyString>() {
+            Ok(Item::Line(s.to_cow()?.into_owned()))
+        } else {
+            let shown = item
+                .get_type()
+                .name()
+                .map_or_else(|_| "?".to_string(), |n| n.to_string());
+            Err(PyTypeError::new_err(format!(
+                "a run takes JSON lines (str) or frames (dict), not {shown}"
+            )))
+        }
+    }
+}
+
 /// What a run reads: a path (str or os.PathLike), or an iterable of JSON
 /// lines (str) and dicts, taken out of Python before the engine runs.
 pub(crate) enum Source {
@@ -191,14 +210,19 @@ pub(crate) enum Source {
 }
 
 impl Source {
-    /// Read `obj` as a run's input. A mapping (one frame) and a table
-    /// (a DataFrame) are refused with what to write instead: iterating
-    /// them would read their keys or column names as JSON lines.
-    pub(crate) fn of(obj: &Bound<'_, PyAny>) -> PyResult<Source> {
-        let py = obj.py();
+    /// The path `obj` is (a str or an os.PathLike), if it is one; a
+    /// mapping or a table is refused, as `of` refuses them.
+    pub(crate) fn path_of(obj: &Bound<'_, PyAny>) -> PyResult<Option<std::path::PathBuf>> {
         if obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__")? {
-            return Ok(Source::Path(obj.extract()?));
+            return Ok(Some(obj.extract()?));
         }
+        Source::refuse_one_frame(obj)?;
+        Ok(None)
+    }
+
+    /// A mapping or a table given as a recording: refused with what to
+    /// write instead.
+    fn refuse_one_frame(obj: &Bound<'_, PyAny>) -> PyResult<()> {
         if obj.cast::<PyDict>().is_ok() || obj.cast::<PyMapping>().is_ok() {
             return Err(PyTypeError::new_err(
                 "a run takes a recording (a path, or an iterable of frames), not one frame: \
@@ -211,22 +235,20 @@ impl Source {
                  run its rows as frames, `run(df.to_dict(\"records\"))`",
             ));
         }
+        Ok(())
+    }
+
+    /// Read `obj` as a run's input. A mapping (one frame) and a table
+    /// (a DataFrame) are refused with what to write instead: iterating
+    /// them would read their keys or column names as JSON lines.
+    pub(crate) fn of(obj: &Bound<'_, PyAny>) -> PyResult<Source> {
+        let py = obj.py();
+        if let Some(path) = Source::path_of(obj)? {
+            return Ok(Source::Path(path));
+        }
         let mut items = Vec::new();
         for item in obj.try_iter()? {
-            let item = item?;
-            if let Some(pairs) = frame_pairs(&item)? {
-                items.push(Item::Pairs(pairs));
-            } else if let Ok(s) = item.cast::<PyString>() {
-                items.push(Item::Line(s.to_cow()?.into_owned()));
-            } else {
-                let shown = item
-                    .get_type()
-                    .name()
-                    .map_or_else(|_| "?".to_string(), |n| n.to_string());
-                return Err(PyTypeError::new_err(format!(
-                    "a run takes JSON lines (str) or frames (dict), not {shown}"
-                )));
-            }
+            items.push(Item::of(&item?)?);
             if items.len() % crate::gil::CHUNK == 0 {
                 crate::gil::breathe(py)?;
             }

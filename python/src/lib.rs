@@ -18,6 +18,7 @@ mod gil;
 mod profile;
 mod pyvalue;
 mod run;
+mod stream;
 mod tick;
 
 use pyo3::prelude::*;
@@ -32,6 +33,7 @@ fn _appraise(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<agent::Agent>()?;
     m.add_class::<crowd::Crowd>()?;
     m.add_class::<tick::Tick>()?;
+    m.add_class::<stream::Run>()?;
     m.add("AppraiseError", py.get_type::<errors::AppraiseError>())?;
     m.add("ProfileError", py.get_type::<errors::ProfileError>())?;
     m.add("FrameError", py.get_type::<errors::FrameError>())?;

@@ -53,7 +53,7 @@ impl Outcome {
     /// Keep what a line of a run gave: a tick, nothing, or a bad line
     /// (kept as skipped, or as the end of a strict run). False when the
     /// run stops: a strict run's bad line, or a signal.
-    fn keep(&mut self, strict: bool, given: Result<Done, Bad>) -> bool {
+    pub(crate) fn keep(&mut self, strict: bool, given: Result<Done, Bad>) -> bool {
         match given {
             Ok(Some(t)) => self.ticks.push(t),
             Ok(None) => {}
@@ -77,7 +77,7 @@ impl Outcome {
 }
 
 /// Open a recording: a directory is refused before it is read.
-fn open(path: &Path) -> Result<File, (std::io::Error, &'static str)> {
+pub(crate) fn open(path: &Path) -> Result<File, (std::io::Error, &'static str)> {
     if path.is_dir() {
         let e = std::io::Error::new(std::io::ErrorKind::IsADirectory, "a directory, not a file of frames");
         return Err((e, "is"));
@@ -104,20 +104,7 @@ pub(crate) fn run_source(
                 }
             };
             let mut lines = LineReader::new(BufReader::with_capacity(1 << 16, file));
-            loop {
-                let given = match lines.next_line() {
-                    Ok(Some((n, Ok(text)))) => step(Frame::Line(text)).map_err(|e| Bad::Frame(n, e)),
-                    Ok(Some((n, Err(e)))) => Err(Bad::Text(n, e.to_string())),
-                    Ok(None) => break,
-                    Err(e) => {
-                        out.io = Some((e, "cannot read"));
-                        break;
-                    }
-                };
-                if !out.keep(strict, given) {
-                    break;
-                }
-            }
+            run_lines(&mut lines, usize::MAX, strict, &mut step, &mut out);
         }
         Source::Items(items) => {
             for (n, item) in (1..).zip(items) {
@@ -133,6 +120,36 @@ pub(crate) fn run_source(
         }
     }
     out
+}
+
+/// The lines of a recording, read as a run reads them.
+pub(crate) type Lines = LineReader<BufReader<File>>;
+
+/// Run up to `limit` lines of `lines` through `step`, into `out`. True
+/// when the recording ended or the run stopped; false when there may be
+/// more.
+pub(crate) fn run_lines(
+    lines: &mut Lines,
+    limit: usize,
+    strict: bool,
+    mut step: impl FnMut(Frame<'_>) -> Result<Done, FrameError>,
+    out: &mut Outcome,
+) -> bool {
+    for _ in 0..limit {
+        let given = match lines.next_line() {
+            Ok(Some((n, Ok(text)))) => step(Frame::Line(text)).map_err(|e| Bad::Frame(n, e)),
+            Ok(Some((n, Err(e)))) => Err(Bad::Text(n, e.to_string())),
+            Ok(None) => return true,
+            Err(e) => {
+                out.io = Some((e, "cannot read"));
+                return true;
+            }
+        };
+        if !out.keep(strict, given) {
+            return true;
+        }
+    }
+    false
 }
 
 /// [`run_source`] on a recording file for one agent, with its lines read

@@ -289,3 +289,28 @@ def test_why_is_the_explanation_run_why_writes(run_cli):
     assert [t.to_dict() for t in ticks] == [json.loads(line) for line in out.splitlines()]
     assert ticks[0].why == json.loads(out.splitlines()[0])["why"]
     assert appraise.Agent().feed(FRAMES[0]).why is None
+
+
+def test_iter_run_gives_the_ticks_of_run_a_chunk_at_a_time(tmp_path):
+    path = tmp_path / "many.jsonl"
+    lines = [json.dumps({**f, "t": round(f["t"] + 14.0 * k, 3)}) for k in range(150) for f in FRAMES]
+    lines.insert(20_000, "not json")
+    path.write_text("\n".join(lines) + "\n")
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        want = [t.to_json() for t in appraise.Agent().run(path)]
+        streamed = appraise.Agent().iter_run(path)
+        assert iter(streamed) is streamed
+        got = [t.to_json() for t in streamed]
+        frames = [t.to_json() for t in appraise.Agent().iter_run(json.loads(line) for line in lines if line != "not json")]
+    assert got == want == frames and len(got) == len(lines) - 1 > 16_384
+    messages = [str(w.message) for w in seen]
+    assert len(messages) == 2 and messages[0] == messages[1] and messages[0].startswith(f"{path}:20001:2: not valid JSON")
+    with pytest.raises(appraise.FrameError) as caught:
+        for tick in appraise.Agent().iter_run(path, strict=True):
+            last = tick
+    assert caught.value.line == 20_001 and last.tick == 19_999
+    with pytest.raises(FileNotFoundError):
+        appraise.Agent().iter_run(tmp_path / "none.jsonl")
+    with pytest.raises(TypeError, match="feed"):
+        appraise.Agent().iter_run(FRAMES[0])

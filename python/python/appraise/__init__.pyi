@@ -17,6 +17,7 @@ __all__ = [
     "MotiveDict",
     "Profile",
     "ProfileError",
+    "Run",
     "Source",
     "Tick",
     "__version__",
@@ -207,12 +208,20 @@ class Agent:
     def run(self, source: Source, *, strict: bool = False, columns: bool = False) -> Any:
         """Tick on a whole recording, in Rust with the GIL released: a
         list[Tick], or with `columns=True` the dict of `to_columns`."""
+    def iter_run(self, source: Source, *, strict: bool = False) -> Run:
+        """Tick on a recording a chunk at a time: an iterator of its ticks."""
     def reset(self) -> None:
         """Start the session over, as the agent was made."""
     def copy(self) -> Agent:
         """A copy of the agent as it is now (a what-if branch)."""
     def __copy__(self) -> Agent: ...
     def __deepcopy__(self, memo: Any, /) -> Agent: ...
+
+@final
+class Run:
+    """A run in progress (`Agent.iter_run`): iterate it for the ticks."""
+    def __iter__(self) -> Run: ...
+    def __next__(self) -> Tick: ...
 
 @final
 class Crowd:
