@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict, PyList, PyString};
 
-use appraise_core::engine::{ArousalEvent, Engagement};
+use appraise_core::engine::{ArousalEvent, Engagement, Event};
 use appraise_core::model::Model;
 use appraise_core::output::xml;
 
@@ -24,13 +24,43 @@ enum Column<'py> {
     Word(Vec<Bound<'py, PyAny>>),
 }
 
-/// Strings made once and shared by every row that has them.
+/// Strings made once and shared by every row that has them: the
+/// profile's names by id, the engine's words, and any other by text.
 struct Words<'py> {
     py: Python<'py>,
+    emotions: Vec<Bound<'py, PyAny>>,
+    motives: Vec<Bound<'py, PyAny>>,
+    zones: Vec<Bound<'py, PyAny>>,
+    events: Vec<Bound<'py, PyAny>>,
     made: HashMap<String, Bound<'py, PyString>>,
 }
 
 impl<'py> Words<'py> {
+    fn new(py: Python<'py>, model: &Model) -> Self {
+        let all = |names: &mut dyn Iterator<Item = &str>| names.map(|n| PyString::new(py, n).into_any()).collect();
+        Words {
+            py,
+            emotions: all(&mut model.space.names()),
+            motives: all(&mut model.motives.iter().map(|m| m.name.as_str())),
+            zones: all(&mut model.arousal.zones.iter().map(|z| z.name.as_str())),
+            events: all(&mut Event::ALL.iter().map(|e| e.as_str())),
+            made: HashMap::new(),
+        }
+    }
+
+    /// The word at `i` of a table, else made from `name`.
+    fn at(&mut self, table: fn(&Self) -> &Vec<Bound<'py, PyAny>>, i: usize, name: &str) -> Bound<'py, PyAny> {
+        match table(self).get(i) {
+            Some(w) => w.clone(),
+            None => self.get(name),
+        }
+    }
+
+    fn event(&mut self, e: Event) -> Bound<'py, PyAny> {
+        let i = Event::ALL.iter().position(|x| *x == e).unwrap_or(usize::MAX);
+        self.at(|w| &w.events, i, e.as_str())
+    }
+
     fn get(&mut self, s: &str) -> Bound<'py, PyAny> {
         if let Some(w) = self.made.get(s) {
             return w.clone().into_any();
@@ -60,10 +90,7 @@ pub(crate) fn of_records<'a>(
 ) -> PyResult<Py<PyAny>> {
     let n = rows.len();
     let motives = model.motives.len();
-    let mut words = Words {
-        py,
-        made: HashMap::new(),
-    };
+    let mut words = Words::new(py, model);
     let float = || Column::Float(Vec::with_capacity(n));
     let word = || Column::Word(Vec::with_capacity(n));
     let bool_ = || Column::Bool(Vec::with_capacity(n));
@@ -117,34 +144,40 @@ pub(crate) fn of_records<'a>(
         any_agent |= agent.is_some();
         any_mood |= r.mood.is_some();
         let action = r.action.as_ref().map(xml::action_id);
-        let winner = r
-            .winner
-            .and_then(|m| model.motives.get(m.index()))
-            .map(|m| m.name.as_str());
-        let zone = model.arousal.zones.get(r.zone.index()).map_or("", |z| z.name.as_str());
+        let mood = r.mood;
+        let winner = match r.winner {
+            Some(m) => words.at(|w| &w.motives, m.index(), ""),
+            None => words.none(),
+        };
+        let zone = words.at(|w| &w.zones, r.zone.index(), "");
+        let emotion = r.emotion.emotion;
+        let emotion = words.at(|w| &w.emotions, emotion.index(), model.space.name(emotion));
+        let mood_word = match mood {
+            Some(m) => words.at(|w| &w.emotions, m.emotion.index(), model.space.name(m.emotion)),
+            None => words.none(),
+        };
         let event = match r.arousal_event {
             ArousalEvent::Set => "set",
             ArousalEvent::Decayed => "decayed",
         };
-        let mood = r.mood;
         let mut values = [
             Cell::Word(words.opt(agent)),
             Cell::Int(i64::try_from(r.tick).unwrap_or(i64::MAX)),
             Cell::Float(r.t),
             Cell::Float(r.dt),
-            Cell::Word(words.opt(winner)),
+            Cell::Word(winner),
             Cell::Float(r.stimulus),
-            Cell::Word(words.get(zone)),
+            Cell::Word(zone),
             Cell::Float(r.intensity),
             Cell::Float(r.arousal),
             Cell::Word(words.get(event)),
             Cell::Float(r.valence),
             Cell::Float(r.emotion.angle_deg()),
             Cell::Float(r.emotion.radius()),
-            Cell::Word(words.get(model.space.name(r.emotion.emotion))),
+            Cell::Word(emotion),
             Cell::Float(mood.map_or(f64::NAN, |m| m.valence)),
             Cell::Float(mood.map_or(f64::NAN, |m| m.arousal)),
-            Cell::Word(words.opt(mood.map(|m| model.space.name(m.emotion)))),
+            Cell::Word(mood_word),
             Cell::Word(words.opt(action.as_deref())),
             Cell::Bool(record.resync),
         ]
@@ -161,7 +194,7 @@ pub(crate) fn of_records<'a>(
                 Cell::Float(m.satisfaction.unwrap_or(f64::NAN)),
                 Cell::Bool(m.active),
                 Cell::Bool(m.inhibited),
-                Cell::Word(words.get(m.event.as_str())),
+                Cell::Word(words.event(m.event)),
             ];
             for (cell, (_, col)) in cells.into_iter().zip(cols.iter_mut().skip(at)) {
                 col.push(cell);

@@ -6,10 +6,13 @@
 //! None (as JSON's null), a unit variant its name, a map a dict in the
 //! order written.
 
+use std::collections::HashMap;
 use std::fmt;
+use std::sync::Mutex;
 
 use pyo3::BoundObject;
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList, PyString};
 use serde::ser::{self, Serialize};
 
@@ -37,14 +40,40 @@ impl From<PyErr> for Error {
     }
 }
 
+/// The keys met so far, made once: a trace line has the same few dozen
+/// (its fields, the motives' and emotions' names) on every tick.
+static KEYS: PyOnceLock<Mutex<HashMap<String, Py<PyString>>>> = PyOnceLock::new();
+
+/// Past this many keys, new ones are made each time (a profile's names
+/// are bounded; this bounds what a stream of odd keys can keep).
+const MAX_KEYS: usize = 4096;
+
+/// `key` as a Python string, shared with every earlier use.
+fn key<'py>(py: Python<'py>, key: &str) -> Bound<'py, PyAny> {
+    let keys = KEYS.get_or_init(py, || Mutex::new(HashMap::new()));
+    let Ok(mut keys) = keys.lock() else {
+        return PyString::new(py, key).into_any();
+    };
+    if let Some(k) = keys.get(key) {
+        return k.bind(py).clone().into_any();
+    }
+    let made = PyString::new(py, key);
+    if keys.len() < MAX_KEYS {
+        keys.insert(key.to_string(), made.clone().unbind());
+    }
+    made.into_any()
+}
+
 /// `value` as a Python object.
 pub(crate) fn to_python<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
-    value.serialize(Serializer { py }).map_err(|e| e.0)
+    value.serialize(Serializer::new(py)).map_err(|e| e.0)
 }
 
 #[derive(Clone, Copy)]
 struct Serializer<'py> {
     py: Python<'py>,
+    /// Serializing a map's key: a string is shared (see [`key`]).
+    as_key: bool,
 }
 
 type Out<'py> = Result<Bound<'py, PyAny>, Error>;
@@ -63,6 +92,10 @@ struct Seq<'py> {
 }
 
 impl<'py> Serializer<'py> {
+    fn new(py: Python<'py>) -> Self {
+        Serializer { py, as_key: false }
+    }
+
     fn obj<T: IntoPyObject<'py>>(self, v: T) -> Out<'py> {
         Ok(v.into_pyobject(self.py).map_err(Into::into)?.into_any().into_bound())
     }
@@ -121,6 +154,9 @@ impl<'py> ser::Serializer for Serializer<'py> {
         self.obj(v.to_string())
     }
     fn serialize_str(self, v: &str) -> Out<'py> {
+        if self.as_key {
+            return Ok(key(self.py, v));
+        }
         Ok(PyString::new(self.py, v).into_any())
     }
     fn serialize_bytes(self, v: &[u8]) -> Out<'py> {
@@ -199,7 +235,7 @@ impl<'py> ser::Serializer for Serializer<'py> {
 
 impl<'py> Seq<'py> {
     fn push<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), Error> {
-        self.items.push(value.serialize(Serializer { py: self.py })?);
+        self.items.push(value.serialize(Serializer::new(self.py))?);
         Ok(())
     }
     fn done(self) -> Out<'py> {
@@ -243,8 +279,12 @@ impl<'py> ser::SerializeTupleStruct for Seq<'py> {
 impl<'py> ser::SerializeMap for Map<'py> {
     type Ok = Bound<'py, PyAny>;
     type Error = Error;
-    fn serialize_key<T: Serialize + ?Sized>(&mut self, key: &T) -> Result<(), Error> {
-        self.key = Some(key.serialize(Serializer { py: self.py })?);
+    fn serialize_key<T: Serialize + ?Sized>(&mut self, k: &T) -> Result<(), Error> {
+        // A string key (a motive's, an emotion's name) is shared.
+        self.key = Some(k.serialize(Serializer {
+            py: self.py,
+            as_key: true,
+        })?);
         Ok(())
     }
     fn serialize_value<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), Error> {
@@ -252,7 +292,7 @@ impl<'py> ser::SerializeMap for Map<'py> {
             .key
             .take()
             .ok_or_else(|| <Error as ser::Error>::custom("a map value without its key"))?;
-        self.dict.set_item(key, value.serialize(Serializer { py: self.py })?)?;
+        self.dict.set_item(key, value.serialize(Serializer::new(self.py))?)?;
         Ok(())
     }
     fn end(self) -> Out<'py> {
@@ -263,8 +303,9 @@ impl<'py> ser::SerializeMap for Map<'py> {
 impl<'py> ser::SerializeStruct for Map<'py> {
     type Ok = Bound<'py, PyAny>;
     type Error = Error;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, key: &'static str, value: &T) -> Result<(), Error> {
-        self.dict.set_item(key, value.serialize(Serializer { py: self.py })?)?;
+    fn serialize_field<T: Serialize + ?Sized>(&mut self, name: &'static str, value: &T) -> Result<(), Error> {
+        self.dict
+            .set_item(key(self.py, name), value.serialize(Serializer::new(self.py))?)?;
         Ok(())
     }
     fn skip_field(&mut self, _: &'static str) -> Result<(), Error> {
