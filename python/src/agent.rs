@@ -402,6 +402,15 @@ impl Agent {
         }
     }
 
+    /// An agent does not pickle (its profile does not travel): say what
+    /// to do instead.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(PyTypeError::new_err(
+            "an Agent does not pickle: make one in each process (same profile and seed: the same ticks), \
+             or branch one here with `agent.copy()`",
+        ))
+    }
+
     fn __copy__(&self, py: Python<'_>) -> Agent {
         self.copy(py)
     }

@@ -54,7 +54,7 @@ pub(crate) fn frame_error(py: Python<'_>, e: &CoreFrameError, file: Option<&str>
         Some(n) => format!("{}: {e}", place(file, n, e.column)),
         None => e.to_string(),
     };
-    let err = FrameError::new_err(text);
+    let err = FrameError::new_err(in_python(&text));
     let value = err.value(py);
     // An unknown channel is at fault by its key, which the core's words
     // name (they do not say "field", as the key is none of the profile's).
@@ -64,7 +64,7 @@ pub(crate) fn frame_error(py: Python<'_>, e: &CoreFrameError, file: Option<&str>
     });
     // Setting attributes on a fresh exception cannot fail but for memory.
     let _ = value.setattr("field", field);
-    let _ = value.setattr("message", e.message.clone());
+    let _ = value.setattr("message", in_python(&e.message));
     let _ = value.setattr("line", line);
     let _ = value.setattr("column", e.column);
     err
@@ -94,6 +94,13 @@ pub(crate) fn profile_error(py: Python<'_>, summary: String, diagnostics: Bound<
 /// registry work as for a warning raised in Python.
 pub(crate) fn warn(py: Python<'_>, text: &str) -> PyResult<()> {
     let category = py.get_type::<FrameWarning>();
-    py.import("warnings")?.call_method1("warn", (text, category, 1))?;
+    py.import("warnings")?
+        .call_method1("warn", (in_python(text), category, 1))?;
     Ok(())
+}
+
+/// The core's words as Python says them: the setting `run --max-gap` is
+/// the keyword `max_gap` here.
+fn in_python(words: &str) -> String {
+    words.replace("--max-gap", "max_gap")
 }

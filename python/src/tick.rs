@@ -321,6 +321,15 @@ impl Tick {
         pyo3::types::PyBool::new(py, answer).to_owned().into_any().unbind()
     }
 
+    /// A tick does not pickle (it shares its agent's profile, which does
+    /// not travel): say what does.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "a Tick does not pickle: hand `tick.to_dict()` or `appraise.to_columns(ticks)` \
+             (a dict of arrays) between processes",
+        ))
+    }
+
     fn __hash__(&self) -> u64 {
         use std::hash::{Hash, Hasher};
         let mut h = std::collections::hash_map::DefaultHasher::new();

@@ -111,6 +111,8 @@ def test_feed_returns_none_for_a_blank_line_and_a_frame_the_clock_passes_over():
     assert third.resync and third.tick == 5
     assert [w.category for w in seen] == [appraise.FrameWarning]
     assert "is earlier than the previous frame's 0.4" in str(seen[0].message)
+    with pytest.warns(appraise.FrameWarning, match=r"more than max_gap 30 s; frame skipped"):
+        assert agent.feed({"t": 1000.0}) is None
 
 
 def test_a_refused_frame_leaves_the_agent_as_it_was_clock_included():
@@ -275,6 +277,18 @@ def test_columns_equal_the_flattened_trace(run_cli):
     assert set(direct) == set(got.columns)
     assert all(list(direct[k]) == list(appraise.to_columns(ticks)[k]) or k.startswith(("blend", "motives", "mood")) for k in direct)
     assert isinstance(direct["valence"], np.ndarray) and direct["valence"].dtype == np.float64
+
+
+def test_what_does_not_pickle_says_what_does():
+    import pickle
+
+    ticks = appraise.Agent().run(FIRST)
+    with pytest.raises(TypeError, match="to_columns"):
+        pickle.dumps(ticks[0])
+    with pytest.raises(TypeError, match="copy"):
+        pickle.dumps(appraise.Agent())
+    columns = pickle.loads(pickle.dumps(appraise.to_columns(ticks)))
+    assert list(columns["valence"]) == [t.valence for t in ticks]
 
 
 def test_ticks_compare_by_what_they_are():
