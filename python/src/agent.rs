@@ -4,6 +4,7 @@
 //! shares with `appraise.Crowd`.
 
 use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -19,6 +20,7 @@ use crate::columns;
 use crate::convert::{self, Source, Value};
 use crate::errors;
 use crate::gil;
+use crate::live::{self, ClockKind};
 use crate::profile::Profile;
 use crate::run::{Done, Outcome, finish, run_path_ahead, run_source, two_cores};
 use crate::stream::Run;
@@ -33,6 +35,11 @@ pub(crate) struct Settings {
     pub(crate) actions: Actions,
     /// Whether each tick carries its explanation (`run --why`).
     pub(crate) why: bool,
+    /// Ticks a second on held percepts (`run --tick-rate`), or one tick
+    /// a frame.
+    pub(crate) tick_rate: Option<f64>,
+    /// Where a frame's time comes from (`run --clock`).
+    pub(crate) clock: ClockKind,
 }
 
 impl Settings {
@@ -62,12 +69,31 @@ impl Settings {
             max_gap,
             actions: Actions { dialect, pretty },
             why,
+            tick_rate: None,
+            clock: ClockKind::Frames,
         })
+    }
+
+    /// These settings in a live mode: `tick_rate` ticks a second (checked
+    /// as `run --tick-rate`), time from `clock`.
+    fn live(mut self, tick_rate: Option<f64>, clock: &str) -> PyResult<Settings> {
+        if let Some(hz) = tick_rate {
+            if !(hz.is_finite() && hz > 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "tick_rate must be a positive number of ticks per second, not {hz}"
+                )));
+            }
+        }
+        self.tick_rate = tick_rate;
+        self.clock = ClockKind::of(clock)?;
+        Ok(self)
     }
 
     /// A fresh session on `model` with these settings.
     pub(crate) fn session(&self, model: &Arc<Model>, seed: u64) -> Session {
-        let session = Session::new(model, self.rate, seed).with_max_gap(self.max_gap);
+        // At a tick rate, ticks come at that rate (as `run --tick-rate`).
+        let rate = self.tick_rate.unwrap_or(self.rate);
+        let session = Session::new(model, rate, seed).with_max_gap(self.max_gap);
         if self.why { session.explaining() } else { session }
     }
 
@@ -170,10 +196,12 @@ pub(crate) fn fed(py: Python<'_>, model: &Arc<Model>, done: Result<Done, FrameEr
     }
 }
 
-/// An agent's session, and whether it has ticked yet.
+/// An agent's session, whether it has ticked yet, and when it started
+/// (the wall clock's zero).
 pub(crate) struct Live {
     session: Session,
     ticked: bool,
+    started: Instant,
 }
 
 /// One agent: its own state (motives, arousal, valence, clock, seed) on a
@@ -207,6 +235,23 @@ impl Agent {
     }
 
     /// The last tick, rebuilt from the session (None before the first).
+    /// Refused unless the agent ticks at a fixed rate.
+    fn at_tick_rate(&self) -> PyResult<()> {
+        match self.settings.tick_rate {
+            Some(_) => Ok(()),
+            None => Err(PyValueError::new_err(
+                "this agent ticks once a frame: `update`, `advance` and `finish` need Agent(tick_rate=HZ)",
+            )),
+        }
+    }
+
+    fn ticks_of(&self, py: Python<'_>, records: Vec<Record>) -> PyResult<Vec<Py<Tick>>> {
+        records
+            .into_iter()
+            .map(|r| Py::new(py, Tick::new(Arc::clone(&self.model), r, None)))
+            .collect()
+    }
+
     fn last_tick(&self, py: Python<'_>) -> Option<Record> {
         let live = self.live(py);
         live.ticked
@@ -222,8 +267,13 @@ impl Agent {
     /// accepted jump of `t` (seconds, 30 by default); `dialect` the
     /// actions' XML, `"bml"` or `"robin"`, indented when `pretty`; with
     /// `why` each tick carries its explanation (`Tick.why`, as `run --why`).
+    /// The live modes: with `tick_rate` (Hz) the agent ticks at that rate
+    /// on held percepts, each frame an update (`update`, `advance`,
+    /// `finish`; `run --tick-rate`); with `clock="wall"` a frame's time is
+    /// the wall clock since the agent started, not its `t` (`run --clock
+    /// wall`).
     #[new]
-    #[pyo3(signature = (profile=None, seed=0, *, rate=DEFAULT_RATE_HZ, max_gap=None, dialect="bml", pretty=false, why=false), text_signature = "(profile=None, seed=0, *, rate=10.0, max_gap=None, dialect='bml', pretty=False, why=False)")]
+    #[pyo3(signature = (profile=None, seed=0, *, rate=DEFAULT_RATE_HZ, max_gap=None, dialect="bml", pretty=false, why=false, tick_rate=None, clock="frames"), text_signature = "(profile=None, seed=0, *, rate=10.0, max_gap=None, dialect='bml', pretty=False, why=False, tick_rate=None, clock='frames')")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -234,8 +284,10 @@ impl Agent {
         dialect: &str,
         pretty: bool,
         why: bool,
+        tick_rate: Option<f64>,
+        clock: &str,
     ) -> PyResult<Agent> {
-        let settings = Settings::new(rate, max_gap, dialect, pretty, why)?;
+        let settings = Settings::new(rate, max_gap, dialect, pretty, why)?.live(tick_rate, clock)?;
         let profile = match profile {
             Some(p) => p,
             None => Py::new(py, Profile::new(py, None)?)?,
@@ -245,6 +297,7 @@ impl Agent {
             live: Mutex::new(Live {
                 session: settings.session(&model, seed),
                 ticked: false,
+                started: Instant::now(),
             }),
             profile,
             model,
@@ -295,6 +348,79 @@ impl Agent {
         self.settings.why
     }
 
+    /// Ticks a second on held percepts, or None (a tick a frame).
+    #[getter]
+    fn tick_rate(&self) -> Option<f64> {
+        self.settings.tick_rate
+    }
+
+    /// Where a frame's time comes from: `"frames"` or `"wall"`.
+    #[getter]
+    fn clock(&self) -> &'static str {
+        self.settings.clock.name()
+    }
+
+    /// At a tick rate: merge a frame (a mapping or a JSON line) into the
+    /// held percepts at its `t` (or the wall clock's now); the ticks due
+    /// before it run first and are returned. A refused frame raises
+    /// `FrameError` and changes nothing.
+    fn update(&self, py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Vec<Py<Tick>>> {
+        self.at_tick_rate()?;
+        let given = Given::of(py, frame)?;
+        let done = {
+            let mut live = self.live(py);
+            let now = (self.settings.clock == ClockKind::Wall).then(|| live::since(live.started));
+            let done = live::update(&mut live.session, &given.frame(), now, self.settings.actions);
+            live.ticked |= done.as_ref().is_ok_and(|t| !t.is_empty());
+            done
+        };
+        match done {
+            Ok(records) => self.ticks_of(py, records),
+            Err(e) if e.passed_over => {
+                errors::warn(py, &e.to_string())?;
+                Ok(Vec::new())
+            }
+            Err(e) => Err(errors::frame_error(py, &e, None, None)),
+        }
+    }
+
+    /// At a tick rate: run the ticks due up to engine time `now` (seconds;
+    /// by default the wall clock's now, with `clock="wall"`), and return
+    /// them: a robot ticks on, perceiving or not.
+    #[pyo3(signature = (now=None))]
+    fn advance(&self, py: Python<'_>, now: Option<f64>) -> PyResult<Vec<Py<Tick>>> {
+        self.at_tick_rate()?;
+        let records = {
+            let mut live = self.live(py);
+            let now = match (now, self.settings.clock) {
+                (Some(now), _) => now,
+                (None, ClockKind::Wall) => live::since(live.started),
+                (None, ClockKind::Frames) => {
+                    return Err(PyValueError::new_err(
+                        "advance(now) needs the engine time `now` (or an agent with clock=\"wall\")",
+                    ));
+                }
+            };
+            let records = live::advance(&mut live.session, Some(now), self.settings.actions);
+            live.ticked |= !records.is_empty();
+            records
+        };
+        self.ticks_of(py, records)
+    }
+
+    /// At a tick rate, at the end of a recording: one last tick if
+    /// updates came after the last one, so that every update is seen.
+    fn finish(&self, py: Python<'_>) -> PyResult<Vec<Py<Tick>>> {
+        self.at_tick_rate()?;
+        let records = {
+            let mut live = self.live(py);
+            let records = live::advance(&mut live.session, None, self.settings.actions);
+            live.ticked |= !records.is_empty();
+            records
+        };
+        self.ticks_of(py, records)
+    }
+
     /// The last tick (its `resync` is False), without feeding the agent;
     /// None before the first.
     #[getter]
@@ -323,10 +449,21 @@ impl Agent {
     /// refused frame raises `FrameError` and changes nothing, the clock
     /// included.
     fn feed(&self, py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Option<Py<Tick>>> {
+        if self.settings.tick_rate.is_some() {
+            return Err(PyValueError::new_err(
+                "this agent ticks at a fixed rate (tick_rate): give it frames with `update(frame)`",
+            ));
+        }
         let given = Given::of(py, frame)?;
         let done = {
             let mut live = self.live(py);
-            let done = given.frame().feed(&mut live.session, self.settings.actions, None);
+            let done = match self.settings.clock {
+                ClockKind::Frames => given.frame().feed(&mut live.session, self.settings.actions, None),
+                ClockKind::Wall => {
+                    let now = live::since(live.started);
+                    live::feed_at(&mut live.session, &given.frame(), now, self.settings.actions)
+                }
+            };
             live.ticked |= matches!(done, Ok(Some(_)));
             done.map(|r| r.map(|r| (r, None)))
         };
@@ -346,13 +483,43 @@ impl Agent {
     fn run(&self, py: Python<'_>, source: &Bound<'_, PyAny>, strict: bool, columns: bool) -> PyResult<Py<PyAny>> {
         let source = Source::of(source)?;
         let actions = self.settings.actions;
+        let (tick_rate, clock) = (self.settings.tick_rate, self.settings.clock);
+        if tick_rate.is_some() && clock == ClockKind::Wall {
+            return Err(PyValueError::new_err(
+                "clock=\"wall\" with tick_rate ticks in real time: feed it with `update` as frames come, not with `run`",
+            ));
+        }
         let mut outcome = py.detach(|| {
             let mut live = self.live.lock().unwrap_or_else(|e| e.into_inner());
-            let out = match &source {
-                Source::Path(path) if two_cores() => run_path_ahead(path, strict, &mut live.session, actions),
-                _ => run_source(&source, strict, |frame| {
-                    Ok(frame.feed(&mut live.session, actions, None)?.map(|r| (r, None)))
+            let started = live.started;
+            let session = &mut live.session;
+            let out = match (&source, tick_rate, clock) {
+                (Source::Path(path), None, ClockKind::Frames) if two_cores() => {
+                    run_path_ahead(path, strict, session, actions)
+                }
+                (_, None, ClockKind::Frames) => run_source(&source, strict, |frame| {
+                    Ok(frame.feed(session, actions, None)?.map(|r| (r, None)))
                 }),
+                (_, None, ClockKind::Wall) => run_source(&source, strict, |frame| {
+                    Ok(live::feed_at(session, &frame, live::since(started), actions)?.map(|r| (r, None)))
+                }),
+                (_, Some(_), _) => {
+                    // Updates give any number of ticks: kept in order here.
+                    let mut held = Vec::new();
+                    let mut out = run_source(&source, strict, |frame| {
+                        held.extend(
+                            live::update(session, &frame, None, actions)?
+                                .into_iter()
+                                .map(|r| (r, None)),
+                        );
+                        Ok(None)
+                    });
+                    if out.stopped.is_none() && out.io.is_none() && out.interrupted.is_none() {
+                        held.extend(live::advance(session, None, actions).into_iter().map(|r| (r, None)));
+                    }
+                    out.ticks = held;
+                    out
+                }
             };
             live.ticked |= !out.ticks.is_empty();
             out
@@ -384,6 +551,7 @@ impl Agent {
         let mut live = self.live(py);
         live.session = fresh;
         live.ticked = false;
+        live.started = Instant::now();
     }
 
     /// A copy of the agent as it is now, going on apart from it (a what-if
@@ -398,6 +566,7 @@ impl Agent {
             live: Mutex::new(Live {
                 session: live.session.clone(),
                 ticked: live.ticked,
+                started: live.started,
             }),
         }
     }

@@ -15,6 +15,7 @@ mod crowd;
 mod diagnostic;
 mod errors;
 mod gil;
+mod live;
 mod profile;
 mod pyvalue;
 mod run;

@@ -15,7 +15,7 @@ use appraise_core::model::Model;
 use appraise_core::output::trace::{self, Written};
 use appraise_core::output::why::WhyView;
 use appraise_core::output::xml;
-use appraise_core::replay::Session;
+use appraise_core::replay::{Session, Ticked};
 
 use crate::pyvalue;
 
@@ -41,8 +41,13 @@ impl Record {
     /// Keep the tick `session` just ran: a copy of its report, its
     /// action's XML and, when the session explains, why.
     pub(crate) fn of(session: &Session, resync: bool, actions: Actions, agent: Option<&str>) -> Record {
-        let ticked = session.last_ticked(resync);
-        let model = session.model();
+        Record::of_ticked(session.last_ticked(resync), actions, agent)
+    }
+
+    /// Keep a tick as handed out by a session (`--tick-rate` mode).
+    pub(crate) fn of_ticked(ticked: Ticked<'_>, actions: Actions, agent: Option<&str>) -> Record {
+        let model = ticked.model;
+        let resync = ticked.resync;
         let report = ticked.tick;
         let action = report.action.as_ref().map(|a| {
             let mut xml = Vec::new();

@@ -328,3 +328,39 @@ def test_iter_run_gives_the_ticks_of_run_a_chunk_at_a_time(tmp_path):
         appraise.Agent().iter_run(tmp_path / "none.jsonl")
     with pytest.raises(TypeError, match="feed"):
         appraise.Agent().iter_run(FRAMES[0])
+
+
+def test_a_tick_rate_ticks_as_run_tick_rate(run_cli):
+    """`tick_rate` (held percepts, run --tick-rate): run, and update then
+    finish frame by frame, equal the command line's trace."""
+    _, out, _ = run_cli("run", FIRST, "-q", "--tick-rate", "4", "--trace", "-")
+    want = [json.loads(line) for line in out.splitlines()]
+    assert len(want) > 10
+    assert [t.to_dict() for t in appraise.Agent(tick_rate=4).run(FIRST)] == want
+    agent = appraise.Agent(tick_rate=4)
+    got = [t for f in FRAMES for t in agent.update(f)] + agent.finish()
+    assert [t.to_dict() for t in got] == want
+    more = agent.advance(agent.last.t + 1.0)
+    assert [round(t.t - got[-1].t, 6) for t in more] == [0.25, 0.5, 0.75, 1.0]
+    with pytest.raises(ValueError, match="update"):
+        agent.feed(FRAMES[0])
+    with pytest.raises(ValueError, match="tick_rate"):
+        appraise.Agent().update(FRAMES[0])
+    with pytest.raises(ValueError, match="tick_rate must be"):
+        appraise.Agent(tick_rate=0)
+
+
+def test_the_wall_clock_times_frames_by_itself():
+    agent = appraise.Agent(clock="wall")
+    assert agent.clock == "wall"
+    ticks = [agent.feed({**f, "t": 1000.0 - i}) for i, f in enumerate(FRAMES[:5])]  # `t` ignored
+    ts = [t.t for t in ticks]
+    assert ts == sorted(ts) and 0 <= ts[0] and ts[-1] < 5
+    live = appraise.Agent(tick_rate=100, clock="wall")
+    assert live.update(FRAMES[0]) == []
+    time.sleep(0.05)
+    assert len(live.advance()) >= 3
+    with pytest.raises(ValueError, match="real time"):
+        live.run(FIRST)
+    with pytest.raises(ValueError, match="clock is"):
+        appraise.Agent(clock="cpu")

@@ -183,6 +183,8 @@ class Agent:
         dialect: Literal["bml", "robin"] = "bml",
         pretty: bool = False,
         why: bool = False,
+        tick_rate: Optional[float] = None,
+        clock: Literal["frames", "wall"] = "frames",
     ) -> Agent: ...
     @property
     def profile(self) -> Profile: ...
@@ -198,6 +200,16 @@ class Agent:
     def pretty(self) -> bool: ...
     @property
     def why(self) -> bool: ...
+    @property
+    def tick_rate(self) -> Optional[float]: ...
+    @property
+    def clock(self) -> Literal["frames", "wall"]: ...
+    def update(self, frame: Frame) -> list[Tick]:
+        """At a tick rate: merge a frame into the held percepts; the ticks due before it."""
+    def advance(self, now: Optional[float] = None) -> list[Tick]:
+        """At a tick rate: the ticks due up to `now` (the wall clock's, with clock="wall")."""
+    def finish(self) -> list[Tick]:
+        """At a tick rate, at a recording's end: one last tick if updates came after the last."""
     @property
     def last(self) -> Optional[Tick]: """The last tick, without feeding; None before the first."""
     @property
