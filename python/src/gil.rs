@@ -7,9 +7,13 @@ use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use pyo3::prelude::*;
 
-/// Items handled between two looks at Python's signals and two chances
-/// for other threads: about 10 ms of a run, a few of building ticks.
+/// Items handled between two chances for other threads (building ticks,
+/// converting frames) and the size of an `iter_run` chunk.
 pub(crate) const CHUNK: usize = 1 << 14;
+
+/// Lines a run goes through between two looks at Python's signals: a few
+/// milliseconds, even on a loaded machine.
+pub(crate) const SIGNALS_EVERY: usize = 1 << 12;
 
 /// Lock `m`, waiting for it (when another thread is running the agent)
 /// with the GIL released, so that the wait freezes no other Python thread.

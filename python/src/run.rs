@@ -66,10 +66,10 @@ impl Outcome {
         self.look_at_signals()
     }
 
-    /// Every `CHUNK` lines, whether a signal came (then the run stops).
+    /// Every `SIGNALS_EVERY` lines, whether a signal came (then the run stops).
     fn look_at_signals(&mut self) -> bool {
         self.lines += 1;
-        if self.lines % CHUNK == 0 {
+        if self.lines % gil::SIGNALS_EVERY == 0 {
             self.interrupted = gil::interrupted();
         }
         self.interrupted.is_none()
