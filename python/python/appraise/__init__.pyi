@@ -1,7 +1,7 @@
 """Type stubs of the appraise package (the Rust extension `appraise._appraise`)."""
 
 import os
-from typing import Any, Iterable, Literal, Mapping, Optional, TypedDict, Union, final
+from typing import Any, Iterable, Literal, Mapping, Optional, TypedDict, Union, final, overload
 
 __version__: str
 
@@ -217,9 +217,12 @@ class Agent:
     def feed(self, frame: Frame) -> Optional[Tick]:
         """Tick on one frame; None for a blank line or a frame the clock
         passes over (the first of a run warns). Raises FrameError."""
-    def run(self, source: Source, *, strict: bool = False, columns: bool = False) -> Any:
-        """Tick on a whole recording, in Rust with the GIL released: a
-        list[Tick], or with `columns=True` the dict of `to_columns`."""
+    @overload
+    def run(self, source: Source, *, strict: bool = False, columns: Literal[False] = False) -> list[Tick]:
+        """Tick on a whole recording, in Rust with the GIL released."""
+    @overload
+    def run(self, source: Source, *, strict: bool = False, columns: Literal[True]) -> dict[str, Any]:
+        """Tick on a whole recording: the dict of `to_columns` of its ticks."""
     def iter_run(self, source: Source, *, strict: bool = False) -> Run:
         """Tick on a recording a chunk at a time: an iterator of its ticks."""
     def reset(self) -> None:
@@ -253,7 +256,10 @@ class Crowd:
     def agents_alive(self) -> list[str]: ...
     def __len__(self) -> int: ...
     def feed(self, frame: Frame) -> Optional[Tick]: ...
-    def run(self, source: Source, *, strict: bool = False, columns: bool = False) -> Any: ...
+    @overload
+    def run(self, source: Source, *, strict: bool = False, columns: Literal[False] = False) -> list[Tick]: ...
+    @overload
+    def run(self, source: Source, *, strict: bool = False, columns: Literal[True]) -> dict[str, Any]: ...
 
 def check(path: Union[str, "os.PathLike[str]", None] = None) -> list[Diagnostic]:
     """Every diagnostic of the profile at `path` (the embedded default when None)."""
