@@ -14,6 +14,7 @@ use appraise_core::engine::{ArousalEvent, Engagement, Event};
 use appraise_core::model::Model;
 use appraise_core::output::xml;
 
+use crate::gil::{self, CHUNK};
 use crate::tick::{Record, Tick};
 
 /// One column being filled.
@@ -133,6 +134,10 @@ pub(crate) fn of_records<'a>(
     let mut any_agent = false;
     let mut any_mood = false;
     for (row, (record, agent)) in rows.enumerate() {
+        // A long table is made letting other threads (and Ctrl-C) in.
+        if row % CHUNK == CHUNK - 1 {
+            gil::breathe(py)?;
+        }
         let r = &record.report;
         for (id, w) in model.space.blend(&r.emotion) {
             // (A word twice in one blend keeps its first weight.)
