@@ -242,14 +242,16 @@ def test_a_long_run_stops_on_ctrl_c(tmp_path):
 
     old = signal.signal(signal.SIGALRM, interrupt)
     try:
-        signal.setitimer(signal.ITIMER_REAL, 0.2)
+        start = time.perf_counter()
+        signal.setitimer(signal.ITIMER_REAL, 0.1)
         with pytest.raises(KeyboardInterrupt) as caught:
             agent.run(path)
         stopped = time.perf_counter()
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
-    assert stopped - fired["at"] < 0.1, stopped - fired["at"]
+    # From the signal to the exception, the ticks made included.
+    assert "at" in fired and stopped - (start + 0.1) < 0.1, stopped - (start + 0.1)
     ticks = caught.value.ticks
     assert 0 < len(ticks) < 3_000_000
     assert [t.tick for t in ticks[:3]] == [0, 1, 2]
