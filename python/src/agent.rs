@@ -234,7 +234,6 @@ impl Agent {
         gil::lock(py, &self.live)
     }
 
-    /// The last tick, rebuilt from the session (None before the first).
     /// Refused unless the agent ticks at a fixed rate.
     fn at_tick_rate(&self) -> PyResult<()> {
         match self.settings.tick_rate {
@@ -245,6 +244,7 @@ impl Agent {
         }
     }
 
+    /// Tick objects of the records of a live call (a few ticks at most).
     fn ticks_of(&self, py: Python<'_>, records: Vec<Record>) -> PyResult<Vec<Py<Tick>>> {
         records
             .into_iter()
@@ -252,6 +252,7 @@ impl Agent {
             .collect()
     }
 
+    /// The last tick, rebuilt from the session (None before the first).
     fn last_tick(&self, py: Python<'_>) -> Option<Record> {
         let live = self.live(py);
         live.ticked
