@@ -244,7 +244,8 @@ impl Agent {
         }
     }
 
-    /// Tick objects of the records of a live call (a few ticks at most).
+    /// Tick objects of the records of a live call (at most the core's
+    /// `MAX_CATCH_UP` at once).
     fn ticks_of(&self, py: Python<'_>, records: Vec<Record>) -> PyResult<Vec<Py<Tick>>> {
         records
             .into_iter()
