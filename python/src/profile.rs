@@ -53,11 +53,18 @@ impl Profile {
         let loaded = py.detach(|| load(path.as_ref()));
         let all = diagnostics(py, &loaded)?;
         match loaded.model.clone() {
-            Some(model) => Ok(Profile {
-                model,
-                origin: loaded.origin.to_string(),
-                warnings: all,
-            }),
+            Some(model) => {
+                // Where it came from, for a tick pickled on it.
+                let place = path
+                    .as_ref()
+                    .map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone()));
+                crate::pickle::register(py, &model, place);
+                Ok(Profile {
+                    model,
+                    origin: loaded.origin.to_string(),
+                    warnings: all,
+                })
+            }
             None => {
                 let (errors, warnings) = loaded.counts();
                 let mut summary = format!(

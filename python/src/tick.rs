@@ -326,13 +326,10 @@ impl Tick {
         pyo3::types::PyBool::new(py, answer).to_owned().into_any().unbind()
     }
 
-    /// A tick does not pickle (it shares its agent's profile, which does
-    /// not travel): say what does.
-    fn __reduce__(&self) -> PyResult<()> {
-        Err(pyo3::exceptions::PyTypeError::new_err(
-            "a Tick does not pickle: hand `tick.to_dict()` or `appraise.to_columns(ticks)` \
-             (a dict of arrays) between processes",
-        ))
+    /// A tick pickles as its profile's place and its numbers (see
+    /// `pickle.rs`): multiprocessing over recordings.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        crate::pickle::reduce(py, self)
     }
 
     fn __hash__(&self) -> u64 {

@@ -281,16 +281,42 @@ def test_columns_equal_the_flattened_trace(run_cli):
     assert isinstance(direct["valence"], np.ndarray) and direct["valence"].dtype == np.float64
 
 
-def test_what_does_not_pickle_says_what_does():
-    import pickle
+def pickled_ticks(path):
+    """In a worker process: the ticks of a recording, pickled back."""
+    return appraise.Agent(appraise.Profile(ROOT / "profiles" / "lively"), seed=3).run(path)
 
-    ticks = appraise.Agent().run(FIRST)
-    with pytest.raises(TypeError, match="to_columns"):
-        pickle.dumps(ticks[0])
+
+def test_ticks_pickle_and_travel_between_processes(tmp_path):
+    import multiprocessing
+    import pickle
+    import shutil
+
+    lively = appraise.Profile(ROOT / "profiles" / "lively")
+    for ticks in (
+        appraise.Agent().run(FIRST),
+        appraise.Agent(lively, dialect="robin", pretty=True).run(FIRST),
+        appraise.Crowd().run([{**f, "agent": "npc1"} for f in FRAMES]),
+    ):
+        back = pickle.loads(pickle.dumps(ticks))
+        assert back == ticks and [t.to_dict() for t in back] == [t.to_dict() for t in ticks]
+        assert [t.actions for t in back] == [t.actions for t in ticks] and [t.agent for t in back] == [t.agent for t in ticks]
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        (got,) = pool.map(pickled_ticks, [FIRST])
+    assert got == pickled_ticks(FIRST) and got[-1].mood is not None
+    with pytest.raises(TypeError, match="why=True"):
+        pickle.dumps(appraise.Agent(why=True).feed(FRAMES[0]))
     with pytest.raises(TypeError, match="copy"):
         pickle.dumps(appraise.Agent())
-    columns = pickle.loads(pickle.dumps(appraise.to_columns(ticks)))
-    assert list(columns["valence"]) == [t.valence for t in ticks]
+    # A profile that changed between pickling and unpickling is refused.
+    copy_of = tmp_path / "changed"
+    for folder in ("motives", "emotions", "behaviours"):
+        shutil.copytree(ROOT / folder, copy_of / folder)
+    data = pickle.dumps(appraise.Agent(appraise.Profile(copy_of)).feed(FRAMES[0]))
+    (copy_of / "motives" / "greeting.motive").unlink()
+    with pytest.raises((ValueError, appraise.ProfileError)):
+        pickle.loads(data)
+    columns = pickle.loads(pickle.dumps(appraise.to_columns(appraise.Agent().run(FIRST))))
+    assert len(columns["valence"]) == len(FRAMES)
 
 
 def test_ticks_compare_by_what_they_are():
