@@ -68,7 +68,7 @@ fn benches(c: &mut Criterion) {
     g.finish();
 
     let tick = Tick::new(&model);
-    let sleepy = model.space.id("annoyed").unwrap();
+    let sleepy = model.space().id("annoyed").unwrap();
     let interact = model.motive_by_name("Interact");
     let range = engine::candidates(&model, sleepy, interact).unwrap();
     let action = Action {
@@ -79,8 +79,8 @@ fn benches(c: &mut Criterion) {
     };
     let mut buf = Vec::with_capacity(4096);
     // A trace line of a busy tick (six motives, an action).
-    let mut session = appraise::replay::Session::new(&model, 10.0, 0);
-    let busy = session.feed(LINE).unwrap().unwrap().clone();
+    let mut session = appraise::replay::Session::new(&model, appraise::config::SessionConfig::seeded(0));
+    let busy = session.feed(LINE).unwrap().unwrap().tick.clone();
     let fast = FastTrace::new(&model);
     let mut g = c.benchmark_group("trace");
     g.bench_function("serde_line", |b| {
@@ -114,17 +114,11 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("agents");
     g.throughput(Throughput::Elements(lines.len() as u64));
     for threads in [1usize, 2] {
+        let key = appraise::AgentKey::new(&model, "agent").unwrap();
         let opts = Options {
-            key: "agent".into(),
-            seed: 0,
-            rate: 10.0,
-            max_gap: appraise::clock::DEFAULT_MAX_GAP,
-            dialect: Dialect::Bml,
-            pretty: false,
-            actions: true,
             trace: Some(TraceKind::Json),
-            why: false,
             threads,
+            ..Options::new(key, appraise::SessionConfig::seeded(0))
         };
         let mut crowd = Crowd::new(&model, opts);
         let (mut actions, mut trace) = (Vec::new(), Vec::new());

@@ -99,14 +99,14 @@ fn run(case: Case, frames: &[String]) -> f64 {
     let before = received.load(Ordering::Relaxed);
     // Bare is `run` without `--serve`: a session that does not explain.
     let mut session = match case {
-        Case::Bare => Session::new(&model, 10.0, 0),
-        _ => Session::new(&model, 10.0, 0).explaining(),
+        Case::Bare => Session::new(&model, appraise::config::SessionConfig::seeded(0)),
+        _ => Session::new(&model, appraise::config::SessionConfig::seeded(0)).explaining(),
     };
     let mut action = Vec::new();
     let start = Instant::now();
     for f in frames {
         session.feed(f).unwrap();
-        let done = session.last_ticked(false);
+        let done = session.last_ticked();
         // What `run` does with every tick anyway: its action's XML.
         action.clear();
         if let Some(a) = &done.tick.action {

@@ -78,12 +78,12 @@ pub fn check_table_text(which: u8, text: &str) -> Result<(), String> {
 /// trace line that is valid JSON.
 pub fn replay_bytes(data: &[u8]) -> Result<(), String> {
     let model = default_model()?;
-    let mut session = Session::new(&model, 10.0, 0);
+    let mut session = Session::new(&model, crate::config::SessionConfig::seeded(0));
     let mut lines = LineReader::new(data).with_limit(4096);
     let mut buf = Vec::new();
     while let Some((_, line)) = lines.next_line().map_err(|e| e.to_string())? {
         let Ok(text) = line else { continue };
-        if let Ok(Some(t)) = session.feed(text) {
+        if let Ok(Some(t)) = session.feed(text).map(|t| t.map(|t| t.tick)) {
             tick_invariants(&model, t)?;
             buf.clear();
             trace::write_line(&mut buf, &model, t, None, false).map_err(|e| e.to_string())?;
@@ -108,7 +108,7 @@ pub fn tick_invariants(model: &Model, t: &Tick) -> Result<(), String> {
     if !(t.emotion.angle_deg().is_finite() && (0.0..360.0).contains(&t.emotion.angle_deg())) {
         return Err(format!("angle {} outside [0, 360)", t.emotion.angle_deg()));
     }
-    let [(_, a), (_, b)] = model.space.blend(&t.emotion);
+    let [(_, a), (_, b)] = model.space().blend(&t.emotion);
     if !((a + b - 1.0).abs() < 1e-9 && (0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b)) {
         return Err(format!("blend weights {a} and {b}"));
     }
@@ -135,7 +135,7 @@ pub fn tick_invariants(model: &Model, t: &Tick) -> Result<(), String> {
             t.winner
         ));
     }
-    if t.motives.len() != model.motives.len() {
+    if t.motives.len() != model.motives().len() {
         return Err("report size differs from the model".to_string());
     }
     Ok(())

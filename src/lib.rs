@@ -18,7 +18,7 @@
 //! // The default ROBIN profile, embedded in the crate.
 //! let loaded = profile::load(ProfileSource::embedded());
 //! let model = loaded.model.expect("the default profile is clean");
-//! let mut session = Session::new(&model, 10.0, 0);
+//! let mut session = Session::new(&model, appraise::config::SessionConfig::seeded(0));
 //! // Nobody there: the robot keeps itself busy, calm and content.
 //! for i in 0..40 {
 //!     session.feed(&format!(r#"{{"t": {}}}"#, f64::from(i) / 10.0)).unwrap();
@@ -29,9 +29,9 @@
 //! assert_eq!(model.space.name(tick.emotion.emotion), "calm");
 //! ```
 
-pub use appraise_core::{
-    clock, crowd, diag, engine, files, input, model, output, profile, replay, resolve, source, syntax, tables, vocab,
-};
+// The core's façade and (through its `internals` feature) its modules, by
+// their own names.
+pub use appraise_core::*;
 
 #[doc(hidden)]
 pub mod bench;

@@ -40,12 +40,12 @@ fn recordings() -> Vec<(String, String)> {
 
 /// Replay a recording; return (tick, action) for every action.
 fn actions(model: &Arc<Model>, text: &str, seed: u64) -> Vec<(Tick, Action)> {
-    let mut s = Session::new(model, 10.0, seed);
+    let mut s = Session::new(model, appraise::config::SessionConfig::seeded(seed));
     let mut out = Vec::new();
     for line in text.lines() {
         if let Some(t) = s.feed(line).unwrap() {
             if let Some(a) = t.action {
-                out.push((t.clone(), a));
+                out.push((t.tick.clone(), a));
             }
         }
     }
@@ -206,9 +206,9 @@ fn never_the_same_candidate_twice_in_a_row() {
 fn motive_specific_candidates_come_first() {
     let m = model();
     let sp = m.motive_by_name("SelfPreservation").unwrap();
-    let afraid = m.space.id("afraid").unwrap();
+    let afraid = m.space().id("afraid").unwrap();
     let range = appraise::engine::candidates(&m, afraid, Some(sp)).unwrap();
-    let speech = m.behaviours.candidates[range.start as usize].speech.clone().unwrap();
+    let speech = m.behaviours().candidates[range.start as usize].speech.clone().unwrap();
     assert!(speech.contains("step back"), "{speech}");
     // An emotion with no motive-specific entry falls back to the general ones.
     let general = appraise::engine::candidates(&m, afraid, None).unwrap();
@@ -219,13 +219,13 @@ fn motive_specific_candidates_come_first() {
 fn the_trace_names_the_action() {
     let m = model();
     let (_, text) = recordings().into_iter().find(|(n, _)| n == "first_encounter").unwrap();
-    let mut s = Session::new(&m, 10.0, 0);
+    let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
     let mut named = 0;
     for line in text.lines() {
         let t = s.feed(line).unwrap().unwrap();
         let mut buf = Vec::new();
         let id = t.action.as_ref().map(xml::action_id);
-        appraise::output::trace::write_line(&mut buf, &m, t, id.as_deref(), false).unwrap();
+        appraise::output::trace::write_line(&mut buf, &m, &t, id.as_deref(), false).unwrap();
         let v: serde_json::Value = serde_json::from_slice(&buf).unwrap();
         match &t.action {
             Some(a) => {
@@ -269,7 +269,7 @@ proptest! {
             Some(m) => {
                 prop_assert!(!speech.chars().any(char::is_control));
                 let se = m.motive_by_name("SelfEntertainment").unwrap();
-                let sleepy = m.space.id("content").unwrap();
+                let sleepy = m.space().id("content").unwrap();
                 let range = appraise::engine::candidates(m, sleepy, Some(se)).unwrap();
                 let action = Action { seq: 1, candidate: range.start, emotion: sleepy, motive: Some(se) };
                 let tick = Tick::new(m);
@@ -296,7 +296,7 @@ fn the_emotionml_vocabulary_document_lists_the_28_words() {
         .skip(1)
         .map(|s| s.split('"').next().unwrap())
         .collect();
-    let words: Vec<&str> = m.space.names().take(m.space.words()).collect();
+    let words: Vec<&str> = m.space().names().take(m.space().words()).collect();
     assert_eq!(listed, words);
 }
 
@@ -329,7 +329,7 @@ fn the_category_set_names_the_profiles_vocabulary() {
     assert!(emitted(&space).contains(r#"category-set="urn:appraise:vocabulary:undeclared""#));
     let russell = model();
     assert_eq!(
-        russell.space.vocabulary,
+        russell.space().vocabulary,
         "urn:appraise:vocabulary:russell-circumplex-28"
     );
 }

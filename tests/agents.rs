@@ -70,18 +70,12 @@ fn interleaved() -> (Vec<String>, BTreeMap<String, Vec<String>>) {
     (timed.into_iter().map(|x| x.3).collect(), alone)
 }
 
-fn options(threads: usize) -> Options {
+fn options(model: &appraise::model::Model, threads: usize) -> Options {
+    let key = appraise::AgentKey::new(model, "agent").unwrap();
     Options {
-        key: "agent".into(),
-        seed: 11,
-        rate: 10.0,
-        max_gap: appraise::clock::DEFAULT_MAX_GAP,
-        dialect: Dialect::Bml,
-        pretty: false,
-        actions: true,
         trace: Some(TraceKind::Json),
-        why: false,
         threads,
+        ..Options::new(key, appraise::SessionConfig::seeded(11))
     }
 }
 
@@ -91,7 +85,7 @@ fn replay(
     lines: &[String],
     threads: usize,
 ) -> (Vec<u8>, Vec<u8>, usize) {
-    let mut crowd = Crowd::new(model, options(threads));
+    let mut crowd = Crowd::new(model, options(model, threads));
     let numbered = common::numbered(lines);
     let (mut actions, mut trace) = (Vec::new(), Vec::new());
     let mut bad = 0;
@@ -190,13 +184,13 @@ fn strict_stops_at_the_first_bad_line() {
     let first_bad = lines.iter().position(|l| l.contains("no_such_channel")).unwrap();
     assert!(first_bad > 100 && first_bad + 100 < 4096, "a bad line mid-batch");
     let (before_actions, before_trace, _) = replay(&model, &lines[..first_bad], 1);
-    let mut before = Crowd::new(&model, options(1));
+    let mut before = Crowd::new(&model, options(&model, 1));
     let numbered = common::numbered(&lines);
     before
         .feed(&numbered[..first_bad], &mut Vec::new(), &mut Vec::new())
         .unwrap();
     for threads in [1, 2] {
-        let mut crowd = Crowd::new(&model, options(threads)).stopping_at_the_first_bad_line();
+        let mut crowd = Crowd::new(&model, options(&model, threads)).stopping_at_the_first_bad_line();
         let (mut actions, mut trace) = (Vec::new(), Vec::new());
         let bad = crowd.feed(&numbered[..4096], &mut actions, &mut trace).unwrap();
         assert_eq!(bad.len(), 1, "{bad:?}");

@@ -50,7 +50,7 @@ fn decoding_a_frame_and_feeding_a_session_allocate_nothing() {
         }
     });
     assert_eq!(info.count_total, 0);
-    let mut session = Session::new(&model, 10.0, 0);
+    let mut session = Session::new(&model, appraise::config::SessionConfig::seeded(0));
     let lines: Vec<String> = (0..200)
         .map(|i| line.replace("1.5", &format!("{}", i as f64 / 10.0)))
         .collect();
@@ -71,14 +71,14 @@ fn decoding_a_frame_and_feeding_a_session_allocate_nothing() {
 #[test]
 fn observing_a_tick_on_a_board_allocates_nothing() {
     let model = profile::load(ProfileSource::embedded()).model.unwrap();
-    let mut session = Session::new(&model, 10.0, 0);
+    let mut session = Session::new(&model, appraise::config::SessionConfig::seeded(0));
     let mut board = appraise::serve::board::Board::new("robot", &model);
     // Nobody there and nothing happening: no action is chosen for a while
     // after the first ones.
     let lines: Vec<String> = (0..2_000).map(|i| format!(r#"{{"t":{}}}"#, i as f64 / 10.0)).collect();
     for l in &lines[..1_000] {
         session.feed(l).unwrap();
-        board.observe(session.last_ticked(false), String::new);
+        board.observe(session.last_ticked(), String::new);
     }
     let mut actions = 0;
     let info = allocation_counter::measure(|| {
@@ -86,7 +86,7 @@ fn observing_a_tick_on_a_board_allocates_nothing() {
             session.feed(l).unwrap();
             actions += usize::from(session.last().action.is_some());
             if session.last().action.is_none() {
-                board.observe(session.last_ticked(false), String::new);
+                board.observe(session.last_ticked(), String::new);
             }
         }
     });

@@ -76,7 +76,8 @@ fn init_writes_a_profile_that_checks_and_tests_clean() {
     let check = appraise(&["check", "--deny-warnings", "--profile", arg(&profile)]);
     assert_eq!(check.code, Some(0), "{}", check.stderr);
     let loaded = appraise::profile::load(appraise::profile::ProfileSource::from_dir(&profile));
-    let mood = loaded.model.unwrap().mood.clone().expect("a mood once uncommented");
+    let model = loaded.model.unwrap();
+    let mood = model.mood().cloned().expect("a mood once uncommented");
     assert!((mood.baseline.0 - 0.539).abs() < 1e-12, "{mood:?}");
     // A second init overwrites nothing.
     std::fs::write(profile.join("motives/interact.motive"), "edited").unwrap();
@@ -104,7 +105,7 @@ fn the_schema_names_every_channel_and_its_values() {
         .model
         .unwrap();
     let props = schema["properties"].as_object().unwrap();
-    assert_eq!(props.len(), model.channels.len() + 1, "every channel and `t`");
+    assert_eq!(props.len(), model.channels().len() + 1, "every channel and `t`");
     assert_eq!(
         props["looking"]["enum"],
         serde_json::json!(["forward", "away", "down", "back", null])

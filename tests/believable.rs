@@ -285,10 +285,10 @@ fn every_action_of_every_example_says_and_shows_its_ticks_emotion_in_both_dialec
                 assert_eq!(s.motive, tick.winner, "{here}: the motive");
                 // What it says and shows is one candidate of those for that
                 // emotion and that winner.
-                let emotion = m.space.id(&tick.emotion).unwrap();
+                let emotion = m.space().id(&tick.emotion).unwrap();
                 let winner = tick.winner.as_deref().map(|w| m.motive_by_name(w).unwrap());
                 let range = appraise::engine::candidates(&m, emotion, winner).unwrap();
-                let b = &m.behaviours;
+                let b = &m.behaviours();
                 let fits = b.candidates[range.start as usize..range.end as usize].iter().any(|c| {
                     let gesture = c.gesture.map(|g| {
                         let g = &b.gestures[g.index()];
@@ -313,7 +313,7 @@ fn every_action_of_every_example_says_and_shows_its_ticks_emotion_in_both_dialec
                     "{here}: {s:?} is none of the candidates for {} under {:?}",
                     tick.emotion, tick.winner
                 );
-                let angle = m.space.angle(emotion).unwrap_or(0.0);
+                let angle = m.space().angle(emotion).unwrap_or(0.0);
                 if let Some(face) = &s.face {
                     assert!(
                         face_fits(face, angle),
@@ -331,15 +331,15 @@ fn every_action_of_every_example_says_and_shows_its_ticks_emotion_in_both_dialec
 #[test]
 fn every_face_of_the_default_profile_fits_the_valence_of_its_emotion() {
     let m = model();
-    let b = &m.behaviours;
+    let b = &m.behaviours();
     let mut misfits = Vec::new();
-    for e in 0..m.space.words() {
+    for e in 0..m.space().words() {
         let emotion = appraise::model::EmotionId(e as u16);
-        let Some(angle) = m.space.angle(emotion) else {
+        let Some(angle) = m.space().angle(emotion) else {
             continue;
         };
         let mut motives: Vec<Option<appraise::model::MotiveId>> = vec![None];
-        motives.extend((0..m.motives.len()).map(|i| Some(appraise::model::MotiveId(i as u16))));
+        motives.extend((0..m.motives().len()).map(|i| Some(appraise::model::MotiveId(i as u16))));
         for motive in motives {
             let Some(range) = appraise::engine::candidates(&m, emotion, motive) else {
                 continue;
@@ -348,7 +348,7 @@ fn every_face_of_the_default_profile_fits_the_valence_of_its_emotion() {
                 if let Some((f, _)) = c.face {
                     let face = &b.faces[f.index()].name;
                     if !face_fits(face, angle) {
-                        misfits.push(format!("{} {face}: {:?}", m.space.name(emotion), c.speech));
+                        misfits.push(format!("{} {face}: {:?}", m.space().name(emotion), c.speech));
                     }
                 }
             }

@@ -20,7 +20,7 @@ fn the_shipped_profile_loads_and_checks_clean() {
     let loaded = profile::load(ProfileSource::from_dir(env!("CARGO_MANIFEST_DIR").as_ref()));
     assert_eq!(common::rendered(&loaded), "0 errors, 0 warnings, model: built\n");
     let model = loaded.model.unwrap();
-    let names: Vec<&str> = model.motives.iter().map(|m| m.name.as_str()).collect();
+    let names: Vec<&str> = model.motives().iter().map(|m| m.name.as_str()).collect();
     assert_eq!(
         names,
         [
@@ -32,8 +32,8 @@ fn the_shipped_profile_loads_and_checks_clean() {
             "SelfEntertainment"
         ]
     );
-    assert_eq!(model.groups.len(), 1);
-    assert_eq!(model.space.words(), 28);
+    assert_eq!(model.groups().len(), 1);
+    assert_eq!(model.space().words(), 28);
 }
 
 #[test]
@@ -51,7 +51,7 @@ fn the_embedded_profile_is_the_shipped_one() {
 #[test]
 fn interact_has_table_one_values() {
     let model = profile::load(common::paper()).model.unwrap();
-    let m = &model.motives[model.motive_by_name("Interact").unwrap().index()];
+    let m = &model.motives()[model.motive_by_name("Interact").unwrap().index()];
     assert_eq!((m.max, m.min, m.initial), (0.9, -0.8, 0.0));
     assert_eq!(m.on_satisfy, appraise::model::Change::Step(0.003));
     assert_eq!(m.on_dissatisfy, appraise::model::Change::Step(-0.02));
@@ -60,12 +60,12 @@ fn interact_has_table_one_values() {
 #[test]
 fn every_emotion_and_neutral_has_two_general_candidates() {
     let model = profile::load(ProfileSource::embedded()).model.unwrap();
-    for i in 0..model.space.len() {
-        let r = &model.behaviours.general[i];
+    for i in 0..model.space().len() {
+        let r = &model.behaviours().general[i];
         assert!(
             r.len() >= 2,
             "{} has {} candidates",
-            model.space.name(appraise::model::EmotionId(i as u16)),
+            model.space().name(appraise::model::EmotionId(i as u16)),
             r.len()
         );
     }

@@ -167,10 +167,10 @@ fn the_plain_path_decodes_as_serde_does() {
     let loaded = profile::load(ProfileSource::embedded());
     let model = Arc::new(loaded.model.unwrap());
     let decoder = Decoder::new(Arc::clone(&model)).skipping(&["agent".to_string()]);
-    let mut keys: Vec<&str> = model.channels.iter().map(|c| c.name.as_str()).collect();
+    let mut keys: Vec<&str> = model.channels().iter().map(|c| c.name.as_str()).collect();
     keys.extend(["t", "t", "agent"]);
     let mut symbols: Vec<&str> = vec!["someone", "nobody"];
-    for c in &model.channels {
+    for c in model.channels() {
         if let appraise::model::ChannelKind::Symbol(values) = &c.kind {
             symbols.extend(values.iter().map(String::as_str));
         }
@@ -181,11 +181,11 @@ fn the_plain_path_decodes_as_serde_does() {
     for i in 0..50_000 {
         let text = generated(&mut rng, &keys, &symbols);
         let a = decoder.decode(&text, &mut plain);
-        let set_a: Vec<bool> = (0..model.channels.len())
+        let set_a: Vec<bool> = (0..model.channels().len())
             .map(|c| decoder.set_in_last(appraise::model::ChannelId(c as u16)))
             .collect();
         let b = decoder.decode_general(&text, &mut general);
-        let set_b: Vec<bool> = (0..model.channels.len())
+        let set_b: Vec<bool> = (0..model.channels().len())
             .map(|c| decoder.set_in_last(appraise::model::ChannelId(c as u16)))
             .collect();
         assert_eq!(format!("{a:?}"), format!("{b:?}"), "line {i}: {text}");

@@ -28,8 +28,11 @@ fn overlay_model(text: &str) -> Arc<Model> {
 
 /// Feed JSON frames; return a copy of every tick report.
 fn run(model: &Arc<Model>, frames: &[String]) -> Vec<Tick> {
-    let mut s = Session::new(model, 10.0, 0);
-    frames.iter().map(|f| s.feed(f).unwrap().unwrap().clone()).collect()
+    let mut s = Session::new(model, appraise::config::SessionConfig::seeded(0));
+    frames
+        .iter()
+        .map(|f| s.feed(f).unwrap().unwrap().tick.clone())
+        .collect()
 }
 
 fn frame(t: f64, fields: &str) -> String {
@@ -48,7 +51,7 @@ fn motive(model: &Model, name: &str) -> usize {
 
 #[test]
 fn papers_example_is_annoyed() {
-    let space = model().space.clone();
+    let space = model().space().clone();
     let rad = 127.52f64.to_radians();
     let c = space.classify(0.5 * rad.cos(), 0.5 * rad.sin());
     assert_eq!(space.name(c.emotion), "annoyed");
@@ -60,7 +63,7 @@ fn papers_example_is_annoyed() {
 
 #[test]
 fn every_sector_at_its_angle_and_on_both_edges() {
-    let space = model().space.clone();
+    let space = model().space().clone();
     let n = space.words();
     assert_eq!(n, 28);
     // Through the trigonometry at the word's own angle; edges by angle,
@@ -98,7 +101,7 @@ fn every_sector_at_its_angle_and_on_both_edges() {
 /// on the axes, and at every radius.
 #[test]
 fn classify_finds_the_sector_of_the_exact_angle() {
-    let space = model().space.clone();
+    let space = model().space().clone();
     let exact = |v: f64, a: f64| {
         let c = space.classify(v, a);
         (c.sector, space.sector(c.angle_deg()))
@@ -173,7 +176,7 @@ fn classify_finds_the_sector_of_the_exact_angle() {
 
 #[test]
 fn neutral_inside_the_radius() {
-    let space = model().space.clone();
+    let space = model().space().clone();
     assert_eq!(space.name(space.classify(0.05, 0.05).emotion), "neutral");
     assert_eq!(space.name(space.classify(0.0, 0.0).emotion), "neutral");
     // Radius 0.1 is outside; 0 degrees is in pleased's sector [351.1, 0.5).
@@ -232,7 +235,7 @@ fn arousal_follows_algorithm_one() {
     assert_eq!(ticks[3].arousal_event, ArousalEvent::Set);
     let zones: Vec<&str> = ticks[..7]
         .iter()
-        .map(|t| m.arousal.zones[t.zone.index()].name.as_str())
+        .map(|t| m.arousal().zones[t.zone.index()].name.as_str())
         .collect();
     assert_eq!(
         zones,
@@ -297,7 +300,7 @@ fn valence_follows_algorithm_two() {
 #[test]
 fn valence_step_never_overshoots() {
     let m = model();
-    let weight = m.valence.weight;
+    let weight = m.valence().weight;
     // Recorded sessions move the winner (and so the target S) up and down,
     // and through ticks with no winner (target 0).
     for example in ["first_encounter", "engagement_lost", "too_close", "two_partners"] {
@@ -443,7 +446,7 @@ fn per_second_rates_do_not_depend_on_the_frame_rate() {
 #[test]
 fn bad_frames_change_nothing() {
     let m = model();
-    let mut s = Session::new(&m, 10.0, 0);
+    let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
     s.feed(&frame(0.0, r#""human_present":true"#)).unwrap();
     let before = s.agent.clone();
     for bad in [
@@ -468,7 +471,7 @@ fn bad_frames_change_nothing() {
 #[test]
 fn frame_errors_name_the_field() {
     let m = model();
-    let mut s = Session::new(&m, 10.0, 0);
+    let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
     let e = s.feed(r#"{"t":0,"looking":"sideways"}"#).unwrap_err().to_string();
     assert!(e.starts_with("field `looking`: unknown symbol `sideways`"), "{e}");
     let e = s.feed(r#"{"t":0,"lookng":"away"}"#).unwrap_err().to_string();
@@ -482,11 +485,11 @@ fn example_recordings_trace_snapshots() {
     let m = model();
     insta::glob!("../examples", "*.jsonl", |path| {
         let text = std::fs::read_to_string(path).unwrap();
-        let mut s = Session::new(&m, 10.0, 0);
+        let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
         let mut out = String::new();
         for line in text.lines() {
             if let Some(t) = s.feed(line).unwrap() {
-                out.push_str(&trace::digest_line(&m, t, None));
+                out.push_str(&trace::digest_line(&m, &t, None));
                 out.push('\n');
             }
         }
@@ -497,13 +500,13 @@ fn example_recordings_trace_snapshots() {
 #[test]
 fn trace_lines_are_json_with_the_spec_fields() {
     let m = model();
-    let mut s = Session::new(&m, 10.0, 0);
+    let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
     let t = s
         .feed(r#"{"t":0,"human_present":true,"distance":1.0,"looking":"forward"}"#)
         .unwrap()
         .unwrap();
     let mut buf = Vec::new();
-    trace::write_line(&mut buf, &m, t, None, false).unwrap();
+    trace::write_line(&mut buf, &m, &t, None, false).unwrap();
     let v: serde_json::Value = serde_json::from_slice(&buf).unwrap();
     for k in [
         "tick",

@@ -52,7 +52,7 @@ fn explaining_changes_no_tick_and_why_agrees_with_each_tick() {
         .model
         .unwrap();
     assert_eq!(
-        lively.arousal.decay_when,
+        lively.arousal().decay_when,
         appraise::model::DecayWhen::Zero,
         "the lively profile reads Algorithm 1 the other way"
     );
@@ -100,7 +100,7 @@ fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
     let mut reasons = std::collections::BTreeSet::new();
     let mut check_tick =
         |name: &str, plain: &Session, explained: &Session, events: &mut std::collections::BTreeSet<&'static str>| {
-            let (a, b) = (plain.last_ticked(false), explained.last_ticked(false));
+            let (a, b) = (plain.last_ticked(), explained.last_ticked());
             assert_eq!(a.tick, b.tick, "{name}: the explaining tick differs");
             assert!(a.why.is_none());
             let why = b.why.unwrap();
@@ -114,7 +114,7 @@ fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
             // Without its `why`, the explained line is the plain line.
             let cut = text.find(",\"why\":").unwrap();
             assert_eq!(format!("{}}}\n", &text[..cut]), String::from_utf8(plain_line).unwrap());
-            for (i, (m, r)) in model.motives.iter().zip(&b.tick.motives).enumerate() {
+            for (i, (m, r)) in model.motives().iter().zip(&b.tick.motives).enumerate() {
                 let mw = &why.motives[i];
                 let (_, line_w) = &w.motives.0[i];
                 assert_eq!(line_w.triggering, mw.triggering);
@@ -135,8 +135,8 @@ fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
                 assert!(ok, "{name} t={}: {} {:?} with {mw:?}", b.tick.t, m.name, r.event);
                 events.insert(r.event.as_str());
             }
-            let eps = model.arousal.epsilon;
-            let decays = match model.arousal.decay_when {
+            let eps = model.arousal().epsilon;
+            let decays = match model.arousal().decay_when {
                 appraise::model::DecayWhen::Unchanged => (b.tick.intensity - why.previous_intensity).abs() <= eps,
                 appraise::model::DecayWhen::Zero => b.tick.intensity.abs() <= eps,
             };
@@ -148,7 +148,7 @@ fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
             );
             // Algorithm 2 from the recorded inputs gives the tick's valence.
             let (v0, target) = (why.valence_before, why.valence_target);
-            let step = (target - v0).abs().min(model.valence.weight);
+            let step = (target - v0).abs().min(model.valence().weight);
             let v = if target >= v0 { v0 + step } else { v0 - step };
             assert_eq!(v.clamp(-1.0, 1.0), b.tick.valence, "{name} t={}", b.tick.t);
             assert_eq!(why.decision.action, b.tick.action);
@@ -170,23 +170,23 @@ fn explaining_agrees(model: Arc<Model>, scenarios: &Path) {
             checked += 1;
         };
     for (name, lines) in &mut inputs {
-        let mut plain = Session::new(&model, 10.0, 7);
-        let mut explained = Session::new(&model, 10.0, 7).explaining();
+        let mut plain = Session::new(&model, appraise::config::SessionConfig::seeded(7));
+        let mut explained = Session::new(&model, appraise::config::SessionConfig::seeded(7)).explaining();
         for line in lines.iter() {
             let (a, b) = (
-                plain.feed(line).map(|t| t.cloned()),
-                explained.feed(line).map(|t| t.cloned()),
+                plain.feed(line).map(|t| t.map(|t| t.tick.clone())),
+                explained.feed(line).map(|t| t.map(|t| t.tick.clone())),
             );
             assert_eq!(a.is_ok(), b.is_ok());
             if let (Ok(Some(_)), Ok(Some(_))) = (a, b) {
                 check_tick(name, &plain, &explained, &mut events);
-                reasons.insert(explained.last_ticked(false).why.unwrap().decision.reason.as_str());
+                reasons.insert(explained.last_ticked().why.unwrap().decision.reason.as_str());
             }
         }
     }
     for (name, frames) in &timelines {
-        let mut plain = Session::new(&model, 10.0, 3);
-        let mut explained = Session::new(&model, 10.0, 3).explaining();
+        let mut plain = Session::new(&model, appraise::config::SessionConfig::seeded(3));
+        let mut explained = Session::new(&model, appraise::config::SessionConfig::seeded(3)).explaining();
         for f in frames {
             plain.feed_frame(f);
             explained.feed_frame(f);
@@ -258,12 +258,12 @@ fn the_annoyed_scenario_is_explained_by_its_winner_condition_and_stimulus() {
     )
     .unwrap();
     let Input::Timeline(frames) = &s.input else { panic!() };
-    let mut session = Session::new(&model, s.rate, s.seed).explaining();
+    let mut session = Session::new(&model, s.config()).explaining();
     let mut line = Vec::new();
     for f in frames {
         let t = session.feed_frame(f);
-        if t.tick == 55 {
-            let done = session.last_ticked(false);
+        if t.tick.tick == 55 {
+            let done = session.last_ticked();
             trace::write_explained(
                 &mut line,
                 &model,

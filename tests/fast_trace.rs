@@ -29,15 +29,15 @@ fn the_fast_trace_is_the_serde_trace() {
             if path.extension().is_none_or(|x| x != "jsonl") {
                 continue;
             }
-            let mut session = Session::new(model, 10.0, 3);
+            let mut session = Session::new(model, appraise::config::SessionConfig::seeded(3));
             for (i, line) in std::fs::read_to_string(&path).unwrap().lines().enumerate() {
                 let Ok(Some(tick)) = session.feed(line) else { continue };
                 let id = tick.action.as_ref().map(xml::action_id);
                 let (resync, agent) = (i % 7 == 0, (i % 3 == 0).then_some("npc\"7"));
                 let mut want = Vec::new();
-                trace::write_full(&mut want, model, tick, id.as_deref(), resync, agent, None).unwrap();
+                trace::write_full(&mut want, model, &tick, id.as_deref(), resync, agent, None).unwrap();
                 let mut got = Vec::new();
-                fast.write(&mut got, tick, id.as_deref(), resync, agent).unwrap();
+                fast.write(&mut got, &tick, id.as_deref(), resync, agent).unwrap();
                 assert!(
                     want == got,
                     "{} line {}:\nserde {}\nfast  {}",

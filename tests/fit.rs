@@ -168,7 +168,7 @@ fn the_moods_numbers_and_durations_are_tunable() {
         "{text}"
     );
     let model = appraise::profile::load(edited).model.expect("the edited profile loads");
-    let mood = model.mood.as_ref().unwrap();
+    let mood = model.mood().unwrap();
     assert_eq!((mood.pull, mood.half_life), (45.5, 180.0));
 }
 
@@ -214,7 +214,7 @@ fn the_catalogue_names_every_written_number_and_apply_edits_only_those() {
     assert_eq!(differing, if step.file == wave.file { 1 } else { 2 });
     let loaded = appraise::profile::load(edited);
     let model = loaded.model.expect("the edited profile loads");
-    assert_eq!(model.arousal.decay, appraise::model::Decay::PerTick(0.123));
+    assert_eq!(model.arousal().decay, appraise::model::Decay::PerTick(0.123));
     // Literals: three significant digits, a float stays a float.
     assert_eq!(params::literal(0.0031249, false), "0.00312");
     assert_eq!(params::literal(1.0, false), "1.0");

@@ -134,7 +134,7 @@ fn traces(source: ProfileSource) -> String {
         "nobody",
     ] {
         let text = std::fs::read_to_string(common::root().join(format!("examples/{name}.jsonl"))).unwrap();
-        let mut session = Session::new(&model, 10.0, 0);
+        let mut session = Session::new(&model, appraise::config::SessionConfig::seeded(0));
         for line in text.lines() {
             if session.feed(line).unwrap().is_some() {
                 let t = session.last();

@@ -287,13 +287,13 @@ proptest! {
     #[test]
     fn engine_invariants_on_random_streams(frames in prop::collection::vec(frame(), 1..120)) {
         let model = fuzzing::default_model().unwrap();
-        let mut a = Session::new(&model, 10.0, 3);
-        let mut b = Session::new(&model, 10.0, 3);
-        let mut prev_s: Vec<Option<f64>> = vec![None; model.motives.len()];
+        let mut a = Session::new(&model, appraise::config::SessionConfig::seeded(3));
+        let mut b = Session::new(&model, appraise::config::SessionConfig::seeded(3));
+        let mut prev_s: Vec<Option<f64>> = vec![None; model.motives().len()];
         for (i, f) in frames.iter().enumerate() {
             let line = format!("{{\"t\":{}{f}}}", i as f64 * 0.1);
-            let ta = a.feed(&line).unwrap().unwrap().clone();
-            let tb = b.feed(&line).unwrap().unwrap().clone();
+            let ta = a.feed(&line).unwrap().unwrap().tick.clone();
+            let tb = b.feed(&line).unwrap().unwrap().tick.clone();
             prop_assert_eq!(&ta, &tb);
             prop_assert_eq!(fuzzing::tick_invariants(&model, &ta), Ok(()));
             for (m, r) in ta.motives.iter().enumerate() {

@@ -18,7 +18,13 @@ use appraise::serve::{Access, Limits, Registry, Server};
 
 fn server(limits: Limits) -> Server {
     let model = profile::load(ProfileSource::embedded()).model.unwrap();
-    let registry = Arc::new(Registry::hosting(&model, "test", Dialect::Bml, 10.0, 10));
+    let registry = Arc::new(Registry::hosting(
+        &model,
+        "test",
+        Dialect::Bml,
+        appraise::config::Rate::default(),
+        10,
+    ));
     Server::start_with("127.0.0.1:0".parse().unwrap(), registry, Access::default(), 1, limits).unwrap()
 }
 

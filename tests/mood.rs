@@ -87,14 +87,14 @@ fn the_first_ticks_mood_is_the_personalitys_baseline() {
         [1.0, 1.0, -1.0, 1.0, 1.0],
     ] {
         let m = model_for(traits);
-        let mut s = Session::new(&m, 10.0, 0);
+        let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
         let mood = s.feed(&quiet(0.0)).unwrap().unwrap().mood.unwrap();
         let (v, a) = mehrabian(traits);
         assert!(
             (mood.valence - v).abs() < 1e-12 && (mood.arousal - a).abs() < 1e-12,
             "{traits:?}: {mood:?} vs ({v}, {a})"
         );
-        assert_eq!(m.mood.as_ref().unwrap().baseline, (mood.valence, mood.arousal));
+        assert_eq!(m.mood().as_ref().unwrap().baseline, (mood.valence, mood.arousal));
     }
 }
 
@@ -105,14 +105,14 @@ fn model_for(traits: [f64; 5]) -> Arc<Model> {
 #[test]
 fn the_mood_never_moves_more_than_its_step() {
     let m = model(lively());
-    let max_step = m.mood.as_ref().unwrap().max_step;
+    let max_step = m.mood().as_ref().unwrap().max_step;
     assert_eq!(max_step, 0.02);
     for entry in std::fs::read_dir(common::root().join("examples")).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "jsonl") {
             continue;
         }
-        let mut s = Session::new(&m, 10.0, 0);
+        let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
         let mut last: Option<(f64, f64)> = None;
         for line in std::fs::read_to_string(&path).unwrap().lines() {
             let Ok(Some(tick)) = s.feed(line) else { continue };
@@ -125,7 +125,7 @@ fn the_mood_never_moves_more_than_its_step() {
         }
     }
     // A long gap is one tick too: the step is still bounded.
-    let mut s = Session::new(&m, 10.0, 0);
+    let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
     let before = s.feed(&too_close(0.0)).unwrap().unwrap().mood.unwrap();
     let after = s.feed(&too_close(29.0)).unwrap().unwrap().mood.unwrap();
     assert!((after.valence - before.valence).hypot(after.arousal - before.arousal) <= max_step + 1e-12);
@@ -134,7 +134,10 @@ fn the_mood_never_moves_more_than_its_step() {
 #[test]
 fn a_minute_too_close_leaves_a_mark_that_lasts_then_fades() {
     let m = model(lively());
-    let (mut crowded, mut calm) = (Session::new(&m, 10.0, 0), Session::new(&m, 10.0, 0));
+    let (mut crowded, mut calm) = (
+        Session::new(&m, appraise::config::SessionConfig::seeded(0)),
+        Session::new(&m, appraise::config::SessionConfig::seeded(0)),
+    );
     let (mut a, mut b) = (Vec::new(), Vec::new());
     run(&mut crowded, 0.0, 60.0, too_close, &mut a);
     run(&mut calm, 0.0, 60.0, quiet, &mut b);
@@ -166,12 +169,12 @@ fn the_opposite_personality_acts_otherwise() {
     let recording = std::fs::read_to_string(common::root().join("examples/first_encounter.jsonl")).unwrap();
     let speech = |traits: [f64; 5]| {
         let m = with_personality(traits);
-        let mut s = Session::new(&m, 10.0, 7);
+        let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(7));
         let mut said = Vec::new();
         for line in recording.lines() {
             if let Ok(Some(tick)) = s.feed(line) {
                 if let Some(a) = tick.action {
-                    said.push(m.behaviours.candidates[a.candidate as usize].speech.clone());
+                    said.push(m.behaviours().candidates[a.candidate as usize].speech.clone());
                 }
             }
         }
@@ -186,11 +189,11 @@ fn the_opposite_personality_acts_otherwise() {
 #[test]
 fn the_default_profile_has_no_mood() {
     let m = model(ProfileSource::embedded());
-    assert!(m.mood.is_none());
-    let mut s = Session::new(&m, 10.0, 0);
+    assert!(m.mood().is_none());
+    let mut s = Session::new(&m, appraise::config::SessionConfig::seeded(0));
     let tick = s.feed(&too_close(0.0)).unwrap().unwrap();
     assert!(tick.mood.is_none());
     let mut line = Vec::new();
-    appraise::output::trace::write_line(&mut line, &m, tick, None, false).unwrap();
+    appraise::output::trace::write_line(&mut line, &m, &tick, None, false).unwrap();
     assert!(!String::from_utf8(line).unwrap().contains("mood"));
 }

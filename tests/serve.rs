@@ -28,7 +28,13 @@ fn model() -> Arc<appraise::model::Model> {
 }
 
 fn hosting(limit: usize) -> Router {
-    let registry = Registry::hosting(&model(), "the embedded profile", Dialect::Bml, 10.0, limit);
+    let registry = Registry::hosting(
+        &model(),
+        "the embedded profile",
+        Dialect::Bml,
+        appraise::config::Rate::default(),
+        limit,
+    );
     routes::router(Arc::new(registry), None)
 }
 
@@ -237,11 +243,11 @@ fn an_agent_over_http_is_the_session_alone() {
         assert_eq!(status, StatusCode::OK);
     }
     let model = model();
-    let mut alone = Session::new(&model, 10.0, 7);
+    let mut alone = Session::new(&model, appraise::config::SessionConfig::seeded(7));
     let mut board = Board::new("a", &model);
     for f in &frames {
         alone.feed(f).unwrap();
-        board.observe(alone.last_ticked(false), String::new);
+        board.observe(alone.last_ticked(), String::new);
     }
     let (_, _, body) = call(&app, Method::GET, "/api/agents/a", "");
     let over_http = json(&body);
@@ -383,10 +389,10 @@ fn a_run_dashboard_refuses_to_host() {
     let (status, _, _) = call(&app, Method::DELETE, "/api/agents/robot", "");
     assert_eq!(status, StatusCode::METHOD_NOT_ALLOWED);
     // What the run published is what the board route shows.
-    let mut session = Session::new(&model, 10.0, 0);
+    let mut session = Session::new(&model, appraise::config::SessionConfig::seeded(0));
     for f in recording().iter().take(5) {
         session.feed(f).unwrap();
-        publisher.observe(session.last_ticked(false));
+        publisher.observe(session.last_ticked());
     }
     publisher.flush();
     let (_, _, body) = call(&app, Method::GET, "/api/agents/robot", "");
@@ -459,12 +465,15 @@ fn the_live_stream_sends_the_board_at_once_then_about_30_a_second_at_most() {
     // whenever a board is due (the publisher's own limit).
     // Each board is sent out at once (`flush`, past the publisher's own
     // limit): the stream alone keeps the client's rate.
-    let mut session = Session::new(&model, 1000.0, 0);
+    let mut session = Session::new(
+        &model,
+        appraise::SessionConfig::new(1000.0, appraise::clock::DEFAULT_MAX_GAP, 0).unwrap(),
+    );
     let started = Instant::now();
     let mut ticks = 0u64;
     while started.elapsed() < Duration::from_secs(1) {
         session.feed("{\"human_present\": true, \"distance\": 1.0}").unwrap();
-        publisher.observe(session.last_ticked(false));
+        publisher.observe(session.last_ticked());
         publisher.flush();
         ticks += 1;
     }
@@ -521,7 +530,13 @@ fn cors_only_when_asked() {
     let origin = Origin::parse("http://localhost:3000").unwrap();
     assert!(Origin::parse("localhost:3000").is_err());
     assert!(Origin::parse("http://x/").is_err());
-    let registry = Arc::new(Registry::hosting(&model(), "x", Dialect::Bml, 10.0, 1));
+    let registry = Arc::new(Registry::hosting(
+        &model(),
+        "x",
+        Dialect::Bml,
+        appraise::config::Rate::default(),
+        1,
+    ));
     let with = routes::router(Arc::clone(&registry), Some(origin.clone()));
     let without = routes::router(registry, None);
     let header = |app: Router| {
@@ -545,18 +560,8 @@ fn cors_only_when_asked() {
 /// document a line (in process, through `Crowd`).
 fn run_agents(model: &Arc<appraise::model::Model>, seed: u64, lines: &[String]) -> Vec<String> {
     use appraise::crowd::{Crowd, Options};
-    let options = Options {
-        key: "agent".into(),
-        seed,
-        rate: 10.0,
-        max_gap: appraise::clock::DEFAULT_MAX_GAP,
-        dialect: Dialect::Bml,
-        pretty: false,
-        actions: true,
-        trace: None,
-        why: false,
-        threads: 1,
-    };
+    let key = appraise::AgentKey::new(model, "agent").unwrap();
+    let options = Options::new(key, appraise::SessionConfig::seeded(seed));
     let mut crowd = Crowd::new(model, options);
     let numbered = common::numbered(lines);
     let (mut actions, mut trace) = (Vec::new(), Vec::new());
@@ -574,7 +579,14 @@ fn run_agents(model: &Arc<appraise::model::Model>, seed: u64, lines: &[String]) 
 #[test]
 fn a_served_agent_acts_as_in_a_many_agent_run() {
     let model = model();
-    let registry = Registry::hosting(&model, "the embedded profile", Dialect::Bml, 10.0, 10).seeded(5);
+    let registry = Registry::hosting(
+        &model,
+        "the embedded profile",
+        Dialect::Bml,
+        appraise::config::Rate::default(),
+        10,
+    )
+    .seeded(5);
     let app = routes::router(Arc::new(registry), None);
     assert_eq!(
         call(&app, Method::POST, "/api/agents", r#"{"id": "npc7"}"#).0,
@@ -621,7 +633,14 @@ fn a_served_agent_acts_as_in_a_many_agent_run() {
 #[test]
 fn a_many_agent_stream_is_served_as_run_agents_runs_it() {
     let model = model();
-    let registry = Registry::hosting(&model, "the embedded profile", Dialect::Bml, 10.0, 10).seeded(3);
+    let registry = Registry::hosting(
+        &model,
+        "the embedded profile",
+        Dialect::Bml,
+        appraise::config::Rate::default(),
+        10,
+    )
+    .seeded(3);
     let app = routes::router(Arc::new(registry), None);
     let read = |name: &str| -> Vec<String> {
         let path = format!("{}/examples/{name}.jsonl", env!("CARGO_MANIFEST_DIR"));
@@ -671,7 +690,13 @@ fn a_many_agent_stream_is_served_as_run_agents_runs_it() {
 
     // Past --max-agents, the first line of one more agent stops the stream.
     let small = routes::router(
-        Arc::new(Registry::hosting(&model, "the embedded profile", Dialect::Bml, 10.0, 2)),
+        Arc::new(Registry::hosting(
+            &model,
+            "the embedded profile",
+            Dialect::Bml,
+            appraise::config::Rate::default(),
+            2,
+        )),
         None,
     );
     let three: Vec<String> = ["x", "y", "z"].iter().map(|a| tagged(a, r#"{"t": 0}"#)).collect();
@@ -734,7 +759,13 @@ fn cross_site_posts_foreign_hosts_and_path_ids_are_refused() {
         assert_eq!(r.0, StatusCode::BAD_REQUEST, "{id}: {}", r.2);
     }
     // A loopback server checks `Host` on every request, reads included.
-    let registry = Arc::new(Registry::hosting(&model(), "x", Dialect::Bml, 10.0, 4));
+    let registry = Arc::new(Registry::hosting(
+        &model(),
+        "x",
+        Dialect::Bml,
+        appraise::config::Rate::default(),
+        4,
+    ));
     let bound = "127.0.0.1:8484".parse().unwrap();
     let served = routes::router_at(registry, None, Some(bound));
     let rebound = call_with(
@@ -762,10 +793,13 @@ fn on_a_manual_clock_the_publisher_sends_one_board_per_30_ms_exactly() {
     let (mut publisher, subs) = Publisher::with_clock(Board::new("robot", &model), Dialect::Bml, clock.clone());
     let mut rx = subs.board;
     rx.borrow_and_update();
-    let mut session = Session::new(&model, 1000.0, 0);
+    let mut session = Session::new(
+        &model,
+        appraise::SessionConfig::new(1000.0, appraise::clock::DEFAULT_MAX_GAP, 0).unwrap(),
+    );
     let mut tick = |publisher: &mut Publisher| {
         session.feed("{\"human_present\": true, \"distance\": 1.0}").unwrap();
-        publisher.observe(session.last_ticked(false));
+        publisher.observe(session.last_ticked());
     };
     let sent = |rx: &mut tokio::sync::watch::Receiver<Arc<str>>| {
         let changed = rx.has_changed().unwrap();
@@ -793,7 +827,7 @@ fn on_a_manual_clock_the_publisher_sends_one_board_per_30_ms_exactly() {
 #[test]
 fn a_token_guards_every_change() {
     let token = "0123456789abcdef-token";
-    let registry = Registry::hosting(&model(), "test", Dialect::Bml, 10.0, 10);
+    let registry = Registry::hosting(&model(), "test", Dialect::Bml, appraise::config::Rate::default(), 10);
     let access = appraise::serve::Access {
         allow: None,
         token: Some(token.to_string()),
@@ -894,13 +928,13 @@ fn the_live_stream_says_the_run_is_over_and_stays_open() {
 fn the_board_shows_which_partner() {
     let model = model();
     let (mut publisher, app) = run_dashboard(&model);
-    let mut session = Session::new(&model, 10.0, 0);
+    let mut session = Session::new(&model, appraise::config::SessionConfig::seeded(0));
     let mut shown = Vec::new();
     for partner in ["p1", "p2"] {
         session
             .feed(&format!("{{\"human_present\": true, \"partner\": \"{partner}\"}}"))
             .unwrap();
-        publisher.observe(session.last_ticked(false));
+        publisher.observe(session.last_ticked());
         publisher.flush();
         let (status, _, body) = call(&app, Method::GET, "/api/agents/robot", "");
         assert_eq!(status, StatusCode::OK, "{body}");

@@ -202,7 +202,10 @@ fn catching_up_is_bounded() {
     let model = appraise::profile::load(appraise::profile::ProfileSource::embedded())
         .model
         .unwrap();
-    let mut s = appraise::replay::Session::new(&model, 1000.0, 0);
+    let mut s = appraise::replay::Session::new(
+        &model,
+        appraise::SessionConfig::new(1000.0, appraise::clock::DEFAULT_MAX_GAP, 0).unwrap(),
+    );
     s.start_ticks(0.0);
     let mut ticks = 0u64;
     let mut last = 0.0;
@@ -228,7 +231,7 @@ fn values_without_a_line_are_checked_as_frames_are() {
     use appraise::replay::Session;
     let model = profile::load(ProfileSource::embedded()).model.unwrap();
     let distance = model.channel_by_name("distance").unwrap();
-    let mut session = Session::new(&model, 10.0, 0);
+    let mut session = Session::new(&model, appraise::config::SessionConfig::seeded(0));
     session.start_ticks(0.0);
     let none = |_: appraise::replay::Ticked<'_>| Ok::<(), ()>(());
     let ok = session
@@ -249,5 +252,5 @@ fn values_without_a_line_are_checked_as_frames_are() {
     );
     assert!(refused[1].contains("outside the valid range"), "{refused:?}");
     session.advance_to(0.2, none).unwrap();
-    assert_eq!(session.last_ticked(false).percepts[distance.index()], Slot::Number(1.5));
+    assert_eq!(session.last_ticked().percepts[distance.index()], Slot::Number(1.5));
 }

@@ -12,7 +12,8 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
-use appraise_core::clock::{DEFAULT_MAX_GAP, MAX_GAP_LIMIT};
+use appraise_core::clock::DEFAULT_MAX_GAP;
+use appraise_core::config::{ConfigError, MaxGap, Rate, SessionConfig};
 use appraise_core::input::{FrameError, LineReader};
 use appraise_core::model::Model;
 use appraise_core::output::xml::Dialect;
@@ -27,33 +28,18 @@ use crate::tick::{Actions, Record, Tick};
 /// options.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Settings {
-    pub(crate) rate: f64,
-    pub(crate) max_gap: f64,
+    pub(crate) rate: Rate,
+    pub(crate) max_gap: MaxGap,
     pub(crate) actions: Actions,
 }
 
 impl Settings {
     pub(crate) fn new(rate: f64, max_gap: Option<f64>, dialect: &str, pretty: bool) -> PyResult<Settings> {
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "rate must be a positive number of frames per second, not {rate}"
-            )));
-        }
-        let max_gap = max_gap.unwrap_or(DEFAULT_MAX_GAP);
-        if !(max_gap > 0.0 && max_gap <= MAX_GAP_LIMIT) {
-            return Err(PyValueError::new_err(format!(
-                "max_gap must be a number of seconds in (0, {MAX_GAP_LIMIT}], not {max_gap}"
-            )));
-        }
-        let dialect = match dialect {
-            "bml" => Dialect::Bml,
-            "robin" => Dialect::Robin,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "dialect is \"bml\" or \"robin\", not {other:?}"
-                )));
-            }
-        };
+        // The core's checks and words, after the argument's name.
+        let refused = |name: &str, e: ConfigError| PyValueError::new_err(format!("{name} {e}"));
+        let rate = Rate::new(rate).map_err(|e| refused("rate", e))?;
+        let max_gap = MaxGap::new(max_gap.unwrap_or(DEFAULT_MAX_GAP)).map_err(|e| refused("max_gap", e))?;
+        let dialect = dialect.parse::<Dialect>().map_err(|e| refused("dialect", e))?;
         Ok(Settings {
             rate,
             max_gap,
@@ -63,7 +49,14 @@ impl Settings {
 
     /// A fresh session on `model` with these settings.
     pub(crate) fn session(&self, model: &Arc<Model>, seed: u64) -> Session {
-        Session::new(model, self.rate, seed).with_max_gap(self.max_gap)
+        Session::new(
+            model,
+            SessionConfig {
+                rate: self.rate,
+                max_gap: self.max_gap,
+                seed,
+            },
+        )
     }
 }
 
@@ -91,7 +84,7 @@ impl Frame<'_> {
         };
         match ticked {
             Ok(true) => {
-                let resync = session.take_resynced();
+                let resync = session.last_ticked().resync;
                 Ok(Some(Record::of(
                     session.model(),
                     session.last(),
@@ -235,7 +228,7 @@ fn run_path_ahead(path: &Path, strict: bool, session: &mut Session, actions: Act
         }
     };
     let lines = LineReader::new(BufReader::with_capacity(1 << 16, file));
-    let channels = session.model().channels.len();
+    let channels = session.model().channels().len();
     let ahead = ahead::spawn(lines, session.decoder(), channels);
     for msg in ahead.batches.iter() {
         let batch = match msg {
@@ -255,7 +248,7 @@ fn run_path_ahead(path: &Path, strict: bool, session: &mut Session, actions: Act
                 ahead::Decoded::Frame { stamp, slots } => {
                     match session.feed_decoded(*stamp, batch.frame(*slots, channels)) {
                         Ok(_) => {
-                            let resync = session.take_resynced();
+                            let resync = session.last_ticked().resync;
                             Ok(Some((
                                 Record::of(session.model(), session.last(), resync, actions, None),
                                 None,
@@ -421,7 +414,7 @@ impl Agent {
             "<Agent at tick {} t={}: {}>",
             t.tick,
             t.t,
-            self.model.space.name(t.emotion.emotion)
+            self.model.space().name(t.emotion.emotion)
         )
     }
 }

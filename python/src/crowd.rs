@@ -8,11 +8,12 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use pyo3::prelude::*;
 
-use appraise_core::crowd::agent_seed;
+use appraise_core::agents::{AgentKey, KeyError, agent_seed};
 use appraise_core::input::FrameError;
 use appraise_core::input::route::{MAX_AGENT_ID, route};
 use appraise_core::model::Model;
 use appraise_core::replay::{DEFAULT_RATE_HZ, Session};
+use pyo3::exceptions::PyValueError;
 
 use crate::agent::{self, Done, Frame, Given, Settings};
 use crate::convert::{self, Source, Value};
@@ -128,14 +129,17 @@ impl Crowd {
             Some(p) => Arc::clone(&p.get().model),
             None => Profile::new(py, None)?.model,
         };
-        // A channel called `end` is a percept, not the end of an agent.
-        let end_key = model.channel_by_name("end").is_none().then(|| "end".to_string());
-        let skip = std::iter::once(key.to_string()).chain(end_key.clone()).collect();
+        // Checked as `run --agents` checks it: not empty, not `t`, not a
+        // channel (then `end` is no percept, unless a channel is so called).
+        let key = AgentKey::new(&model, key).map_err(|e| match e {
+            KeyError::Channel(_) => PyValueError::new_err(e.to_string()),
+            e => PyValueError::new_err(format!("key {e}")),
+        })?;
         Ok(Crowd {
             agents: Mutex::new(Agents {
-                key: key.to_string(),
-                end_key,
-                skip,
+                key: key.name().to_string(),
+                end_key: key.end().map(str::to_string),
+                skip: key.skipped(),
                 seed,
                 settings,
                 model: Arc::clone(&model),

@@ -93,19 +93,19 @@ impl Profile {
     /// The percept channels, in the order of the tables.
     #[getter]
     fn channels(&self) -> Vec<String> {
-        self.model.channels.iter().map(|c| c.name.clone()).collect()
+        self.model.channels().iter().map(|c| c.name.clone()).collect()
     }
 
     /// The motives, in priority order (the hierarchy's).
     #[getter]
     fn motives(&self) -> Vec<String> {
-        self.model.motives.iter().map(|m| m.name.clone()).collect()
+        self.model.motives().iter().map(|m| m.name.clone()).collect()
     }
 
     /// The emotion words of the space, in angle order.
     #[getter]
     fn emotions(&self) -> Vec<String> {
-        self.model.space.names().map(str::to_string).collect()
+        self.model.space().names().map(str::to_string).collect()
     }
 
     /// The emotion word at (valence, arousal), as `appraise classify` says.
@@ -127,8 +127,8 @@ fn word(model: &Model, valence: f64, arousal: f64) -> PyResult<String> {
         )));
     }
     Ok(model
-        .space
-        .name(model.space.classify(valence, arousal).emotion)
+        .space()
+        .name(model.space().classify(valence, arousal).emotion)
         .to_string())
 }
 

@@ -102,7 +102,7 @@ impl Tick {
     /// The emotion word where (valence, arousal) falls.
     #[getter]
     fn emotion(&self) -> &str {
-        self.model.space.name(self.report().emotion.emotion)
+        self.model.space().name(self.report().emotion.emotion)
     }
 
     /// Valence V in [-1, 1].
@@ -133,14 +133,18 @@ impl Tick {
     #[getter]
     fn winner(&self) -> Option<&str> {
         let m = self.report().winner?;
-        self.model.motives.get(m.index()).map(|m| m.name.as_str())
+        self.model.motives().get(m.index()).map(|m| m.name.as_str())
     }
 
     /// The person's proxemic zone.
     #[getter]
     fn zone(&self) -> &str {
         let z = self.report().zone;
-        self.model.arousal.zones.get(z.index()).map_or("", |z| z.name.as_str())
+        self.model
+            .arousal()
+            .zones
+            .get(z.index())
+            .map_or("", |z| z.name.as_str())
     }
 
     /// The overall intensity I.
@@ -176,7 +180,7 @@ impl Tick {
         let d = PyDict::new(py);
         d.set_item("valence", m.valence)?;
         d.set_item("arousal", m.arousal)?;
-        d.set_item("word", self.model.space.name(m.emotion))?;
+        d.set_item("word", self.model.space().name(m.emotion))?;
         Ok(Some(d))
     }
 

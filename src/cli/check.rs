@@ -89,10 +89,10 @@ fn summary(loaded: &Loaded) -> String {
     };
     format!(
         "ok: {} motives, {} emotions, {} channels, {} behaviours{w}",
-        m.motives.len(),
-        m.space.words(),
-        m.channels.len(),
-        m.behaviours.candidates.len()
+        m.motives().len(),
+        m.space().words(),
+        m.channels().len(),
+        m.behaviours().candidates.len()
     )
 }
 

@@ -34,7 +34,7 @@ pub(super) fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let model = &model;
-    let space = &model.space;
+    let space = &model.space();
     let c = space.classify(args.valence, args.arousal);
     let [(a, wa), (b, wb)] = space.blend(&c);
     if args.json {

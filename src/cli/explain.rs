@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::{ProfileArg, Status, load_model};
+use crate::config::{Rate, SessionConfig};
 use crate::diag::render;
 use crate::explain::{ExplainError, Explainer};
 use crate::input::LineReader;
@@ -180,7 +181,12 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
                 return Err(Status::Failure);
             }
             if trace::read_line(line).is_err() {
-                frames = Some((Session::new(model, args.rate, args.seed).explaining(), Vec::new()));
+                // The rate was checked with the arguments.
+                let config = SessionConfig {
+                    rate: Rate::new(args.rate).unwrap_or_default(),
+                    ..SessionConfig::seeded(args.seed)
+                };
+                frames = Some((Session::new(model, config).explaining(), Vec::new()));
             }
         }
         let more = match frames.as_mut() {
@@ -197,19 +203,15 @@ fn stream(path: Option<&Path>, args: &Args, model: &Arc<Model>, explainer: &mut 
                     }
                 }
             }
-            Some((session, buf)) => {
-                match session.feed(line) {
-                    Ok(Some(_)) => {}
-                    Ok(None) => continue,
-                    Err(e) => {
-                        let at = e.column.map_or(String::new(), |c| format!(":{c}"));
-                        eprintln!("warning: {source}:{n}{at}: {e}; skipped");
-                        continue;
-                    }
+            Some((session, buf)) => match session.feed(line) {
+                Ok(Some(ticked)) => push_tick(explainer, buf, &ticked)?,
+                Ok(None) => continue,
+                Err(e) => {
+                    let at = e.column.map_or(String::new(), |c| format!(":{c}"));
+                    eprintln!("warning: {source}:{n}{at}: {e}; skipped");
+                    continue;
                 }
-                let resync = session.take_resynced();
-                push_tick(explainer, buf, &session.last_ticked(resync))?
-            }
+            },
         };
         if !settle(more)? {
             return Ok(());
@@ -229,29 +231,27 @@ fn scenario(path: &Path, model: &Arc<Model>, explainer: &mut Explainer) -> Resul
             return Err(Status::Failure);
         }
     };
-    let mut session = Session::new(model, scenario.rate, scenario.seed).explaining();
+    let mut session = Session::new(model, scenario.config()).explaining();
     let mut buf = Vec::new();
     match &scenario.input {
         Input::Timeline(frames) => {
             for f in frames {
-                session.feed_frame(f);
-                if !settle(push_tick(explainer, &mut buf, &session.last_ticked(false))?)? {
+                if !settle(push_tick(explainer, &mut buf, &session.feed_frame(f))?)? {
                     break;
                 }
             }
         }
         Input::Recording(text) => {
             for (i, line) in text.strip_prefix('\u{feff}').unwrap_or(text).lines().enumerate() {
-                match session.feed(line) {
-                    Ok(Some(_)) => {}
+                let ticked = match session.feed(line) {
+                    Ok(Some(ticked)) => ticked,
                     Ok(None) => continue,
                     Err(e) => {
                         eprintln!("warning: recording line {}: {e}; skipped", i + 1);
                         continue;
                     }
-                }
-                let resync = session.take_resynced();
-                if !settle(push_tick(explainer, &mut buf, &session.last_ticked(resync))?)? {
+                };
+                if !settle(push_tick(explainer, &mut buf, &ticked)?)? {
                     break;
                 }
             }

@@ -372,13 +372,12 @@ pub(crate) fn human(loaded: &Loaded) -> String {
         .collect()
 }
 
-/// `--rate HZ` of `run` and `serve`: a positive number of frames a second.
-pub(crate) fn frame_rate(hz: f64) -> Result<(), Status> {
-    if hz.is_finite() && hz > 0.0 {
-        return Ok(());
-    }
-    eprintln!("error: --rate must be a positive number of frames per second, not {hz}");
-    Err(Status::Usage)
+/// `--rate HZ` of `explain` and `serve`: checked as `run` checks it.
+pub(crate) fn frame_rate(hz: f64) -> Result<crate::config::Rate, Status> {
+    crate::config::Rate::new(hz).map_err(|e| {
+        eprintln!("error: --rate {e}");
+        Status::Usage
+    })
 }
 
 /// `--seed N`: a whole number from 0 up, said so of `-1` or `1.5` (clap's

@@ -14,6 +14,8 @@ use super::rescue::{BUFFER, Saved};
 use super::summary::Summary;
 use super::watch::Watch;
 use super::{ProfileArg, Status, load_model_saying};
+use crate::agents::{AgentKey, KeyError};
+use crate::config::{ConfigError, MaxGap, Rate, SessionConfig, TickRate};
 use crate::crowd::{Options, TraceKind};
 use crate::host::Clock;
 use crate::input::LineReader;
@@ -173,9 +175,10 @@ impl From<TraceFormat> for TraceKind {
 
 /// Run `run`.
 pub(super) fn run(args: &Args) -> Status {
-    if let Err(s) = check_numbers(args) {
-        return s;
-    }
+    let config = match check_numbers(args) {
+        Ok(c) => c,
+        Err(s) => return s,
+    };
     let (loaded, model) = match load_model_saying(args.profile.profile.as_deref(), !args.quiet) {
         Ok(l) => l,
         Err(s) => return s,
@@ -189,7 +192,7 @@ pub(super) fn run(args: &Args) -> Status {
         Err(status) => return status,
     };
     if args.agents || args.agent_key.is_some() {
-        return agents(args, model, watch);
+        return agents(args, model, watch, config);
     }
     let clock = crate::host::wall();
     let (input, live) = match open_input(args, Arc::clone(&clock)) {
@@ -218,7 +221,7 @@ pub(super) fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let mut driver = Driver {
-        session: session(args, model),
+        session: session(args, model, config),
         out: Outputs {
             summary: Summary::new(model),
             sinks,
@@ -267,24 +270,26 @@ fn source(args: &Args) -> String {
 }
 
 /// `--rate`, `--tick-rate` and `--max-gap` within their ranges.
-fn check_numbers(args: &Args) -> Result<(), Status> {
-    super::frame_rate(args.rate)?;
-    if let Some(hz) = args
+/// The session's settings from the flags, each checked by its type (the
+/// words are the core's, after the flag's name); with `--tick-rate` the
+/// session's rate is the tick rate.
+fn check_numbers(args: &Args) -> Result<SessionConfig, Status> {
+    let usage = |flag: &str, e: ConfigError| {
+        eprintln!("error: {flag} {e}");
+        Status::Usage
+    };
+    let rate = Rate::new(args.rate).map_err(|e| usage("--rate", e))?;
+    let ticks = args
         .tick_rate
-        .filter(|hz| !(hz.is_finite() && *hz > 0.0 && *hz <= 1000.0))
-    {
-        eprintln!("error: --tick-rate must be a number of ticks per second in (0, 1000], not {hz}");
-        return Err(Status::Usage);
-    }
-    if !(args.max_gap > 0.0 && args.max_gap <= crate::clock::MAX_GAP_LIMIT) {
-        eprintln!(
-            "error: --max-gap must be a number of seconds in (0, {}], not {}",
-            crate::clock::MAX_GAP_LIMIT,
-            args.max_gap
-        );
-        return Err(Status::Usage);
-    }
-    Ok(())
+        .map(TickRate::new)
+        .transpose()
+        .map_err(|e| usage("--tick-rate", e))?;
+    let max_gap = MaxGap::new(args.max_gap).map_err(|e| usage("--max-gap", e))?;
+    Ok(SessionConfig {
+        rate: ticks.map_or(rate, Rate::from),
+        max_gap,
+        seed: args.seed,
+    })
 }
 
 /// The frames' source, and whether it is live (a terminal or a pipe: read
@@ -396,9 +401,8 @@ fn sinks(args: &Args, live: bool, stop: &Arc<AtomicBool>) -> Result<Sinks, Statu
 /// The session: its rate (the tick rate when ticks are scheduled), seed,
 /// largest gap, and explanations under `--why` with a JSON trace, or for
 /// the dashboard (`--serve`), which says each tick in sentences.
-fn session(args: &Args, model: &Arc<Model>) -> Session {
-    let rate = args.tick_rate.unwrap_or(args.rate);
-    let session = Session::new(model, rate, args.seed).with_max_gap(args.max_gap);
+fn session(args: &Args, model: &Arc<Model>, config: SessionConfig) -> Session {
+    let session = Session::new(model, config);
     let explain = (args.why && args.trace.is_some() && args.trace_format == TraceFormat::Json)
         || (cfg!(feature = "serve") && args.serve.serve.is_some());
     if explain { session.explaining() } else { session }
@@ -438,7 +442,7 @@ fn finish(args: &Args, driver: Driver<'_>, status: Status) -> (Status, Arc<Atomi
 }
 
 /// `run --agents`.
-fn agents(args: &Args, model: &Arc<Model>, watch: Option<Watch>) -> Status {
+fn agents(args: &Args, model: &Arc<Model>, watch: Option<Watch>, config: SessionConfig) -> Status {
     let others = [
         (args.realtime, "--realtime"),
         (args.tick_rate.is_some(), "--tick-rate"),
@@ -451,15 +455,17 @@ fn agents(args: &Args, model: &Arc<Model>, watch: Option<Watch>) -> Status {
         );
         return Status::Usage;
     }
-    let key = args.agent_key.clone().unwrap_or_else(|| "agent".to_string());
-    if key.is_empty() || key == crate::vocab::TIME_KEY {
-        eprintln!("error: --agent-key must name a key other than `t`");
-        return Status::Usage;
-    }
-    if model.channel_by_name(&key).is_some() {
-        eprintln!("error: `{key}` is a channel of the profile; name the agent key otherwise (--agent-key)");
-        return Status::Usage;
-    }
+    let key = match AgentKey::new(model, args.agent_key.as_deref().unwrap_or("agent")) {
+        Ok(key) => key,
+        Err(e @ KeyError::Channel(_)) => {
+            eprintln!("error: {e} (--agent-key)");
+            return Status::Usage;
+        }
+        Err(e) => {
+            eprintln!("error: --agent-key {e}");
+            return Status::Usage;
+        }
+    };
     if args.threads == 0 || args.threads > 256 {
         eprintln!("error: --threads must be between 1 and 256");
         return Status::Usage;
@@ -467,9 +473,7 @@ fn agents(args: &Args, model: &Arc<Model>, watch: Option<Watch>) -> Status {
     let trace = args.trace.is_some().then_some(TraceKind::from(args.trace_format));
     let options = Options {
         key,
-        seed: args.seed,
-        rate: args.rate,
-        max_gap: args.max_gap,
+        session: config,
         dialect: Dialect::from(args.dialect),
         pretty: args.pretty,
         actions: true,

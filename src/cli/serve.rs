@@ -53,9 +53,10 @@ pub(super) struct Args {
 
 /// Run `serve`.
 pub(super) fn run(args: &Args) -> Status {
-    if let Err(s) = super::frame_rate(args.rate) {
-        return s;
-    }
+    let rate = match super::frame_rate(args.rate) {
+        Ok(rate) => rate,
+        Err(s) => return s,
+    };
     if !(1..=MAX_MAX_AGENTS).contains(&args.max_agents) {
         eprintln!(
             "error: --max-agents must be between 1 and {MAX_MAX_AGENTS}, not {}",
@@ -87,7 +88,7 @@ pub(super) fn run(args: &Args) -> Status {
             &model,
             &loaded.origin.to_string(),
             args.dialect.into(),
-            args.rate,
+            rate,
             args.max_agents,
         )
         .seeded(args.seed),

@@ -61,7 +61,7 @@ impl Summary {
     /// Point the counters at a (reloaded) model's ids, matching by name.
     pub(super) fn rebind(&mut self, model: &Model) {
         self.winner_slot = model
-            .motives
+            .motives()
             .iter()
             .map(|m| match self.winners.iter().position(|(n, _)| *n == m.name) {
                 Some(i) => i,
@@ -72,7 +72,7 @@ impl Summary {
             })
             .collect();
         self.emotion_slot = model
-            .space
+            .space()
             .names()
             .map(|n| self.emotions.iter().position(|(e, _)| e == n).unwrap_or(UNSEEN))
             .collect();
@@ -95,7 +95,8 @@ impl Summary {
         let e = t.emotion.emotion.index();
         match self.emotion_slot.get(e).copied() {
             Some(UNSEEN) => {
-                self.emotions.push((model.space.name(t.emotion.emotion).to_string(), 1));
+                self.emotions
+                    .push((model.space().name(t.emotion.emotion).to_string(), 1));
                 if let Some(slot) = self.emotion_slot.get_mut(e) {
                     *slot = self.emotions.len() - 1;
                 }

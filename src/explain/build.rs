@@ -206,7 +206,7 @@ pub(super) fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Resu
     if why
         .profile
         .as_deref()
-        .is_some_and(|p| p != format!("{:016x}", model.fingerprint))
+        .is_some_and(|p| p != format!("{:016x}", model.fingerprint()))
     {
         return Err(ExplainError::OtherProfile);
     }
@@ -217,7 +217,7 @@ pub(super) fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Resu
             .motive_by_name(name)
             .ok_or_else(|| ExplainError::Mismatch(name.clone()))?;
         let decl = model
-            .motives
+            .motives()
             .get(id.index())
             .ok_or_else(|| ExplainError::Mismatch(name.clone()))?;
         let w = why.motives.0.iter().find(|(n, _)| n == name).map(|(_, w)| w);
@@ -241,7 +241,7 @@ pub(super) fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Resu
                 holds,
                 percepts: show::channels(model, cond)
                     .into_iter()
-                    .filter_map(|c| model.channels.get(c.index()))
+                    .filter_map(|c| model.channels().get(c.index()))
                     .map(|c| {
                         let v = percepts.iter().find(|(n, _)| *n == c.name).map(|(_, v)| v.clone());
                         (c.name.clone(), v)
@@ -282,14 +282,14 @@ pub(super) fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Resu
             cause: now.cause.clone(),
         })
     });
-    let emotion_id = model.space.id(&line.emotion);
+    let emotion_id = model.space().id(&line.emotion);
     let sector = emotion_id.and_then(|id| {
-        let lower = model.space.lower_edge(id)?;
-        let next = (id.index() + 1) % model.space.words().max(1);
-        let upper = model.space.lower_edge(crate::model::EmotionId(next as u16))?;
+        let lower = model.space().lower_edge(id)?;
+        let next = (id.index() + 1) % model.space().words().max(1);
+        let upper = model.space().lower_edge(crate::model::EmotionId(next as u16))?;
         Some([lower, upper])
     });
-    let a = &model.arousal;
+    let a = &model.arousal();
     let explanation = Explanation {
         tick: line.tick,
         t: line.t,
@@ -300,7 +300,7 @@ pub(super) fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Resu
         valence: line.valence,
         arousal: line.arousal,
         sector,
-        neutral_radius: model.space.neutral_radius(),
+        neutral_radius: model.space().neutral_radius(),
         blend: line.blend.0.clone(),
         winner,
         motives: motives.into_iter().map(|(m, _, _)| m).collect(),

@@ -26,7 +26,7 @@ impl Live {
     pub fn new(model: &Model) -> Live {
         Live {
             since: Since::default(),
-            threshold: model.mood.as_ref().map_or(0.1, |m| m.threshold),
+            threshold: model.mood().as_ref().map_or(0.1, |m| m.threshold),
             why: None,
             percepts: Vec::new(),
             line: Vec::new(),
@@ -37,16 +37,20 @@ impl Live {
     /// nothing to say).
     pub fn follow(&mut self, done: &Ticked<'_>) {
         let (model, t) = (done.model, done.tick);
-        let name = |m: crate::model::MotiveId| model.motives.get(m.index()).map(|m| m.name.as_str());
+        let name = |m: crate::model::MotiveId| model.motives().get(m.index()).map(|m| m.name.as_str());
         self.since.follow_moment(
             Moment {
                 t: t.t,
                 winner: t.winner.and_then(name),
-                emotion: model.space.name(t.emotion.emotion),
-                zone: model.arousal.zones.get(t.zone.index()).map_or("", |z| z.name.as_str()),
+                emotion: model.space().name(t.emotion.emotion),
+                zone: model
+                    .arousal()
+                    .zones
+                    .get(t.zone.index())
+                    .map_or("", |z| z.name.as_str()),
                 mood: t.mood.map(|m| m.valence),
                 motives: model
-                    .motives
+                    .motives()
                     .iter()
                     .zip(&t.motives)
                     .map(|(m, r)| (m.name.as_str(), Engagement::of(r.engaged).as_str())),

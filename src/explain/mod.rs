@@ -177,7 +177,7 @@ impl Explainer {
 
     /// The mood's sides as the profile sets them (its `threshold`).
     pub fn for_model(mut self, model: &Model) -> Self {
-        if let Some(m) = &model.mood {
+        if let Some(m) = &model.mood() {
             self.mood_threshold = m.threshold;
         }
         self

@@ -122,16 +122,16 @@ pub fn evaluate(model: &Arc<Model>, scenarios: &[Scenario]) -> Evaluation {
 /// Whether two models have the same names in the same places, so that
 /// scenarios resolved against one run on the other.
 pub fn same_layout(a: &Model, b: &Model) -> bool {
-    let motives = |m: &Model| m.motives.iter().map(|x| x.name.clone()).collect::<Vec<_>>();
+    let motives = |m: &Model| m.motives().iter().map(|x| x.name.clone()).collect::<Vec<_>>();
     let channels = |m: &Model| {
-        m.channels
+        m.channels()
             .iter()
             .map(|c| (c.name.clone(), c.kind.clone()))
             .collect::<Vec<_>>()
     };
     motives(a) == motives(b)
         && channels(a) == channels(b)
-        && a.space.names().eq(b.space.names())
-        && a.behaviours.gestures.len() == b.behaviours.gestures.len()
-        && a.arousal.zones.len() == b.arousal.zones.len()
+        && a.space().names().eq(b.space().names())
+        && a.behaviours().gestures.len() == b.behaviours().gestures.len()
+        && a.arousal().zones.len() == b.arousal().zones.len()
 }

@@ -64,7 +64,7 @@ pub(super) fn completion(server: &Server, p: CompletionParams) -> Option<Complet
         }
     }
     if in_hierarchy {
-        for m in model.map(|m| m.motives.as_slice()).unwrap_or_default() {
+        for m in model.map(|m| m.motives()).unwrap_or_default() {
             items.push(item(&m.name, CompletionItemKind::CLASS, Some("motive".into())));
         }
     } else if typed == 0 {
@@ -73,17 +73,17 @@ pub(super) fn completion(server: &Server, p: CompletionParams) -> Option<Complet
         }
     } else {
         if let Some(m) = model {
-            for c in &m.channels {
+            for c in m.channels() {
                 items.push(item(
                     &c.name,
                     CompletionItemKind::FIELD,
                     Some(c.kind.type_name().into()),
                 ));
             }
-            for z in &m.arousal.zones {
+            for z in &m.arousal().zones {
                 items.push(item(&z.name, CompletionItemKind::CONSTANT, Some("zone".into())));
             }
-            for mo in &m.motives {
+            for mo in m.motives() {
                 items.push(item(&mo.name, CompletionItemKind::CLASS, Some("motive".into())));
             }
         }
@@ -219,14 +219,14 @@ pub(super) fn rename(server: &Server, p: RenameParams) -> Result<WorkspaceEdit, 
         return Err(format!("`{new}` is not a name a motive can have"));
     }
     let symbol = model
-        .channels
+        .channels()
         .iter()
         .any(|c| matches!(&c.kind, ChannelKind::Symbol(v) if v.iter().any(|x| x == new)));
     let taken = model.motive_by_name(new).is_some()
         || model.channel_by_name(new).is_some()
-        || model.groups.iter().any(|g| g.name == new)
-        || model.arousal.zones.iter().any(|z| z.name == new)
-        || model.space.id(new).is_some()
+        || model.groups().iter().any(|g| g.name == new)
+        || model.arousal().zones.iter().any(|z| z.name == new)
+        || model.space().id(new).is_some()
         || symbol;
     if taken {
         return Err(format!(

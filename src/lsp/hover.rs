@@ -71,16 +71,16 @@ pub(super) fn hover(server: &Server, p: HoverParams) -> Option<Hover> {
 
 fn describe(model: &Model, word: &str) -> Option<String> {
     if let Some(id) = model.motive_by_name(word) {
-        let m = model.motives.get(id.index())?;
+        let m = model.motives().get(id.index())?;
         let group = m
             .group
-            .and_then(|g| model.groups.get(g))
+            .and_then(|g| model.groups().get(g))
             .map(|g| format!(", in group `{}`", g.name));
         let bound = |x: f64| if x.is_finite() { format!("{x}") } else { "none".into() };
         return Some(format!(
             "**motive {word}** — priority {} of {}{}\n\n| initial | min | max | satisfying | dissatisfying |\n| --- | --- | --- | --- | --- |\n| {} | {} | {} | {} | {} |",
             id.index() + 1,
-            model.motives.len(),
+            model.motives().len(),
             group.unwrap_or_default(),
             m.initial,
             bound(m.min),
@@ -117,20 +117,20 @@ fn describe(model: &Model, word: &str) -> Option<String> {
         }
         return Some(s);
     }
-    if let Some(id) = model.space.id(word) {
-        let angle = model.space.angle(id)?;
-        let lower = model.space.lower_edge(id)?;
+    if let Some(id) = model.space().id(word) {
+        let angle = model.space().angle(id)?;
+        let lower = model.space().lower_edge(id)?;
         return Some(format!(
             "**{word}**: at {angle}° on the circumplex, its sector starts at {lower:.2}°"
         ));
     }
-    if let Some(z) = model.arousal.zones.iter().find(|z| z.name == word) {
+    if let Some(z) = model.arousal().zones.iter().find(|z| z.name == word) {
         return Some(format!(
             "**zone {word}**: below {} m; stimulus weight {}, zone weight {}, zone intensity {}",
             z.below, z.stimulus_weight, z.zone_weight, z.zone_intensity
         ));
     }
-    for c in &model.channels {
+    for c in model.channels() {
         if let ChannelKind::Symbol(values) = &c.kind {
             if values.iter().any(|v| v == word) {
                 return Some(format!("**{word}**: a value of channel `{}`", c.name));

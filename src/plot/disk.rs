@@ -80,7 +80,7 @@ where
             RGBColor(235, 235, 235),
         ))
         .map_err(err)?;
-    let nr = model.space.neutral_radius();
+    let nr = model.space().neutral_radius();
     chart
         .draw_series(LineSeries::new(circle(nr), grey.stroke_width(px.n(1))))
         .map_err(err)?;
@@ -97,9 +97,9 @@ where
     chart
         .draw_series(LineSeries::new([(0.0, -1.0), (0.0, 1.0)], RGBColor(220, 220, 220)))
         .map_err(err)?;
-    for i in 0..model.space.words() {
+    for i in 0..model.space().words() {
         let id = EmotionId(i as u16);
-        let Some(edge) = model.space.lower_edge(id) else {
+        let Some(edge) = model.space().lower_edge(id) else {
             continue;
         };
         let e = edge.to_radians();
@@ -178,9 +178,9 @@ pub(super) struct Label {
 /// left of it end left of it, so the two columns cannot meet.
 pub(super) fn word_labels(model: &Model, line: f64, limit: f64) -> Vec<Label> {
     let (mut right, mut left) = (Vec::new(), Vec::new());
-    for i in 0..model.space.words() {
+    for i in 0..model.space().words() {
         let id = EmotionId(i as u16);
-        let Some(angle) = model.space.angle(id) else { continue };
+        let Some(angle) = model.space().angle(id) else { continue };
         let a = angle.to_radians();
         let (x, y) = (1.1 * a.cos(), 1.1 * a.sin());
         let (side, x) = if x >= 0.0 {
@@ -189,7 +189,7 @@ pub(super) fn word_labels(model: &Model, line: f64, limit: f64) -> Vec<Label> {
             (&mut left, x.min(-0.04))
         };
         side.push(Label {
-            text: model.space.name(id).replace('_', " "),
+            text: model.space().name(id).replace('_', " "),
             angle,
             x,
             y,

@@ -119,7 +119,7 @@ pub fn read_trace(text: &str, agent: Option<&str>) -> Result<Trace, TraceError> 
 /// How the trace differs from the profile it is drawn with: motives or
 /// emotion words of one that the other lacks. `None` when they fit.
 pub fn mismatch(trace: &Trace, model: &Model) -> Option<String> {
-    let motives: Vec<&str> = model.motives.iter().map(|m| m.name.as_str()).collect();
+    let motives: Vec<&str> = model.motives().iter().map(|m| m.name.as_str()).collect();
     let mut problems = Vec::new();
     let missing: Vec<&str> = trace
         .motives
@@ -142,7 +142,7 @@ pub fn mismatch(trace: &Trace, model: &Model) -> Option<String> {
         .emotions
         .iter()
         .map(String::as_str)
-        .filter(|w| model.space.id(w).is_none())
+        .filter(|w| model.space().id(w).is_none())
         .collect();
     if !words.is_empty() {
         problems.push(format!("its emotion words {} are not in the profile", quoted(&words)));

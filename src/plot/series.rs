@@ -65,7 +65,7 @@ where
     DB::ErrorType: 'static,
 {
     let mut rows: Vec<&str> = model
-        .motives
+        .motives()
         .iter()
         .map(|m| m.name.as_str())
         .filter(|name| points.iter().any(|p| p.winner.as_deref() == Some(*name)))
@@ -132,7 +132,7 @@ fn threshold_lines(points: &[Point], model: &Model) -> Vec<(Vec<(f64, f64)>, RGB
                 .winner
                 .as_deref()
                 .and_then(|w| model.motive_by_name(w))
-                .and_then(|m| model.motives.get(m.index()))
+                .and_then(|m| model.motives().get(m.index()))
                 .map(|m| if pick { m.max } else { m.min })
                 .filter(|x| x.is_finite());
             match value {

@@ -205,12 +205,12 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
     let intents = symbols(&mut cx, &f.intents.channel, &f.intents.symbols, &|_| true);
     let mut expressions_out = BTreeMap::new();
     for (word, e) in &f.output.expressions {
-        if model.space.id(word.get_ref()).is_none() {
+        if model.space().id(word.get_ref()).is_none() {
             let span = tables::span_of(file, word);
             cx.report(
                 Diagnostic::new(Code::UnknownName, format!("unknown emotion `{}`", word.get_ref()))
                     .at(span)
-                    .did_you_mean(span, word.get_ref(), model.space.names()),
+                    .did_you_mean(span, word.get_ref(), model.space().names()),
             );
         }
         if !EXPRESSIONS.contains(&e.get_ref().as_str()) {
@@ -359,7 +359,7 @@ impl Check<'_> {
                     .did_you_mean(
                         span,
                         name.get_ref(),
-                        self.model.channels.iter().map(|c| c.name.as_str()),
+                        self.model.channels().iter().map(|c| c.name.as_str()),
                     ),
             ),
         }

@@ -111,7 +111,7 @@ fn tick_distance(model: &Model, c: &Check, t: &Tick) -> f64 {
     }
     match c {
         Check::Emotion(set) => {
-            let space = &model.space;
+            let space = &model.space();
             let neutral = space.neutral();
             let angular = set
                 .iter()
@@ -182,7 +182,7 @@ pub fn margin(model: &Model, e: &Expect, ticks: &[Tick]) -> f64 {
 /// Degrees from a tick's angle to the nearest edge of the acceptable
 /// sectors around it (0 if its word is not acceptable; 180 if all are).
 fn depth(model: &Model, set: &[EmotionId], t: &Tick) -> f64 {
-    let space = &model.space;
+    let space = &model.space();
     let n = space.words();
     if !set.contains(&t.emotion.emotion) || t.emotion.emotion == space.neutral() || n == 0 {
         return if set.contains(&t.emotion.emotion) { 20.0 } else { 0.0 };
@@ -316,7 +316,7 @@ pub fn check_one(model: &Model, e: &Expect, ticks: &[Tick]) -> Option<Failure> {
 }
 
 fn motive_name(model: &Model, m: Option<MotiveId>) -> String {
-    m.and_then(|m| model.motives.get(m.index()))
+    m.and_then(|m| model.motives().get(m.index()))
         .map_or_else(|| "none".to_string(), |m| format!("`{}`", m.name))
 }
 
@@ -330,10 +330,10 @@ fn tick_check(model: &Model, c: &Check, t: &Tick) -> Option<String> {
             )
         }),
         Check::Emotion(set) => (!set.contains(&t.emotion.emotion)).then(|| {
-            let names: Vec<String> = set.iter().map(|e| format!("`{}`", model.space.name(*e))).collect();
+            let names: Vec<String> = set.iter().map(|e| format!("`{}`", model.space().name(*e))).collect();
             format!(
                 "the emotion is `{}`, expected {}",
-                model.space.name(t.emotion.emotion),
+                model.space().name(t.emotion.emotion),
                 names.join(" or ")
             )
         }),
@@ -381,7 +381,7 @@ fn state(engaged: bool) -> &'static str {
 }
 
 fn action_matches(model: &Model, a: &ActionCheck, x: &crate::engine::Action) -> bool {
-    let c = model.behaviours.candidates.get(x.candidate as usize);
+    let c = model.behaviours().candidates.get(x.candidate as usize);
     a.emotion.is_none_or(|e| e == x.emotion)
         && a.motive.is_none_or(|m| m == x.motive)
         && a.gesture
@@ -395,12 +395,12 @@ fn action_matches(model: &Model, a: &ActionCheck, x: &crate::engine::Action) -> 
 fn describe_check(model: &Model, a: &ActionCheck) -> String {
     let mut parts = Vec::new();
     if let Some(e) = a.emotion {
-        parts.push(format!("emotion `{}`", model.space.name(e)));
+        parts.push(format!("emotion `{}`", model.space().name(e)));
     }
     if let Some(m) = a.motive {
         parts.push(format!("motive {}", motive_name(model, m)));
     }
-    if let Some(g) = a.gesture.and_then(|g| model.behaviours.gestures.get(g)) {
+    if let Some(g) = a.gesture.and_then(|g| model.behaviours().gestures.get(g)) {
         parts.push(format!("gesture `{}`", g.name));
     }
     if let Some(s) = &a.speech {
@@ -415,7 +415,7 @@ fn describe_check(model: &Model, a: &ActionCheck) -> String {
 
 fn describe_action(model: &Model, x: &crate::engine::Action) -> String {
     let speech = model
-        .behaviours
+        .behaviours()
         .candidates
         .get(x.candidate as usize)
         .and_then(|c| c.speech.as_deref())
@@ -423,7 +423,7 @@ fn describe_action(model: &Model, x: &crate::engine::Action) -> String {
     format!(
         "a{} {} under {} \"{speech}\"",
         x.seq,
-        model.space.name(x.emotion),
+        model.space().name(x.emotion),
         motive_name(model, x.motive)
     )
 }

@@ -21,7 +21,11 @@ impl Cx<'_> {
             self.diags.push(
                 Diagnostic::new(Code::UnknownName, format!("unknown motive `{}`", name.get_ref()))
                     .at(span)
-                    .did_you_mean(span, name.get_ref(), self.model.motives.iter().map(|m| m.name.as_str())),
+                    .did_you_mean(
+                        span,
+                        name.get_ref(),
+                        self.model.motives().iter().map(|m| m.name.as_str()),
+                    ),
             );
             return None;
         }
@@ -30,12 +34,12 @@ impl Cx<'_> {
 
     /// An emotion name.
     fn emotion(&mut self, name: &str, span: Span) -> Option<EmotionId> {
-        let found = self.model.space.id(name);
+        let found = self.model.space().id(name);
         if found.is_none() {
             self.diags.push(
                 Diagnostic::new(Code::UnknownName, format!("unknown emotion `{name}`"))
                     .at(span)
-                    .did_you_mean(span, name, self.model.space.names()),
+                    .did_you_mean(span, name, self.model.space().names()),
             );
         }
         found
@@ -185,7 +189,7 @@ impl Cx<'_> {
         let emotion = a.emotion.as_ref().map(|e| self.emotion(e.get_ref(), self.span(e)));
         let motive = a.motive.as_ref().map(|m| self.motive(m));
         let gesture = a.gesture.as_ref().map(|g| {
-            let names = &self.model.behaviours.gestures;
+            let names = &self.model.behaviours().gestures;
             let found = names.iter().position(|x| x.name == *g.get_ref());
             if found.is_none() {
                 let span = self.span(g);

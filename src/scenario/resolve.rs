@@ -44,6 +44,17 @@ pub struct Scenario {
     pub expects: Vec<Expect>,
 }
 
+impl Scenario {
+    /// The session it runs in: its rate (checked when it was read) and seed.
+    pub fn config(&self) -> crate::config::SessionConfig {
+        crate::config::SessionConfig {
+            rate: crate::config::Rate::new(self.rate).unwrap_or_default(),
+            seed: self.seed,
+            ..Default::default()
+        }
+    }
+}
+
 /// The frames of a scenario.
 #[derive(Debug)]
 pub enum Input {
@@ -218,7 +229,7 @@ impl Cx<'_> {
     }
 
     fn timeline(&mut self, segments: &[Spanned<SegmentTable>], rate: f64) -> Vec<Frame> {
-        let mut specs = vec![Spec::Absent; self.model.channels.len()];
+        let mut specs = vec![Spec::Absent; self.model.channels().len()];
         let mut frames = Vec::new();
         let mut t0 = 0.0;
         for seg in segments {
@@ -340,7 +351,7 @@ impl Cx<'_> {
                     .did_you_mean(
                         self.span(name),
                         name.get_ref(),
-                        self.model.channels.iter().map(|c| c.name.as_str()),
+                        self.model.channels().iter().map(|c| c.name.as_str()),
                     ),
             );
         }
@@ -348,7 +359,7 @@ impl Cx<'_> {
     }
 
     fn value(&mut self, c: usize, v: &Spanned<toml::Value>) -> Option<Spec> {
-        let ch = self.model.channels.get(c)?;
+        let ch = self.model.channels().get(c)?;
         let span = self.span(v);
         let number = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
         let spec = match (&ch.kind, v.get_ref()) {

@@ -39,15 +39,15 @@ pub fn run(model: &Arc<Model>, scenario: &Scenario) -> Outcome {
 /// Every tick of a scenario, and the recording lines that were not valid
 /// frames: (line, error).
 pub fn ticks(model: &Arc<Model>, scenario: &Scenario) -> (Vec<Tick>, Vec<(usize, String)>) {
-    let mut session = Session::new(model, scenario.rate, scenario.seed);
+    let mut session = Session::new(model, scenario.config());
     let mut ticks = Vec::new();
     let mut bad_lines = Vec::new();
     match &scenario.input {
-        Input::Timeline(frames) => ticks.extend(frames.iter().map(|f| session.feed_frame(f).clone())),
+        Input::Timeline(frames) => ticks.extend(frames.iter().map(|f| session.feed_frame(f).tick.clone())),
         Input::Recording(text) => {
             for (i, line) in text.strip_prefix('\u{feff}').unwrap_or(text).lines().enumerate() {
                 match session.feed(line) {
-                    Ok(Some(t)) => ticks.push(t.clone()),
+                    Ok(Some(t)) => ticks.push(t.tick.clone()),
                     Ok(None) => {}
                     Err(e) => bad_lines.push((i + 1, e.to_string())),
                 }

@@ -14,6 +14,7 @@ use tokio::sync::watch;
 
 use super::json;
 use super::publish::{Publisher, Subscriptions};
+use crate::config::{Rate, SessionConfig};
 use crate::crowd;
 use crate::host::{self, Clock};
 use crate::input::{FrameError, request, route};
@@ -66,7 +67,7 @@ struct Entry {
 struct Host {
     model: Arc<Model>,
     dialect: Dialect,
-    rate: f64,
+    rate: Rate,
     limit: usize,
     /// The base of the seeds of agents created without one.
     seed: u64,
@@ -111,7 +112,7 @@ impl Registry {
 
     /// Agents created by clients on `model`, at most `limit` at once;
     /// frames without `t` are `rate` Hz apart.
-    pub fn hosting(model: &Arc<Model>, origin: &str, dialect: Dialect, rate: f64, limit: usize) -> Registry {
+    pub fn hosting(model: &Arc<Model>, origin: &str, dialect: Dialect, rate: Rate, limit: usize) -> Registry {
         let shipped = crate::expression::Expressions::shipped();
         let (_, profile) = watch::channel(Arc::from(json::profile(model, origin, 1, &shipped)));
         Registry {
@@ -383,9 +384,8 @@ impl Hosted {
     fn feed_line(&mut self, line: &str, ticks: &mut u64, actions: &mut Vec<String>) -> Result<(), FrameError> {
         let Hosted { session, publisher } = self;
         match session.feed(line) {
-            Ok(Some(_)) => {
-                let resync = session.take_resynced();
-                publisher.observe(session.last_ticked(resync));
+            Ok(Some(ticked)) => {
+                publisher.observe(ticked);
                 *ticks += 1;
                 if let (Some(_), Some(sent)) = (&publisher.board.last_action, publisher.board.actions.back()) {
                     actions.push(sent.xml.clone());
@@ -425,8 +425,14 @@ impl Host {
         clock: &Arc<dyn Clock>,
     ) -> Arc<Mutex<Hosted>> {
         let seed = seed.unwrap_or_else(|| crowd::agent_seed(self.seed, id));
-        let session =
-            Session::new(&self.model, self.rate, seed).skipping(&[AGENT_KEY.to_string(), END_KEY.to_string()]);
+        let session = Session::new(
+            &self.model,
+            SessionConfig {
+                rate: self.rate,
+                ..SessionConfig::seeded(seed)
+            },
+        )
+        .skipping(&[AGENT_KEY.to_string(), END_KEY.to_string()]);
         // Explained, so that the dashboard says each tick in sentences.
         let session = session.explaining();
         let (mut publisher, subs) = Publisher::with_clock(Board::new(id, &self.model), self.dialect, Arc::clone(clock));
@@ -468,7 +474,13 @@ mod tests {
         let model = profile::load(ProfileSource::embedded())
             .model
             .expect("the default profile");
-        let registry = Arc::new(Registry::hosting(&model, "test", Dialect::Bml, 10.0, 4));
+        let registry = Arc::new(Registry::hosting(
+            &model,
+            "test",
+            Dialect::Bml,
+            crate::config::Rate::default(),
+            4,
+        ));
         registry.create(r#"{"id": "busy"}"#).expect("created");
         registry.feed("busy", r#"{"t": 0.0}"#).expect("fed");
         let fresh = registry.board("busy").expect("a board");

@@ -118,7 +118,7 @@ impl Board {
             profile_version: 1,
             ticked: false,
             last: Tick::new(model),
-            percepts: vec![Slot::Absent; model.channels.len()],
+            percepts: vec![Slot::Absent; model.channels().len()],
             resync: false,
             last_action: None,
             ticks: 0,
@@ -165,7 +165,7 @@ impl Board {
         self.last_action = None;
         if let Some(action) = &tick.action {
             let model = done.model;
-            let candidate = model.behaviours.candidates.get(action.candidate as usize);
+            let candidate = model.behaviours().candidates.get(action.candidate as usize);
             let id = action.id();
             self.last_action = Some(id.clone());
             if self.actions.len() >= ACTIONS_KEPT {
@@ -174,19 +174,19 @@ impl Board {
             self.actions.push_back(Sent {
                 id,
                 t: tick.t,
-                emotion: model.space.name(action.emotion).to_string(),
+                emotion: model.space().name(action.emotion).to_string(),
                 motive: action
                     .motive
-                    .and_then(|m| model.motives.get(m.index()))
+                    .and_then(|m| model.motives().get(m.index()))
                     .map(|m| m.name.clone()),
                 speech: candidate.and_then(|c| c.speech.clone()),
                 gesture: candidate
                     .and_then(|c| c.gesture)
-                    .and_then(|g| model.behaviours.gestures.get(g.index()))
+                    .and_then(|g| model.behaviours().gestures.get(g.index()))
                     .map(|g| g.name.clone()),
                 face: candidate
                     .and_then(|c| c.face)
-                    .and_then(|(f, _)| model.behaviours.faces.get(f.index()))
+                    .and_then(|(f, _)| model.behaviours().faces.get(f.index()))
                     .map(|f| f.name.clone()),
                 xml: xml(),
             });
@@ -210,7 +210,7 @@ impl Board {
             self.model = Arc::clone(model);
             self.profile_version += 1;
             self.last = Tick::new(model);
-            self.percepts = vec![Slot::Absent; model.channels.len()];
+            self.percepts = vec![Slot::Absent; model.channels().len()];
             self.ticked = false;
             self.last_action = None;
         }

@@ -65,13 +65,13 @@ pub fn profile(model: &Model, origin: &str, version: u64, expressions: &Expressi
         origin,
         version,
         motives: model
-            .motives
+            .motives()
             .iter()
             .enumerate()
             .map(|(i, m)| MotiveShape {
                 name: &m.name,
                 groups: model
-                    .groups
+                    .groups()
                     .iter()
                     .filter(|g| (g.first.index()..g.first.index() + g.len).contains(&i))
                     .map(|g| g.name.as_str())
@@ -81,21 +81,21 @@ pub fn profile(model: &Model, origin: &str, version: u64, expressions: &Expressi
                 max: finite(m.max),
             })
             .collect(),
-        emotions: (0..model.space.words())
+        emotions: (0..model.space().words())
             .filter_map(|i| {
                 let id = EmotionId(i as u16);
                 Some(EmotionShape {
-                    word: model.space.name(id),
-                    angle: model.space.angle(id)?,
-                    lower_edge: model.space.lower_edge(id)?,
+                    word: model.space().name(id),
+                    angle: model.space().angle(id)?,
+                    lower_edge: model.space().lower_edge(id)?,
                 })
             })
             .collect(),
-        expressions: model.space.names().map(|w| (w, expressions.of(w))).collect(),
-        neutral_radius: model.space.neutral_radius(),
-        zones: model.arousal.zones.iter().map(|z| z.name.as_str()).collect(),
+        expressions: model.space().names().map(|w| (w, expressions.of(w))).collect(),
+        neutral_radius: model.space().neutral_radius(),
+        zones: model.arousal().zones.iter().map(|z| z.name.as_str()).collect(),
         channels: model
-            .channels
+            .channels()
             .iter()
             .enumerate()
             .map(|(i, c)| ChannelShape {
@@ -105,7 +105,7 @@ pub fn profile(model: &Model, origin: &str, version: u64, expressions: &Expressi
                     ChannelKind::Symbol(v) => Some(v.as_slice()),
                     _ => None,
                 },
-                stimulus: model.arousal.stimuli.iter().any(|s| s.channel.index() == i),
+                stimulus: model.arousal().stimuli.iter().any(|s| s.channel.index() == i),
             })
             .collect(),
     };
@@ -137,8 +137,8 @@ struct PerceptsView<'a>(&'a Model, &'a [Slot]);
 impl Serialize for PerceptsView<'_> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
-        let mut map = s.serialize_map(Some(self.0.channels.len()))?;
-        for (c, slot) in self.0.channels.iter().zip(self.1) {
+        let mut map = s.serialize_map(Some(self.0.channels().len()))?;
+        for (c, slot) in self.0.channels().iter().zip(self.1) {
             match (slot, &c.kind) {
                 (Slot::Absent, _) => map.serialize_entry(&c.name, &())?,
                 (Slot::Bool(b), _) => map.serialize_entry(&c.name, b)?,

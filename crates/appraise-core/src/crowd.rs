@@ -15,8 +15,9 @@ use std::collections::HashMap;
 use std::io::{self, Write};
 use std::sync::Arc;
 
-use crate::engine::cond::fnv1a;
-use crate::input::{FrameError, route};
+use crate::agents::{AgentKey, Roster};
+use crate::config::SessionConfig;
+use crate::input::FrameError;
 use crate::model::Model;
 use crate::output::tick::TickWriter;
 use crate::output::xml::Dialect;
@@ -26,13 +27,9 @@ use crate::replay::Session;
 #[derive(Debug, Clone)]
 pub struct Options {
     /// The agent key of a line.
-    pub key: String,
-    /// The base seed; each agent's seed is [`agent_seed`] of it.
-    pub seed: u64,
-    /// Frame rate for lines without `t`.
-    pub rate: f64,
-    /// Largest accepted jump of `t`, seconds.
-    pub max_gap: f64,
+    pub key: AgentKey,
+    /// The sessions' settings; each agent's seed is [`agent_seed`] of its seed.
+    pub session: SessionConfig,
     /// XML dialect of the actions.
     pub dialect: Dialect,
     /// Indent the XML.
@@ -45,6 +42,23 @@ pub struct Options {
     pub why: bool,
     /// Worker threads (at least 1).
     pub threads: usize,
+}
+
+impl Options {
+    /// Agents named by `key`, their sessions as `session` says: BML
+    /// actions, no trace, one thread.
+    pub fn new(key: AgentKey, session: SessionConfig) -> Options {
+        Options {
+            key,
+            session,
+            dialect: Dialect::Bml,
+            pretty: false,
+            actions: true,
+            trace: None,
+            why: false,
+            threads: 1,
+        }
+    }
 }
 
 pub use crate::output::tick::TraceKind;
@@ -73,14 +87,7 @@ pub struct Stats {
     pub actions: u64,
 }
 
-/// The seed of one agent: the base seed mixed with its id (SplitMix64 of
-/// the seed xor the id's FNV-1a hash), stable across runs and versions.
-pub fn agent_seed(base: u64, id: &str) -> u64 {
-    let mut z = (base ^ fnv1a(id.as_bytes())).wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
+pub use crate::agents::agent_seed;
 
 struct Member {
     id: String,
@@ -105,9 +112,8 @@ struct Worker {
 /// The agents of a stream.
 pub struct Crowd {
     model: Arc<Model>,
-    opts: Options,
-    skip: Vec<String>,
-    end_key: Option<String>,
+    /// How agents are made (key, settings, seeds): as [`crate::Agents`] makes them.
+    roster: Roster,
     ids: HashMap<String, (usize, usize)>,
     workers: Vec<Worker>,
     next_worker: usize,
@@ -129,9 +135,7 @@ enum Change {
 impl Crowd {
     /// No agents yet.
     pub fn new(model: &Arc<Model>, opts: Options) -> Self {
-        // A channel called `end` is a percept, not the end of an agent.
-        let end_key = model.channel_by_name("end").is_none().then(|| "end".to_string());
-        let skip = std::iter::once(opts.key.clone()).chain(end_key.clone()).collect();
+        let roster = Roster::new(opts.key.clone(), opts.session).explaining(opts.why);
         let workers = (0..opts.threads.max(1))
             .map(|_| Worker {
                 writer: TickWriter::new(opts.actions.then_some((opts.dialect, opts.pretty)), opts.trace),
@@ -145,9 +149,7 @@ impl Crowd {
             .collect();
         Crowd {
             model: Arc::clone(model),
-            opts,
-            skip,
-            end_key,
+            roster,
             ids: HashMap::new(),
             workers,
             next_worker: 0,
@@ -208,7 +210,7 @@ impl Crowd {
             if line.trim().is_empty() {
                 continue;
             }
-            let r = match route(line, &self.opts.key, self.end_key.as_deref()) {
+            let (agent, end) = match self.roster.route(line) {
                 Ok(r) => r,
                 Err(error) => {
                     bad.push(Bad {
@@ -222,25 +224,25 @@ impl Crowd {
                     continue;
                 }
             };
-            let (worker, member) = match self.ids.get(r.agent.as_ref()) {
+            let (worker, member) = match self.ids.get(agent.as_ref()) {
                 Some(&slot) => slot,
-                None if r.end => continue,
+                None if end => continue,
                 None => {
                     if self.strict {
-                        self.changes.push((pos, Change::Started(r.agent.to_string())));
+                        self.changes.push((pos, Change::Started(agent.to_string())));
                     }
-                    self.start(&r.agent)
+                    self.start(&agent)
                 }
             };
-            if r.end {
-                self.ids.remove(r.agent.as_ref());
+            if end {
+                self.ids.remove(agent.as_ref());
                 self.stats.ended += 1;
                 if self.strict {
                     self.changes.push((pos, Change::Ended));
                 }
             }
             if let Some(w) = self.workers.get_mut(worker) {
-                w.items.push((pos, member, r.end));
+                w.items.push((pos, member, end));
             }
         }
         let strict = self.strict;
@@ -267,10 +269,7 @@ impl Crowd {
     fn start(&mut self, id: &str) -> (usize, usize) {
         let worker = self.next_worker;
         self.next_worker = (self.next_worker + 1) % self.workers.len().max(1);
-        let session = Session::new(&self.model, self.opts.rate, agent_seed(self.opts.seed, id))
-            .with_max_gap(self.opts.max_gap)
-            .skipping(&self.skip);
-        let session = if self.opts.why { session.explaining() } else { session };
+        let session = self.roster.session(&self.model, id);
         let member = Member {
             id: id.to_string(),
             session,
@@ -383,8 +382,8 @@ impl Worker {
             if end {
                 continue;
             }
-            match m.session.feed(line) {
-                Ok(Some(_)) => {}
+            let done = match m.session.feed(line) {
+                Ok(Some(done)) => done,
                 Ok(None) => continue,
                 Err(e) => {
                     self.bad.push((pos, e));
@@ -393,9 +392,7 @@ impl Worker {
                     }
                     continue;
                 }
-            }
-            let resync = m.session.take_resynced();
-            let done = m.session.last_ticked(resync);
+            };
             let acted = done.tick.action.is_some();
             // Writing into memory cannot fail.
             let _ = self

@@ -163,7 +163,7 @@ impl Driver<'_> {
         }
         match input {
             Input::File(lines) if self.decodes_ahead() => {
-                let channels = self.session.model().channels.len();
+                let channels = self.session.model().channels().len();
                 self.ahead(ahead::spawn(lines, self.session.decoder(), channels), channels)
             }
             Input::File(lines) => lines::file(self, lines, &*clock, start),
@@ -260,14 +260,13 @@ impl Driver<'_> {
     fn fed(&mut self, number: u64, fed: Result<bool, FrameError>) -> Flow {
         match fed {
             Ok(true) => {
-                let resync = self.session.take_resynced();
-                if resync {
+                if self.session.last_ticked().resync {
                     eprintln!(
                         "{}:{number}: the clock was resynchronised on this frame's `t`",
                         self.source
                     );
                 }
-                let r = self.out.tick(self.session.last_ticked(resync));
+                let r = self.out.tick(self.session.last_ticked());
                 self.written(r)
             }
             Ok(false) => Flow::Go,

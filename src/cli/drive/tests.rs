@@ -61,7 +61,7 @@ fn live_run(hz: f64, max_gap: f64, lines: &[(f64, &str)], end: f64) -> (Vec<serd
     let clock = Arc::new(Script(Mutex::new(vec![start, start + Duration::from_secs_f64(end)])));
     let trace = Shared::default();
     let mut driver = Driver {
-        session: Session::new(&model, hz, 0).with_max_gap(max_gap),
+        session: Session::new(&model, crate::config::SessionConfig::new(hz, max_gap, 0).unwrap()),
         out: Outputs {
             sinks: Sinks {
                 stop: None,

@@ -3,6 +3,7 @@
 //! before anything is opened.
 
 use super::Args;
+use crate::config::{Rate, SessionConfig, TickRate};
 use crate::ros::keys::Scheme;
 use crate::ros::node::NodeConfig;
 
@@ -48,14 +49,10 @@ pub(super) fn localhost_only(args: &Args) -> bool {
         || std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v == "1")
 }
 
-/// The flags that need more than clap's checks.
-pub(super) fn check(args: &Args) -> Result<(), String> {
-    if !(args.tick_rate.is_finite() && args.tick_rate > 0.0 && args.tick_rate <= 1000.0) {
-        return Err(format!(
-            "--tick-rate must be a number of ticks per second in (0, 1000], not {}",
-            args.tick_rate
-        ));
-    }
+/// The flags that need more than clap's checks; the session's settings
+/// (ticks at `--tick-rate`, `--seed`).
+pub(super) fn check(args: &Args) -> Result<SessionConfig, String> {
+    let ticks = TickRate::new(args.tick_rate).map_err(|e| format!("--tick-rate {e}"))?;
     domain(args)?;
     if rmw(args) == Rmw::Dds {
         let zenoh_only = [
@@ -75,7 +72,11 @@ pub(super) fn check(args: &Args) -> Result<(), String> {
             "`--localhost-only` is a DDS flag: zenoh listens and connects where `--listen` and `--connect` say".into(),
         );
     }
-    ros_names(&args.namespace, &args.name)
+    ros_names(&args.namespace, &args.name)?;
+    Ok(SessionConfig {
+        rate: Rate::from(ticks),
+        ..SessionConfig::seeded(args.seed)
+    })
 }
 
 /// The zenoh session's configuration from the flags and `ROS_DOMAIN_ID`.
@@ -139,7 +140,7 @@ mod tests {
     /// `check` on these flags (nothing is opened).
     fn checked(flags: &[&str]) -> Result<(), String> {
         let cli = Cli::try_parse_from(std::iter::once("ros").chain(flags.iter().copied())).unwrap();
-        check(&cli.args)
+        check(&cli.args).map(|_| ())
     }
 
     /// A zenoh flag on DDS, and a DDS flag on zenoh, say which middleware

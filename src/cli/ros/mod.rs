@@ -97,10 +97,13 @@ pub(super) struct Args {
 
 /// Run `ros`.
 pub(super) fn run(args: &Args) -> Status {
-    if let Err(e) = check(args) {
-        eprintln!("error: {e}");
-        return Status::Usage;
-    }
+    let config = match check(args) {
+        Ok(config) => config,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Status::Usage;
+        }
+    };
     let (loaded, model) = match load_model_saying(args.profile.profile.as_deref(), !args.quiet) {
         Ok(l) => l,
         Err(s) => return s,
@@ -135,8 +138,8 @@ pub(super) fn run(args: &Args) -> Status {
     let mut driver = Driver {
         // Explained for the dashboard, which says each tick in sentences.
         session: match (args.serve.serve.is_some(), args.why) {
-            (false, false) => Session::new(&model, args.tick_rate, args.seed),
-            _ => Session::new(&model, args.tick_rate, args.seed).explaining(),
+            (false, false) => Session::new(&model, config),
+            _ => Session::new(&model, config).explaining(),
         },
         out: Outputs {
             summary: Summary::new(&model),

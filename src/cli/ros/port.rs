@@ -179,7 +179,7 @@ impl RosPort {
         }
         let line = String::from_utf8_lossy(&self.line).trim_end().to_string();
         self.node.publish_text(Text::Trace, &line, now_ns)?;
-        let word = model.space.name(t.emotion.emotion);
+        let word = model.space().name(t.emotion.emotion);
         let expression = Expression {
             header: Header {
                 stamp: Time::from_secs(now_ns as f64 / 1e9),

@@ -50,17 +50,7 @@ impl Slot {
     }
 }
 
-/// FNV-1a, 64 bit.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes
-        .iter()
-        .fold(FNV_OFFSET, |h, &b| (h ^ u64::from(b)).wrapping_mul(FNV_PRIME))
-}
-
-/// FNV-1a's offset basis.
-pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-/// FNV-1a's prime.
-pub const FNV_PRIME: u64 = 0x0100_0000_01b3;
+pub use crate::hash::fnv1a;
 
 /// The motive whose condition is being evaluated: its S and thresholds.
 #[derive(Debug, Clone, Copy)]

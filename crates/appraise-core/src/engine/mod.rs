@@ -11,9 +11,11 @@ mod affect;
 pub mod cond;
 mod motives;
 mod select;
+mod ticked;
 pub mod why;
 
 pub use select::{Action, Decision, Reason, Selector, candidates, candidates_in};
+pub use ticked::Ticked;
 pub use why::Why;
 
 pub use cond::Slot;

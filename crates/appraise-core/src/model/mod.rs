@@ -51,30 +51,92 @@ id!(/// A facial expression of the behaviour vocabulary.
 #[derive(Debug)]
 pub struct Model {
     /// Percept channels, by [`ChannelId`].
-    pub channels: Vec<Channel>,
+    pub(crate) channels: Vec<Channel>,
     /// Motives in hierarchy order, by [`MotiveId`].
-    pub motives: Vec<Motive>,
+    pub(crate) motives: Vec<Motive>,
     /// Named hierarchy groups.
-    pub groups: Vec<Group>,
+    pub(crate) groups: Vec<Group>,
     /// All compiled conditions.
-    pub program: Program,
+    pub(crate) program: Program,
     /// Number of hold timers an agent needs.
-    pub holds: usize,
+    pub(crate) holds: usize,
     /// The emotion words and neutral.
-    pub space: EmotionSpace,
+    pub(crate) space: EmotionSpace,
     /// How arousal is computed.
-    pub arousal: Arousal,
+    pub(crate) arousal: Arousal,
     /// How valence follows the winner.
-    pub valence: Valence,
+    pub(crate) valence: Valence,
     /// The mood and the personality that sets its baseline, if the profile
     /// has `[mood]`.
-    pub mood: Option<mood::Mood>,
+    pub(crate) mood: Option<mood::Mood>,
     /// Behaviour vocabulary and candidates.
-    pub behaviours: Behaviours,
+    pub(crate) behaviours: Behaviours,
     /// A hash of the profile's files (paths and text), set by
     /// `profile::load`: a trace's `why` names it, so that `explain` can
     /// tell a trace written with another profile.
-    pub fingerprint: u64,
+    pub(crate) fingerprint: u64,
+}
+
+impl Model {
+    /// Percept channels, by [`ChannelId`].
+    pub fn channels(&self) -> &[Channel] {
+        &self.channels
+    }
+
+    /// Motives in hierarchy order, by [`MotiveId`].
+    pub fn motives(&self) -> &[Motive] {
+        &self.motives
+    }
+
+    /// Named hierarchy groups.
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
+    }
+
+    /// All compiled conditions.
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// Number of hold timers an agent needs.
+    pub fn holds(&self) -> usize {
+        self.holds
+    }
+
+    /// The emotion words and neutral.
+    pub fn space(&self) -> &EmotionSpace {
+        &self.space
+    }
+
+    /// How arousal is computed.
+    pub fn arousal(&self) -> &Arousal {
+        &self.arousal
+    }
+
+    /// How valence follows the winner.
+    pub fn valence(&self) -> &Valence {
+        &self.valence
+    }
+
+    /// The mood and the personality that sets its baseline, if the profile has `[mood]`.
+    pub fn mood(&self) -> Option<&mood::Mood> {
+        self.mood.as_ref()
+    }
+
+    /// Behaviour vocabulary and candidates.
+    pub fn behaviours(&self) -> &Behaviours {
+        &self.behaviours
+    }
+
+    /// A hash of the profile's files (paths and text): a trace's `why` names it, so that `explain` can tell a trace written with another profile.
+    pub fn fingerprint(&self) -> u64 {
+        self.fingerprint
+    }
+
+    /// The motive behind an id.
+    pub fn motive(&self, id: MotiveId) -> Option<&Motive> {
+        self.motives.get(id.index())
+    }
 }
 
 impl Model {

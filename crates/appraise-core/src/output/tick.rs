@@ -10,7 +10,7 @@ use std::io::{self, Write};
 use super::fast_trace::FastTrace;
 use super::{trace, xml};
 use crate::model::Model;
-use crate::replay::Ticked;
+use crate::engine::Ticked;
 
 /// The trace's form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -5,51 +5,51 @@
 pub const FILES: &[(&str, &str)] = &[
     (
         "motives/capture_skeleton.motive",
-        include_str!("../../../../motives/capture_skeleton.motive"),
+        include_str!("../../profile/motives/capture_skeleton.motive"),
     ),
     (
         "motives/greeting.motive",
-        include_str!("../../../../motives/greeting.motive"),
+        include_str!("../../profile/motives/greeting.motive"),
     ),
     (
         "motives/hierarchy.motive",
-        include_str!("../../../../motives/hierarchy.motive"),
+        include_str!("../../profile/motives/hierarchy.motive"),
     ),
     (
         "motives/interact.motive",
-        include_str!("../../../../motives/interact.motive"),
+        include_str!("../../profile/motives/interact.motive"),
     ),
     (
         "motives/obey_humans.motive",
-        include_str!("../../../../motives/obey_humans.motive"),
+        include_str!("../../profile/motives/obey_humans.motive"),
     ),
     (
         "motives/self_entertainment.motive",
-        include_str!("../../../../motives/self_entertainment.motive"),
+        include_str!("../../profile/motives/self_entertainment.motive"),
     ),
     (
         "motives/self_preservation.motive",
-        include_str!("../../../../motives/self_preservation.motive"),
+        include_str!("../../profile/motives/self_preservation.motive"),
     ),
     (
         "emotions/appraisal.toml",
-        include_str!("../../../../emotions/appraisal.toml"),
+        include_str!("../../profile/emotions/appraisal.toml"),
     ),
     (
         "emotions/percepts.toml",
-        include_str!("../../../../emotions/percepts.toml"),
+        include_str!("../../profile/emotions/percepts.toml"),
     ),
-    ("emotions/space.toml", include_str!("../../../../emotions/space.toml")),
+    ("emotions/space.toml", include_str!("../../profile/emotions/space.toml")),
     (
         "behaviours/character.toml",
-        include_str!("../../../../behaviours/character.toml"),
+        include_str!("../../profile/behaviours/character.toml"),
     ),
     (
         "behaviours/emotions.toml",
-        include_str!("../../../../behaviours/emotions.toml"),
+        include_str!("../../profile/behaviours/emotions.toml"),
     ),
     (
         "behaviours/motives.toml",
-        include_str!("../../../../behaviours/motives.toml"),
+        include_str!("../../profile/behaviours/motives.toml"),
     ),
 ];

@@ -232,9 +232,7 @@ pub fn load(source: ProfileSource) -> Loaded {
 /// FNV-1a over the files' relative paths and texts: the same profile gives
 /// the same value wherever it is read from.
 fn fingerprint(files: &[(String, String)]) -> u64 {
-    files.iter().fold(crate::engine::cond::FNV_OFFSET, |h, (path, text)| {
-        path.bytes().chain([0]).chain(text.bytes()).chain([0]).fold(h, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(crate::engine::cond::FNV_PRIME)
-        })
+    files.iter().fold(crate::hash::FNV_OFFSET, |h, (path, text)| {
+        crate::hash::fold(h, path.bytes().chain([0]).chain(text.bytes()).chain([0]))
     })
 }

@@ -184,14 +184,7 @@ impl Session {
             self.held.pending = false;
             self.held.ticks += 1;
             self.held.next_tick = Some(self.held.start + self.held.ticks as f64 / self.rate);
-            let resynced = std::mem::take(&mut self.resynced);
-            emit(Ticked {
-                model: &self.model,
-                tick: &self.report,
-                percepts: &self.frame.slots,
-                resync: resynced,
-                why: self.why.as_deref(),
-            })?;
+            emit(self.last_ticked())?;
         }
         Ok(())
     }

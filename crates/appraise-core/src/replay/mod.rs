@@ -25,7 +25,8 @@ use held::Held;
 
 use std::sync::Arc;
 
-use crate::clock::{Clock, DEFAULT_MAX_GAP, Verdict};
+use crate::clock::{Clock, Verdict};
+use crate::config::SessionConfig;
 use crate::engine::{self, Agent, Frame, Slot, Tick, Why};
 use crate::input::admit::Raw;
 use crate::input::{Decoder, FrameError};
@@ -35,8 +36,7 @@ use crate::model::Model;
 /// catches up to now, not through every tick it missed).
 pub const MAX_CATCH_UP: u64 = 10_000;
 
-/// Default frame rate for frames without `t`.
-pub const DEFAULT_RATE_HZ: f64 = 10.0;
+pub use crate::config::DEFAULT_RATE_HZ;
 
 /// One agent replaying one stream.
 pub struct Session {
@@ -56,27 +56,15 @@ pub struct Session {
     clock: Clock,
     /// Whether the clock resynchronised since the last tick.
     resynced: bool,
+    /// Whether it had on the frame of the last tick (its [`Ticked::resync`]).
+    last_resync: bool,
     /// Lines admitted so far (the place of a line without `t`).
     admitted: u64,
     /// Sample-and-hold state, in `--tick-rate` mode.
     held: Held,
 }
 
-/// A tick just run, as handed to the caller: the report, the percepts it
-/// saw and whether the clock resynchronised on its frame.
-#[derive(Clone, Copy)]
-pub struct Ticked<'a> {
-    /// The model the tick ran on.
-    pub model: &'a Model,
-    /// What the tick did.
-    pub tick: &'a Tick,
-    /// The frame's channel values, by channel id.
-    pub percepts: &'a [Slot],
-    /// Whether the clock was resynchronised on this tick's frame.
-    pub resync: bool,
-    /// Why the tick came out as it did, when the session explains.
-    pub why: Option<&'a Why>,
-}
+pub use crate::engine::Ticked;
 
 /// What one update did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -88,18 +76,14 @@ pub enum Applied {
 }
 
 impl Session {
-    /// A fresh agent for `model`; frames without `t` are `rate_hz` apart;
-    /// behaviour choices follow `seed`.
-    pub fn new(model: &Arc<Model>, rate_hz: f64, seed: u64) -> Self {
+    /// A fresh agent for `model`, keeping time and choosing behaviours as
+    /// `config` says.
+    pub fn new(model: &Arc<Model>, config: SessionConfig) -> Self {
         let model = Arc::clone(model);
-        let rate = if rate_hz.is_finite() && rate_hz > 0.0 {
-            rate_hz
-        } else {
-            DEFAULT_RATE_HZ
-        };
+        let rate = config.rate.hz();
         Session {
             decoder: Decoder::new(Arc::clone(&model)),
-            agent: Agent::with_seed(&model, seed),
+            agent: Agent::with_seed(&model, config.seed),
             frame: Frame::new(&model),
             report: Tick::new(&model),
             why: None,
@@ -108,24 +92,11 @@ impl Session {
             model,
             rate,
             timed: false,
-            clock: Clock::new(DEFAULT_MAX_GAP, 1.0 / rate),
+            clock: Clock::new(config.max_gap.seconds(), 1.0 / rate),
             resynced: false,
+            last_resync: false,
             admitted: 0,
         }
-    }
-
-    /// Allow forward jumps of up to `seconds` between two time stamps,
-    /// within (0, [`MAX_GAP_LIMIT`](crate::clock::MAX_GAP_LIMIT)]: a larger
-    /// or non-positive one is brought to that range (the CLI refuses it
-    /// first).
-    pub fn with_max_gap(mut self, seconds: f64) -> Self {
-        let seconds = if seconds > 0.0 {
-            seconds.min(crate::clock::MAX_GAP_LIMIT)
-        } else {
-            crate::clock::DEFAULT_MAX_GAP
-        };
-        self.clock = Clock::new(seconds, 1.0 / self.rate);
-        self
     }
 
     /// The model this session runs.
@@ -173,12 +144,6 @@ impl Session {
         self.model = model;
     }
 
-    /// Whether the clock resynchronised on the frame just fed (the trace
-    /// marks its tick); asking clears it.
-    pub fn take_resynced(&mut self) -> bool {
-        std::mem::take(&mut self.resynced)
-    }
-
     /// The engine time of a line's stamp (or of its place in the stream),
     /// through the clock's policy.
     fn admit(&mut self, stamp: Option<f64>) -> Result<f64, FrameError> {
@@ -212,8 +177,7 @@ impl Session {
 
     /// Decode a line and run a tick on it. A blank line is no frame
     /// (`Ok(None)`); a bad one is an error and changes nothing.
-    pub fn feed(&mut self, line: &str) -> Result<Option<&Tick>, FrameError> {
-        // (`feed_at` is the same with the caller's clock.)
+    pub fn feed(&mut self, line: &str) -> Result<Option<Ticked<'_>>, FrameError> {
         if line.trim().is_empty() {
             return Ok(None);
         }
@@ -221,12 +185,12 @@ impl Session {
         let t = self.admit(stamp)?;
         self.frame.t = t;
         self.tick();
-        Ok(Some(&self.report))
+        Ok(Some(self.last_ticked()))
     }
 
     /// Like [`Session::feed`], but the frame's time is `now` (a live
     /// stream's clock), whatever its `t` says.
-    pub fn feed_at(&mut self, line: &str, now: f64) -> Result<Option<&Tick>, FrameError> {
+    pub fn feed_at(&mut self, line: &str, now: f64) -> Result<Option<Ticked<'_>>, FrameError> {
         if line.trim().is_empty() {
             return Ok(None);
         }
@@ -235,7 +199,7 @@ impl Session {
         self.admitted += 1;
         self.frame.t = t;
         self.tick();
-        Ok(Some(&self.report))
+        Ok(Some(self.last_ticked()))
     }
 
     /// [`Session::feed`] on a frame given as `(key, value)` pairs (an
@@ -245,12 +209,12 @@ impl Session {
     pub fn feed_pairs<'a, K: AsRef<str>>(
         &mut self,
         pairs: impl IntoIterator<Item = (K, Raw<'a>)>,
-    ) -> Result<&Tick, FrameError> {
+    ) -> Result<Ticked<'_>, FrameError> {
         let stamp = self.decoder.decode_pairs(pairs, &mut self.frame)?;
         let t = self.admit(stamp)?;
         self.frame.t = t;
         self.tick();
-        Ok(&self.report)
+        Ok(self.last_ticked())
     }
 
     /// A decoder like this session's own (same model, same skipped keys),
@@ -262,14 +226,14 @@ impl Session {
     /// [`Session::feed`] on a line already decoded by [`Session::decoder`]:
     /// its `t` (if it gave one) and its slots. The same admission and tick,
     /// so the same output.
-    pub fn feed_decoded(&mut self, stamp: Option<f64>, slots: &[Slot]) -> Result<&Tick, FrameError> {
+    pub fn feed_decoded(&mut self, stamp: Option<f64>, slots: &[Slot]) -> Result<Ticked<'_>, FrameError> {
         let t = self.admit(stamp)?;
         for (to, from) in self.frame.slots.iter_mut().zip(slots) {
             *to = *from;
         }
         self.frame.t = t;
         self.tick();
-        Ok(&self.report)
+        Ok(self.last_ticked())
     }
 
     /// Start the fixed-rate schedule at engine time `t0` (a live robot
@@ -296,8 +260,10 @@ impl Session {
         self
     }
 
-    /// Tick on the current frame.
+    /// Tick on the current frame; the resynchronisation since the last
+    /// tick is this one's.
     fn tick(&mut self) {
+        self.last_resync = std::mem::take(&mut self.resynced);
         match self.why.as_deref_mut() {
             Some(why) => engine::tick_explained(&self.model, &mut self.agent, &self.frame, &mut self.report, why),
             None => engine::tick(&self.model, &mut self.agent, &self.frame, &mut self.report),
@@ -305,12 +271,12 @@ impl Session {
     }
 
     /// Run a tick on an already decoded frame (for generated input).
-    pub fn feed_frame(&mut self, frame: &Frame) -> &Tick {
+    pub fn feed_frame(&mut self, frame: &Frame) -> Ticked<'_> {
         // Kept as the current frame, so that the tick handed out shows
         // the percepts it saw.
         self.frame.clone_from(frame);
         self.tick();
-        &self.report
+        self.last_ticked()
     }
 
     /// The last tick's report.
@@ -318,13 +284,13 @@ impl Session {
         &self.report
     }
 
-    /// The last tick, with its percepts; `resync` as given.
-    pub fn last_ticked(&self, resync: bool) -> Ticked<'_> {
+    /// The last tick, with its percepts, as its feed returned it.
+    pub fn last_ticked(&self) -> Ticked<'_> {
         Ticked {
             model: &self.model,
             tick: &self.report,
             percepts: &self.frame.slots,
-            resync,
+            resync: self.last_resync,
             why: self.why.as_deref(),
         }
     }
