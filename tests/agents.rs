@@ -8,7 +8,6 @@ use std::collections::BTreeMap;
 use std::process::Command;
 
 use appraise::crowd::{Crowd, Options, TraceKind, agent_seed};
-use appraise::output::xml::Dialect;
 use appraise::profile::{self, ProfileSource};
 
 mod common;
