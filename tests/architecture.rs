@@ -810,13 +810,13 @@ fn each_rule_catches_a_planted_violation() {
 fn the_leaves_import_nothing_of_the_crate() {
     let graph = module_graph(&sources());
     let deps = |m: &str| graph.get(&(Krate::Core, m.to_string())).cloned().unwrap_or_default();
-    for leaf in ["vocab", "source"] {
+    for leaf in ["vocab", "source", "hash"] {
         assert!(deps(leaf).is_empty(), "`{leaf}` imports {:?}", deps(leaf));
     }
-    // The engine runs on the model alone (and the vocabulary).
+    // The engine runs on the model alone (and the leaves).
     let engine = deps("engine");
     assert!(
-        engine.iter().all(|m| m == "model" || m == "vocab"),
+        engine.iter().all(|m| ["model", "vocab", "hash"].contains(&m.as_str())),
         "engine imports {engine:?}"
     );
 }
@@ -894,4 +894,64 @@ fn nothing_points_at_documents_outside_the_repository() {
             );
         }
     }
+}
+
+/// The paths in the first column of ARCHITECTURE.md's codemap that do not
+/// exist under `root`, and the module folders (a folder of `.rs` files
+/// right under a crate's `src/`) that have no row: the document and the
+/// tree change together.
+fn codemap_problems(doc: &str, root: &Path) -> Vec<String> {
+    let mut problems = Vec::new();
+    let mut rows = BTreeSet::new();
+    for (n, line) in doc.lines().enumerate() {
+        let Some(cell) = line.strip_prefix("| `").and_then(|l| l.split(" |").next()) else {
+            continue;
+        };
+        let cell = format!("`{cell}");
+        for path in cell.split('`').skip(1).step_by(2).flat_map(str::split_whitespace) {
+            if !root.join(path).exists() {
+                problems.push(format!("ARCHITECTURE.md:{}: `{path}` does not exist", n + 1));
+            }
+            rows.insert(path.trim_end_matches('/').to_string());
+        }
+    }
+    for src in ["src", "crates/appraise-core/src", "python/src"] {
+        let Ok(entries) = std::fs::read_dir(root.join(src)) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let dir = entry.path();
+            let has_rust = std::fs::read_dir(&dir)
+                .map(|d| d.flatten().any(|f| f.path().extension().is_some_and(|e| e == "rs")))
+                .unwrap_or(false);
+            let rel = format!("{src}/{}", entry.file_name().to_string_lossy());
+            if dir.is_dir() && has_rust && !rows.contains(&rel) {
+                problems.push(format!(
+                    "ARCHITECTURE.md: the module folder `{rel}/` has no row in the codemap"
+                ));
+            }
+        }
+    }
+    problems
+}
+
+#[test]
+fn the_codemap_names_what_exists_and_every_module_folder() {
+    let doc = std::fs::read_to_string(Path::new(ROOT).join("ARCHITECTURE.md")).unwrap();
+    assert_eq!(codemap_problems(&doc, Path::new(ROOT)), Vec::<String>::new());
+    // A stale path and a missing row are caught.
+    let stale = doc.replace("| `src/host.rs` |", "| `src/hosts.rs` |");
+    assert!(
+        codemap_problems(&stale, Path::new(ROOT))
+            .iter()
+            .any(|p| p.contains("`src/hosts.rs` does not exist")),
+        "a stale path passes"
+    );
+    let rowless = doc.replace("| `src/plot/` |", "| plots |");
+    assert!(
+        codemap_problems(&rowless, Path::new(ROOT))
+            .iter()
+            .any(|p| p.contains("`src/plot/` has no row")),
+        "a module folder without a row passes"
+    );
 }

@@ -269,7 +269,6 @@ fn source(args: &Args) -> String {
     }
 }
 
-/// `--rate`, `--tick-rate` and `--max-gap` within their ranges.
 /// The session's settings from the flags, each checked by its type (the
 /// words are the core's, after the flag's name); with `--tick-rate` the
 /// session's rate is the tick rate.
@@ -398,9 +397,8 @@ fn sinks(args: &Args, live: bool, stop: &Arc<AtomicBool>) -> Result<Sinks, Statu
     })
 }
 
-/// The session: its rate (the tick rate when ticks are scheduled), seed,
-/// largest gap, and explanations under `--why` with a JSON trace, or for
-/// the dashboard (`--serve`), which says each tick in sentences.
+/// The session, explaining under `--why` with a JSON trace, or for the
+/// dashboard (`--serve`), which says each tick in sentences.
 fn session(args: &Args, model: &Arc<Model>, config: SessionConfig) -> Session {
     let session = Session::new(model, config);
     let explain = (args.why && args.trace.is_some() && args.trace_format == TraceFormat::Json)
@@ -457,12 +455,11 @@ fn agents(args: &Args, model: &Arc<Model>, watch: Option<Watch>, config: Session
     }
     let key = match AgentKey::new(model, args.agent_key.as_deref().unwrap_or("agent")) {
         Ok(key) => key,
-        Err(e @ KeyError::Channel(_)) => {
-            eprintln!("error: {e} (--agent-key)");
-            return Status::Usage;
-        }
         Err(e) => {
-            eprintln!("error: --agent-key {e}");
+            match e {
+                KeyError::Channel(_) => eprintln!("error: {e} (--agent-key)"),
+                _ => eprintln!("error: --agent-key {e}"),
+            }
             return Status::Usage;
         }
     };

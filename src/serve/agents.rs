@@ -110,8 +110,7 @@ impl Registry {
         }
     }
 
-    /// Agents created by clients on `model`, at most `limit` at once;
-    /// frames without `t` are `rate` Hz apart.
+    /// Agents created by clients on `model`, at most `limit` at once.
     pub fn hosting(model: &Arc<Model>, origin: &str, dialect: Dialect, rate: Rate, limit: usize) -> Registry {
         let shipped = crate::expression::Expressions::shipped();
         let (_, profile) = watch::channel(Arc::from(json::profile(model, origin, 1, &shipped)));
@@ -425,14 +424,8 @@ impl Host {
         clock: &Arc<dyn Clock>,
     ) -> Arc<Mutex<Hosted>> {
         let seed = seed.unwrap_or_else(|| crowd::agent_seed(self.seed, id));
-        let session = Session::new(
-            &self.model,
-            SessionConfig {
-                rate: self.rate,
-                ..SessionConfig::seeded(seed)
-            },
-        )
-        .skipping(&[AGENT_KEY.to_string(), END_KEY.to_string()]);
+        let session = Session::new(&self.model, SessionConfig::seeded(seed).with_rate(self.rate))
+            .skipping(&[AGENT_KEY.to_string(), END_KEY.to_string()]);
         // Explained, so that the dashboard says each tick in sentences.
         let session = session.explaining();
         let (mut publisher, subs) = Publisher::with_clock(Board::new(id, &self.model), self.dialect, Arc::clone(clock));

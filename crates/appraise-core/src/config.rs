@@ -189,6 +189,11 @@ impl SessionConfig {
         }
     }
 
+    /// This configuration at `rate`.
+    pub fn with_rate(self, rate: Rate) -> SessionConfig {
+        SessionConfig { rate, ..self }
+    }
+
     /// A configuration from bare numbers, each checked.
     pub fn new(rate_hz: f64, max_gap_seconds: f64, seed: u64) -> Result<SessionConfig, ConfigError> {
         Ok(SessionConfig {
