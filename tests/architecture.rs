@@ -24,6 +24,8 @@ enum Krate {
     Core,
     /// The root crate: the CLI, the tools and the hosts.
     App,
+    /// `python/`: the PyO3 module, a host over the core alone.
+    Py,
 }
 
 impl Krate {
@@ -31,6 +33,7 @@ impl Krate {
         match self {
             Krate::Core => "crates/appraise-core/src",
             Krate::App => "src",
+            Krate::Py => "python/src",
         }
     }
 }
@@ -42,7 +45,7 @@ struct Source {
     text: String,
 }
 
-/// Every `.rs` file of both crates.
+/// Every `.rs` file of the workspace's three crates.
 fn sources() -> Vec<Source> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
         for e in std::fs::read_dir(dir).unwrap() {
@@ -55,7 +58,7 @@ fn sources() -> Vec<Source> {
         }
     }
     let mut all = Vec::new();
-    for krate in [Krate::Core, Krate::App] {
+    for krate in [Krate::Core, Krate::App, Krate::Py] {
         let src = Path::new(ROOT).join(krate.dir());
         let mut paths = Vec::new();
         walk(&src, &mut paths);
@@ -282,12 +285,15 @@ impl<'ast> Visit<'ast> for Names {
             self.push(format!("{}!", last.ident), mac.path.span());
         }
         // Arguments of format-like macros are expressions: look inside.
-        if let Ok(args) =
-            mac.parse_body_with(syn::punctuated::Punctuated::<syn::Expr, syn::Token![,]>::parse_terminated)
-        {
-            for e in &args {
-                self.visit_expr(e);
+        // Any other body (`macro_rules!`, `thread_local!`) is read as
+        // tokens: its paths, macro calls, method calls and literals.
+        match mac.parse_body_with(syn::punctuated::Punctuated::<syn::Expr, syn::Token![,]>::parse_terminated) {
+            Ok(args) => {
+                for e in &args {
+                    self.visit_expr(e);
+                }
             }
+            Err(_) => self.tokens(mac.tokens.clone()),
         }
         visit::visit_macro(self, mac);
     }
@@ -298,8 +304,86 @@ impl<'ast> Visit<'ast> for Names {
     }
 
     fn visit_lit_str(&mut self, lit: &'ast syn::LitStr) {
-        if lit.value().contains('\x1b') {
-            self.push("\"\\x1b\"".into(), lit.span());
+        self.literal(&lit.value(), lit.span());
+    }
+
+    // Doc comments are prose (their examples show JSON lines).
+    fn visit_attribute(&mut self, attr: &'ast syn::Attribute) {
+        if !attr.path().is_ident("doc") {
+            visit::visit_attribute(self, attr);
+        }
+    }
+}
+
+/// A string literal that writes JSON by hand: an object's opening with a
+/// quoted key (`{"t": `, `{{\"agent\":`).
+const JSON_TEXT: &str = "JSON written as text";
+
+impl Names {
+    /// What a string literal names: an escape sequence, JSON as text.
+    fn literal(&mut self, value: &str, span: proc_macro2::Span) {
+        if value.contains('\x1b') {
+            self.push("\"\\x1b\"".into(), span);
+        }
+        let opens_object = value.match_indices('{').any(|(i, _)| {
+            let rest = value[i..].trim_start_matches('{').trim_start();
+            rest.starts_with('"')
+                && rest[1..]
+                    .find('"')
+                    .is_some_and(|q| rest[1 + q + 1..].trim_start().starts_with(':'))
+        });
+        if opens_object {
+            self.push(JSON_TEXT.into(), span);
+        }
+    }
+
+    /// The paths (`a::b::c`), macro calls, method calls and string
+    /// literals of a token stream that does not parse as expressions.
+    fn tokens(&mut self, stream: proc_macro2::TokenStream) {
+        use proc_macro2::TokenTree;
+        let tokens: Vec<TokenTree> = stream.into_iter().collect();
+        let mut i = 0;
+        while i < tokens.len() {
+            match &tokens[i] {
+                TokenTree::Group(g) => self.tokens(g.stream()),
+                TokenTree::Ident(first) => {
+                    let mut segments = vec![first.to_string()];
+                    let mut j = i + 1;
+                    while let (Some(TokenTree::Punct(a)), Some(TokenTree::Punct(b)), Some(TokenTree::Ident(next))) =
+                        (tokens.get(j), tokens.get(j + 1), tokens.get(j + 2))
+                    {
+                        if a.as_char() != ':' || b.as_char() != ':' {
+                            break;
+                        }
+                        segments.push(next.to_string());
+                        j += 3;
+                    }
+                    let dotted = i > 0 && matches!(&tokens[i - 1], TokenTree::Punct(p) if p.as_char() == '.');
+                    match tokens.get(j) {
+                        Some(TokenTree::Punct(p)) if p.as_char() == '!' => {
+                            let last = segments.last().cloned().unwrap_or_default();
+                            self.push(format!("{last}!"), first.span());
+                        }
+                        Some(TokenTree::Group(g)) if dotted && g.delimiter() == proc_macro2::Delimiter::Parenthesis => {
+                            self.push(format!(".{first}()"), first.span());
+                        }
+                        _ => {}
+                    }
+                    if segments.len() > 1 || self.aliases.contains_key(&segments[0]) {
+                        let full = self.absolute(&segments);
+                        self.push(full, first.span());
+                    }
+                    i = j;
+                    continue;
+                }
+                TokenTree::Literal(l) => {
+                    if let Ok(syn::Lit::Str(s)) = syn::parse_str::<syn::Lit>(&l.to_string()) {
+                        self.literal(&s.value(), l.span());
+                    }
+                }
+                TokenTree::Punct(_) => {}
+            }
+            i += 1;
         }
     }
 }
@@ -353,7 +437,7 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "cli/"), (Krate::App, "main.rs")],
     },
     Only {
-        what: "the file system is touched only by the core's `files` (bounded reads) and `cli`",
+        what: "the file system is touched only by the core's `files` (bounded reads), `cli` and Python's `Agent.run` (the recording a path names)",
         names: &[
             "std::fs",
             ".exists()",
@@ -365,7 +449,7 @@ const RULES: &[Only] = &[
             ".canonicalize()",
             ".try_exists()",
         ],
-        allowed: &[(Krate::Core, "files.rs"), (Krate::App, "cli/")],
+        allowed: &[(Krate::Core, "files.rs"), (Krate::App, "cli/"), (Krate::Py, "agent.rs")],
     },
     Only {
         what: "the clock is read only by `host` (the replaceable clock), `cli` and `bench` (it measures)",
@@ -378,7 +462,7 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "host.rs"), (Krate::App, "cli/"), (Krate::App, "bench/")],
     },
     Only {
-        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `crowd` (its agents' workers), `replay::ahead` (decoding a recording ahead), `fit` (its evaluators), `serve` (the HTTP runtime) and the language server's transport (its reader and writer)",
+        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `crowd` (its agents' workers), `replay::ahead` (decoding a recording ahead), `fit` (its evaluators), `serve` (the HTTP runtime), the language server's transport (its reader and writer) and Python's `Agent.run` (whether a second core decodes ahead)",
         names: &["std::thread", "tokio::runtime", "tokio::task::spawn_blocking"],
         allowed: &[
             (Krate::App, "cli/"),
@@ -388,6 +472,7 @@ const RULES: &[Only] = &[
             (Krate::App, "fit/"),
             (Krate::App, "serve/"),
             (Krate::App, "lsp/transport.rs"),
+            (Krate::Py, "agent.rs"),
         ],
     },
     Only {
@@ -404,6 +489,16 @@ const RULES: &[Only] = &[
             (Krate::App, "serve/json.rs"),
             (Krate::App, "lsp/transport.rs"),
         ],
+    },
+    Only {
+        what: "XML is a wire format: quick-xml is known only to the core's `output`",
+        names: &["quick_xml"],
+        allowed: &[(Krate::Core, "output/")],
+    },
+    Only {
+        what: "JSON is written by serde_json, not as text (the RIHS01 type-hash text of `ros/typehash.rs` is rosidl's exact spacing, documented in ARCHITECTURE.md; the CLI's messages show people a frame)",
+        names: &[JSON_TEXT],
+        allowed: &[(Krate::App, "ros/typehash.rs"), (Krate::App, "cli/")],
     },
     Only {
         what: "exit codes are known only to `cli`",
@@ -542,6 +637,42 @@ fn cycle(graph: &BTreeMap<(Krate, String), BTreeSet<String>>) -> Option<Vec<Stri
     graph.keys().find_map(|m| visit(m, graph, &mut Vec::new(), &mut done))
 }
 
+/// A file's module path in its crate (`engine/mod.rs` -> `engine`).
+fn module_of(rel: &str) -> String {
+    let m = rel.trim_end_matches(".rs").replace('/', "::");
+    let m = m.strip_suffix("::mod").unwrap_or(&m).to_string();
+    if m == "lib" || m == "main" { String::new() } else { m }
+}
+
+/// (crate, file's module) -> the modules of other files it names, leaving
+/// out a file's own ancestors and descendants (a parent declares and
+/// re-exports its children; a child reads its parent through `super`).
+fn file_graph(files: &[Source]) -> BTreeMap<(Krate, String), BTreeSet<String>> {
+    let modules: BTreeSet<(Krate, String)> = files.iter().map(|f| (f.krate, module_of(&f.rel))).collect();
+    let related = |a: &str, b: &str| {
+        a.is_empty() || b.is_empty() || a.starts_with(&format!("{b}::")) || b.starts_with(&format!("{a}::"))
+    };
+    let mut graph: BTreeMap<(Krate, String), BTreeSet<String>> = BTreeMap::new();
+    for f in files {
+        let from = module_of(&f.rel);
+        let deps = graph.entry((f.krate, from.clone())).or_default();
+        for n in names_in(&f.rel, &f.text).unwrap_or_default() {
+            let Some(rest) = n.what.strip_prefix("crate::") else {
+                continue;
+            };
+            let segments: Vec<&str> = rest.split("::").collect();
+            let to = (1..=segments.len())
+                .rev()
+                .map(|k| segments[..k].join("::"))
+                .find(|m| modules.contains(&(f.krate, m.clone())));
+            if let Some(to) = to.filter(|to| *to != from && !related(&from, to)) {
+                deps.insert(to);
+            }
+        }
+    }
+    graph
+}
+
 /// Files over 500 lines, or without a `//!` opening.
 fn violations_of_shape(files: &[Source]) -> Vec<String> {
     let mut out = Vec::new();
@@ -566,45 +697,85 @@ fn violations_of_shape(files: &[Source]) -> Vec<String> {
 const WIRING: &[(Krate, &str)] = &[(Krate::App, "cli/run.rs"), (Krate::App, "cli/ros/")];
 const WIRING_FN_LINES: usize = 80;
 
-/// Functions (free or in an `impl`) over the wiring limit, in wiring files.
-fn violations_of_wiring(files: &[Source]) -> Vec<String> {
-    struct Long<'a> {
-        place: &'a str,
-        out: Vec<String>,
-    }
-    impl Long<'_> {
-        fn check(&mut self, name: &syn::Ident, sig: &syn::Signature, block: &syn::Block) {
+/// Every function (free or in an `impl`) of a file: its name, first line
+/// and number of lines.
+fn functions(text: &str) -> Vec<(String, usize, usize)> {
+    struct Fns(Vec<(String, usize, usize)>);
+    impl Fns {
+        fn add(&mut self, name: &syn::Ident, sig: &syn::Signature, block: &syn::Block) {
             let start = sig.fn_token.span.start().line;
             let end = block.brace_token.span.close().end().line;
-            let n = end + 1 - start;
-            if n > WIRING_FN_LINES {
-                self.out.push(format!(
-                    "{}:{start}: fn `{name}` has {n} lines; a wiring file's functions have at most {WIRING_FN_LINES}",
-                    self.place
-                ));
-            }
+            self.0.push((name.to_string(), start, end + 1 - start));
         }
     }
-    impl<'ast> Visit<'ast> for Long<'_> {
+    impl<'ast> Visit<'ast> for Fns {
         fn visit_item_fn(&mut self, f: &'ast syn::ItemFn) {
-            self.check(&f.sig.ident, &f.sig, &f.block);
+            self.add(&f.sig.ident, &f.sig, &f.block);
             visit::visit_item_fn(self, f);
         }
         fn visit_impl_item_fn(&mut self, f: &'ast syn::ImplItemFn) {
-            self.check(&f.sig.ident, &f.sig, &f.block);
+            self.add(&f.sig.ident, &f.sig, &f.block);
             visit::visit_impl_item_fn(self, f);
         }
     }
+    let Ok(file) = syn::parse_file(text) else {
+        return Vec::new();
+    };
+    let mut fns = Fns(Vec::new());
+    fns.visit_file(&file);
+    fns.0
+}
+
+/// The longest a function may be anywhere.
+const FN_LINES: usize = 100;
+
+/// The functions over [`FN_LINES`] that are still to be split: a list that
+/// only shrinks (one that is no longer long must leave it).
+const LONG_FNS: &[(&str, &str)] = &[
+    ("crates/appraise-core/src/engine/motives.rs", "step"),
+    ("crates/appraise-core/src/resolve/arousal.rs", "model"),
+    ("src/cli/fit.rs", "run"),
+    ("src/cli/test.rs", "one"),
+    ("src/explain/build.rs", "explanation"),
+    ("src/fit/spec.rs", "load"),
+    ("src/plot/disk.rs", "circumplex"),
+    ("src/ros/map.rs", "load"),
+    ("src/scenario/expectations.rs", "expect"),
+    ("src/scenario/resolve.rs", "timeline"),
+];
+
+/// Functions over the wiring limit in wiring files, over [`FN_LINES`]
+/// elsewhere (unless listed in [`LONG_FNS`]), and listed ones that are no
+/// longer long.
+fn violations_of_wiring(files: &[Source]) -> Vec<String> {
     let mut out = Vec::new();
-    for f in files.iter().filter(|f| under(f.krate, &f.rel, WIRING)) {
-        let Ok(file) = syn::parse_file(&f.text) else { continue };
+    let mut listed_long = BTreeSet::new();
+    for f in files {
         let place = format!("{}/{}", f.krate.dir(), f.rel);
-        let mut long = Long {
-            place: &place,
-            out: Vec::new(),
-        };
-        long.visit_file(&file);
-        out.extend(long.out);
+        let wiring = under(f.krate, &f.rel, WIRING);
+        for (name, start, n) in functions(&f.text) {
+            if wiring && n > WIRING_FN_LINES {
+                out.push(format!(
+                    "{place}:{start}: fn `{name}` has {n} lines; a wiring file's functions have at most {WIRING_FN_LINES}"
+                ));
+            } else if n > FN_LINES {
+                if LONG_FNS.contains(&(place.as_str(), name.as_str())) {
+                    listed_long.insert((place.clone(), name.clone()));
+                } else {
+                    out.push(format!(
+                        "{place}:{start}: fn `{name}` has {n} lines; split it (at most {FN_LINES})"
+                    ));
+                }
+            }
+        }
+    }
+    for (place, name) in LONG_FNS {
+        let here = files.iter().any(|f| format!("{}/{}", f.krate.dir(), f.rel) == *place);
+        if here && !listed_long.contains(&(place.to_string(), name.to_string())) {
+            out.push(format!(
+                "{place}: fn `{name}` is no longer over {FN_LINES} lines (or gone): take it off LONG_FNS"
+            ));
+        }
     }
     out
 }
@@ -616,6 +787,9 @@ fn all_violations(files: &[Source]) -> Vec<String> {
     out.extend(violations_of_wiring(files));
     if let Some(c) = cycle(&module_graph(files)) {
         out.push(format!("import cycle between top-level modules: {}", c.join(" -> ")));
+    }
+    if let Some(c) = cycle(&file_graph(files)) {
+        out.push(format!("import cycle between files: {}", c.join(" -> ")));
     }
     out
 }
@@ -784,6 +958,62 @@ fn each_rule_catches_a_planted_violation() {
             "engine/bare.rs does not open with a `//!` doc",
         ),
         (
+            "std::fs in Python's crate outside Agent.run",
+            Krate::Py,
+            "tick.rs",
+            "//! x\nfn f() { let _ = std::fs::read(\"p\"); }\n",
+            "python/src/tick.rs:2: `std::fs::read`: the file system",
+        ),
+        (
+            "println! in Python's crate",
+            Krate::Py,
+            "agent.rs",
+            "//! x\nfn f() { println!(\"x\"); }\n",
+            "python/src/agent.rs:2: `println!`: terminals",
+        ),
+        (
+            "std::fs inside a macro_rules! body",
+            Krate::Core,
+            "engine/mac.rs",
+            "//! x\nmacro_rules! read { ($p:expr) => { std::fs::read($p) }; }\n",
+            "engine/mac.rs:2: `std::fs::read`: the file system",
+        ),
+        (
+            "a method call on the file system inside a macro_rules! body",
+            Krate::Core,
+            "model/mac.rs",
+            "//! x\nmacro_rules! there { ($p:expr) => { $p.exists() }; }\n",
+            "model/mac.rs:2: `.exists()`: the file system",
+        ),
+        (
+            "quick_xml outside output",
+            Krate::Core,
+            "engine/xml.rs",
+            "//! x\nuse quick_xml::Writer;\n",
+            "engine/xml.rs:2: `quick_xml::Writer`: XML is a wire format",
+        ),
+        (
+            "JSON written as text",
+            Krate::App,
+            "serve/reply.rs",
+            "//! x\nfn f(id: &str) -> String { format!(\"{{\\\"agent\\\": \\\"{id}\\\"}}\") }\n",
+            "serve/reply.rs:2: `JSON written as text`",
+        ),
+        (
+            "a file-level cycle inside one module",
+            Krate::Core,
+            "engine/a.rs",
+            "//! x\nuse super::b::B;\npub struct A;\n",
+            "import cycle between files: engine::a -> engine::b -> engine::a",
+        ),
+        (
+            "a function over 100 lines",
+            Krate::App,
+            "explain/long.rs",
+            &format!("//! x\nfn long() {{\n{}}}\n", "    let _ = 1;\n".repeat(100)),
+            "explain/long.rs:2: fn `long` has 102 lines; split it (at most 100)",
+        ),
+        (
             "an import cycle (model -> engine -> model)",
             Krate::Core,
             "model/back.rs",
@@ -793,6 +1023,12 @@ fn each_rule_catches_a_planted_violation() {
     ];
     for (name, krate, rel, text, expected) in plants {
         let mut tree = clean_tree();
+        // The other half of the planted file cycle.
+        tree.push(Source {
+            krate: Krate::Core,
+            rel: "engine/b.rs".into(),
+            text: "//! y\nuse super::a::A;\npub struct B;\n".into(),
+        });
         tree.push(Source {
             krate: *krate,
             rel: (*rel).into(),

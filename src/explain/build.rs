@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::{ExplainError, Since, text};
+use super::{ExplainError, Since};
 use crate::engine::{Engagement, Event};
 use crate::model::{Decay, DecayWhen, Model, show};
 use crate::output::trace::Read;
@@ -332,11 +332,7 @@ pub(super) fn explanation(model: &Model, line: &Read<'_>, since: &Since) -> Resu
         }),
         sentences: Vec::new(),
     };
-    let sentences = text::sentences(&explanation);
-    Ok(Explanation {
-        sentences,
-        ..explanation
-    })
+    Ok(explanation)
 }
 
 fn arousal_cause(line: &Read<'_>, why: &WhyLine, a: &crate::model::Arousal) -> ArousalCause {

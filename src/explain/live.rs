@@ -3,7 +3,7 @@
 //! followed from each tick without writing it out, and the last tick said
 //! in sentences when a board is sent (at most about 33 times a second).
 
-use super::{Moment, Since, build};
+use super::{Moment, Since};
 use crate::engine::{Engagement, Slot, Tick, Why};
 use crate::model::Model;
 use crate::output::trace;
@@ -86,7 +86,7 @@ impl Live {
             return Vec::new();
         };
         match trace::read_line(&text) {
-            Ok(line) => build::explanation(model, &line, &self.since).map_or_else(|_| Vec::new(), |e| e.sentences),
+            Ok(line) => super::explained(model, &line, &self.since).map_or_else(|_| Vec::new(), |e| e.sentences),
             Err(_) => Vec::new(),
         }
     }

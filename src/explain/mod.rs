@@ -211,7 +211,7 @@ impl Explainer {
     pub fn finish(self, model: &Model) -> Result<Report, ExplainError> {
         let explain = |kept: &Kept| -> Result<Explanation, ExplainError> {
             let line = read_line(&kept.line).map_err(|e| ExplainError::NotTrace(0, e.to_string()))?;
-            build::explanation(model, &line, &kept.since)
+            explained(model, &line, &kept.since)
         };
         let Some(at) = self.kept_at.as_ref() else {
             return Err(ExplainError::Before(self.at, self.first_t));
@@ -225,4 +225,11 @@ impl Explainer {
         let changes = since.as_ref().map(|s| text::changes(s, &at)).unwrap_or_default();
         Ok(Report { at, since, changes })
     }
+}
+
+/// The explanation of a trace line, in sentences too.
+fn explained(model: &Model, line: &Read<'_>, since: &Since) -> Result<Explanation, ExplainError> {
+    let mut explanation = build::explanation(model, line, since)?;
+    explanation.sentences = text::sentences(&explanation);
+    Ok(explanation)
 }

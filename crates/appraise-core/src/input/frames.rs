@@ -15,7 +15,7 @@ use std::sync::Arc;
 use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
 
 use super::admit::{Raw, admit};
-use super::plain::Keys;
+use super::keys::{Field, Keys};
 use crate::diag::suggest;
 use crate::engine::{Frame, Slot};
 use crate::model::{ChannelId, ChannelKind, Model};
@@ -91,12 +91,6 @@ pub(super) struct Scratch {
     pub(super) order: Vec<u32>,
 }
 
-#[derive(Clone, Copy)]
-pub(super) enum Field {
-    Time,
-    Channel(ChannelId),
-    Skipped,
-}
 
 impl Decoder {
     /// A decoder for a model's channels.

@@ -2,6 +2,7 @@
 
 pub mod admit;
 pub mod frames;
+mod keys;
 pub mod lines;
 mod pairs;
 mod plain;

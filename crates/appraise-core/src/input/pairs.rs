@@ -4,7 +4,8 @@
 //! line, but no columns: there is no text to point into.
 
 use super::admit::{Raw, admit};
-use super::frames::{Decoder, Field, FrameError};
+use super::frames::{Decoder, FrameError};
+use super::keys::Field;
 use crate::diag::suggest;
 use crate::engine::{Frame, Slot};
 use crate::model::ChannelKind;

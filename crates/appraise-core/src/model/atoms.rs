@@ -9,7 +9,7 @@
 //! of the zone atoms it makes true. A tick then reads each slot once, with
 //! a comparison only for `NUMBER OP VALUE` atoms.
 
-use super::cond::Op;
+use super::op::Op;
 use super::{ChannelId, MotiveId};
 use crate::vocab::CmpOp;
 

@@ -10,6 +10,7 @@ mod access;
 pub mod atoms;
 pub mod cond;
 pub mod mood;
+mod op;
 pub mod space;
 
 use crate::vocab::Unit;

@@ -159,5 +159,5 @@ pub fn run_summary(s: &RunSummary<'_>) -> String {
 /// Any report as one line of JSON (`explain --json`); its field names are
 /// its type's.
 pub fn object(value: &impl Serialize) -> String {
-    serde_json::to_string(value).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    serde_json::to_string(value).unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }).to_string())
 }

@@ -8,10 +8,11 @@
 use std::borrow::Cow;
 use std::io::{self, Write};
 
-use serde::de::{MapAccess, Visitor};
-use serde::ser::SerializeMap;
-use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Serialize, Serializer};
+
+pub use super::named::Named;
 use super::why::{WhyLine, WhyView};
 use crate::engine::{ArousalEvent, Engagement, Event, Slot, Tick, Why};
 use crate::model::Model;
@@ -146,30 +147,6 @@ impl Serialize for BlendView<'_> {
             map.serialize_entry(self.0.space.name(id), &w)?;
         }
         map.end()
-    }
-}
-
-/// A JSON object read as `(key, value)` pairs in the order written.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Named<T>(pub Vec<(String, T)>);
-
-impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V<T>(std::marker::PhantomData<T>);
-        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
-            type Value = Named<T>;
-            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("an object")
-            }
-            fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> Result<Named<T>, A::Error> {
-                let mut out = Vec::new();
-                while let Some((k, v)) = a.next_entry::<String, T>()? {
-                    out.push((k, v));
-                }
-                Ok(Named(out))
-            }
-        }
-        d.deserialize_map(V(std::marker::PhantomData))
     }
 }
 

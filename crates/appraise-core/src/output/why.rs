@@ -9,7 +9,7 @@
 use serde::ser::{SerializeMap, SerializeSeq};
 use serde::{Deserialize, Serialize, Serializer};
 
-use super::trace::Named;
+use super::named::Named;
 use crate::engine::{Slot, Tick, Why, candidates_in};
 use crate::model::{ChannelKind, IntensityForm, Model, Op};
 

@@ -2,7 +2,7 @@
 //! channels it reads, and the proxemic zones.
 
 use super::Cx;
-use super::emotions::{fraction, non_negative};
+use super::numbers::{fraction, non_negative};
 use super::names::{Names, is_ident};
 use crate::diag::{Code, Diagnostic};
 use crate::model::{Arousal, Channel, ChannelId, ChannelKind, Decay, DecayWhen, IntensityForm, Zone};

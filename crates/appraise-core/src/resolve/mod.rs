@@ -16,6 +16,7 @@ mod hierarchy;
 mod mood;
 mod motives;
 mod names;
+mod numbers;
 
 use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::model::Model;
