@@ -51,6 +51,7 @@ pub mod host;
 pub mod lsp;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod report;
 #[cfg(feature = "ros2")]
 pub mod ros;
 pub mod scenario;

@@ -481,19 +481,21 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "serve/")],
     },
     Only {
-        what: "JSON is a wire format: the core's `output` writes it and `input` reads frames; `serve/json.rs` writes the dashboard's, `lsp/transport.rs` frames JSON-RPC",
+        what: "JSON is a wire format: the core's `output` writes it and `input` reads frames; `report/` writes the CLI's reports, `serve/json.rs` the dashboard's and the API's, `serve/request.rs` reads the API's request bodies, `lsp/transport.rs` frames JSON-RPC",
         names: &["serde_json"],
         allowed: &[
             (Krate::Core, "output/"),
             (Krate::Core, "input/"),
+            (Krate::App, "report/"),
             (Krate::App, "serve/json.rs"),
+            (Krate::App, "serve/request.rs"),
             (Krate::App, "lsp/transport.rs"),
         ],
     },
     Only {
-        what: "XML is a wire format: quick-xml is known only to the core's `output`",
+        what: "XML is a wire format: quick-xml is known only to the core's `output` (actions) and `report/` (the CLI's JUnit)",
         names: &["quick_xml"],
-        allowed: &[(Krate::Core, "output/")],
+        allowed: &[(Krate::Core, "output/"), (Krate::App, "report/")],
     },
     Only {
         what: "JSON is written by serde_json, not as text (the RIHS01 type-hash text of `ros/typehash.rs` is rosidl's exact spacing, documented in ARCHITECTURE.md; the CLI's messages show people a frame)",

@@ -13,7 +13,7 @@ use super::rescue::{BUFFER, Saved};
 use super::watch::Watch;
 use crate::crowd::{Crowd, Options};
 use crate::model::Model;
-use crate::output::report::{self, CrowdSummary};
+use crate::report::json::{self as report, CrowdSummary};
 
 /// What `run --agents` was asked.
 pub(super) struct Request {

@@ -3,7 +3,7 @@
 use super::{ProfileArg, Status, load_model, print_human};
 use crate::bench;
 use crate::diag::render;
-use crate::output::report;
+use crate::report::json as report;
 
 /// Arguments of `bench`.
 #[derive(Debug, clap::Args)]

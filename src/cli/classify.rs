@@ -1,7 +1,7 @@
 //! `appraise classify V A`: where a point of the circumplex falls.
 
 use super::{ProfileArg, Status, load_model};
-use crate::output::report;
+use crate::report::json as report;
 
 /// Arguments of `classify`.
 #[derive(Debug, clap::Args)]

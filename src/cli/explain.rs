@@ -12,7 +12,7 @@ use crate::diag::render;
 use crate::explain::{ExplainError, Explainer};
 use crate::input::LineReader;
 use crate::model::Model;
-use crate::output::{self, trace, xml};
+use crate::output::{trace, xml};
 use crate::replay::{DEFAULT_RATE_HZ, Session, Ticked};
 use crate::scenario::{self, Input};
 use crate::source::SourceMap;
@@ -74,7 +74,7 @@ pub(super) fn run(args: &Args) -> Status {
     }
     match explainer.finish(&model) {
         Ok(report) if args.json => {
-            println!("{}", output::report::object(&report));
+            println!("{}", crate::report::json::object(&report));
             Status::Ok
         }
         Ok(report) => {

@@ -10,7 +10,6 @@ use super::inputs::{self, Inputs};
 use super::{Status, load_model};
 use crate::diag::render;
 use crate::fit::{self, Problem, report, spec};
-use crate::output;
 use crate::profile::{Origin, ProfileSource};
 use crate::scenario;
 use crate::source::SourceMap;
@@ -105,7 +104,7 @@ pub(super) fn run(args: &Args) -> Status {
     );
     let report = report::build(&problem, &outcome, spec.seed, population, &sources);
     if args.json {
-        println!("{}", output::report::object(&report));
+        println!("{}", crate::report::json::object(&report));
     } else {
         print!("{}", table(&report));
     }

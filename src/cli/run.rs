@@ -20,10 +20,10 @@ use crate::crowd::{Options, TraceKind};
 use crate::host::Clock;
 use crate::input::LineReader;
 use crate::model::Model;
-use crate::output::report;
 use crate::output::tick::TickWriter;
 use crate::output::xml::Dialect;
 use crate::replay::{DEFAULT_RATE_HZ, Session};
+use crate::report::json as report;
 
 /// The dashboard's name for the one agent a run drives.
 pub(super) const RUN_AGENT: &str = "robot";

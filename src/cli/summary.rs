@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 use crate::engine::Tick;
 use crate::model::Model;
-use crate::output::report::RunSummary;
+use crate::report::json::RunSummary;
 
 const UNSEEN: usize = usize::MAX;
 

@@ -9,8 +9,8 @@ use super::inputs::Inputs;
 use super::{ProfileArg, Status, load_model};
 use crate::diag::render;
 use crate::model::Model;
-use crate::output::junit;
 use crate::profile::Origin;
+use crate::report::junit;
 use crate::scenario::{self, golden};
 use crate::source::SourceMap;
 

@@ -12,12 +12,12 @@ use std::sync::{Arc, Mutex, PoisonError, RwLock, TryLockError};
 
 use tokio::sync::watch;
 
-use super::json;
 use super::publish::{Publisher, Subscriptions};
+use super::{json, request};
 use crate::config::{Rate, SessionConfig};
 use crate::crowd;
 use crate::host::{self, Clock};
-use crate::input::{FrameError, request, route};
+use crate::input::{FrameError, route};
 use crate::model::Model;
 use crate::output::xml::Dialect;
 use crate::replay::Session;

@@ -15,6 +15,7 @@ pub mod board;
 pub mod json;
 pub mod limits;
 pub mod publish;
+mod request;
 pub mod routes;
 
 use std::io;

@@ -6,7 +6,6 @@ mod keys;
 pub mod lines;
 mod pairs;
 mod plain;
-pub mod request;
 pub mod route;
 mod scan;
 

@@ -4,9 +4,7 @@
 
 pub mod diagnostics;
 pub mod fast_trace;
-pub mod junit;
 mod named;
-pub mod report;
 pub mod schema;
 pub mod tick;
 pub mod trace;

@@ -6,16 +6,16 @@ use serde::Deserialize;
 /// `POST /api/agents`: an agent to create.
 #[derive(Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(deny_unknown_fields)]
-pub struct NewAgent {
+pub(super) struct NewAgent {
     /// Its id (default: `agent-N`).
-    pub id: Option<String>,
+    pub(super) id: Option<String>,
     /// The seed of its behaviour choice (default 0).
-    pub seed: Option<u64>,
+    pub(super) seed: Option<u64>,
 }
 
 /// Read a `POST /api/agents` body; an empty body asks for the defaults.
 /// The error names the place and the field, as serde_json says them.
-pub fn new_agent(body: &str) -> Result<NewAgent, String> {
+pub(super) fn new_agent(body: &str) -> Result<NewAgent, String> {
     if body.trim().is_empty() {
         return Ok(NewAgent::default());
     }
