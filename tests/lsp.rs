@@ -507,3 +507,76 @@ fn a_rename_reaches_the_scenarios_and_leaves_comments_alone() {
     c.request("shutdown", Value::Null);
     c.notify("exit", Value::Null);
 }
+
+/// The answers an editor gets, pinned whole (one snapshot, the temporary
+/// profile's path written `<root>`): initialize's capabilities, hover,
+/// completion, definition, references, outline, formatting, a quick fix
+/// and a rename, on the paper's `interact.motive`.
+#[test]
+fn the_answers_are_pinned_whole() {
+    let dir = common::paper_copy();
+    let root = dir.path().canonicalize().unwrap();
+    let interact = uri(&root.join("motives/interact.motive"));
+    let text = std::fs::read_to_string(root.join("motives/interact.motive")).unwrap();
+    let place = |needle: &str, offset: u64| {
+        let line = text.lines().position(|l| l.contains(needle)).unwrap();
+        let col = text.lines().nth(line).unwrap().find(needle).unwrap() as u64;
+        at(line as u64, col + offset)
+    };
+    let doc = json!({"uri": interact});
+    let mut c = Client::start();
+    let mut answers = serde_json::Map::new();
+    let init = c.request("initialize", json!({"capabilities": {}}));
+    answers.insert("initialize".into(), init);
+    c.notify("initialized", json!({}));
+    c.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": interact, "languageId": "motive", "version": 1, "text": text}}),
+    );
+    assert_eq!(c.diagnostics(&interact), Vec::<Value>::new());
+    let on = |p: Value| json!({"textDocument": doc, "position": p});
+    let asks = [
+        ("hover", "textDocument/hover", on(place("human_present", 2))),
+        ("completion", "textDocument/completion", on(place("forward", 0))),
+        ("definition", "textDocument/definition", on(place("looking", 1))),
+        (
+            "references",
+            "textDocument/references",
+            json!({"textDocument": doc, "position": place("looking", 1), "context": {"includeDeclaration": true}}),
+        ),
+        ("documentSymbol", "textDocument/documentSymbol", json!({"textDocument": doc})),
+        (
+            "formatting",
+            "textDocument/formatting",
+            json!({"textDocument": doc, "options": {"tabSize": 4, "insertSpaces": true}}),
+        ),
+        (
+            "rename",
+            "textDocument/rename",
+            json!({"textDocument": doc, "position": place("motive Interact", 8), "newName": "Converse"}),
+        ),
+    ];
+    for (name, method, params) in asks {
+        answers.insert(name.into(), c.request(method, params));
+    }
+    // A misspelling's diagnostic and its quick fix.
+    let broken = text.replace("looking == forward", "lookin == forward");
+    c.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": interact, "version": 2}, "contentChanges": [{"text": broken}]}),
+    );
+    let d = c.diagnostics(&interact);
+    answers.insert("publishDiagnostics".into(), json!(d));
+    let fix = c.request(
+        "textDocument/codeAction",
+        json!({"textDocument": doc, "range": d[0]["range"], "context": {"diagnostics": [d[0]]}}),
+    );
+    answers.insert("codeAction".into(), fix);
+    let _ = c.request("shutdown", Value::Null);
+    c.notify("exit", Value::Null);
+    let _ = c.child.wait();
+    let pinned = serde_json::to_string_pretty(&Value::Object(answers))
+        .unwrap()
+        .replace(&format!("file://{}", root.display()), "file://<root>");
+    insta::assert_snapshot!("lsp_answers", pinned);
+}
