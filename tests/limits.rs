@@ -67,6 +67,7 @@ fn one_connection_over_the_cap_is_answered_503() {
     let s = server(Limits {
         header_timeout: Duration::from_secs(30),
         max_connections: 2,
+        ..Limits::default()
     });
     let mut held = [connect(&s), connect(&s)];
     for c in &mut held {
@@ -106,6 +107,7 @@ fn idle_and_slow_clients_cannot_hold_the_server() {
     let s = server(Limits {
         header_timeout: Duration::from_millis(400),
         max_connections: 8,
+        ..Limits::default()
     });
     let mut idle: Vec<TcpStream> = (0..4).map(|_| connect(&s)).collect();
     let mut slow: Vec<TcpStream> = (0..4).map(|_| connect(&s)).collect();

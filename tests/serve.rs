@@ -795,8 +795,8 @@ fn a_token_guards_every_change() {
     let token = "0123456789abcdef-token";
     let registry = Registry::hosting(&model(), "test", Dialect::Bml, 10.0, 10);
     let access = appraise::serve::Access {
-        allow: None,
         token: Some(token.to_string()),
+        ..Default::default()
     };
     let app = routes::router_with(Arc::new(registry), access, None);
     let json_type = ("content-type", "application/json");

@@ -30,6 +30,43 @@ pub(super) struct ServeArgs {
     /// `http://localhost:3000`. None by default.
     #[arg(long, value_name = "ORIGIN")]
     pub allow_origin: Option<String>,
+    #[command(flatten)]
+    pub names: NameArgs,
+}
+
+/// `--allow-host`: the names a server may be called by.
+#[derive(Debug, clap::Args)]
+pub(super) struct NameArgs {
+    /// A host name the server may be called by (in `Host`), besides IP
+    /// addresses and `localhost`; repeatable. Others are refused (403),
+    /// so that a page cannot rename the server (DNS rebinding).
+    #[arg(long, value_name = "NAME")]
+    pub allow_host: Vec<String>,
+}
+
+impl NameArgs {
+    /// The names, lower case, or the error said for one that is not a
+    /// host name.
+    pub(super) fn hosts(&self) -> Result<Vec<String>, Status> {
+        self.allow_host
+            .iter()
+            .map(|name| {
+                let plain = !name.is_empty()
+                    && name.len() <= 253
+                    && name
+                        .bytes()
+                        .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'.');
+                if plain {
+                    Ok(name.trim_end_matches('.').to_ascii_lowercase())
+                } else {
+                    eprintln!(
+                        "error: --allow-host `{name}` is not a host name (letters, digits, `-` and `.`; no port)"
+                    );
+                    Err(Status::Usage)
+                }
+            })
+            .collect()
+    }
 }
 
 /// A bind address from the command line: `HOST:PORT`, or a bare port on
@@ -112,14 +149,18 @@ impl Dashboard {
             eprintln!("error: --serve {e}");
             Status::Usage
         })?;
-        let allow = origin(args.allow_origin.as_deref())?;
+        let access = serve::Access {
+            allow: origin(args.allow_origin.as_deref())?,
+            token: None,
+            hosts: args.names.hosts()?,
+        };
         let board = crate::serve::board::Board::new(agent, model);
         let (mut publisher, subs) = Publisher::new(board, dialect);
         // The dashboard says each tick in sentences; the host's session explains.
         publisher.explaining();
         let profile = publisher.profile_channel(model, origin_label, expressions);
         let registry = Arc::new(Registry::single(agent, subs, profile));
-        let server = Server::start(addr, registry, allow, 1).map_err(|e| {
+        let server = Server::start_with(addr, registry, access, 1, serve::Limits::default()).map_err(|e| {
             eprintln!("error: cannot serve on {addr}: {e}");
             Status::Usage
         })?;

@@ -39,16 +39,32 @@ pub(super) struct Args {
     #[arg(long, default_value_t = 2, value_name = "N")]
     threads: usize,
     /// Creating, feeding and deleting agents needs this token
-    /// (`Authorization: Bearer TOKEN`); default: `APPRAISE_TOKEN` from the
-    /// environment, where `ps` does not show it. Reading stays open.
+    /// (`Authorization: Bearer TOKEN`; at least 16 visible ASCII
+    /// characters, e.g. `openssl rand -hex 16`); default: `APPRAISE_TOKEN`
+    /// from the environment, where `ps` does not show it. Empty is an
+    /// error. Reading stays open.
     #[arg(long, value_name = "TOKEN")]
     token: Option<String>,
-    /// Most connections open at once; one more is answered 503.
-    #[arg(long, default_value_t = crate::serve::limits::MAX_CONNECTIONS, value_name = "N")]
-    max_connections: usize,
+    /// Serve an address other machines can reach (not loopback) without a
+    /// token: anyone who can reach it may create, feed and delete agents.
+    #[arg(long)]
+    no_token_on_network: bool,
+    /// Most connections open at once; one more is answered 503 (at most
+    /// what the process may open: `ulimit -n`, less a reserve).
+    #[arg(long, value_name = "N")]
+    max_connections: Option<usize>,
+    /// Most event streams (`/live`, `/events`) open at once, within
+    /// --max-connections; default: a quarter of it.
+    #[arg(long, value_name = "N")]
+    max_streams: Option<usize>,
+    /// Most connections open at once from one client address.
+    #[arg(long, default_value_t = crate::serve::limits::MAX_PER_CLIENT, value_name = "N")]
+    max_per_client: usize,
     /// Let pages from this web origin call the API (CORS).
     #[arg(long, value_name = "ORIGIN")]
     allow_origin: Option<String>,
+    #[command(flatten)]
+    names: super::live::NameArgs,
 }
 
 /// Run `serve`.
@@ -92,30 +108,26 @@ pub(super) fn run(args: &Args) -> Status {
         )
         .seeded(args.seed),
     );
-    if !(1..=65_536).contains(&args.max_connections) {
+    let Some(limits) = limits(args) else {
+        return Status::Usage;
+    };
+    let token = match token(args.token.as_deref(), std::env::var_os("APPRAISE_TOKEN")) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Status::Usage;
+        }
+    };
+    if token.is_none() && !crate::serve::is_loopback(&addr) && !args.no_token_on_network {
         eprintln!(
-            "error: --max-connections must be between 1 and 65536, not {}",
-            args.max_connections
+            "error: {addr} is reachable from other machines: give a token (--token, or APPRAISE_TOKEN), or --no-token-on-network to let anyone who reaches it change agents"
         );
         return Status::Usage;
     }
-    let token = args
-        .token
-        .clone()
-        .or_else(|| std::env::var("APPRAISE_TOKEN").ok())
-        .filter(|t| !t.is_empty());
-    if token
-        .as_ref()
-        .is_some_and(|t| t.len() < 16 || t.chars().any(|c| c.is_whitespace() || c.is_control()))
-    {
-        eprintln!("error: a token is at least 16 characters, without spaces (e.g. `openssl rand -hex 16`)");
+    let Ok(hosts) = args.names.hosts() else {
         return Status::Usage;
-    }
-    let access = crate::serve::Access { allow, token };
-    let limits = crate::serve::Limits {
-        max_connections: args.max_connections,
-        ..crate::serve::Limits::default()
     };
+    let access = crate::serve::Access { allow, token, hosts };
     let guarded = access.token.is_some();
     let server = match Server::start_with(addr, registry, access, args.threads, limits) {
         Ok(s) => s,
@@ -125,6 +137,11 @@ pub(super) fn run(args: &Args) -> Status {
         }
     };
     live::announce("HTTP API and dashboard", &server, guarded);
+    if guarded {
+        eprintln!("changing agents needs the token (`Authorization: Bearer TOKEN`); reading does not");
+    } else {
+        eprintln!("no token: any client that reaches the server may create, feed and delete agents (see --token)");
+    }
     eprintln!(
         "create an agent with `curl -X POST http://{}/api/agents` (see README, \"HTTP API\"); Ctrl-C stops",
         server.addr()
@@ -133,4 +150,104 @@ pub(super) fn run(args: &Args) -> Status {
     server.wait_until(|| stop.load(Ordering::Relaxed));
     eprintln!("stopped by a signal");
     Status::Ok
+}
+
+/// The token in force: `--token`, else `APPRAISE_TOKEN`, else none. One
+/// given empty is an error (an unset variable in `--token "$T"` must not
+/// turn the check off), and so is one that a header cannot carry as
+/// typed: fewer than [`MIN_TOKEN`] bytes, or any outside visible ASCII.
+fn token(flag: Option<&str>, env: Option<std::ffi::OsString>) -> Result<Option<String>, String> {
+    let (token, from) = match (flag, env) {
+        (Some(t), _) => (t.to_string(), "--token"),
+        (None, Some(t)) => (
+            t.into_string().map_err(|_| "APPRAISE_TOKEN is not UTF-8".to_string())?,
+            "APPRAISE_TOKEN",
+        ),
+        (None, None) => return Ok(None),
+    };
+    if token.is_empty() {
+        return Err(format!(
+            "{from} is empty: give a token (e.g. `openssl rand -hex 16`), or leave {from} out to serve without one"
+        ));
+    }
+    if token.len() < MIN_TOKEN || !token.bytes().all(|b| b.is_ascii_graphic()) {
+        return Err(format!(
+            "{from}: a token is at least {MIN_TOKEN} characters, visible ASCII without spaces (e.g. `openssl rand -hex 16`)"
+        ));
+    }
+    Ok(Some(token))
+}
+
+/// The shortest token accepted, in bytes (16 hex digits are 64 bits).
+const MIN_TOKEN: usize = 16;
+
+/// The connection limits of the flags, checked against what the process
+/// may open (the error said when not).
+fn limits(args: &Args) -> Option<crate::serve::Limits> {
+    use crate::serve::limits::{MAX_CONNECTIONS, descriptor_room};
+    let room = descriptor_room();
+    let max_connections = match (args.max_connections, room) {
+        (Some(n), _) if !(1..=65_536).contains(&n) => {
+            eprintln!("error: --max-connections must be between 1 and 65536, not {n}");
+            return None;
+        }
+        (Some(n), Some(room)) if n > room.free => {
+            eprintln!(
+                "error: --max-connections {n} is more than this process may open: its file limit (`ulimit -n`) is {}, so at most {} (or raise `ulimit -n`)",
+                room.limit, room.free
+            );
+            return None;
+        }
+        (Some(n), _) => n,
+        (None, Some(room)) if MAX_CONNECTIONS > room.free => {
+            eprintln!(
+                "warning: at most {} connections at once, not {MAX_CONNECTIONS}: the process's file limit (`ulimit -n`) is {}",
+                room.free, room.limit
+            );
+            room.free.max(1)
+        }
+        (None, _) => MAX_CONNECTIONS,
+    };
+    let mut limits = crate::serve::Limits::with_connections(max_connections);
+    if let Some(n) = args.max_streams {
+        if !(1..=max_connections).contains(&n) {
+            eprintln!("error: --max-streams must be between 1 and --max-connections ({max_connections}), not {n}");
+            return None;
+        }
+        limits.max_streams = n;
+    }
+    if !(1..=max_connections).contains(&args.max_per_client) {
+        eprintln!(
+            "error: --max-per-client must be between 1 and --max-connections ({max_connections}), not {}",
+            args.max_per_client
+        );
+        return None;
+    }
+    limits.max_per_client = args.max_per_client;
+    Some(limits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::token;
+
+    #[test]
+    fn an_empty_or_unsendable_token_is_an_error() {
+        let env = |t: &str| Some(std::ffi::OsString::from(t));
+        let good = "0123456789abcdef";
+        assert_eq!(token(None, None), Ok(None));
+        assert_eq!(token(Some(good), None), Ok(Some(good.to_string())));
+        assert_eq!(token(None, env(good)), Ok(Some(good.to_string())));
+        // An empty flag does not fall back to the environment, nor to none.
+        assert!(token(Some(""), env(good)).unwrap_err().contains("--token is empty"));
+        assert!(token(None, env("")).unwrap_err().contains("APPRAISE_TOKEN is empty"));
+        for bad in [
+            "0123456789abcde",
+            "éééééééééééééééé",
+            "0123456789 abcdef",
+            "0123456789abcdef\t",
+        ] {
+            assert!(token(Some(bad), None).is_err(), "{bad:?}");
+        }
+    }
 }

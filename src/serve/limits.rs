@@ -1,72 +1,170 @@
-//! The connection loop: every connection served by hyper's HTTP/1 with
-//! a timeout on reading each request's head (a client that trickles its
-//! headers, or a kept-alive connection left idle, is closed when it runs
-//! out) and a cap on the connections open at once (one more is answered
-//! `503` and closed). The router is axum's; only the accepting is ours.
+//! The connection loop: what a server left running bounds, so that no
+//! client holds it. Every connection is served by hyper's HTTP/1 with
+//!
+//! - a deadline on each request's head (a client that trickles its
+//!   headers, or a kept-alive connection left idle, is closed when it runs
+//!   out), and one on its body ([`Limits::body_timeout`], enforced by the
+//!   gate in `routes`, since it needs the request);
+//! - a deadline on a stalled write (a client that never reads its answers
+//!   is closed when the server could write nothing to it for
+//!   [`Limits::write_timeout`]: [`Stalling`]);
+//! - a cap on the connections open at once, and on those from one client
+//!   address (one more is answered `503` and closed); event streams have
+//!   their own cap, counted in `routes`, so that streams cannot take the
+//!   slots of the API's writers;
+//! - half-close honoured: a client that shuts its sending side after its
+//!   request still gets the answer.
+//!
+//! The router is axum's; only the accepting is ours.
 
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::future::Future;
+use std::io;
+use std::net::IpAddr;
+use std::pin::Pin;
+use std::sync::{Arc, Mutex};
+use std::task::{Context, Poll};
 use std::time::Duration;
 
 use axum::Router;
 use futures_util::future::{Either, select};
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::TcpListener;
+use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt, ReadBuf};
+use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::{Semaphore, oneshot};
+use tokio::time::Sleep;
 
 /// How long a request's head may take to arrive, and how long a
 /// kept-alive connection may wait for its next request.
 pub const HEADER_TIMEOUT: Duration = Duration::from_secs(10);
 
+/// How long a request's body may take to arrive, from the end of its head
+/// (a 1 MiB body needs about 50 KB/s).
+pub const BODY_TIMEOUT: Duration = Duration::from_secs(20);
+
+/// How long a write may make no progress before the connection is closed.
+pub const WRITE_TIMEOUT: Duration = Duration::from_secs(10);
+
 /// Connections open at once, by default.
 pub const MAX_CONNECTIONS: usize = 512;
+
+/// Connections open at once from one client address, by default.
+pub const MAX_PER_CLIENT: usize = 64;
+
+/// Connections over a cap that may be waiting for their `503` at once;
+/// beyond that they are closed without it (a client reconnecting in a loop
+/// would otherwise hold a descriptor per attempt).
+const MAX_BUSY_ANSWERS: usize = 64;
 
 /// What a server bounds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Limits {
     /// See [`HEADER_TIMEOUT`].
     pub header_timeout: Duration,
+    /// See [`BODY_TIMEOUT`]; a body late past it is answered `408`.
+    pub body_timeout: Duration,
+    /// See [`WRITE_TIMEOUT`].
+    pub write_timeout: Duration,
     /// Connections open at once; one more gets `503`.
     pub max_connections: usize,
+    /// Event streams (`/live`, `/events`) open at once, within
+    /// `max_connections`; one more gets `503`.
+    pub max_streams: usize,
+    /// Connections open at once from one client address; one more gets
+    /// `503`. Every process of one machine shares its address.
+    pub max_per_client: usize,
 }
 
-impl Default for Limits {
-    fn default() -> Self {
+impl Limits {
+    /// The default limits with at most `max_connections` connections:
+    /// a quarter of them for event streams.
+    pub fn with_connections(max_connections: usize) -> Limits {
         Limits {
             header_timeout: HEADER_TIMEOUT,
-            max_connections: MAX_CONNECTIONS,
+            body_timeout: BODY_TIMEOUT,
+            write_timeout: WRITE_TIMEOUT,
+            max_connections,
+            max_streams: (max_connections / 4).max(1),
+            max_per_client: MAX_PER_CLIENT,
         }
     }
 }
 
-/// The answer to a connection over the cap.
+impl Default for Limits {
+    fn default() -> Self {
+        Limits::with_connections(MAX_CONNECTIONS)
+    }
+}
+
+/// The answer to a connection over a cap.
 const BUSY: &[u8] = b"HTTP/1.1 503 Service Unavailable\r\ncontent-type: application/json\r\nconnection: close\r\nretry-after: 1\r\ncontent-length: 58\r\n\r\n{\"error\":\"too many connections are open: try again later\"}";
 
 /// Answer a connection over the cap: the 503, then a clean close. What
 /// the client sent is read and dropped for a moment first, so that the
 /// close is not a reset that could cost the client the answer.
-async fn busy(mut stream: tokio::net::TcpStream) {
-    if stream.write_all(BUSY).await.is_err() {
-        return;
+async fn busy(mut stream: TcpStream) {
+    let answer = async {
+        stream.write_all(BUSY).await?;
+        stream.shutdown().await?;
+        let mut sink = [0u8; 1024];
+        while stream.read(&mut sink).await? > 0 {}
+        Ok::<_, io::Error>(())
+    };
+    let _ = tokio::time::timeout(Duration::from_secs(1), answer).await;
+}
+
+/// The connections open per client address.
+#[derive(Debug, Default)]
+struct Clients(Mutex<HashMap<IpAddr, usize>>);
+
+/// One connection counted against its client's address, until dropped.
+struct ClientSlot {
+    clients: Arc<Clients>,
+    ip: IpAddr,
+}
+
+impl Clients {
+    /// A slot for one more connection from `ip`, unless it has `max` open.
+    fn take(self: &Arc<Self>, ip: IpAddr, max: usize) -> Option<ClientSlot> {
+        let mut open = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        let n = open.entry(ip).or_insert(0);
+        if *n >= max {
+            return None;
+        }
+        *n += 1;
+        Some(ClientSlot {
+            clients: Arc::clone(self),
+            ip,
+        })
     }
-    let _ = stream.shutdown().await;
-    let mut sink = [0u8; 1024];
-    let drain = async { while matches!(stream.read(&mut sink).await, Ok(n) if n > 0) {} };
-    let _ = tokio::time::timeout(Duration::from_secs(1), drain).await;
+}
+
+impl Drop for ClientSlot {
+    fn drop(&mut self) {
+        let mut open = self.clients.0.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(n) = open.get_mut(&self.ip) {
+            *n = n.saturating_sub(1);
+            if *n == 0 {
+                open.remove(&self.ip);
+            }
+        }
+    }
 }
 
 /// Accept connections on `listener` and serve each with `app` until
 /// `stop` fires (or the listener fails).
 pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop: oneshot::Receiver<()>) {
     let open = Arc::new(Semaphore::new(limits.max_connections.max(1)));
+    let answering = Arc::new(Semaphore::new(MAX_BUSY_ANSWERS));
+    let clients = Arc::new(Clients::default());
     loop {
         let accepted = match select(std::pin::pin!(listener.accept()), &mut stop).await {
             Either::Left((a, _)) => a,
             Either::Right(_) => return,
         };
-        let stream = match accepted {
-            Ok((stream, _)) => stream,
+        let (stream, peer) = match accepted {
+            Ok(a) => a,
             // A failed accept (out of descriptors, a connection reset
             // before it was taken) is that connection's, not the server's.
             Err(_) => {
@@ -74,18 +172,162 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
                 continue;
             }
         };
-        let Ok(permit) = Arc::clone(&open).try_acquire_owned() else {
-            tokio::spawn(busy(stream));
+        let slot = clients.take(peer.ip().to_canonical(), limits.max_per_client.max(1));
+        let permit = slot.and_then(|slot| Some((slot, Arc::clone(&open).try_acquire_owned().ok()?)));
+        let Some((slot, permit)) = permit else {
+            if let Ok(answer) = Arc::clone(&answering).try_acquire_owned() {
+                tokio::spawn(async move {
+                    busy(stream).await;
+                    drop(answer);
+                });
+            }
             continue;
         };
         let _ = stream.set_nodelay(true);
         let service = TowerToHyperService::new(app.clone());
         tokio::spawn(async move {
             let mut http = hyper::server::conn::http1::Builder::new();
-            http.timer(TokioTimer::new()).header_read_timeout(limits.header_timeout);
+            http.timer(TokioTimer::new())
+                .header_read_timeout(limits.header_timeout)
+                // A client that shuts its side after the request (`nc -N`)
+                // waits for the answer: without this, hyper dropped the
+                // request at the EOF while its frames were being applied.
+                .half_close(true);
+            let io = TokioIo::new(Stalling::new(stream, limits.write_timeout));
             // A connection that ends badly (reset, timed out) ends alone.
-            let _ = http.serve_connection(TokioIo::new(stream), service).await;
-            drop(permit);
+            let _ = http.serve_connection(io, service).await;
+            drop((permit, slot));
         });
+    }
+}
+
+/// A stream whose writes fail once they have made no progress for a
+/// while: a client that never reads fills its socket's buffers, and then
+/// its connection is closed instead of held for good.
+pub struct Stalling<S> {
+    inner: S,
+    stall: Duration,
+    /// Running since the first write that could not proceed.
+    since: Option<Pin<Box<Sleep>>>,
+}
+
+impl<S> Stalling<S> {
+    /// `inner`, whose writes may stall for at most `stall`.
+    pub fn new(inner: S, stall: Duration) -> Self {
+        Stalling {
+            inner,
+            stall,
+            since: None,
+        }
+    }
+
+    /// What a write that got `poll` answers: progress resets the clock,
+    /// waiting runs it, and when it has run out the write fails.
+    fn watch<T>(&mut self, cx: &mut Context<'_>, poll: Poll<io::Result<T>>) -> Poll<io::Result<T>> {
+        if poll.is_ready() {
+            self.since = None;
+            return poll;
+        }
+        let stall = self.stall;
+        let since = self.since.get_or_insert_with(|| Box::pin(tokio::time::sleep(stall)));
+        match since.as_mut().poll(cx) {
+            Poll::Ready(()) => Poll::Ready(Err(io::Error::new(
+                io::ErrorKind::TimedOut,
+                "the client took nothing written to it for too long",
+            ))),
+            Poll::Pending => Poll::Pending,
+        }
+    }
+}
+
+impl<S: AsyncRead + Unpin> AsyncRead for Stalling<S> {
+    fn poll_read(self: Pin<&mut Self>, cx: &mut Context<'_>, buf: &mut ReadBuf<'_>) -> Poll<io::Result<()>> {
+        Pin::new(&mut self.get_mut().inner).poll_read(cx, buf)
+    }
+}
+
+impl<S: AsyncWrite + Unpin> AsyncWrite for Stalling<S> {
+    fn poll_write(self: Pin<&mut Self>, cx: &mut Context<'_>, buf: &[u8]) -> Poll<io::Result<usize>> {
+        let this = self.get_mut();
+        let poll = Pin::new(&mut this.inner).poll_write(cx, buf);
+        this.watch(cx, poll)
+    }
+
+    fn poll_write_vectored(
+        self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        bufs: &[io::IoSlice<'_>],
+    ) -> Poll<io::Result<usize>> {
+        let this = self.get_mut();
+        let poll = Pin::new(&mut this.inner).poll_write_vectored(cx, bufs);
+        this.watch(cx, poll)
+    }
+
+    fn is_write_vectored(&self) -> bool {
+        self.inner.is_write_vectored()
+    }
+
+    fn poll_flush(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
+        let this = self.get_mut();
+        let poll = Pin::new(&mut this.inner).poll_flush(cx);
+        this.watch(cx, poll)
+    }
+
+    fn poll_shutdown(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
+        let this = self.get_mut();
+        let poll = Pin::new(&mut this.inner).poll_shutdown(cx);
+        this.watch(cx, poll)
+    }
+}
+
+/// What the process may still open, as connections.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Room {
+    /// The soft limit on open files (`ulimit -n`).
+    pub limit: usize,
+    /// How many connections fit: the limit, less the files open now and a
+    /// reserve (answers over a cap, the runtime's own).
+    pub free: usize,
+}
+
+/// Files kept free besides connections: the `503`s under way and a margin.
+const RESERVE: usize = MAX_BUSY_ANSWERS + 16;
+
+/// The process's [`Room`] for connections, where the system says (Linux:
+/// `/proc/self/limits` and `/proc/self/fd`); `None` elsewhere.
+pub fn descriptor_room() -> Option<Room> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let limit = soft_open_files(&limits)?;
+    let open = std::fs::read_dir("/proc/self/fd").ok()?.count();
+    Some(Room {
+        limit,
+        free: limit.saturating_sub(open + RESERVE),
+    })
+}
+
+/// The soft "Max open files" of a `/proc/PID/limits` text (`unlimited` as
+/// the largest number).
+fn soft_open_files(limits: &str) -> Option<usize> {
+    let line = limits.lines().find(|l| l.starts_with("Max open files"))?;
+    let soft = line.trim_start_matches("Max open files").split_whitespace().next()?;
+    if soft == "unlimited" {
+        return Some(usize::MAX);
+    }
+    soft.parse().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::soft_open_files;
+
+    #[test]
+    fn the_soft_file_limit_is_read_from_proc() {
+        let text = "Limit                     Soft Limit           Hard Limit           Units\nMax cpu time              unlimited            unlimited            seconds\nMax open files            256                  524288               files\n";
+        assert_eq!(soft_open_files(text), Some(256));
+        assert_eq!(
+            soft_open_files("Max open files unlimited unlimited files"),
+            Some(usize::MAX)
+        );
+        assert_eq!(soft_open_files("Max processes 10 10"), None);
     }
 }

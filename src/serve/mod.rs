@@ -7,8 +7,9 @@
 //! ([`publish`]). The listener is bound before the runtime starts, so a
 //! busy port is a plain error at start-up. Connections are accepted by a
 //! loop of our own on hyper ([`limits`]), not `axum::serve`, so that a
-//! server left running bounds them: how long a request's head may take
-//! (and a kept-alive connection may idle), and how many are open at once.
+//! server left running bounds them: how long a request's head and body
+//! may take (and a kept-alive connection may idle), how long a write may
+//! stall, and how many are open at once, per client and as event streams.
 
 pub mod agents;
 pub mod board;
@@ -88,7 +89,8 @@ impl Server {
             .enable_time()
             .build()?;
         let (stop, stopped) = oneshot::channel::<()>();
-        let app = routes::router_with(Arc::clone(&registry), access, Some(addr));
+        let app = routes::router_with(Arc::clone(&registry), access, Some(addr))
+            .layer(axum::Extension(routes::Bounds::new(&limits)));
         let listener = {
             let _entered = runtime.enter();
             tokio::net::TcpListener::from_std(listener)?

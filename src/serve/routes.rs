@@ -21,18 +21,21 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 
+use axum::Extension;
 use axum::Router;
-use axum::body::Bytes;
+use axum::body::{Body, Bytes};
 use axum::extract::Request;
 use axum::extract::rejection::{BytesRejection, PathRejection};
 use axum::extract::{DefaultBodyLimit, Path, State};
-use axum::http::{HeaderMap, Method, StatusCode, header};
+use axum::http::{HeaderMap, Method, StatusCode, Uri, header};
 use axum::middleware::Next;
 use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
+use futures_util::StreamExt;
 use futures_util::stream::{self, Stream};
 use tokio::sync::broadcast::error::RecvError;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 use super::Origin;
 use super::agents::{ApiError, Registry};
@@ -61,19 +64,45 @@ pub fn router_at(registry: Arc<Registry>, allow_origin: Option<Origin>, bound: O
 }
 
 /// Who may change state: pages of one other origin (CORS), and, when a
-/// token is set, only requests that show it (`Authorization: Bearer …`).
+/// token is set, only requests that show it (`Authorization: Bearer …`);
+/// and by which names the server may be called (`Host`).
 #[derive(Debug, Clone, Default)]
 pub struct Access {
     /// The one other web origin allowed.
     pub allow: Option<Origin>,
     /// The token a state change must show.
     pub token: Option<String>,
+    /// Host names a request may call the server by, besides IP literals
+    /// and `localhost` (`--allow-host`), lower case.
+    pub hosts: Vec<String>,
 }
 
 impl Access {
     /// No token; `allow` as given.
     pub fn open(allow: Option<Origin>) -> Access {
-        Access { allow, token: None }
+        Access {
+            allow,
+            ..Access::default()
+        }
+    }
+}
+
+/// What a server's [`Limits`](super::Limits) ask of its routes: how long a
+/// body may take, and the event streams that may be open at once. A
+/// router driven in process, without them, bounds neither.
+#[derive(Debug, Clone)]
+pub struct Bounds {
+    body_timeout: Duration,
+    streams: Arc<Semaphore>,
+}
+
+impl Bounds {
+    /// The bounds of `limits`.
+    pub fn new(limits: &super::Limits) -> Bounds {
+        Bounds {
+            body_timeout: limits.body_timeout,
+            streams: Arc::new(Semaphore::new(limits.max_streams.max(1))),
+        }
     }
 }
 
@@ -84,6 +113,7 @@ pub fn router_with(registry: Arc<Registry>, access: Access, bound: Option<Socket
         bound,
         allow: access.allow,
         token: access.token,
+        hosts: access.hosts,
     });
     let app = Router::new()
         .route("/", get(|| async { asset("text/html; charset=utf-8", INDEX) }))
@@ -130,32 +160,26 @@ type Shared = State<Arc<Registry>>;
 /// What a request must show before a handler sees it.
 #[derive(Debug)]
 pub struct Gate {
-    /// The address listened on: when it is loopback, `Host` must name it
-    /// (a DNS-rebinding page sends its own name).
+    /// The address listened on: when set, `Host` must be one header that
+    /// names the server by an IP literal, `localhost` or an allowed host
+    /// (a DNS-rebinding page sends a name of its own).
     bound: Option<SocketAddr>,
     /// The one other web origin allowed to change state.
     allow: Option<Origin>,
     /// The token a state change must show, when one is set.
     token: Option<String>,
+    /// The names allowed besides IP literals and `localhost`.
+    hosts: Vec<String>,
 }
 
 impl Gate {
     /// Why a request is refused, if it is.
-    fn refuses(&self, method: &Method, headers: &HeaderMap) -> Option<ApiError> {
+    fn refuses(&self, method: &Method, uri: &Uri, headers: &HeaderMap) -> Option<ApiError> {
         let value = |name: header::HeaderName| headers.get(name).map(|v| v.to_str().unwrap_or("\u{fffd}"));
         let host = value(header::HOST);
-        if let (Some(bound), Some(host)) = (self.bound.filter(|b| b.ip().is_loopback()), host) {
-            let name = host
-                .rsplit_once(':')
-                .filter(|(_, p)| p.parse::<u16>().is_ok())
-                .map_or(host, |(h, _)| h);
-            if !matches!(name, "localhost" | "127.0.0.1" | "[::1]") {
-                return Some(ApiError::new(
-                    403,
-                    &format!(
-                        "`Host: {host}` is not this server, which listens on {bound}: a page that renamed it (DNS rebinding) is refused"
-                    ),
-                ));
+        if let Some(bound) = self.bound {
+            if let Some(why) = self.misnamed(bound, uri, headers) {
+                return Some(why);
             }
         }
         if matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS) {
@@ -195,22 +219,113 @@ impl Gate {
     }
 }
 
-/// The gate, as middleware: a refused request gets its reason as JSON (a
-/// missing token also the `WWW-Authenticate` challenge).
-async fn admit(State(gate): State<Arc<Gate>>, request: Request, next: Next) -> Response {
-    match gate.refuses(request.method(), request.headers()) {
-        Some(why) => {
-            let challenge = why.status == 401;
-            let mut response = reply(Err::<String, _>(why));
-            if challenge {
-                response
-                    .headers_mut()
-                    .insert(header::WWW_AUTHENTICATE, header::HeaderValue::from_static("Bearer"));
+impl Gate {
+    /// Why the name a request calls the server by is refused, if it is:
+    /// not exactly one `Host` (RFC 9112 §3.2), or a name that is not this
+    /// server's. The authority of an absolute-form target counts as a
+    /// `Host` (§3.2.2).
+    fn misnamed(&self, bound: SocketAddr, uri: &Uri, headers: &HeaderMap) -> Option<ApiError> {
+        let mut hosts = headers.get_all(header::HOST).iter();
+        let (Some(host), None) = (hosts.next(), hosts.next()) else {
+            return Some(ApiError::new(400, "a request needs exactly one `Host` header"));
+        };
+        let Ok(host) = host.to_str() else {
+            return Some(ApiError::new(400, "the `Host` header is not ASCII"));
+        };
+        let named = std::iter::once(host).chain(uri.authority().map(|a| a.as_str()));
+        for name in named {
+            if !self.answers_to(name) {
+                return Some(ApiError::new(
+                    403,
+                    &format!(
+                        "`{name}` is not a name of this server, which listens on {bound}: a page that renamed it (DNS rebinding) is refused; an IP address, `localhost` or a name given with --allow-host is accepted"
+                    ),
+                ));
             }
-            response
         }
-        None => next.run(request).await,
+        None
     }
+
+    /// Whether `host` (`name[:port]`) names this server: an IP literal,
+    /// `localhost`, or an allowed name (any case, a final dot ignored).
+    fn answers_to(&self, host: &str) -> bool {
+        let (name, port) = match host.rsplit_once(':') {
+            Some((name, port)) if !host.ends_with(']') => (name, Some(port)),
+            _ => (host, None),
+        };
+        if port.is_some_and(|p| p.parse::<u16>().is_err()) {
+            return false;
+        }
+        if let Some(v6) = name.strip_prefix('[').and_then(|n| n.strip_suffix(']')) {
+            return v6.parse::<std::net::Ipv6Addr>().is_ok();
+        }
+        if name.parse::<std::net::Ipv4Addr>().is_ok() {
+            return true;
+        }
+        let name = name.strip_suffix('.').unwrap_or(name);
+        name.eq_ignore_ascii_case("localhost") || self.hosts.iter().any(|h| name.eq_ignore_ascii_case(h))
+    }
+}
+
+/// The gate, as middleware: a refused request gets its reason as JSON (a
+/// missing token also the `WWW-Authenticate` challenge). A POST admitted
+/// is read whole here, within the body deadline of the server's
+/// [`Bounds`], before its handler runs.
+async fn admit(State(gate): State<Arc<Gate>>, request: Request, next: Next) -> Response {
+    if let Some(why) = gate.refuses(request.method(), request.uri(), request.headers()) {
+        let challenge = why.status == 401;
+        let mut response = reply(Err::<String, _>(why));
+        if challenge {
+            response
+                .headers_mut()
+                .insert(header::WWW_AUTHENTICATE, header::HeaderValue::from_static("Bearer"));
+        }
+        return response;
+    }
+    let bounds = request.extensions().get::<Bounds>().cloned();
+    match bounds {
+        Some(bounds) if request.method() == Method::POST => {
+            let (parts, body) = request.into_parts();
+            match tokio::time::timeout(bounds.body_timeout, gather(body)).await {
+                Ok(Ok(bytes)) => next.run(Request::from_parts(parts, Body::from(bytes))).await,
+                Ok(Err(why)) => closing(reply(Err::<String, _>(why))),
+                Err(_) => closing(reply(Err::<String, _>(ApiError::new(
+                    408,
+                    &format!(
+                        "the request body did not arrive within {} s of its head",
+                        bounds.body_timeout.as_secs_f64()
+                    ),
+                )))),
+            }
+        }
+        _ => next.run(request).await,
+    }
+}
+
+/// A body read whole, up to [`MAX_BODY`] bytes.
+async fn gather(body: Body) -> Result<Vec<u8>, ApiError> {
+    let mut frames = body.into_data_stream();
+    let mut got = Vec::new();
+    while let Some(chunk) = frames.next().await {
+        let chunk = chunk.map_err(|e| ApiError::new(400, &format!("the request body could not be read: {e}")))?;
+        if got.len() + chunk.len() > MAX_BODY {
+            return Err(ApiError::new(
+                413,
+                &format!("the request body is larger than {MAX_BODY} bytes: send fewer frames per request"),
+            ));
+        }
+        got.extend_from_slice(&chunk);
+    }
+    Ok(got)
+}
+
+/// `response`, after which the connection is closed (what is left of the
+/// request's body is not read).
+fn closing(mut response: Response) -> Response {
+    response
+        .headers_mut()
+        .insert(header::CONNECTION, header::HeaderValue::from_static("close"));
+    response
 }
 
 /// Whether two byte strings are equal, in a time that depends only on
@@ -319,8 +434,11 @@ async fn feed_stream(State(r): Shared, body: Result<Bytes, BytesRejection>) -> R
 /// was deleted), an `ended` event says so and the stream stays open,
 /// keep-alives only: a closed stream would have the page reconnect, and
 /// read as a server gone, for good.
-async fn live(State(r): Shared, id: Id) -> Response {
-    let subs = match agent_id(id).and_then(|id| r.subscribe(&id)) {
+async fn live(State(r): Shared, bounds: Option<Extension<Bounds>>, id: Id) -> Response {
+    let (subs, slot) = match agent_id(id)
+        .and_then(|id| r.subscribe(&id))
+        .and_then(|s| Ok((s, slot(bounds)?)))
+    {
         Ok(s) => s,
         Err(e) => return reply(Err::<String, _>(e)),
     };
@@ -345,13 +463,16 @@ async fn live(State(r): Shared, id: Id) -> Response {
         let event = SseEvent::default().event("board").data(&*data);
         Some((Ok::<_, Infallible>(event), (rx, true, false)))
     });
-    sse(updates)
+    sse(updates, slot)
 }
 
 /// Every tick, action and reload as Server-Sent Events; a client that
 /// falls behind gets a `lagged` event with the number it missed.
-async fn events(State(r): Shared, id: Id) -> Response {
-    let subs = match agent_id(id).and_then(|id| r.subscribe(&id)) {
+async fn events(State(r): Shared, bounds: Option<Extension<Bounds>>, id: Id) -> Response {
+    let (subs, slot) = match agent_id(id)
+        .and_then(|id| r.subscribe(&id))
+        .and_then(|s| Ok((s, slot(bounds)?)))
+    {
         Ok(s) => s,
         Err(e) => return reply(Err::<String, _>(e)),
     };
@@ -364,11 +485,35 @@ async fn events(State(r): Shared, id: Id) -> Response {
         };
         Some((Ok::<_, Infallible>(event), rx))
     });
-    sse(events)
+    sse(events, slot)
 }
 
-fn sse(s: impl Stream<Item = Result<SseEvent, Infallible>> + Send + 'static) -> Response {
-    Sse::new(s)
+/// A slot for one more event stream (none to take in a router without
+/// [`Bounds`]), or the 503 that says every one is taken: streams have a cap
+/// of their own, so that they cannot take the connections of API writers.
+fn slot(bounds: Option<Extension<Bounds>>) -> Result<Option<OwnedSemaphorePermit>, ApiError> {
+    let Some(Extension(bounds)) = bounds else {
+        return Ok(None);
+    };
+    match bounds.streams.try_acquire_owned() {
+        Ok(permit) => Ok(Some(permit)),
+        Err(_) => Err(ApiError::new(
+            503,
+            "too many event streams are open (see --max-streams): try again later",
+        )),
+    }
+}
+
+/// `s` as Server-Sent Events, holding its stream `slot` while it is open.
+fn sse(
+    s: impl Stream<Item = Result<SseEvent, Infallible>> + Send + 'static,
+    slot: Option<OwnedSemaphorePermit>,
+) -> Response {
+    let held = s.map(move |event| {
+        let _slot = &slot;
+        event
+    });
+    Sse::new(held)
         .keep_alive(KeepAlive::new().interval(Duration::from_secs(15)))
         .into_response()
 }
