@@ -494,6 +494,53 @@ fn unreadable_profile_files_are_named() {
     assert!(r.stderr.contains("error[E0001]"), "{}", r.stderr);
 }
 
+/// A profile's files are read only from inside its folder: a link that
+/// leads out (to `/proc/self/environ`, a device, a file elsewhere) is
+/// E0001 for `check` and `run` alike, and what it points at is never
+/// quoted (before, the environment's secrets were the source line of an
+/// E0002). A link that stays inside the folder is read as before.
+#[cfg(unix)]
+#[test]
+fn profile_links_out_of_its_folder_are_refused_unread() {
+    let secret = "FAKE-SECRET-abcdef0123456789";
+    let dir = profile_copy();
+    let motives = dir.path().join("motives");
+    // Inside: the real file moved to another folder of the profile.
+    std::fs::create_dir(dir.path().join("kept")).unwrap();
+    std::fs::rename(motives.join("greeting.motive"), dir.path().join("kept/greeting.motive")).unwrap();
+    std::os::unix::fs::symlink("../kept/greeting.motive", motives.join("greeting.motive")).unwrap();
+    let inside = appraise(&["check", "--profile", arg(dir.path())]);
+    assert_eq!(inside.code, Some(0), "{}", inside.stderr);
+    let elsewhere = tempdir();
+    std::fs::write(elsewhere.path().join("x.motive"), format!("{secret}\n")).unwrap();
+    std::os::unix::fs::symlink(elsewhere.path().join("x.motive"), motives.join("x.motive")).unwrap();
+    std::os::unix::fs::symlink("/proc/self/environ", motives.join("env.motive")).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", motives.join("zero.motive")).unwrap();
+    for command in [
+        &["check", "--profile"][..],
+        &["run", "examples/first_encounter.jsonl", "--profile"],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_appraise"))
+            .args(command)
+            .arg(dir.path())
+            .current_dir(root())
+            .env("APPRAISE_TOKEN", secret)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{command:?}: {stderr}");
+        for name in ["x.motive", "env.motive", "zero.motive"] {
+            assert!(
+                stderr.contains(&format!("{name}`: it leads out of the profile's folder")),
+                "{command:?} {name}: {stderr}"
+            );
+        }
+        assert_eq!(stderr.matches("error[E0001]").count(), 3, "{stderr}");
+        assert!(!stderr.contains(secret), "{command:?} quoted the secret: {stderr}");
+        assert!(!String::from_utf8_lossy(&out.stdout).contains(secret));
+    }
+}
+
 /// `test` on a file that is no scenario says so once, with a hint, instead
 /// of a TOML error per line.
 #[test]

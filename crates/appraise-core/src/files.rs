@@ -24,6 +24,10 @@ pub enum ReadError {
     /// Not a regular file (a FIFO, a device, a folder): never opened, so
     /// a FIFO without a writer cannot hang the reader.
     NotAFile,
+    /// A link that leads out of the folder the file must be in (to
+    /// `/proc/self/environ`, a device, a file elsewhere): never read, so
+    /// that what it points at cannot be quoted back.
+    Outside(PathBuf),
     /// The operating system said no.
     Io(io::Error),
 }
@@ -38,6 +42,11 @@ impl fmt::Display for ReadError {
             ReadError::TooLarge(size, limit) => write!(f, "{size} bytes is more than the limit of {limit}"),
             ReadError::NotUtf8(at) => write!(f, "not UTF-8 (byte {at})"),
             ReadError::NotAFile => f.write_str("not a regular file"),
+            ReadError::Outside(to) => write!(
+                f,
+                "it leads out of the profile's folder (to `{}`), and a profile's files are read only from inside it",
+                to.display()
+            ),
             ReadError::Io(e) => write!(f, "{e}"),
         }
     }
@@ -78,6 +87,16 @@ pub fn read_text(path: &Path, limit: u64) -> Result<String, ReadError> {
         return Err(ReadError::TooLarge(read, limit));
     }
     String::from_utf8(bytes).map_err(|e| ReadError::NotUtf8(e.utf8_error().valid_up_to()))
+}
+
+/// [`read_text`] of a file that must be inside the folder `real_root`
+/// (already canonical) once its links are followed.
+pub fn read_text_within(real_root: &Path, path: &Path, limit: u64) -> Result<String, ReadError> {
+    let real = std::fs::canonicalize(path).map_err(ReadError::Io)?;
+    if !real.starts_with(real_root) {
+        return Err(ReadError::Outside(real));
+    }
+    read_text(&real, limit)
 }
 
 /// Whether `path` is a directory (following symbolic links).

@@ -86,6 +86,11 @@ impl ProfileSource {
         let mut files = Vec::new();
         let mut problems = Vec::new();
         let mut unreadable = Vec::new();
+        // Files are read only from inside the folder, links followed: a
+        // link to `/proc/self/environ` would have its text quoted back in
+        // a diagnostic. (A root that cannot be resolved has no folders to
+        // read either: that is reported below.)
+        let real_root = std::fs::canonicalize(root).unwrap_or_else(|_| root.to_path_buf());
         for f in Folder::ALL {
             let (folder, ext) = (f.name(), f.ext());
             let dir = root.join(folder);
@@ -132,17 +137,20 @@ impl ProfileSource {
                 );
                 // A file that cannot be read may declare anything: its
                 // folder counts as broken, so nothing is reported missing.
-                match files::read_text(&path, MAX_FILE_BYTES as u64) {
+                match files::read_text_within(&real_root, &path, MAX_FILE_BYTES as u64) {
                     Ok(text) => files.push((rel, text)),
                     Err(e) => {
-                        let code = match e {
-                            files::ReadError::TooLarge(..) => Code::Limit,
-                            _ => Code::Io,
+                        let (code, help) = match e {
+                            files::ReadError::TooLarge(..) => {
+                                (Code::Limit, "a profile's files are UTF-8 text of at most 1 MiB")
+                            }
+                            files::ReadError::Outside(_) => {
+                                (Code::Io, "copy the file into the profile instead of linking to it")
+                            }
+                            _ => (Code::Io, "a profile's files are UTF-8 text of at most 1 MiB"),
                         };
-                        problems.push(
-                            Diagnostic::new(code, format!("cannot read `{}`: {e}", path.display()))
-                                .help("a profile's files are UTF-8 text of at most 1 MiB"),
-                        );
+                        problems
+                            .push(Diagnostic::new(code, format!("cannot read `{}`: {e}", path.display())).help(help));
                         unreadable.push(f);
                     }
                 }
