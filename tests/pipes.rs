@@ -74,3 +74,50 @@ fn a_closed_stderr_too_changes_no_status() {
         assert_eq!(out.status.code(), Some(*status), "appraise {args:?} with both closed");
     }
 }
+
+/// An output that fails (`--trace /dev/full`, stdout on `/dev/full`) is
+/// reported once, by its name, with status 2, for one agent and many: not
+/// once per tick, and not as an unnamed "writing output".
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_output_is_reported_once_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let crowd = dir.path().join("crowd.jsonl");
+    let lines: String = (0..50)
+        .map(|i| format!("{{\"agent\":\"a{}\",\"t\":{}}}\n", i % 2, f64::from(i / 2) * 0.1))
+        .collect();
+    std::fs::write(&crowd, lines).unwrap();
+    let crowd = crowd.to_str().unwrap();
+    for (args, stdout_full, name) in [
+        (
+            &["run", "examples/first_encounter.jsonl", "--trace", "/dev/full"][..],
+            false,
+            "`/dev/full`",
+        ),
+        (
+            &["run", crowd, "--agents", "--trace", "/dev/full"],
+            false,
+            "`/dev/full`",
+        ),
+        (&["run", "examples/first_encounter.jsonl"], true, "stdout"),
+    ] {
+        let stdout = if stdout_full {
+            Stdio::from(std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap())
+        } else {
+            Stdio::null()
+        };
+        let out = Command::new(BIN)
+            .args(args)
+            .current_dir(ROOT)
+            .stdout(stdout)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.matches("error:").count(), 1, "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(&format!("error: writing output: {name}: No space left on device")),
+            "{args:?}: {stderr}"
+        );
+    }
+}

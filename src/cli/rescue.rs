@@ -60,7 +60,10 @@ impl Saved {
     /// cannot be created is said on stderr.
     pub(crate) fn create(path: &Path) -> Result<Saved, Status> {
         match File::create(path) {
-            Ok(f) => Ok(Saved::new(io::BufWriter::with_capacity(BUFFER, f), Blocks::Never)),
+            Ok(f) => Ok(Saved::new(
+                Named::new(format!("`{}`", path.display()), io::BufWriter::with_capacity(BUFFER, f)),
+                Blocks::Never,
+            )),
             Err(e) => {
                 eprintln!("error: cannot create `{}`: {e}", path.display());
                 Err(Status::Usage)
@@ -76,7 +79,48 @@ impl Saved {
         } else {
             Blocks::Maybe
         };
-        Saved::new(io::BufWriter::with_capacity(capacity, io::stdout()), blocks)
+        Saved::new(
+            Named::new(
+                "stdout".to_string(),
+                io::BufWriter::with_capacity(capacity, io::stdout()),
+            ),
+            blocks,
+        )
+    }
+}
+
+/// A writer whose errors name it (`` `/dev/full`: No space left on
+/// device ``), of the same kind, so that a run's one error line says which
+/// output failed.
+struct Named<W> {
+    name: String,
+    inner: W,
+}
+
+impl<W: Write> Named<W> {
+    fn new(name: String, inner: W) -> Self {
+        Named { name, inner }
+    }
+
+    fn named<T>(&self, r: io::Result<T>) -> io::Result<T> {
+        r.map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", self.name)))
+    }
+}
+
+impl<W: Write> Write for Named<W> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let r = self.inner.write(buf);
+        self.named(r)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
+        let r = self.inner.write_all(buf);
+        self.named(r)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        let r = self.inner.flush();
+        self.named(r)
     }
 }
 
