@@ -1,25 +1,106 @@
 //! A server left running bounds its connections (`serve::limits`): a
-//! request head that trickles in, and a kept-alive connection left idle,
-//! are closed when the header timeout runs out; one connection over the
-//! cap is answered 503. Over real TCP on loopback, each wait bounded.
+//! request head or body that trickles in, a kept-alive connection left
+//! idle and a client that never reads are closed when their time runs
+//! out; one connection over a cap (all, per client address, event
+//! streams) is answered 503; a half-closed client gets its answer; a
+//! flood from one address leaves others answered; a token or a cap that
+//! cannot work is refused at start-up; hostile bytes get no 5xx. Over
+//! real TCP on loopback (other clients from 127.0.0.2), each wait bounded.
 #![cfg(feature = "serve")]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
 
-use std::io::{Read, Write};
-use std::net::TcpStream;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{Shutdown, SocketAddr, TcpStream};
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use appraise::output::xml::Dialect;
 use appraise::profile::{self, ProfileSource};
 use appraise::serve::{Access, Limits, Registry, Server};
 
 fn server(limits: Limits) -> Server {
+    server_with(limits, Access::default())
+}
+
+fn server_with(limits: Limits, access: Access) -> Server {
     let model = profile::load(ProfileSource::embedded()).model.unwrap();
     let registry = Arc::new(Registry::hosting(&model, "test", Dialect::Bml, 10.0, 10));
-    Server::start_with("127.0.0.1:0".parse().unwrap(), registry, Access::default(), 1, limits).unwrap()
+    Server::start_with("127.0.0.1:0".parse().unwrap(), registry, access, 2, limits).unwrap()
+}
+
+thread_local! {
+    /// The runtime that dials from a chosen address (std cannot bind a
+    /// client socket before connecting).
+    static DIALER: tokio::runtime::Runtime =
+        tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+}
+
+/// A connection to `s` from the loopback address `from` (another client,
+/// as the server counts them), with a receive buffer of `rcvbuf` bytes
+/// when given.
+fn dial(s: &Server, from: [u8; 4], rcvbuf: Option<u32>) -> std::io::Result<TcpStream> {
+    let to = s.addr();
+    let c = DIALER.with(|rt| {
+        rt.block_on(async {
+            let socket = tokio::net::TcpSocket::new_v4()?;
+            if let Some(n) = rcvbuf {
+                socket.set_recv_buffer_size(n)?;
+            }
+            socket.bind(SocketAddr::from((from, 0)))?;
+            tokio::time::timeout(Duration::from_secs(5), socket.connect(to))
+                .await
+                .map_err(|_| std::io::Error::from(std::io::ErrorKind::TimedOut))??
+                .into_std()
+        })
+    })?;
+    c.set_nonblocking(false)?;
+    c.set_read_timeout(Some(Duration::from_secs(10)))?;
+    c.set_write_timeout(Some(Duration::from_secs(10)))?;
+    Ok(c)
+}
+
+/// What the server sends until it closes (or resets) the connection; a
+/// connection still open after the read timeout panics.
+fn until_ended(c: &mut TcpStream) -> String {
+    let mut got = Vec::new();
+    let mut buf = [0u8; 16384];
+    loop {
+        match c.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => got.extend_from_slice(&buf[..n]),
+            Err(e) if e.kind() == std::io::ErrorKind::ConnectionReset => break,
+            Err(e) => panic!(
+                "the server kept the connection open ({e}); it sent {} bytes: {:?}",
+                got.len(),
+                String::from_utf8_lossy(&got[..got.len().min(300)])
+            ),
+        }
+    }
+    String::from_utf8_lossy(&got).into_owned()
+}
+
+/// One request (`Connection: close` added) on a connection of its own from
+/// 127.0.0.1: the status and the body.
+fn ask(s: &Server, method: &str, path: &str, body: &str, token: Option<&str>) -> (u16, String) {
+    let mut c = connect(s);
+    let auth = token
+        .map(|t| format!("Authorization: Bearer {t}\r\n"))
+        .unwrap_or_default();
+    write!(
+        c,
+        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n{auth}Content-Length: {}\r\nConnection: close\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let got = until_ended(&mut c);
+    let status = got.get(9..12).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let body = got
+        .split_once("\r\n\r\n")
+        .map(|(_, b)| b.to_string())
+        .unwrap_or_default();
+    (status, body)
 }
 
 fn connect(s: &Server) -> TcpStream {
@@ -136,4 +217,512 @@ fn idle_and_slow_clients_cannot_hold_the_server() {
         let got = until_closed(c);
         assert!(got.is_empty() || got.starts_with("HTTP/1.1 408"), "{got:?}");
     }
+}
+
+/// The status of an answer's first line.
+fn status_of(got: &str) -> u16 {
+    got.get(9..12).and_then(|s| s.parse().ok()).unwrap_or(0)
+}
+
+/// The short limits of most tests below.
+fn quick() -> Limits {
+    Limits {
+        header_timeout: Duration::from_millis(500),
+        body_timeout: Duration::from_millis(500),
+        write_timeout: Duration::from_millis(500),
+        ..Limits::default()
+    }
+}
+
+const HEAD: &str = "Host: 127.0.0.1\r\nContent-Type: application/json\r\n";
+
+/// N1: a request body has a deadline, as its head has. A POST that sends
+/// its head and then nothing, or trickles a chunk at a time, is answered
+/// 408 and closed (before, it held its connection for good).
+#[test]
+fn a_silent_or_trickling_body_is_answered_408_and_closed() {
+    let s = server(quick());
+    let started = Instant::now();
+    let mut silent = connect(&s);
+    write!(silent, "POST /api/agents HTTP/1.1\r\n{HEAD}Content-Length: 100\r\n\r\n").unwrap();
+    let got = until_ended(&mut silent);
+    assert_eq!(status_of(&got), 408, "{got:?}");
+    assert!(got.contains("did not arrive within 0.5 s"), "{got:?}");
+    assert!(started.elapsed() < Duration::from_secs(5));
+    // A chunked body of one byte every 100 ms: never done in time.
+    let mut trickle = connect(&s);
+    write!(
+        trickle,
+        "POST /api/agents HTTP/1.1\r\n{HEAD}Transfer-Encoding: chunked\r\n\r\n"
+    )
+    .unwrap();
+    let mut writer = trickle.try_clone().unwrap();
+    let feeder = std::thread::spawn(move || {
+        for _ in 0..50 {
+            if writer.write_all(b"1\r\n \r\n").is_err() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    });
+    let got = until_ended(&mut trickle);
+    assert_eq!(status_of(&got), 408, "{got:?}");
+    feeder.join().unwrap();
+    // A body that comes in time is served.
+    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "a"}"#, None).0, 201);
+}
+
+/// N2: a client that never reads its answers is closed once the server
+/// could write nothing to it for the write timeout (before, it held its
+/// connection for good, and 512 of them held the server). Meanwhile other
+/// clients are served.
+#[test]
+fn a_client_that_never_reads_is_closed_when_its_writes_stall() {
+    let s = server(Limits {
+        header_timeout: Duration::from_secs(30),
+        ..quick()
+    });
+    let mut deaf = dial(&s, [127, 0, 0, 1], Some(4096)).unwrap();
+    let requests = "GET /app.js HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n".repeat(400);
+    let mut writer = deaf.try_clone().unwrap();
+    let sender = std::thread::spawn(move || {
+        let _ = writer.write_all(requests.as_bytes());
+    });
+    std::thread::sleep(Duration::from_millis(1500));
+    assert_eq!(ask(&s, "GET", "/api/agents", "", None).0, 200);
+    deaf.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    let got = until_ended(&mut deaf);
+    let answered = got.matches("HTTP/1.1 200").count();
+    assert!(
+        answered < 400,
+        "all {answered} answers were written: the client was not closed"
+    );
+    sender.join().unwrap();
+}
+
+/// N3: event streams have a cap of their own (`max_streams`): one stream
+/// more is answered 503 while API calls are still served, and a stream
+/// that ends gives its slot back (before, streams took every connection,
+/// and writers got 503).
+#[test]
+fn event_streams_have_a_cap_of_their_own() {
+    let s = server(Limits {
+        max_connections: 8,
+        max_streams: 2,
+        ..quick()
+    });
+    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "s"}"#, None).0, 201);
+    let open_stream = |path: &str| {
+        let mut c = connect(&s);
+        write!(c, "GET /api/agents/s/{path} HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n").unwrap();
+        let mut head = String::new();
+        let mut reader = BufReader::new(c.try_clone().unwrap());
+        while !head.ends_with("\r\n\r\n") {
+            if reader.read_line(&mut head).unwrap() == 0 {
+                break;
+            }
+        }
+        (c, head)
+    };
+    let (first, head) = open_stream("live");
+    assert_eq!(status_of(&head), 200, "{head}");
+    let (_second, head) = open_stream("events");
+    assert_eq!(status_of(&head), 200, "{head}");
+    let (_third, head) = open_stream("live");
+    assert_eq!(status_of(&head), 503, "{head}");
+    let (status, body) = ask(&s, "POST", "/api/agents/s/frames", r#"{"t": 0}"#, None);
+    assert_eq!(status, 200, "{body}");
+    drop(first);
+    let mut reopened = false;
+    for _ in 0..50 {
+        std::thread::sleep(Duration::from_millis(50));
+        if status_of(&open_stream("live").1) == 200 {
+            reopened = true;
+            break;
+        }
+    }
+    assert!(reopened, "a closed stream kept its slot");
+}
+
+/// N3: one client address cannot take every connection: its connection
+/// over `max_per_client` is answered 503, while another address is served.
+#[test]
+fn one_client_address_cannot_take_every_connection() {
+    let s = server(Limits {
+        header_timeout: Duration::from_secs(30),
+        max_connections: 8,
+        max_per_client: 3,
+        ..quick()
+    });
+    let mut held: Vec<TcpStream> = (0..3).map(|_| dial(&s, [127, 0, 0, 2], None).unwrap()).collect();
+    for c in &mut held {
+        c.write_all(b"GET /api/agents HTTP/1.1\r\n").unwrap();
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    let mut fourth = dial(&s, [127, 0, 0, 2], None).unwrap();
+    fourth
+        .write_all(b"GET /api/agents HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
+        .unwrap();
+    let got = until_ended(&mut fourth);
+    assert_eq!(status_of(&got), 503, "{got:?}");
+    assert_eq!(
+        ask(&s, "GET", "/api/agents", "", None).0,
+        200,
+        "another address is served"
+    );
+}
+
+/// N4: a client that half-closes after its request (`nc -N`) gets every
+/// answer, and the agent ticked exactly the frames it was answered for
+/// (before, most such requests were applied without an answer).
+#[test]
+fn a_half_closed_client_gets_every_answer() {
+    let s = server(quick());
+    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "hc"}"#, None).0, 201);
+    let body = "{}\n".repeat(50);
+    let rounds = 40;
+    for round in 0..rounds {
+        let mut c = connect(&s);
+        write!(
+            c,
+            "POST /api/agents/hc/frames HTTP/1.1\r\n{HEAD}Content-Length: {}\r\n\r\n{body}",
+            body.len()
+        )
+        .unwrap();
+        c.shutdown(Shutdown::Write).unwrap();
+        let got = until_ended(&mut c);
+        assert_eq!(status_of(&got), 200, "round {round}: {got:?}");
+    }
+    let (_, board) = ask(&s, "GET", "/api/agents/hc", "", None);
+    let board: serde_json::Value = serde_json::from_str(&board).unwrap();
+    assert_eq!(board["ticks"], rounds * 50, "{board}");
+}
+
+/// N1–N3 together: while one address floods the server with every kind of
+/// held connection the review found (a slowloris that reconnects, bodies
+/// that never come, clients that never read, event streams), a client with
+/// the token at another address gets every answer within a second, and
+/// every frame it was answered for is ticked once.
+#[test]
+fn a_flood_from_one_address_leaves_others_answered_within_a_second() {
+    let token = "flood-test-token-0123456789";
+    let s = Arc::new(server_with(
+        Limits {
+            header_timeout: Duration::from_secs(1),
+            body_timeout: Duration::from_secs(1),
+            write_timeout: Duration::from_secs(1),
+            max_connections: 48,
+            max_streams: 12,
+            max_per_client: 16,
+        },
+        Access {
+            token: Some(token.to_string()),
+            ..Access::default()
+        },
+    ));
+    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "h"}"#, Some(token)).0, 201);
+    let until = Instant::now() + Duration::from_secs(4);
+    let kinds: [(&str, Option<u32>); 4] = [
+        ("GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n", None),
+        (
+            "POST /api/agents HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nAuthorization: Bearer flood-test-token-0123456789\r\nContent-Length: 100\r\n\r\n",
+            None,
+        ),
+        ("GET /app.js HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", Some(4096)),
+        ("GET /api/agents/h/live HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", None),
+    ];
+    let floods: Vec<_> = kinds
+        .into_iter()
+        .enumerate()
+        .map(|(kind, (opening, rcvbuf))| {
+            let s = Arc::clone(&s);
+            std::thread::spawn(move || {
+                let mut open: Vec<TcpStream> = Vec::new();
+                let mut connects = 0u32;
+                while Instant::now() < until {
+                    // Each connection: topped up to 24 (more than the
+                    // address may hold), a slowloris line or a probe
+                    // written, and replaced when the server closed it.
+                    while open.len() < 24 {
+                        let Ok(mut c) = dial(&s, [127, 0, 0, 2], rcvbuf) else {
+                            break;
+                        };
+                        connects += 1;
+                        let opening = if kind == 2 {
+                            opening.repeat(200)
+                        } else {
+                            opening.to_string()
+                        };
+                        c.set_write_timeout(Some(Duration::from_millis(50))).unwrap();
+                        let _ = c.write_all(opening.as_bytes());
+                        open.push(c);
+                    }
+                    open.retain_mut(|c| match kind {
+                        0 => c.write_all(b"X-Slow: 1\r\n").is_ok(),
+                        2 => c.write_all(b"\r\n").is_ok(),
+                        _ => {
+                            c.set_nonblocking(true).unwrap();
+                            let mut buf = [0u8; 4096];
+                            let alive = match c.read(&mut buf) {
+                                Ok(0) => false,
+                                Ok(_) => true,
+                                Err(e) => e.kind() == std::io::ErrorKind::WouldBlock,
+                            };
+                            c.set_nonblocking(false).unwrap();
+                            alive
+                        }
+                    });
+                    std::thread::sleep(Duration::from_millis(100));
+                }
+                connects
+            })
+        })
+        .collect();
+    let mut sent = 0;
+    let mut slowest = Duration::ZERO;
+    while Instant::now() < until {
+        let asked = Instant::now();
+        let (status, body) = ask(
+            &s,
+            "POST",
+            "/api/agents/h/frames",
+            &format!(r#"{{"t": {sent}}}"#),
+            Some(token),
+        );
+        let took = asked.elapsed();
+        assert_eq!(status, 200, "frame {sent} during the flood: {body}");
+        assert!(took < Duration::from_secs(1), "frame {sent} took {took:?}");
+        slowest = slowest.max(took);
+        sent += 1;
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let connects: u32 = floods.into_iter().map(|f| f.join().unwrap()).sum();
+    assert!(connects > 100, "the flood made only {connects} connections");
+    let (_, board) = ask(&s, "GET", "/api/agents/h", "", None);
+    let board: serde_json::Value = serde_json::from_str(&board).unwrap();
+    assert_eq!(board["ticks"], sent, "{board}");
+    eprintln!("{sent} frames answered during a flood of {connects} connections; slowest {slowest:?}");
+}
+
+/// N11: a request needs exactly one `Host` that names the server: none, or
+/// two (in either order), is 400; a foreign name is 403, also as the
+/// authority of an absolute-form target; IP addresses, `localhost` and the
+/// names allowed (`--allow-host`, any case, a final dot) are served.
+#[test]
+fn a_request_names_the_server_in_one_host() {
+    let s = server_with(
+        quick(),
+        Access {
+            hosts: vec!["robot.example".to_string()],
+            ..Access::default()
+        },
+    );
+    let port = s.addr().port();
+    let raw = |head: &str| {
+        let mut c = connect(&s);
+        write!(c, "{head}Connection: close\r\n\r\n").unwrap();
+        status_of(&until_ended(&mut c))
+    };
+    assert_eq!(raw("GET /api/agents HTTP/1.1\r\n"), 400);
+    assert_eq!(
+        raw("POST /api/agents HTTP/1.0\r\nContent-Type: application/json\r\nContent-Length: 0\r\n"),
+        400
+    );
+    assert_eq!(
+        raw("GET /api/agents HTTP/1.1\r\nHost: evil.example\r\nHost: 127.0.0.1\r\n"),
+        400
+    );
+    assert_eq!(
+        raw("GET /api/agents HTTP/1.1\r\nHost: 127.0.0.1\r\nHost: evil.example\r\n"),
+        400
+    );
+    assert_eq!(
+        raw("GET http://evil.example/api/agents HTTP/1.1\r\nHost: 127.0.0.1\r\n"),
+        403
+    );
+    for foreign in [
+        "evil.example",
+        "127.0.0.1.nip.io",
+        "127.0.0.1:99999",
+        "robot.example.evil",
+        "",
+    ] {
+        assert_eq!(
+            raw(&format!("GET /api/agents HTTP/1.1\r\nHost: {foreign}\r\n")),
+            403,
+            "{foreign}"
+        );
+    }
+    for own in [
+        format!("127.0.0.1:{port}"),
+        format!("[::1]:{port}"),
+        "localhost".to_string(),
+        format!("ROBOT.example.:{port}"),
+        "10.1.2.3".to_string(),
+    ] {
+        assert_eq!(
+            raw(&format!("GET /api/agents HTTP/1.1\r\nHost: {own}\r\n")),
+            200,
+            "{own}"
+        );
+    }
+}
+
+/// `appraise serve` with `extra`, its stderr until `until` is said (or
+/// it exits): the lines and the exit status (`None` while it runs; it is
+/// then ended).
+fn start(shell: Option<&str>, extra: &[&str], env: &[(&str, &str)], until: &str) -> (String, Option<i32>) {
+    let bin = env!("CARGO_BIN_EXE_appraise");
+    let mut command = match shell {
+        Some(prefix) => {
+            let mut c = std::process::Command::new("sh");
+            c.arg("-c")
+                .arg(format!("{prefix} && exec \"$0\" serve \"$@\""))
+                .arg(bin);
+            c
+        }
+        None => {
+            let mut c = std::process::Command::new(bin);
+            c.arg("serve");
+            c
+        }
+    };
+    command
+        .args(extra)
+        .env_remove("APPRAISE_TOKEN")
+        .envs(env.iter().copied())
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped());
+    let mut child = command.spawn().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stderr = child.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let mut said = String::new();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while let Ok(line) = rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
+        said.push_str(&line);
+        said.push('\n');
+        if line.contains(until) {
+            break;
+        }
+    }
+    let code = match child.try_wait().unwrap() {
+        Some(status) => status.code(),
+        None => {
+            std::thread::sleep(Duration::from_millis(100));
+            match child.try_wait().unwrap() {
+                Some(status) => status.code(),
+                None => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    None
+                }
+            }
+        }
+    };
+    (said, code)
+}
+
+/// N5, N9: an empty `--token` or `APPRAISE_TOKEN` is an error (before, it
+/// turned the token off, even over a set `APPRAISE_TOKEN`), and so is a
+/// token a header cannot carry as typed; start-up says whether changes
+/// need the token.
+#[test]
+fn the_token_means_what_it_says_at_start_up() {
+    let good = ("APPRAISE_TOKEN", "0123456789abcdef0123");
+    let (said, code) = start(None, &["127.0.0.1:0", "--token", ""], &[good], "error");
+    assert_eq!(code, Some(2), "{said}");
+    assert!(said.contains("--token is empty"), "{said}");
+    let (said, code) = start(None, &["127.0.0.1:0"], &[("APPRAISE_TOKEN", "")], "error");
+    assert_eq!(code, Some(2), "{said}");
+    assert!(said.contains("APPRAISE_TOKEN is empty"), "{said}");
+    for bad in [
+        "éééééééééééééééé",
+        "ÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿ",
+        "0123456789 abcdef",
+        "0123456789abcde",
+    ] {
+        let (said, code) = start(None, &["127.0.0.1:0", "--token", bad], &[], "error");
+        assert_eq!(code, Some(2), "{bad}: {said}");
+        assert!(said.contains("visible ASCII"), "{said}");
+    }
+    let (said, code) = start(None, &["127.0.0.1:0"], &[good], "token");
+    assert_eq!(code, None, "{said}");
+    assert!(said.contains("changing agents needs the token"), "{said}");
+    let (said, code) = start(None, &["127.0.0.1:0"], &[], "token");
+    assert_eq!(code, None, "{said}");
+    assert!(said.contains("no token: any client"), "{said}");
+}
+
+/// N6: serving an address other machines can reach without a token needs
+/// `--no-token-on-network`; refused before anything is bound.
+#[test]
+fn a_network_bind_without_a_token_needs_a_flag() {
+    for addr in ["0.0.0.0:0", "[::]:0", "192.0.2.1:0"] {
+        let (said, code) = start(None, &[addr], &[], "error");
+        assert_eq!(code, Some(2), "{addr}: {said}");
+        assert!(said.contains("--no-token-on-network"), "{addr}: {said}");
+    }
+    let (said, code) = start(None, &["127.0.0.1:0", "--allow-host", "bad name"], &[], "error");
+    assert_eq!(code, Some(2), "{said}");
+    assert!(said.contains("is not a host name"), "{said}");
+}
+
+/// N10: a `--max-connections` above what the process may open is refused,
+/// and the default is lowered to fit, so that a full server answers 503
+/// instead of failing to accept (before, clients timed out).
+#[test]
+fn the_connection_cap_fits_the_file_limit() {
+    let (said, code) = start(
+        Some("ulimit -n 128"),
+        &["127.0.0.1:0", "--max-connections", "512"],
+        &[],
+        "error",
+    );
+    assert_eq!(code, Some(2), "{said}");
+    assert!(
+        said.contains("--max-connections 512 is more than this process may open"),
+        "{said}"
+    );
+    // The default cap, lowered: 60 idle connections fill it, the next is told.
+    let bin = env!("CARGO_BIN_EXE_appraise");
+    let mut child = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -n 128 && exec \"$0\" serve 127.0.0.1:0")
+        .arg(bin)
+        .env_remove("APPRAISE_TOKEN")
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut said = String::new();
+    let addr = loop {
+        let Some(Ok(line)) = lines.next() else {
+            panic!("no address: {said}")
+        };
+        said.push_str(&line);
+        if let Some(rest) = line.strip_prefix("HTTP API and dashboard at http://") {
+            break rest.trim().to_string();
+        }
+    };
+    assert!(said.contains("warning: at most"), "{said}");
+    let idle: Vec<TcpStream> = (0..60).map(|_| TcpStream::connect(&addr).unwrap()).collect();
+    std::thread::sleep(Duration::from_millis(300));
+    let mut probe = TcpStream::connect(&addr).unwrap();
+    probe.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
+    let _ = probe.write_all(b"GET /api/agents HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+    let mut got = Vec::new();
+    let read = probe.read_to_end(&mut got);
+    drop(idle);
+    let _ = child.kill();
+    let _ = child.wait();
+    let got = String::from_utf8_lossy(&got);
+    assert!(read.is_ok() && status_of(&got) == 503, "{read:?} {got:?}");
 }

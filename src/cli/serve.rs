@@ -57,9 +57,11 @@ pub(super) struct Args {
     /// --max-connections; default: a quarter of it.
     #[arg(long, value_name = "N")]
     max_streams: Option<usize>,
-    /// Most connections open at once from one client address.
-    #[arg(long, default_value_t = crate::serve::limits::MAX_PER_CLIENT, value_name = "N")]
-    max_per_client: usize,
+    /// Most connections open at once from one client address (every
+    /// process of one machine shares its address); default: 64, or
+    /// --max-connections if lower.
+    #[arg(long, value_name = "N")]
+    max_per_client: Option<usize>,
     /// Let pages from this web origin call the API (CORS).
     #[arg(long, value_name = "ORIGIN")]
     allow_origin: Option<String>,
@@ -216,14 +218,16 @@ fn limits(args: &Args) -> Option<crate::serve::Limits> {
         }
         limits.max_streams = n;
     }
-    if !(1..=max_connections).contains(&args.max_per_client) {
+    let per_client = args
+        .max_per_client
+        .unwrap_or(crate::serve::limits::MAX_PER_CLIENT.min(max_connections));
+    if !(1..=max_connections).contains(&per_client) {
         eprintln!(
-            "error: --max-per-client must be between 1 and --max-connections ({max_connections}), not {}",
-            args.max_per_client
+            "error: --max-per-client must be between 1 and --max-connections ({max_connections}), not {per_client}"
         );
         return None;
     }
-    limits.max_per_client = args.max_per_client;
+    limits.max_per_client = per_client;
     Some(limits)
 }
 

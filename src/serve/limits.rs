@@ -28,6 +28,7 @@ use std::time::Duration;
 
 use axum::Router;
 use futures_util::future::{Either, select};
+use hyper::service::Service as _;
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
 use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt, ReadBuf};
@@ -184,7 +185,13 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
             continue;
         };
         let _ = stream.set_nodelay(true);
-        let service = TowerToHyperService::new(app.clone());
+        let (io, hangup) = Stalling::new(stream, limits.write_timeout);
+        let inner = TowerToHyperService::new(app.clone());
+        let seen = hangup;
+        let service = hyper::service::service_fn(move |mut request: hyper::Request<hyper::body::Incoming>| {
+            request.extensions_mut().insert(seen.clone());
+            inner.call(request)
+        });
         tokio::spawn(async move {
             let mut http = hyper::server::conn::http1::Builder::new();
             http.timer(TokioTimer::new())
@@ -193,7 +200,7 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
                 // waits for the answer: without this, hyper dropped the
                 // request at the EOF while its frames were being applied.
                 .half_close(true);
-            let io = TokioIo::new(Stalling::new(stream, limits.write_timeout));
+            let io = TokioIo::new(io);
             // A connection that ends badly (reset, timed out) ends alone.
             let _ = http.serve_connection(io, service).await;
             drop((permit, slot));
@@ -201,24 +208,46 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
     }
 }
 
-/// A stream whose writes fail once they have made no progress for a
-/// while: a client that never reads fills its socket's buffers, and then
-/// its connection is closed instead of held for good.
-pub struct Stalling<S> {
-    inner: S,
+/// Whether a connection's client has closed its side: a request's
+/// extension, so that an event stream, which otherwise writes only now and
+/// then, ends with its client. (hyper reads nothing while it writes an
+/// answer when half-close is allowed, so this looks at the socket itself.)
+#[derive(Debug, Clone)]
+pub struct Hangup(Arc<TcpStream>);
+
+impl Hangup {
+    /// Resolves once the client has closed its side (or the socket
+    /// failed). Bytes the client sent meanwhile are left for hyper.
+    pub async fn closed(self) {
+        let mut one = [0u8; 1];
+        loop {
+            match self.0.peek(&mut one).await {
+                Ok(0) | Err(_) => return,
+                // A request sent after this one: looked at again later.
+                Ok(_) => tokio::time::sleep(Duration::from_secs(1)).await,
+            }
+        }
+    }
+}
+
+/// A connection's socket, whose writes fail once they have made no
+/// progress for a while: a client that never reads fills its socket's
+/// buffers, and then its connection is closed instead of held for good.
+/// The socket is shared with the connection's [`Hangup`].
+pub struct Stalling {
+    io: Arc<TcpStream>,
     stall: Duration,
     /// Running since the first write that could not proceed.
     since: Option<Pin<Box<Sleep>>>,
 }
 
-impl<S> Stalling<S> {
-    /// `inner`, whose writes may stall for at most `stall`.
-    pub fn new(inner: S, stall: Duration) -> Self {
-        Stalling {
-            inner,
-            stall,
-            since: None,
-        }
+impl Stalling {
+    /// `io`, whose writes may stall for at most `stall`, and the hangup
+    /// that watches it.
+    pub fn new(io: TcpStream, stall: Duration) -> (Self, Hangup) {
+        let io = Arc::new(io);
+        let hangup = Hangup(Arc::clone(&io));
+        (Stalling { io, stall, since: None }, hangup)
     }
 
     /// What a write that got `poll` answers: progress resets the clock,
@@ -238,19 +267,51 @@ impl<S> Stalling<S> {
             Poll::Pending => Poll::Pending,
         }
     }
-}
 
-impl<S: AsyncRead + Unpin> AsyncRead for Stalling<S> {
-    fn poll_read(self: Pin<&mut Self>, cx: &mut Context<'_>, buf: &mut ReadBuf<'_>) -> Poll<io::Result<()>> {
-        Pin::new(&mut self.get_mut().inner).poll_read(cx, buf)
+    /// Write with `write` once the socket is writable (tokio's readiness
+    /// loop, over a shared socket).
+    fn poll_writing(
+        &mut self,
+        cx: &mut Context<'_>,
+        write: impl Fn(&TcpStream) -> io::Result<usize>,
+    ) -> Poll<io::Result<usize>> {
+        let poll = loop {
+            match self.io.poll_write_ready(cx) {
+                Poll::Pending => break Poll::Pending,
+                Poll::Ready(Err(e)) => break Poll::Ready(Err(e)),
+                Poll::Ready(Ok(())) => match write(&self.io) {
+                    Err(e) if e.kind() == io::ErrorKind::WouldBlock => continue,
+                    done => break Poll::Ready(done),
+                },
+            }
+        };
+        self.watch(cx, poll)
     }
 }
 
-impl<S: AsyncWrite + Unpin> AsyncWrite for Stalling<S> {
+impl AsyncRead for Stalling {
+    fn poll_read(self: Pin<&mut Self>, cx: &mut Context<'_>, buf: &mut ReadBuf<'_>) -> Poll<io::Result<()>> {
+        let io = &self.get_mut().io;
+        loop {
+            match io.poll_read_ready(cx) {
+                Poll::Pending => return Poll::Pending,
+                Poll::Ready(Err(e)) => return Poll::Ready(Err(e)),
+                Poll::Ready(Ok(())) => match io.try_read(buf.initialize_unfilled()) {
+                    Ok(n) => {
+                        buf.advance(n);
+                        return Poll::Ready(Ok(()));
+                    }
+                    Err(e) if e.kind() == io::ErrorKind::WouldBlock => continue,
+                    Err(e) => return Poll::Ready(Err(e)),
+                },
+            }
+        }
+    }
+}
+
+impl AsyncWrite for Stalling {
     fn poll_write(self: Pin<&mut Self>, cx: &mut Context<'_>, buf: &[u8]) -> Poll<io::Result<usize>> {
-        let this = self.get_mut();
-        let poll = Pin::new(&mut this.inner).poll_write(cx, buf);
-        this.watch(cx, poll)
+        self.get_mut().poll_writing(cx, |io| io.try_write(buf))
     }
 
     fn poll_write_vectored(
@@ -258,25 +319,22 @@ impl<S: AsyncWrite + Unpin> AsyncWrite for Stalling<S> {
         cx: &mut Context<'_>,
         bufs: &[io::IoSlice<'_>],
     ) -> Poll<io::Result<usize>> {
-        let this = self.get_mut();
-        let poll = Pin::new(&mut this.inner).poll_write_vectored(cx, bufs);
-        this.watch(cx, poll)
+        self.get_mut().poll_writing(cx, |io| io.try_write_vectored(bufs))
     }
 
     fn is_write_vectored(&self) -> bool {
-        self.inner.is_write_vectored()
+        true
     }
 
-    fn poll_flush(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
-        let this = self.get_mut();
-        let poll = Pin::new(&mut this.inner).poll_flush(cx);
-        this.watch(cx, poll)
+    /// A socket has nothing of its own to flush.
+    fn poll_flush(self: Pin<&mut Self>, _: &mut Context<'_>) -> Poll<io::Result<()>> {
+        Poll::Ready(Ok(()))
     }
 
-    fn poll_shutdown(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<io::Result<()>> {
-        let this = self.get_mut();
-        let poll = Pin::new(&mut this.inner).poll_shutdown(cx);
-        this.watch(cx, poll)
+    /// The socket closes when the connection and its hangup let go of it
+    /// (a shared tokio socket cannot shut one side).
+    fn poll_shutdown(self: Pin<&mut Self>, _: &mut Context<'_>) -> Poll<io::Result<()>> {
+        Poll::Ready(Ok(()))
     }
 }
 

@@ -39,6 +39,7 @@ use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 use super::Origin;
 use super::agents::{ApiError, Registry};
+use super::limits::Hangup;
 use super::publish::PUBLISH_EVERY;
 
 /// Largest request body (a frames body of about 5,000 frames).
@@ -434,7 +435,12 @@ async fn feed_stream(State(r): Shared, body: Result<Bytes, BytesRejection>) -> R
 /// was deleted), an `ended` event says so and the stream stays open,
 /// keep-alives only: a closed stream would have the page reconnect, and
 /// read as a server gone, for good.
-async fn live(State(r): Shared, bounds: Option<Extension<Bounds>>, id: Id) -> Response {
+async fn live(
+    State(r): Shared,
+    bounds: Option<Extension<Bounds>>,
+    hangup: Option<Extension<Hangup>>,
+    id: Id,
+) -> Response {
     let (subs, slot) = match agent_id(id)
         .and_then(|id| r.subscribe(&id))
         .and_then(|s| Ok((s, slot(bounds)?)))
@@ -463,12 +469,17 @@ async fn live(State(r): Shared, bounds: Option<Extension<Bounds>>, id: Id) -> Re
         let event = SseEvent::default().event("board").data(&*data);
         Some((Ok::<_, Infallible>(event), (rx, true, false)))
     });
-    sse(updates, slot)
+    sse(updates, slot, hangup)
 }
 
 /// Every tick, action and reload as Server-Sent Events; a client that
 /// falls behind gets a `lagged` event with the number it missed.
-async fn events(State(r): Shared, bounds: Option<Extension<Bounds>>, id: Id) -> Response {
+async fn events(
+    State(r): Shared,
+    bounds: Option<Extension<Bounds>>,
+    hangup: Option<Extension<Hangup>>,
+    id: Id,
+) -> Response {
     let (subs, slot) = match agent_id(id)
         .and_then(|id| r.subscribe(&id))
         .and_then(|s| Ok((s, slot(bounds)?)))
@@ -485,7 +496,7 @@ async fn events(State(r): Shared, bounds: Option<Extension<Bounds>>, id: Id) -> 
         };
         Some((Ok::<_, Infallible>(event), rx))
     });
-    sse(events, slot)
+    sse(events, slot, hangup)
 }
 
 /// A slot for one more event stream (none to take in a router without
@@ -504,15 +515,26 @@ fn slot(bounds: Option<Extension<Bounds>>) -> Result<Option<OwnedSemaphorePermit
     }
 }
 
-/// `s` as Server-Sent Events, holding its stream `slot` while it is open.
+/// `s` as Server-Sent Events, holding its stream `slot` while it is open,
+/// and ended when its client closes its side (`hangup`): a stream that
+/// writes only now and then would otherwise notice late, and keep its slot.
 fn sse(
     s: impl Stream<Item = Result<SseEvent, Infallible>> + Send + 'static,
     slot: Option<OwnedSemaphorePermit>,
+    hangup: Option<Extension<Hangup>>,
 ) -> Response {
-    let held = s.map(move |event| {
-        let _slot = &slot;
-        event
-    });
+    let closed = async move {
+        match hangup {
+            Some(Extension(h)) => h.closed().await,
+            None => std::future::pending().await,
+        }
+    };
+    let held = s
+        .map(move |event| {
+            let _slot = &slot;
+            event
+        })
+        .take_until(closed);
     Sse::new(held)
         .keep_alive(KeepAlive::new().interval(Duration::from_secs(15)))
         .into_response()
