@@ -663,7 +663,9 @@ fn the_token_means_what_it_says_at_start_up() {
 /// `--no-token-on-network`; refused before anything is bound.
 #[test]
 fn a_network_bind_without_a_token_needs_a_flag() {
-    for addr in ["0.0.0.0:0", "[::]:0", "192.0.2.1:0"] {
+    // An address this machine does not have first: should the check be
+    // missing, it fails to bind instead of listening on every interface.
+    for addr in ["192.0.2.1:0", "0.0.0.0:0", "[::]:0"] {
         let (said, code) = start(None, &[addr], &[], "error");
         assert_eq!(code, Some(2), "{addr}: {said}");
         assert!(said.contains("--no-token-on-network"), "{addr}: {said}");

@@ -752,6 +752,43 @@ fn cross_site_posts_foreign_hosts_and_path_ids_are_refused() {
     }
 }
 
+/// A server on every interface (`0.0.0.0`) checks `Host` too (before, a
+/// wildcard bind skipped it, and a DNS-rebinding page with a matching
+/// `Origin` could create agents): a name is served only when allowed
+/// (`--allow-host`); IP addresses and `localhost` always are. Driven in
+/// process: tests listen on loopback only.
+#[test]
+fn a_wildcard_bind_checks_host_by_its_allow_list() {
+    let registry = Arc::new(Registry::hosting(&model(), "x", Dialect::Bml, 10.0, 4));
+    let access = appraise::serve::Access {
+        hosts: vec!["robot.example".to_string()],
+        ..Default::default()
+    };
+    let app = routes::router_with(registry, access, Some("0.0.0.0:8484".parse().unwrap()));
+    let json_type = ("content-type", "application/json");
+    for (method, path, body) in [(Method::POST, "/api/agents", r#"{"id": "r"}"#), (Method::GET, "/api/agents", "")] {
+        let rebound = call_with(
+            &app,
+            method.clone(),
+            path,
+            body,
+            &[json_type, ("host", "evil.example:8484"), ("origin", "http://evil.example:8484")],
+        );
+        assert_eq!(rebound.0, StatusCode::FORBIDDEN, "{method} {}", rebound.2);
+        assert!(json(&rebound.2)["error"].as_str().unwrap().contains("--allow-host"), "{}", rebound.2);
+    }
+    for (host, id) in [("robot.example:8484", "a"), ("192.168.1.20:8484", "b"), ("[fe80::1]:8484", "c")] {
+        let made = call_with(
+            &app,
+            Method::POST,
+            "/api/agents",
+            &format!(r#"{{"id": "{id}"}}"#),
+            &[json_type, ("host", host), ("origin", &format!("http://{host}"))],
+        );
+        assert_eq!(made.0, StatusCode::CREATED, "{host}: {}", made.2);
+    }
+}
+
 /// On a manual clock the publisher's rate is exact, with no sleeping: a
 /// burst of ticks sends one board, the next leaves once 30 ms have passed,
 /// and a change held back meanwhile is said to be due.
