@@ -372,6 +372,39 @@ fn one_client_address_cannot_take_every_connection() {
     );
 }
 
+/// N3: a client's event streams count against the streams' cap, not its
+/// address's: with more streams open than its address may hold
+/// connections, its API calls are still served (the review's stream
+/// flood, from the writer's own address).
+#[test]
+fn a_clients_streams_leave_its_api_calls_served() {
+    let s = server(Limits {
+        max_connections: 16,
+        max_streams: 6,
+        max_per_client: 3,
+        ..quick()
+    });
+    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "s"}"#, None).0, 201);
+    let mut streams = Vec::new();
+    for n in 0..6 {
+        let mut c = dial(&s, [127, 0, 0, 2], None).unwrap();
+        c.write_all(b"GET /api/agents/s/live HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
+            .unwrap();
+        let mut head = [0u8; 12];
+        c.read_exact(&mut head).unwrap();
+        assert_eq!(status_of(&String::from_utf8_lossy(&head)), 200, "stream {n}");
+        streams.push(c);
+    }
+    let mut writer = dial(&s, [127, 0, 0, 2], None).unwrap();
+    write!(
+        writer,
+        "POST /api/agents/s/frames HTTP/1.1\r\n{HEAD}Content-Length: 8\r\nConnection: close\r\n\r\n{{\"t\": 0}}"
+    )
+    .unwrap();
+    let got = until_ended(&mut writer);
+    assert_eq!(status_of(&got), 200, "{got:?}");
+}
+
 /// N4: a client that half-closes after its request (`nc -N`) gets every
 /// answer, and the agent ticked exactly the frames it was answered for
 /// (before, most such requests were applied without an answer).

@@ -766,18 +766,33 @@ fn a_wildcard_bind_checks_host_by_its_allow_list() {
     };
     let app = routes::router_with(registry, access, Some("0.0.0.0:8484".parse().unwrap()));
     let json_type = ("content-type", "application/json");
-    for (method, path, body) in [(Method::POST, "/api/agents", r#"{"id": "r"}"#), (Method::GET, "/api/agents", "")] {
+    for (method, path, body) in [
+        (Method::POST, "/api/agents", r#"{"id": "r"}"#),
+        (Method::GET, "/api/agents", ""),
+    ] {
         let rebound = call_with(
             &app,
             method.clone(),
             path,
             body,
-            &[json_type, ("host", "evil.example:8484"), ("origin", "http://evil.example:8484")],
+            &[
+                json_type,
+                ("host", "evil.example:8484"),
+                ("origin", "http://evil.example:8484"),
+            ],
         );
         assert_eq!(rebound.0, StatusCode::FORBIDDEN, "{method} {}", rebound.2);
-        assert!(json(&rebound.2)["error"].as_str().unwrap().contains("--allow-host"), "{}", rebound.2);
+        assert!(
+            json(&rebound.2)["error"].as_str().unwrap().contains("--allow-host"),
+            "{}",
+            rebound.2
+        );
     }
-    for (host, id) in [("robot.example:8484", "a"), ("192.168.1.20:8484", "b"), ("[fe80::1]:8484", "c")] {
+    for (host, id) in [
+        ("robot.example:8484", "a"),
+        ("192.168.1.20:8484", "b"),
+        ("[fe80::1]:8484", "c"),
+    ] {
         let made = call_with(
             &app,
             Method::POST,

@@ -120,7 +120,7 @@ async fn busy(mut stream: TcpStream) {
 struct Clients(Mutex<HashMap<IpAddr, usize>>);
 
 /// One connection counted against its client's address, until dropped.
-struct ClientSlot {
+pub struct ClientSlot {
     clients: Arc<Clients>,
     ip: IpAddr,
 }
@@ -150,6 +150,21 @@ impl Drop for ClientSlot {
                 open.remove(&self.ip);
             }
         }
+    }
+}
+
+/// A connection's count against its client's address, as a request's
+/// extension: an event stream leaves it (streams have their own cap), so
+/// that a client's open dashboards do not take the connections its API
+/// calls need. A connection that goes on after its stream stays uncounted.
+#[derive(Clone)]
+pub struct Counted(Arc<Mutex<Option<ClientSlot>>>);
+
+impl Counted {
+    /// No longer count this connection against its client.
+    pub fn uncount(&self) {
+        let slot = self.0.lock().unwrap_or_else(|e| e.into_inner()).take();
+        drop(slot);
     }
 }
 
@@ -187,9 +202,10 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
         let _ = stream.set_nodelay(true);
         let (io, hangup) = Stalling::new(stream, limits.write_timeout);
         let inner = TowerToHyperService::new(app.clone());
-        let seen = hangup;
+        let counted = Counted(Arc::new(Mutex::new(Some(slot))));
         let service = hyper::service::service_fn(move |mut request: hyper::Request<hyper::body::Incoming>| {
-            request.extensions_mut().insert(seen.clone());
+            request.extensions_mut().insert(hangup.clone());
+            request.extensions_mut().insert(counted.clone());
             inner.call(request)
         });
         tokio::spawn(async move {
@@ -203,7 +219,7 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
             let io = TokioIo::new(io);
             // A connection that ends badly (reset, timed out) ends alone.
             let _ = http.serve_connection(io, service).await;
-            drop((permit, slot));
+            drop(permit);
         });
     }
 }

@@ -39,7 +39,7 @@ use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 use super::Origin;
 use super::agents::{ApiError, Registry};
-use super::limits::Hangup;
+use super::limits::{Counted, Hangup};
 use super::publish::PUBLISH_EVERY;
 
 /// Largest request body (a frames body of about 5,000 frames).
@@ -438,12 +438,13 @@ async fn feed_stream(State(r): Shared, body: Result<Bytes, BytesRejection>) -> R
 async fn live(
     State(r): Shared,
     bounds: Option<Extension<Bounds>>,
+    counted: Option<Extension<Counted>>,
     hangup: Option<Extension<Hangup>>,
     id: Id,
 ) -> Response {
     let (subs, slot) = match agent_id(id)
         .and_then(|id| r.subscribe(&id))
-        .and_then(|s| Ok((s, slot(bounds)?)))
+        .and_then(|s| Ok((s, slot(bounds, counted)?)))
     {
         Ok(s) => s,
         Err(e) => return reply(Err::<String, _>(e)),
@@ -477,12 +478,13 @@ async fn live(
 async fn events(
     State(r): Shared,
     bounds: Option<Extension<Bounds>>,
+    counted: Option<Extension<Counted>>,
     hangup: Option<Extension<Hangup>>,
     id: Id,
 ) -> Response {
     let (subs, slot) = match agent_id(id)
         .and_then(|id| r.subscribe(&id))
-        .and_then(|s| Ok((s, slot(bounds)?)))
+        .and_then(|s| Ok((s, slot(bounds, counted)?)))
     {
         Ok(s) => s,
         Err(e) => return reply(Err::<String, _>(e)),
@@ -502,12 +504,22 @@ async fn events(
 /// A slot for one more event stream (none to take in a router without
 /// [`Bounds`]), or the 503 that says every one is taken: streams have a cap
 /// of their own, so that they cannot take the connections of API writers.
-fn slot(bounds: Option<Extension<Bounds>>) -> Result<Option<OwnedSemaphorePermit>, ApiError> {
+/// A stream's connection no longer counts against its client's address
+/// (`counted`).
+fn slot(
+    bounds: Option<Extension<Bounds>>,
+    counted: Option<Extension<Counted>>,
+) -> Result<Option<OwnedSemaphorePermit>, ApiError> {
     let Some(Extension(bounds)) = bounds else {
         return Ok(None);
     };
     match bounds.streams.try_acquire_owned() {
-        Ok(permit) => Ok(Some(permit)),
+        Ok(permit) => {
+            if let Some(Extension(counted)) = counted {
+                counted.uncount();
+            }
+            Ok(Some(permit))
+        }
         Err(_) => Err(ApiError::new(
             503,
             "too many event streams are open (see --max-streams): try again later",
