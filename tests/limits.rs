@@ -328,8 +328,11 @@ fn event_streams_have_a_cap_of_their_own() {
     assert_eq!(status_of(&head), 200, "{head}");
     let (_second, head) = open_stream("events");
     assert_eq!(status_of(&head), 200, "{head}");
-    let (_third, head) = open_stream("live");
+    let (mut third, head) = open_stream("live");
     assert_eq!(status_of(&head), 503, "{head}");
+    assert!(head.contains("connection: close"), "{head}");
+    // Closed after it: a client retrying in a loop holds nothing idle.
+    until_ended(&mut third);
     let (status, body) = ask(&s, "POST", "/api/agents/s/frames", r#"{"t": 0}"#, None);
     assert_eq!(status, 200, "{body}");
     drop(first);

@@ -447,7 +447,7 @@ async fn live(
         .and_then(|s| Ok((s, slot(bounds, counted)?)))
     {
         Ok(s) => s,
-        Err(e) => return reply(Err::<String, _>(e)),
+        Err(e) => return refused_stream(e),
     };
     let mut rx = subs.board;
     rx.mark_changed();
@@ -487,7 +487,7 @@ async fn events(
         .and_then(|s| Ok((s, slot(bounds, counted)?)))
     {
         Ok(s) => s,
-        Err(e) => return reply(Err::<String, _>(e)),
+        Err(e) => return refused_stream(e),
     };
     let rx = subs.events();
     let events = stream::unfold(rx, |mut rx| async move {
@@ -525,6 +525,15 @@ fn slot(
             "too many event streams are open (see --max-streams): try again later",
         )),
     }
+}
+
+/// The answer to a stream refused; when every stream is taken, the
+/// connection is closed after it, so that a client retrying in a loop does
+/// not hold connections of its address idle.
+fn refused_stream(why: ApiError) -> Response {
+    let busy = why.status == 503;
+    let response = reply(Err::<String, _>(why));
+    if busy { closing(response) } else { response }
 }
 
 /// `s` as Server-Sent Events, holding its stream `slot` while it is open,
