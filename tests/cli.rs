@@ -494,11 +494,13 @@ fn unreadable_profile_files_are_named() {
     assert!(r.stderr.contains("error[E0001]"), "{}", r.stderr);
 }
 
-/// A profile's files are read only from inside its folder: a link that
-/// leads out (to `/proc/self/environ`, a device, a file elsewhere) is
-/// E0001 for `check` and `run` alike, and what it points at is never
-/// quoted (before, the environment's secrets were the source line of an
-/// E0002). A link that stays inside the folder is read as before.
+/// A profile's files are read only from inside its folder (or their own
+/// folder, which may be a link to a shared one): a link that leads out
+/// (to `/proc/self/environ`, a device, a file elsewhere) is E0001 for
+/// `check` and `run` alike, and what it points at is never quoted
+/// (before, the environment's secrets were the source line of an E0002).
+/// A link that stays inside the folder is read as before, and so is a
+/// folder that is a link.
 #[cfg(unix)]
 #[test]
 fn profile_links_out_of_its_folder_are_refused_unread() {
@@ -511,6 +513,12 @@ fn profile_links_out_of_its_folder_are_refused_unread() {
     std::os::unix::fs::symlink("../kept/greeting.motive", motives.join("greeting.motive")).unwrap();
     let inside = appraise(&["check", "--profile", arg(dir.path())]);
     assert_eq!(inside.code, Some(0), "{}", inside.stderr);
+    // A folder that is a link to a shared one, elsewhere.
+    let shared = tempdir();
+    std::fs::rename(dir.path().join("emotions"), shared.path().join("emotions")).unwrap();
+    std::os::unix::fs::symlink(shared.path().join("emotions"), dir.path().join("emotions")).unwrap();
+    let linked = appraise(&["check", "--profile", arg(dir.path())]);
+    assert_eq!(linked.code, Some(0), "{}", linked.stderr);
     let elsewhere = tempdir();
     std::fs::write(elsewhere.path().join("x.motive"), format!("{secret}\n")).unwrap();
     std::os::unix::fs::symlink(elsewhere.path().join("x.motive"), motives.join("x.motive")).unwrap();

@@ -89,11 +89,11 @@ pub fn read_text(path: &Path, limit: u64) -> Result<String, ReadError> {
     String::from_utf8(bytes).map_err(|e| ReadError::NotUtf8(e.utf8_error().valid_up_to()))
 }
 
-/// [`read_text`] of a file that must be inside the folder `real_root`
-/// (already canonical) once its links are followed.
-pub fn read_text_within(real_root: &Path, path: &Path, limit: u64) -> Result<String, ReadError> {
+/// [`read_text`] of a file that must be, once its links are followed,
+/// inside one of the folders `inside` (already canonical).
+pub fn read_text_within(inside: &[&Path], path: &Path, limit: u64) -> Result<String, ReadError> {
     let real = std::fs::canonicalize(path).map_err(ReadError::Io)?;
-    if !real.starts_with(real_root) {
+    if !inside.iter().any(|folder| real.starts_with(folder)) {
         return Err(ReadError::Outside(real));
     }
     read_text(&real, limit)

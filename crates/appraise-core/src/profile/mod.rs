@@ -86,11 +86,13 @@ impl ProfileSource {
         let mut files = Vec::new();
         let mut problems = Vec::new();
         let mut unreadable = Vec::new();
-        // Files are read only from inside the folder, links followed: a
-        // link to `/proc/self/environ` would have its text quoted back in
-        // a diagnostic. (A root that cannot be resolved has no folders to
-        // read either: that is reported below.)
-        let real_root = std::fs::canonicalize(root).unwrap_or_else(|_| root.to_path_buf());
+        // Files are read only from inside the profile's folder or their
+        // own (`motives/`, which may be a link to a shared folder), links
+        // followed: a link to `/proc/self/environ` would have its text
+        // quoted back in a diagnostic. (A folder that cannot be resolved
+        // cannot be listed either: that is reported below.)
+        let real = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        let real_root = real(root);
         for f in Folder::ALL {
             let (folder, ext) = (f.name(), f.ext());
             let dir = root.join(folder);
@@ -130,6 +132,7 @@ impl ProfileSource {
                 );
                 paths.truncate(MAX_FILES_PER_FOLDER);
             }
+            let real_dir = real(&dir);
             for path in paths {
                 let rel = format!(
                     "{folder}/{}",
@@ -137,7 +140,7 @@ impl ProfileSource {
                 );
                 // A file that cannot be read may declare anything: its
                 // folder counts as broken, so nothing is reported missing.
-                match files::read_text_within(&real_root, &path, MAX_FILE_BYTES as u64) {
+                match files::read_text_within(&[&real_root, &real_dir], &path, MAX_FILE_BYTES as u64) {
                     Ok(text) => files.push((rel, text)),
                     Err(e) => {
                         let (code, help) = match e {
