@@ -764,3 +764,61 @@ fn the_connection_cap_fits_the_file_limit() {
     let got = String::from_utf8_lossy(&got);
     assert!(read.is_ok() && status_of(&got) == 503, "{read:?} {got:?}");
 }
+
+/// N12: the book's chapter on the server says what it does: every flag of
+/// `serve --help` is named, each bound is the one the server uses, and
+/// nothing says the limits are still missing; the README's short part
+/// gives the same figures.
+#[test]
+fn the_docs_state_the_servers_limits() {
+    use appraise::serve::limits::{BODY_TIMEOUT, HEADER_TIMEOUT, MAX_CONNECTIONS, MAX_PER_CLIENT, WRITE_TIMEOUT};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let page = std::fs::read_to_string(root.join("docs/src/http.md")).unwrap();
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let help = common::appraise(&["serve", "--help"]).stdout;
+    // The flags a line of the options starts with (`-h, --help`, `--seed <N>`).
+    let flags: Vec<&str> = help
+        .lines()
+        .filter(|l| l.trim_start().starts_with('-'))
+        .filter_map(|l| {
+            l.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+                .find(|w| w.starts_with("--"))
+        })
+        .filter(|w| !matches!(*w, "--help" | "--version" | "--color"))
+        .collect();
+    assert!(flags.contains(&"--max-per-client"), "{help}");
+    for flag in flags {
+        assert!(
+            page.contains(&format!("`{flag}")),
+            "docs/src/http.md does not name {flag}"
+        );
+    }
+    for (row, bound) in [
+        ("| a request's head", HEADER_TIMEOUT),
+        ("| a request's body", BODY_TIMEOUT),
+        ("| a write the client takes nothing of", WRITE_TIMEOUT),
+    ] {
+        let line = page
+            .lines()
+            .find(|l| l.starts_with(row))
+            .unwrap_or_else(|| panic!("no row {row}"));
+        assert!(line.contains(&format!("| {} s |", bound.as_secs())), "{line}");
+    }
+    for (flag, n) in [
+        ("--max-connections", MAX_CONNECTIONS),
+        ("--max-per-client", MAX_PER_CLIENT),
+    ] {
+        assert!(page.contains(&format!("`{flag}` ({n})")), "{flag}");
+        assert!(readme.contains(&format!("`{flag}` ({n})")), "README: {flag}");
+    }
+    let seconds = format!(
+        "({}, {}, {} s)",
+        HEADER_TIMEOUT.as_secs(),
+        BODY_TIMEOUT.as_secs(),
+        WRITE_TIMEOUT.as_secs()
+    );
+    assert!(readme.contains(&seconds), "README: {seconds}");
+    for doc in [&page, &readme] {
+        assert!(!doc.contains("Not yet"), "a doc says a limit is missing");
+    }
+}
