@@ -822,3 +822,225 @@ fn the_docs_state_the_servers_limits() {
         assert!(!doc.contains("Not yet"), "a doc says a limit is missing");
     }
 }
+
+/// A small fixed-seed generator (xorshift64*): the fuzz below is the same
+/// sequence on every run.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+
+    fn pick<'a>(&mut self, from: &[&'a str]) -> &'a str {
+        from[self.below(from.len())]
+    }
+}
+
+/// One hostile request (or several, pipelined) of the review's fuzzer's
+/// shapes: mutated request lines, headers, chunked bodies, pipelining and
+/// JSON bodies per route, then a few bytes flipped.
+fn hostile(rng: &mut Rng) -> Vec<u8> {
+    const METHODS: &[&str] = &[
+        "GET", "POST", "DELETE", "HEAD", "PUT", "OPTIONS", "G\0T", "get", "PO ST", "",
+    ];
+    const PATHS: &[&str] = &[
+        "/",
+        "/app.js",
+        "/api/profile",
+        "/api/agents",
+        "/api/agents/a",
+        "/api/agents/a/frames",
+        "/api/frames",
+        "/api/agents/a/live",
+        "/api/agents/a/events",
+        "/api/agents/../frames",
+        "/api/agents/%2e%2e",
+        "/api/agents/a%00",
+        "*",
+        "http://evil.example/api/agents",
+        "/api/agents/\u{ff}",
+        "//",
+        "/api/agents/a/frames?x=1",
+    ];
+    const VERSIONS: &[&str] = &[
+        "HTTP/1.1",
+        "HTTP/1.0",
+        "HTTP/2.0",
+        "HTTP/0.9",
+        "HTTP/1.10",
+        "",
+        "HTTP/1.1 x",
+    ];
+    const BODIES: &[&str] = &[
+        r#"{"id": "a", "seed": 7}"#,
+        r#"{"id": 1}"#,
+        r#"{"id": "..", "seed": -1}"#,
+        r#"{"seed": 1e400}"#,
+        r#"{"t": 0.1, "distance": 1.5}"#,
+        r#"{"t": NaN}"#,
+        r#"{"t": 1e308, "face": "yes"}"#,
+        "{}\n{}\n{\"t\": -0}",
+        r#"{"agent": "b", "t": 1}"#,
+        r#"{"agent": "c", "end": true}"#,
+        r#"{"agent": ".", "t": 1}"#,
+        "[[[[[[[[[[",
+        "{\"t\": 1, \"t\": 2}",
+        "\u{feff}{}",
+        "\"\\ud800\"",
+        "{\"id\": \"a\"",
+        "null",
+        "",
+    ];
+    const HEADERS: &[&str] = &[
+        "Content-Type: application/json",
+        "Content-Type: text/plain",
+        "Content-Length: -1",
+        "Content-Length: 18446744073709551616",
+        "Content-Length: 1e3",
+        "Content-Length: +5",
+        "Content-Length: 3, 3",
+        "Transfer-Encoding: chunked",
+        "Transfer-Encoding: gzip",
+        "Transfer-Encoding: chunked, identity",
+        "Expect: 100-continue",
+        "Upgrade: h2c",
+        "Connection: Upgrade",
+        "Origin: http://evil.example",
+        "Origin: null",
+        "Host: evil.example",
+        "Host: 127.0.0.1",
+        "X-Folded: a\r\n b",
+        "Bad Name: x",
+        "X-Nul: a\0b",
+        "Authorization: Bearer nope",
+        "Connection: close",
+    ];
+    let mut out = Vec::new();
+    let requests = if rng.below(8) == 0 { 2 + rng.below(12) } else { 1 };
+    for _ in 0..requests {
+        let method = rng.pick(METHODS);
+        let path = rng.pick(PATHS);
+        let version = rng.pick(VERSIONS);
+        out.extend_from_slice(format!("{method} {path} {version}\r\n").as_bytes());
+        if rng.below(10) != 0 {
+            out.extend_from_slice(b"Host: 127.0.0.1\r\n");
+        }
+        if rng.below(2) == 0 {
+            out.extend_from_slice(b"Content-Type: application/json\r\n");
+        }
+        for _ in 0..rng.below(4) {
+            out.extend_from_slice(rng.pick(HEADERS).as_bytes());
+            out.extend_from_slice(b"\r\n");
+        }
+        if rng.below(30) == 0 {
+            out.extend_from_slice(format!("X-Big: {}\r\n", "x".repeat(rng.below(100_000))).as_bytes());
+        }
+        let body = rng.pick(BODIES).repeat(1 + rng.below(4));
+        match rng.below(3) {
+            0 => out.extend_from_slice(format!("Content-Length: {}\r\n\r\n{body}", body.len()).as_bytes()),
+            1 => {
+                out.extend_from_slice(b"Transfer-Encoding: chunked\r\n\r\n");
+                for piece in body.as_bytes().chunks(1 + rng.below(8)) {
+                    let size = match rng.below(12) {
+                        0 => "zz".to_string(),
+                        1 => "ffffffffffffffffff".to_string(),
+                        2 => format!("{:x};ext={}", piece.len(), "e".repeat(rng.below(200))),
+                        _ => format!("{:x}", piece.len()),
+                    };
+                    out.extend_from_slice(size.as_bytes());
+                    out.extend_from_slice(b"\r\n");
+                    out.extend_from_slice(piece);
+                    if rng.below(15) != 0 {
+                        out.extend_from_slice(b"\r\n");
+                    }
+                }
+                if rng.below(10) != 0 {
+                    out.extend_from_slice(b"0\r\n");
+                    if rng.below(5) == 0 {
+                        out.extend_from_slice(b"X-Trailer: DELETE /api/agents/good HTTP/1.1\r\n");
+                    }
+                    out.extend_from_slice(b"\r\n");
+                }
+            }
+            _ => out.extend_from_slice(b"\r\n"),
+        }
+    }
+    for _ in 0..rng.below(3) {
+        if !out.is_empty() {
+            let at = rng.below(out.len());
+            out[at] = rng.next() as u8;
+        }
+    }
+    out
+}
+
+/// Item 8: hostile bytes of the review's fuzzer's shapes, from two
+/// threads for a few seconds with a fixed seed: no answer is a 5xx, every
+/// connection is answered or closed within 5 s (none hangs), the server is
+/// alive after, and an agent fed good frames meanwhile ticked each once.
+#[test]
+fn hostile_requests_get_no_5xx_and_no_hang() {
+    let s = Arc::new(server(Limits {
+        header_timeout: Duration::from_secs(1),
+        body_timeout: Duration::from_secs(1),
+        write_timeout: Duration::from_secs(1),
+        max_connections: 256,
+        max_per_client: 256,
+        ..Limits::default()
+    }));
+    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "good"}"#, None).0, 201);
+    let until = Instant::now() + Duration::from_secs(4);
+    let workers: Vec<_> = (0..2u64)
+        .map(|worker| {
+            let s = Arc::clone(&s);
+            std::thread::spawn(move || {
+                let mut rng = Rng(0x9E37_79B9_7F4A_7C15 ^ (worker + 1));
+                let (mut sent, mut fed) = (0u32, 0u32);
+                while Instant::now() < until && sent < 3000 {
+                    let request = hostile(&mut rng);
+                    let mut c = connect(&s);
+                    c.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+                    c.set_write_timeout(Some(Duration::from_secs(2))).unwrap();
+                    let _ = c.write_all(&request);
+                    let _ = c.shutdown(Shutdown::Write);
+                    let got = until_ended(&mut c);
+                    for answer in got.match_indices("HTTP/1.1 ").map(|(at, _)| &got[at..]) {
+                        let status = status_of(answer);
+                        assert!(
+                            !(500..600).contains(&status),
+                            "{status} for {:?}",
+                            String::from_utf8_lossy(&request[..request.len().min(400)])
+                        );
+                    }
+                    sent += 1;
+                    if sent % 10 == 0 {
+                        let (status, body) = ask(&s, "POST", "/api/agents/good/frames", "{}", None);
+                        assert_eq!(status, 200, "{body}");
+                        fed += 1;
+                    }
+                }
+                (sent, fed)
+            })
+        })
+        .collect();
+    let (mut sent, mut fed) = (0, 0);
+    for w in workers {
+        let (a, b) = w.join().unwrap();
+        sent += a;
+        fed += b;
+    }
+    assert!(sent > 200, "only {sent} hostile requests in the time");
+    let (status, board) = ask(&s, "GET", "/api/agents/good", "", None);
+    assert_eq!(status, 200, "{board}");
+    let board: serde_json::Value = serde_json::from_str(&board).unwrap();
+    assert_eq!(board["ticks"], fed, "{board}");
+    eprintln!("{sent} hostile requests, {fed} good frames");
+}
