@@ -186,7 +186,7 @@ const MIN_TOKEN: usize = 16;
 /// The connection limits of the flags, checked against what the process
 /// may open (the error said when not).
 fn limits(args: &Args) -> Option<crate::serve::Limits> {
-    use crate::serve::limits::{MAX_CONNECTIONS, descriptor_room};
+    use crate::serve::limits::MAX_CONNECTIONS;
     let room = descriptor_room();
     let max_connections = match (args.max_connections, room) {
         (Some(n), _) if !(1..=65_536).contains(&n) => {
@@ -253,5 +253,54 @@ mod tests {
         ] {
             assert!(token(Some(bad), None).is_err(), "{bad:?}");
         }
+    }
+}
+
+/// What the process may still open, as connections.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Room {
+    /// The soft limit on open files (`ulimit -n`).
+    limit: usize,
+    /// How many connections fit: the limit, less the files open now and a
+    /// reserve (answers over a cap, the runtime's own).
+    free: usize,
+}
+
+/// The process's [`Room`] for connections, where the system says (Linux:
+/// `/proc/self/limits` and `/proc/self/fd`); `None` elsewhere.
+pub(super) fn descriptor_room() -> Option<Room> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let limit = soft_open_files(&limits)?;
+    let open = std::fs::read_dir("/proc/self/fd").ok()?.count();
+    Some(Room {
+        limit,
+        free: limit.saturating_sub(open + crate::serve::limits::RESERVED_FILES),
+    })
+}
+
+/// The soft "Max open files" of a `/proc/PID/limits` text (`unlimited` as
+/// the largest number).
+fn soft_open_files(limits: &str) -> Option<usize> {
+    let line = limits.lines().find(|l| l.starts_with("Max open files"))?;
+    let soft = line.trim_start_matches("Max open files").split_whitespace().next()?;
+    if soft == "unlimited" {
+        return Some(usize::MAX);
+    }
+    soft.parse().ok()
+}
+
+#[cfg(test)]
+mod room_tests {
+    use super::soft_open_files;
+
+    #[test]
+    fn the_soft_file_limit_is_read_from_proc() {
+        let text = "Limit                     Soft Limit           Hard Limit           Units\nMax cpu time              unlimited            unlimited            seconds\nMax open files            256                  524288               files\n";
+        assert_eq!(soft_open_files(text), Some(256));
+        assert_eq!(
+            soft_open_files("Max open files unlimited unlimited files"),
+            Some(usize::MAX)
+        );
+        assert_eq!(soft_open_files("Max processes 10 10"), None);
     }
 }

@@ -58,6 +58,10 @@ pub const MAX_PER_CLIENT: usize = 64;
 /// would otherwise hold a descriptor per attempt).
 const MAX_BUSY_ANSWERS: usize = 64;
 
+/// Files a server needs besides its connections: the `503`s under way and
+/// a margin (the runtime's own, a profile reloaded).
+pub const RESERVED_FILES: usize = MAX_BUSY_ANSWERS + 16;
+
 /// What a server bounds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Limits {
@@ -351,57 +355,5 @@ impl AsyncWrite for Stalling {
     /// (a shared tokio socket cannot shut one side).
     fn poll_shutdown(self: Pin<&mut Self>, _: &mut Context<'_>) -> Poll<io::Result<()>> {
         Poll::Ready(Ok(()))
-    }
-}
-
-/// What the process may still open, as connections.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Room {
-    /// The soft limit on open files (`ulimit -n`).
-    pub limit: usize,
-    /// How many connections fit: the limit, less the files open now and a
-    /// reserve (answers over a cap, the runtime's own).
-    pub free: usize,
-}
-
-/// Files kept free besides connections: the `503`s under way and a margin.
-const RESERVE: usize = MAX_BUSY_ANSWERS + 16;
-
-/// The process's [`Room`] for connections, where the system says (Linux:
-/// `/proc/self/limits` and `/proc/self/fd`); `None` elsewhere.
-pub fn descriptor_room() -> Option<Room> {
-    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
-    let limit = soft_open_files(&limits)?;
-    let open = std::fs::read_dir("/proc/self/fd").ok()?.count();
-    Some(Room {
-        limit,
-        free: limit.saturating_sub(open + RESERVE),
-    })
-}
-
-/// The soft "Max open files" of a `/proc/PID/limits` text (`unlimited` as
-/// the largest number).
-fn soft_open_files(limits: &str) -> Option<usize> {
-    let line = limits.lines().find(|l| l.starts_with("Max open files"))?;
-    let soft = line.trim_start_matches("Max open files").split_whitespace().next()?;
-    if soft == "unlimited" {
-        return Some(usize::MAX);
-    }
-    soft.parse().ok()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::soft_open_files;
-
-    #[test]
-    fn the_soft_file_limit_is_read_from_proc() {
-        let text = "Limit                     Soft Limit           Hard Limit           Units\nMax cpu time              unlimited            unlimited            seconds\nMax open files            256                  524288               files\n";
-        assert_eq!(soft_open_files(text), Some(256));
-        assert_eq!(
-            soft_open_files("Max open files unlimited unlimited files"),
-            Some(usize::MAX)
-        );
-        assert_eq!(soft_open_files("Max processes 10 10"), None);
     }
 }

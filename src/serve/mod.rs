@@ -13,6 +13,7 @@
 
 pub mod agents;
 pub mod board;
+pub mod gate;
 pub mod json;
 pub mod limits;
 pub mod publish;
@@ -27,9 +28,9 @@ use axum::http::HeaderValue;
 use tokio::sync::oneshot;
 
 pub use agents::Registry;
+pub use gate::Access;
 pub use limits::Limits;
 pub use publish::{Publisher, Subscriptions};
-pub use routes::Access;
 
 /// How often `appraise serve` sends out boards whose agent got no more
 /// frames since its last one was sent.
@@ -90,7 +91,7 @@ impl Server {
             .build()?;
         let (stop, stopped) = oneshot::channel::<()>();
         let app = routes::router_with(Arc::clone(&registry), access, Some(addr))
-            .layer(axum::Extension(routes::Bounds::new(&limits)));
+            .layer(axum::Extension(gate::Bounds::new(&limits)));
         let listener = {
             let _entered = runtime.enter();
             tokio::net::TcpListener::from_std(listener)?

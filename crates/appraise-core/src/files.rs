@@ -99,6 +99,12 @@ pub fn read_text_within(inside: &[&Path], path: &Path, limit: u64) -> Result<Str
     read_text(&real, limit)
 }
 
+/// `path` with its links followed and made absolute (as given when it
+/// cannot be: a missing folder is reported by the reader that lists it).
+pub fn real_path(path: &Path) -> PathBuf {
+    std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
 /// Whether `path` is a directory (following symbolic links).
 pub fn is_dir(path: &Path) -> bool {
     path.is_dir()

@@ -91,8 +91,7 @@ impl ProfileSource {
         // followed: a link to `/proc/self/environ` would have its text
         // quoted back in a diagnostic. (A folder that cannot be resolved
         // cannot be listed either: that is reported below.)
-        let real = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-        let real_root = real(root);
+        let real_root = files::real_path(root);
         for f in Folder::ALL {
             let (folder, ext) = (f.name(), f.ext());
             let dir = root.join(folder);
@@ -132,7 +131,7 @@ impl ProfileSource {
                 );
                 paths.truncate(MAX_FILES_PER_FOLDER);
             }
-            let real_dir = real(&dir);
+            let real_dir = files::real_path(&dir);
             for path in paths {
                 let rel = format!(
                     "{folder}/{}",
