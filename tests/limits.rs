@@ -7,7 +7,7 @@
 //! cannot work is refused at start-up; hostile bytes get no 5xx. Over
 //! real TCP on loopback (other clients from 127.0.0.2), each wait bounded.
 #![cfg(feature = "serve")]
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 mod common;
 

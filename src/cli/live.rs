@@ -44,6 +44,7 @@ pub(super) struct NameArgs {
     pub allow_host: Vec<String>,
 }
 
+#[cfg(feature = "serve")]
 impl NameArgs {
     /// The names, lower case, or the error said for one that is not a
     /// host name.
