@@ -544,7 +544,11 @@ fn the_answers_are_pinned_whole() {
             "textDocument/references",
             json!({"textDocument": doc, "position": place("looking", 1), "context": {"includeDeclaration": true}}),
         ),
-        ("documentSymbol", "textDocument/documentSymbol", json!({"textDocument": doc})),
+        (
+            "documentSymbol",
+            "textDocument/documentSymbol",
+            json!({"textDocument": doc}),
+        ),
         (
             "formatting",
             "textDocument/formatting",

@@ -4,10 +4,10 @@
 
 mod common;
 
+use appraise::SessionConfig;
 use appraise::output::tick::{TickWriter, TraceKind};
 use appraise::profile;
 use appraise::replay::Session;
-use appraise::SessionConfig;
 
 /// The trace lines of `examples/first_encounter.jsonl` on the paper's
 /// profile, explained or not, at the ticks `at` (one with an action).

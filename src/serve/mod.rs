@@ -7,11 +7,13 @@
 //! ([`publish`]). The listener is bound before the runtime starts, so a
 //! busy port is a plain error at start-up. Connections are accepted by a
 //! loop of our own on hyper ([`limits`]), not `axum::serve`, so that a
-//! server left running bounds them: how long a request's head may take
-//! (and a kept-alive connection may idle), and how many are open at once.
+//! server left running bounds them: how long a request's head and body
+//! may take (and a kept-alive connection may idle), how long a write may
+//! stall, and how many are open at once, per client and as event streams.
 
 pub mod agents;
 pub mod board;
+pub mod gate;
 pub mod json;
 pub mod limits;
 pub mod publish;
@@ -27,9 +29,9 @@ use axum::http::HeaderValue;
 use tokio::sync::oneshot;
 
 pub use agents::Registry;
+pub use gate::Access;
 pub use limits::Limits;
 pub use publish::{Publisher, Subscriptions};
-pub use routes::Access;
 
 /// How often `appraise serve` sends out boards whose agent got no more
 /// frames since its last one was sent.
@@ -89,7 +91,8 @@ impl Server {
             .enable_time()
             .build()?;
         let (stop, stopped) = oneshot::channel::<()>();
-        let app = routes::router_with(Arc::clone(&registry), access, Some(addr));
+        let app = routes::router_with(Arc::clone(&registry), access, Some(addr))
+            .layer(axum::Extension(gate::Bounds::new(&limits)));
         let listener = {
             let _entered = runtime.enter();
             tokio::net::TcpListener::from_std(listener)?

@@ -21,25 +21,27 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Duration;
 
+use axum::Extension;
 use axum::Router;
 use axum::body::Bytes;
-use axum::extract::Request;
 use axum::extract::rejection::{BytesRejection, PathRejection};
 use axum::extract::{DefaultBodyLimit, Path, State};
-use axum::http::{HeaderMap, Method, StatusCode, header};
-use axum::middleware::Next;
+use axum::http::{StatusCode, header};
 use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
+use futures_util::StreamExt;
 use futures_util::stream::{self, Stream};
+use tokio::sync::OwnedSemaphorePermit;
 use tokio::sync::broadcast::error::RecvError;
 
 use super::Origin;
 use super::agents::{ApiError, Registry};
+pub use super::gate::MAX_BODY;
+pub use super::gate::{Access, Bounds, Gate};
+use super::gate::{admit, closing, reply};
+use super::limits::{Counted, Hangup};
 use super::publish::PUBLISH_EVERY;
-
-/// Largest request body (a frames body of about 5,000 frames).
-pub const MAX_BODY: usize = 1 << 20;
 
 const INDEX: &str = include_str!("../../assets/dashboard/index.html");
 const SCRIPT: &str = include_str!("../../assets/dashboard/app.js");
@@ -60,31 +62,10 @@ pub fn router_at(registry: Arc<Registry>, allow_origin: Option<Origin>, bound: O
     router_with(registry, Access::open(allow_origin), bound)
 }
 
-/// Who may change state: pages of one other origin (CORS), and, when a
-/// token is set, only requests that show it (`Authorization: Bearer …`).
-#[derive(Debug, Clone, Default)]
-pub struct Access {
-    /// The one other web origin allowed.
-    pub allow: Option<Origin>,
-    /// The token a state change must show.
-    pub token: Option<String>,
-}
-
-impl Access {
-    /// No token; `allow` as given.
-    pub fn open(allow: Option<Origin>) -> Access {
-        Access { allow, token: None }
-    }
-}
-
 /// [`router_at`] with `access`.
 pub fn router_with(registry: Arc<Registry>, access: Access, bound: Option<SocketAddr>) -> Router {
     let allow_origin = access.allow.clone();
-    let gate = Arc::new(Gate {
-        bound,
-        allow: access.allow,
-        token: access.token,
-    });
+    let gate = Arc::new(Gate::new(access, bound));
     let app = Router::new()
         .route("/", get(|| async { asset("text/html; charset=utf-8", INDEX) }))
         .route(
@@ -127,116 +108,12 @@ pub fn router_with(registry: Arc<Registry>, access: Access, bound: Option<Socket
 
 type Shared = State<Arc<Registry>>;
 
-/// What a request must show before a handler sees it.
-#[derive(Debug)]
-pub struct Gate {
-    /// The address listened on: when it is loopback, `Host` must name it
-    /// (a DNS-rebinding page sends its own name).
-    bound: Option<SocketAddr>,
-    /// The one other web origin allowed to change state.
-    allow: Option<Origin>,
-    /// The token a state change must show, when one is set.
-    token: Option<String>,
-}
-
-impl Gate {
-    /// Why a request is refused, if it is.
-    fn refuses(&self, method: &Method, headers: &HeaderMap) -> Option<ApiError> {
-        let value = |name: header::HeaderName| headers.get(name).map(|v| v.to_str().unwrap_or("\u{fffd}"));
-        let host = value(header::HOST);
-        if let (Some(bound), Some(host)) = (self.bound.filter(|b| b.ip().is_loopback()), host) {
-            let name = host
-                .rsplit_once(':')
-                .filter(|(_, p)| p.parse::<u16>().is_ok())
-                .map_or(host, |(h, _)| h);
-            if !matches!(name, "localhost" | "127.0.0.1" | "[::1]") {
-                return Some(ApiError::new(
-                    403,
-                    &format!(
-                        "`Host: {host}` is not this server, which listens on {bound}: a page that renamed it (DNS rebinding) is refused"
-                    ),
-                ));
-            }
-        }
-        if matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS) {
-            return None;
-        }
-        if let Some(token) = &self.token {
-            let shown = value(header::AUTHORIZATION).and_then(|v| v.strip_prefix("Bearer "));
-            if !shown.is_some_and(|s| same(s.trim().as_bytes(), token.as_bytes())) {
-                return Some(ApiError::new(
-                    401,
-                    "this server changes agents only for requests with its token: `Authorization: Bearer TOKEN` (see --token)",
-                ));
-            }
-        }
-        // Only a POST can be a browser's "simple" cross-site request (a
-        // DELETE is preflighted, and refused without CORS).
-        let json = value(header::CONTENT_TYPE)
-            .and_then(|t| t.split(';').next())
-            .is_some_and(|t| t.trim().eq_ignore_ascii_case("application/json"));
-        if *method == Method::POST && !json {
-            return Some(ApiError::new(
-                415,
-                "a POST must be `Content-Type: application/json` (a cross-site form or text/plain post is refused)",
-            ));
-        }
-        if let Some(origin) = value(header::ORIGIN) {
-            let own = host.is_some_and(|h| origin == format!("http://{h}"));
-            let allowed = self.allow.as_ref().is_some_and(|a| a.0.as_bytes() == origin.as_bytes());
-            if !own && !allowed {
-                return Some(ApiError::new(
-                    403,
-                    &format!("a request from the page of `{origin}` may not change agents (see --allow-origin)"),
-                ));
-            }
-        }
-        None
-    }
-}
-
-/// The gate, as middleware: a refused request gets its reason as JSON (a
-/// missing token also the `WWW-Authenticate` challenge).
-async fn admit(State(gate): State<Arc<Gate>>, request: Request, next: Next) -> Response {
-    match gate.refuses(request.method(), request.headers()) {
-        Some(why) => {
-            let challenge = why.status == 401;
-            let mut response = reply(Err::<String, _>(why));
-            if challenge {
-                response
-                    .headers_mut()
-                    .insert(header::WWW_AUTHENTICATE, header::HeaderValue::from_static("Bearer"));
-            }
-            response
-        }
-        None => next.run(request).await,
-    }
-}
-
-/// Whether two byte strings are equal, in a time that depends only on
-/// their lengths (a token is not guessed byte by byte from timing).
-fn same(a: &[u8], b: &[u8]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
-}
-
 fn asset(kind: &'static str, body: &'static str) -> Response {
     (
         [(header::CONTENT_TYPE, kind), (header::CACHE_CONTROL, "no-cache")],
         body,
     )
         .into_response()
-}
-
-/// A JSON reply, or the error's status and body.
-fn reply(r: Result<impl Into<String>, ApiError>) -> Response {
-    let (status, body) = match r {
-        Ok(body) => (StatusCode::OK, body.into()),
-        Err(e) => (
-            StatusCode::from_u16(e.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR),
-            e.body,
-        ),
-    };
-    (status, [(header::CONTENT_TYPE, "application/json")], body).into_response()
 }
 
 /// A body that could not be read (too large, not UTF-8) as a JSON error.
@@ -319,10 +196,19 @@ async fn feed_stream(State(r): Shared, body: Result<Bytes, BytesRejection>) -> R
 /// was deleted), an `ended` event says so and the stream stays open,
 /// keep-alives only: a closed stream would have the page reconnect, and
 /// read as a server gone, for good.
-async fn live(State(r): Shared, id: Id) -> Response {
-    let subs = match agent_id(id).and_then(|id| r.subscribe(&id)) {
+async fn live(
+    State(r): Shared,
+    bounds: Option<Extension<Bounds>>,
+    counted: Option<Extension<Counted>>,
+    hangup: Option<Extension<Hangup>>,
+    id: Id,
+) -> Response {
+    let (subs, slot) = match agent_id(id)
+        .and_then(|id| r.subscribe(&id))
+        .and_then(|s| Ok((s, slot(bounds, counted)?)))
+    {
         Ok(s) => s,
-        Err(e) => return reply(Err::<String, _>(e)),
+        Err(e) => return refused_stream(e),
     };
     let mut rx = subs.board;
     rx.mark_changed();
@@ -345,15 +231,24 @@ async fn live(State(r): Shared, id: Id) -> Response {
         let event = SseEvent::default().event("board").data(&*data);
         Some((Ok::<_, Infallible>(event), (rx, true, false)))
     });
-    sse(updates)
+    sse(updates, slot, hangup)
 }
 
 /// Every tick, action and reload as Server-Sent Events; a client that
 /// falls behind gets a `lagged` event with the number it missed.
-async fn events(State(r): Shared, id: Id) -> Response {
-    let subs = match agent_id(id).and_then(|id| r.subscribe(&id)) {
+async fn events(
+    State(r): Shared,
+    bounds: Option<Extension<Bounds>>,
+    counted: Option<Extension<Counted>>,
+    hangup: Option<Extension<Hangup>>,
+    id: Id,
+) -> Response {
+    let (subs, slot) = match agent_id(id)
+        .and_then(|id| r.subscribe(&id))
+        .and_then(|s| Ok((s, slot(bounds, counted)?)))
+    {
         Ok(s) => s,
-        Err(e) => return reply(Err::<String, _>(e)),
+        Err(e) => return refused_stream(e),
     };
     let rx = subs.events();
     let events = stream::unfold(rx, |mut rx| async move {
@@ -364,11 +259,65 @@ async fn events(State(r): Shared, id: Id) -> Response {
         };
         Some((Ok::<_, Infallible>(event), rx))
     });
-    sse(events)
+    sse(events, slot, hangup)
 }
 
-fn sse(s: impl Stream<Item = Result<SseEvent, Infallible>> + Send + 'static) -> Response {
-    Sse::new(s)
+/// A slot for one more event stream (none to take in a router without
+/// [`Bounds`]), or the 503 that says every one is taken: streams have a cap
+/// of their own, so that they cannot take the connections of API writers.
+/// A stream's connection no longer counts against its client's address
+/// (`counted`).
+fn slot(
+    bounds: Option<Extension<Bounds>>,
+    counted: Option<Extension<Counted>>,
+) -> Result<Option<OwnedSemaphorePermit>, ApiError> {
+    let Some(Extension(bounds)) = bounds else {
+        return Ok(None);
+    };
+    match bounds.streams.try_acquire_owned() {
+        Ok(permit) => {
+            if let Some(Extension(counted)) = counted {
+                counted.uncount();
+            }
+            Ok(Some(permit))
+        }
+        Err(_) => Err(ApiError::new(
+            503,
+            "too many event streams are open (see --max-streams): try again later",
+        )),
+    }
+}
+
+/// The answer to a stream refused; when every stream is taken, the
+/// connection is closed after it, so that a client retrying in a loop does
+/// not hold connections of its address idle.
+fn refused_stream(why: ApiError) -> Response {
+    let busy = why.status == 503;
+    let response = reply(Err::<String, _>(why));
+    if busy { closing(response) } else { response }
+}
+
+/// `s` as Server-Sent Events, holding its stream `slot` while it is open,
+/// and ended when its client closes its side (`hangup`): a stream that
+/// writes only now and then would otherwise notice late, and keep its slot.
+fn sse(
+    s: impl Stream<Item = Result<SseEvent, Infallible>> + Send + 'static,
+    slot: Option<OwnedSemaphorePermit>,
+    hangup: Option<Extension<Hangup>>,
+) -> Response {
+    let closed = async move {
+        match hangup {
+            Some(Extension(h)) => h.closed().await,
+            None => std::future::pending().await,
+        }
+    };
+    let held = s
+        .map(move |event| {
+            let _slot = &slot;
+            event
+        })
+        .take_until(closed);
+    Sse::new(held)
         .keep_alive(KeepAlive::new().interval(Duration::from_secs(15)))
         .into_response()
 }

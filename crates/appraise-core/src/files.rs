@@ -24,6 +24,10 @@ pub enum ReadError {
     /// Not a regular file (a FIFO, a device, a folder): never opened, so
     /// a FIFO without a writer cannot hang the reader.
     NotAFile,
+    /// A link that leads out of the folder the file must be in (to
+    /// `/proc/self/environ`, a device, a file elsewhere): never read, so
+    /// that what it points at cannot be quoted back.
+    Outside(PathBuf),
     /// The operating system said no.
     Io(io::Error),
 }
@@ -38,6 +42,11 @@ impl fmt::Display for ReadError {
             ReadError::TooLarge(size, limit) => write!(f, "{size} bytes is more than the limit of {limit}"),
             ReadError::NotUtf8(at) => write!(f, "not UTF-8 (byte {at})"),
             ReadError::NotAFile => f.write_str("not a regular file"),
+            ReadError::Outside(to) => write!(
+                f,
+                "it leads out of the profile's folder (to `{}`), and a profile's files are read only from inside it",
+                to.display()
+            ),
             ReadError::Io(e) => write!(f, "{e}"),
         }
     }
@@ -78,6 +87,22 @@ pub fn read_text(path: &Path, limit: u64) -> Result<String, ReadError> {
         return Err(ReadError::TooLarge(read, limit));
     }
     String::from_utf8(bytes).map_err(|e| ReadError::NotUtf8(e.utf8_error().valid_up_to()))
+}
+
+/// [`read_text`] of a file that must be, once its links are followed,
+/// inside one of the folders `inside` (already canonical).
+pub fn read_text_within(inside: &[&Path], path: &Path, limit: u64) -> Result<String, ReadError> {
+    let real = std::fs::canonicalize(path).map_err(ReadError::Io)?;
+    if !inside.iter().any(|folder| real.starts_with(folder)) {
+        return Err(ReadError::Outside(real));
+    }
+    read_text(&real, limit)
+}
+
+/// `path` with its links followed and made absolute (as given when it
+/// cannot be: a missing folder is reported by the reader that lists it).
+pub fn real_path(path: &Path) -> PathBuf {
+    std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
 }
 
 /// Whether `path` is a directory (following symbolic links).
