@@ -1,27 +1,30 @@
 //! `appraise.Agent`: one agent on a profile, fed frame by frame (`feed`)
 //! or a whole recording at once (`run`, in Rust with the GIL released),
-//! ticking as `appraise run` ticks. And the settings and the run loop it
+//! ticking as `appraise run` ticks. And the settings and the frame it
 //! shares with `appraise.Crowd`.
 
-use std::fs::File;
-use std::io::BufReader;
-use std::path::Path;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::PyString;
 
 use appraise_core::clock::DEFAULT_MAX_GAP;
-use appraise_core::config::{ConfigError, MaxGap, Rate, SessionConfig};
-use appraise_core::input::{FrameError, LineReader};
+use appraise_core::config::{ConfigError, MaxGap, Rate, SessionConfig, TickRate};
+use appraise_core::input::FrameError;
 use appraise_core::model::Model;
 use appraise_core::output::xml::Dialect;
-use appraise_core::replay::{DEFAULT_RATE_HZ, Session, ahead};
+use appraise_core::replay::{DEFAULT_RATE_HZ, Session};
 
-use crate::convert::{self, Item, Source, Value};
-use crate::errors::{self, FrameWarning};
+use crate::columns;
+use crate::convert::{self, Source, Value};
+use crate::errors;
+use crate::gil;
+use crate::live::{self, ClockKind};
 use crate::profile::Profile;
+use crate::run::{Done, Outcome, finish, run_path_ahead, run_source, two_cores};
+use crate::stream::Run;
 use crate::tick::{Actions, Record, Tick};
 
 /// The settings `Agent` and `Crowd` share, checked as `run` checks its
@@ -31,12 +34,23 @@ pub(crate) struct Settings {
     pub(crate) rate: Rate,
     pub(crate) max_gap: MaxGap,
     pub(crate) actions: Actions,
+    /// Whether each tick carries its explanation (`run --why`).
+    pub(crate) why: bool,
+    /// Ticks a second on held percepts (`run --tick-rate`), or one tick
+    /// a frame.
+    pub(crate) tick_rate: Option<TickRate>,
+    /// Where a frame's time comes from (`run --clock`).
+    pub(crate) clock: ClockKind,
+}
+
+/// A setting refused by the core's check, said after the argument's name.
+fn refused(name: &str, e: ConfigError) -> PyErr {
+    PyValueError::new_err(format!("{name} {e}"))
 }
 
 impl Settings {
-    pub(crate) fn new(rate: f64, max_gap: Option<f64>, dialect: &str, pretty: bool) -> PyResult<Settings> {
+    pub(crate) fn new(rate: f64, max_gap: Option<f64>, dialect: &str, pretty: bool, why: bool) -> PyResult<Settings> {
         // The core's checks and words, after the argument's name.
-        let refused = |name: &str, e: ConfigError| PyValueError::new_err(format!("{name} {e}"));
         let rate = Rate::new(rate).map_err(|e| refused("rate", e))?;
         let max_gap = MaxGap::new(max_gap.unwrap_or(DEFAULT_MAX_GAP)).map_err(|e| refused("max_gap", e))?;
         let dialect = dialect.parse::<Dialect>().map_err(|e| refused("dialect", e))?;
@@ -44,20 +58,54 @@ impl Settings {
             rate,
             max_gap,
             actions: Actions { dialect, pretty },
+            why,
+            tick_rate: None,
+            clock: ClockKind::Frames,
         })
+    }
+
+    /// These settings in a live mode: `tick_rate` ticks a second (checked
+    /// as `run --tick-rate`), time from `clock`.
+    fn live(mut self, tick_rate: Option<f64>, clock: &str) -> PyResult<Settings> {
+        self.tick_rate = tick_rate
+            .map(TickRate::new)
+            .transpose()
+            .map_err(|e| refused("tick_rate", e))?;
+        self.clock = ClockKind::of(clock)?;
+        Ok(self)
     }
 
     /// A fresh session on `model` with these settings.
     pub(crate) fn session(&self, model: &Arc<Model>, seed: u64) -> Session {
-        Session::new(
-            model,
-            SessionConfig {
-                rate: self.rate,
-                max_gap: self.max_gap,
-                seed,
-            },
-        )
+        // At a tick rate, ticks come at that rate (as `run --tick-rate`).
+        let config = SessionConfig {
+            rate: self.tick_rate.map_or(self.rate, Rate::from),
+            max_gap: self.max_gap,
+            seed,
+        };
+        let session = Session::new(model, config);
+        if self.why { session.explaining() } else { session }
     }
+
+    pub(crate) fn dialect(&self) -> &'static str {
+        match self.actions.dialect {
+            Dialect::Bml => "bml",
+            Dialect::Robin => "robin",
+        }
+    }
+}
+
+/// A seed from Python: an int in [0, 2**64), refused by name otherwise.
+pub(crate) fn seed_of(seed: &Bound<'_, PyAny>) -> PyResult<u64> {
+    seed.extract::<u64>().map_err(|_| {
+        let shown = seed.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
+        let words = format!("seed must be an int in [0, 2**64), not {shown}");
+        if seed.hasattr("__index__").unwrap_or(false) {
+            pyo3::exceptions::PyOverflowError::new_err(words)
+        } else {
+            PyTypeError::new_err(words)
+        }
+    })
 }
 
 /// One frame as handed to a session.
@@ -69,7 +117,8 @@ pub(crate) enum Frame<'a> {
 impl Frame<'_> {
     /// Tick `session` on this frame: `Ok(None)` for a blank line or a
     /// frame the clock passes over without a word (as `run` does), an
-    /// error for a refused frame (the session is as it was).
+    /// error for a refused frame (the session is as it was) or for the
+    /// first frame of a run the clock passes over (`passed_over`).
     pub(crate) fn feed(
         &self,
         session: &mut Session,
@@ -83,16 +132,7 @@ impl Frame<'_> {
                 .map(|_| true),
         };
         match ticked {
-            Ok(true) => {
-                let resync = session.last_ticked().resync;
-                Ok(Some(Record::of(
-                    session.model(),
-                    session.last(),
-                    resync,
-                    actions,
-                    agent,
-                )))
-            }
+            Ok(true) => Ok(Some(Record::of(session, actions, agent))),
             Ok(false) => Ok(None),
             Err(e) if e.quiet => Ok(None),
             Err(e) => Err(e),
@@ -100,7 +140,7 @@ impl Frame<'_> {
     }
 }
 
-/// A frame given to `feed`: a dict, or a JSON line.
+/// A frame given to `feed`: a dict (or any mapping), or a JSON line.
 pub(crate) enum Given {
     Line(String),
     Pairs(Vec<(String, Value)>),
@@ -108,8 +148,8 @@ pub(crate) enum Given {
 
 impl Given {
     pub(crate) fn of(py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Given> {
-        if let Ok(d) = frame.cast::<PyDict>() {
-            convert::pairs(d)
+        if let Some(pairs) = convert::frame_pairs(frame)? {
+            pairs
                 .map(Given::Pairs)
                 .map_err(|e| errors::frame_error(py, &e, None, None))
         } else if let Ok(s) = frame.cast::<PyString>() {
@@ -127,190 +167,28 @@ impl Given {
     }
 }
 
-/// What a frame of a run gave: a tick (and its agent, in a crowd), or
-/// nothing (a blank line, a frame passed over, an agent's end).
-pub(crate) type Done = Option<(Record, Option<Arc<str>>)>;
-
-/// A bad line of a run: its number and why.
-pub(crate) enum Bad {
-    Frame(u64, FrameError),
-    Text(u64, String),
+/// What a fed frame came to, in Python: its tick; None for a blank line
+/// or a frame the clock passed over (the first of a run with a
+/// `FrameWarning`, as `run` reports it); a `FrameError` for a refused
+/// frame, which changed nothing.
+pub(crate) fn fed(py: Python<'_>, model: &Arc<Model>, done: Result<Done, FrameError>) -> PyResult<Option<Py<Tick>>> {
+    match done {
+        Ok(Some((r, agent))) => Ok(Some(Py::new(py, Tick::new(Arc::clone(model), r, agent))?)),
+        Ok(None) => Ok(None),
+        Err(e) if e.passed_over => {
+            errors::warn(py, &e.to_string())?;
+            Ok(None)
+        }
+        Err(e) => Err(errors::frame_error(py, &e, None, None)),
+    }
 }
 
-/// What a run did, before it is handed to Python.
-#[derive(Default)]
-pub(crate) struct Outcome {
-    pub(crate) ticks: Vec<(Record, Option<Arc<str>>)>,
-    /// Lines skipped (a run that is not strict).
-    pub(crate) skipped: Vec<Bad>,
-    /// The line that stopped a strict run.
-    pub(crate) stopped: Option<Bad>,
-    /// The recording could not be read.
-    pub(crate) io: Option<std::io::Error>,
-}
-
-/// Keep what a line of a run gave: a tick, nothing, or a bad line (kept
-/// as skipped, or as the end of a strict run). False when the run stops.
-fn keep(out: &mut Outcome, strict: bool, given: Result<Done, Bad>) -> bool {
-    match given {
-        Ok(Some(t)) => out.ticks.push(t),
-        Ok(None) => {}
-        Err(b) if strict => {
-            out.stopped = Some(b);
-            return false;
-        }
-        Err(b) => out.skipped.push(b),
-    }
-    true
-}
-
-/// Run every frame of `source` through `step` (a line's number and its
-/// frame), keeping the ticks; a bad line is skipped, or ends a strict
-/// run. Runs without the GIL.
-pub(crate) fn run_source(
-    source: &Source,
-    strict: bool,
-    mut step: impl FnMut(Frame<'_>) -> Result<Done, FrameError>,
-) -> Outcome {
-    let mut out = Outcome::default();
-    match source {
-        Source::Path(path) => {
-            let file = match File::open(path) {
-                Ok(f) => f,
-                Err(e) => {
-                    out.io = Some(e);
-                    return out;
-                }
-            };
-            let mut lines = LineReader::new(BufReader::with_capacity(1 << 16, file));
-            loop {
-                let given = match lines.next_line() {
-                    Ok(Some((n, Ok(text)))) => step(Frame::Line(text)).map_err(|e| Bad::Frame(n, e)),
-                    Ok(Some((n, Err(e)))) => Err(Bad::Text(n, e.to_string())),
-                    Ok(None) => break,
-                    Err(e) => {
-                        out.io = Some(e);
-                        break;
-                    }
-                };
-                if !keep(&mut out, strict, given) {
-                    break;
-                }
-            }
-        }
-        Source::Items(items) => {
-            for (n, item) in (1..).zip(items) {
-                let given = match item {
-                    Item::Line(l) => step(Frame::Line(l)),
-                    Item::Pairs(Ok(p)) => step(Frame::Pairs(p)),
-                    Item::Pairs(Err(e)) => Err(e.clone()),
-                };
-                if !keep(&mut out, strict, given.map_err(|e| Bad::Frame(n, e))) {
-                    break;
-                }
-            }
-        }
-    }
-    out
-}
-
-/// [`run_source`] on a recording file for one agent, with its lines read
-/// and decoded on a second core (the core's `replay::ahead`, as `appraise
-/// run` on a file does): the same admission and tick of each line, so the
-/// same ticks.
-fn run_path_ahead(path: &Path, strict: bool, session: &mut Session, actions: Actions) -> Outcome {
-    let mut out = Outcome::default();
-    let file = match File::open(path) {
-        Ok(f) => f,
-        Err(e) => {
-            out.io = Some(e);
-            return out;
-        }
-    };
-    let lines = LineReader::new(BufReader::with_capacity(1 << 16, file));
-    let channels = session.model().channels().len();
-    let ahead = ahead::spawn(lines, session.decoder(), channels);
-    for msg in ahead.batches.iter() {
-        let batch = match msg {
-            ahead::Msg::Batch(batch) => batch,
-            ahead::Msg::End(None) => break,
-            ahead::Msg::End(Some(e)) => {
-                out.io = Some(e);
-                break;
-            }
-        };
-        for (n, decoded) in &batch.lines {
-            let given = match decoded {
-                ahead::Decoded::Blank => Ok(None),
-                ahead::Decoded::BadLine(e) => Err(Bad::Text(*n, e.to_string())),
-                ahead::Decoded::BadFrame(e) if e.quiet => Ok(None),
-                ahead::Decoded::BadFrame(e) => Err(Bad::Frame(*n, (**e).clone())),
-                ahead::Decoded::Frame { stamp, slots } => {
-                    match session.feed_decoded(*stamp, batch.frame(*slots, channels)) {
-                        Ok(_) => {
-                            let resync = session.last_ticked().resync;
-                            Ok(Some((
-                                Record::of(session.model(), session.last(), resync, actions, None),
-                                None,
-                            )))
-                        }
-                        Err(e) if e.quiet => Ok(None),
-                        Err(e) => Err(Bad::Frame(*n, e)),
-                    }
-                }
-            };
-            if !keep(&mut out, strict, given) {
-                return out;
-            }
-        }
-        // The decoder may have ended: then the batch is dropped.
-        let _ = ahead.recycle.try_send(batch);
-    }
-    out
-}
-
-/// Whether a second core can decode ahead.
-fn two_cores() -> bool {
-    std::thread::available_parallelism().is_ok_and(|n| n.get() > 1)
-}
-
-/// A run's outcome in Python: its ticks, a `FrameWarning` per skipped
-/// line, and the error that stopped it (a strict run's `FrameError`
-/// carries the ticks before it in `.ticks`).
-pub(crate) fn finish(py: Python<'_>, model: &Arc<Model>, source: &Source, outcome: Outcome) -> PyResult<Vec<Py<Tick>>> {
-    let file = match source {
-        Source::Path(p) => Some(p.display().to_string()),
-        Source::Items(_) => None,
-    };
-    let file = file.as_deref();
-    if let Some(e) = outcome.io {
-        return Err(e.into());
-    }
-    let warnings = py.import("warnings")?;
-    let category = py.get_type::<FrameWarning>();
-    for b in &outcome.skipped {
-        let text = match b {
-            Bad::Frame(n, e) => format!("{}: {e}", errors::place(file, *n, e.column)),
-            Bad::Text(n, e) => format!("{}: {e}", errors::place(file, *n, None)),
-        };
-        warnings.call_method1("warn", (text, &category, 2))?;
-    }
-    let ticks = outcome
-        .ticks
-        .into_iter()
-        .map(|(record, agent)| Py::new(py, Tick::new(Arc::clone(model), record, agent)))
-        .collect::<PyResult<Vec<_>>>()?;
-    match outcome.stopped {
-        None => Ok(ticks),
-        Some(b) => {
-            let err = match b {
-                Bad::Frame(n, e) => errors::frame_error(py, &e, file, Some(n)),
-                Bad::Text(n, e) => errors::line_error(py, e, file, n),
-            };
-            let _ = err.value(py).setattr("ticks", PyList::new(py, ticks)?);
-            Err(err)
-        }
-    }
+/// An agent's session, whether it has ticked yet, and when it started
+/// (the wall clock's zero).
+pub(crate) struct Live {
+    session: Session,
+    ticked: bool,
+    started: Instant,
 }
 
 /// One agent: its own state (motives, arousal, valence, clock, seed) on a
@@ -322,14 +200,49 @@ pub struct Agent {
     profile: Py<Profile>,
     model: Arc<Model>,
     settings: Settings,
-    session: Mutex<Session>,
+    seed: u64,
+    live: Mutex<Live>,
 }
 
 impl Agent {
-    fn session(&self) -> MutexGuard<'_, Session> {
-        // A panic cannot leave a session half-ticked: a poisoned lock is
-        // still a whole session.
-        self.session.lock().unwrap_or_else(|e| e.into_inner())
+    pub(crate) fn model_arc(&self) -> Arc<Model> {
+        Arc::clone(&self.model)
+    }
+
+    /// Run `f` on the agent's session, from code without the GIL.
+    pub(crate) fn with_session(&self, f: impl FnOnce(&mut Session, Actions) -> Outcome) -> Outcome {
+        let mut live = self.live.lock().unwrap_or_else(|e| e.into_inner());
+        let out = f(&mut live.session, self.settings.actions);
+        live.ticked |= !out.ticks.is_empty();
+        out
+    }
+
+    fn live(&self, py: Python<'_>) -> std::sync::MutexGuard<'_, Live> {
+        gil::lock(py, &self.live)
+    }
+
+    /// The last tick, rebuilt from the session (None before the first).
+    /// Refused unless the agent ticks at a fixed rate.
+    fn at_tick_rate(&self) -> PyResult<()> {
+        match self.settings.tick_rate {
+            Some(_) => Ok(()),
+            None => Err(PyValueError::new_err(
+                "this agent ticks once a frame: `update`, `advance` and `finish` need Agent(tick_rate=HZ)",
+            )),
+        }
+    }
+
+    fn ticks_of(&self, py: Python<'_>, records: Vec<Record>) -> PyResult<Vec<Py<Tick>>> {
+        records
+            .into_iter()
+            .map(|r| Py::new(py, Tick::new(Arc::clone(&self.model), r, None)))
+            .collect()
+    }
+
+    fn last_tick(&self, py: Python<'_>) -> Option<Record> {
+        let live = self.live(py);
+        live.ticked
+            .then(|| Record::of(&live.session, self.settings.actions, None))
     }
 }
 
@@ -337,31 +250,46 @@ impl Agent {
 impl Agent {
     /// A fresh agent on `profile` (the embedded default when None).
     /// `seed` sets its behaviour choices; `rate` is the frame rate of
-    /// frames without `t` (Hz); `max_gap` the largest accepted jump of `t`
-    /// (seconds, as `run --max-gap`); `dialect` the actions' XML, `"bml"`
-    /// or `"robin"`, indented when `pretty`.
+    /// frames without `t` (Hz, 10 by default); `max_gap` the largest
+    /// accepted jump of `t` (seconds, 30 by default); `dialect` the
+    /// actions' XML, `"bml"` or `"robin"`, indented when `pretty`; with
+    /// `why` each tick carries its explanation (`Tick.why`, as `run --why`).
+    /// The live modes: with `tick_rate` (Hz) the agent ticks at that rate
+    /// on held percepts, each frame an update (`update`, `advance`,
+    /// `finish`; `run --tick-rate`); with `clock="wall"` a frame's time is
+    /// the wall clock since the agent started, not its `t` (`run --clock
+    /// wall`).
     #[new]
-    #[pyo3(signature = (profile=None, seed=0, *, rate=DEFAULT_RATE_HZ, max_gap=None, dialect="bml", pretty=false))]
+    #[pyo3(signature = (profile=None, seed=0, *, rate=DEFAULT_RATE_HZ, max_gap=None, dialect="bml", pretty=false, why=false, tick_rate=None, clock="frames"), text_signature = "(profile=None, seed=0, *, rate=10.0, max_gap=None, dialect='bml', pretty=False, why=False, tick_rate=None, clock='frames')")]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         profile: Option<Py<Profile>>,
-        seed: u64,
+        #[pyo3(from_py_with = seed_of)] seed: u64,
         rate: f64,
         max_gap: Option<f64>,
         dialect: &str,
         pretty: bool,
+        why: bool,
+        tick_rate: Option<f64>,
+        clock: &str,
     ) -> PyResult<Agent> {
-        let settings = Settings::new(rate, max_gap, dialect, pretty)?;
+        let settings = Settings::new(rate, max_gap, dialect, pretty, why)?.live(tick_rate, clock)?;
         let profile = match profile {
             Some(p) => p,
             None => Py::new(py, Profile::new(py, None)?)?,
         };
         let model = Arc::clone(&profile.get().model);
         Ok(Agent {
-            session: Mutex::new(settings.session(&model, seed)),
+            live: Mutex::new(Live {
+                session: settings.session(&model, seed),
+                ticked: false,
+                started: Instant::now(),
+            }),
             profile,
             model,
             settings,
+            seed,
         })
     }
 
@@ -371,19 +299,162 @@ impl Agent {
         self.profile.clone_ref(py)
     }
 
-    /// Tick on one frame, a dict (`{"t": 0.1, "human_present": True}`) or
-    /// a JSON line, as `appraise run` ticks on one line. Returns the tick,
-    /// or None for a blank line or a frame passed over without a word. A
-    /// bad frame raises `FrameError` and changes nothing.
-    fn feed(&self, py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Option<Py<Tick>>> {
+    /// The seed of its behaviour choices.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The frame rate of frames without `t`, Hz.
+    #[getter]
+    fn rate(&self) -> f64 {
+        self.settings.rate.hz()
+    }
+
+    /// The largest accepted jump of `t`, seconds.
+    #[getter]
+    fn max_gap(&self) -> f64 {
+        self.settings.max_gap.seconds()
+    }
+
+    /// The actions' XML dialect, `"bml"` or `"robin"`.
+    #[getter]
+    fn dialect(&self) -> &'static str {
+        self.settings.dialect()
+    }
+
+    /// Whether the actions' XML is indented.
+    #[getter]
+    fn pretty(&self) -> bool {
+        self.settings.actions.pretty
+    }
+
+    /// Whether each tick carries its explanation.
+    #[getter]
+    fn why(&self) -> bool {
+        self.settings.why
+    }
+
+    /// Ticks a second on held percepts, or None (a tick a frame).
+    #[getter]
+    fn tick_rate(&self) -> Option<f64> {
+        self.settings.tick_rate.map(TickRate::hz)
+    }
+
+    /// Where a frame's time comes from: `"frames"` or `"wall"`.
+    #[getter]
+    fn clock(&self) -> &'static str {
+        self.settings.clock.name()
+    }
+
+    /// At a tick rate: merge a frame (a mapping or a JSON line) into the
+    /// held percepts at its `t` (or the wall clock's now); the ticks due
+    /// before it run first and are returned. A refused frame raises
+    /// `FrameError` and changes nothing.
+    fn update(&self, py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Vec<Py<Tick>>> {
+        self.at_tick_rate()?;
         let given = Given::of(py, frame)?;
-        let record = given
-            .frame()
-            .feed(&mut self.session(), self.settings.actions, None)
-            .map_err(|e| errors::frame_error(py, &e, None, None))?;
-        record
+        let done = {
+            let mut live = self.live(py);
+            let now = (self.settings.clock == ClockKind::Wall).then(|| live::since(live.started));
+            let done = live::update(&mut live.session, &given.frame(), now, self.settings.actions);
+            live.ticked |= done.as_ref().is_ok_and(|t| !t.is_empty());
+            done
+        };
+        match done {
+            Ok(records) => self.ticks_of(py, records),
+            Err(e) if e.passed_over => {
+                errors::warn(py, &e.to_string())?;
+                Ok(Vec::new())
+            }
+            Err(e) => Err(errors::frame_error(py, &e, None, None)),
+        }
+    }
+
+    /// At a tick rate: run the ticks due up to engine time `now` (seconds;
+    /// by default the wall clock's now, with `clock="wall"`), and return
+    /// them: a robot ticks on, perceiving or not.
+    #[pyo3(signature = (now=None))]
+    fn advance(&self, py: Python<'_>, now: Option<f64>) -> PyResult<Vec<Py<Tick>>> {
+        self.at_tick_rate()?;
+        let records = {
+            let mut live = self.live(py);
+            let now = match (now, self.settings.clock) {
+                (Some(now), _) => now,
+                (None, ClockKind::Wall) => live::since(live.started),
+                (None, ClockKind::Frames) => {
+                    return Err(PyValueError::new_err(
+                        "advance(now) needs the engine time `now` (or an agent with clock=\"wall\")",
+                    ));
+                }
+            };
+            let records = live::advance(&mut live.session, Some(now), self.settings.actions);
+            live.ticked |= !records.is_empty();
+            records
+        };
+        self.ticks_of(py, records)
+    }
+
+    /// At a tick rate, at the end of a recording: one last tick if
+    /// updates came after the last one, so that every update is seen.
+    fn finish(&self, py: Python<'_>) -> PyResult<Vec<Py<Tick>>> {
+        self.at_tick_rate()?;
+        let records = {
+            let mut live = self.live(py);
+            let records = live::advance(&mut live.session, None, self.settings.actions);
+            live.ticked |= !records.is_empty();
+            records
+        };
+        self.ticks_of(py, records)
+    }
+
+    /// The last tick (its `resync` is False), without feeding the agent;
+    /// None before the first.
+    #[getter]
+    fn last(&self, py: Python<'_>) -> PyResult<Option<Py<Tick>>> {
+        self.last_tick(py)
             .map(|r| Py::new(py, Tick::new(Arc::clone(&self.model), r, None)))
             .transpose()
+    }
+
+    /// The mood after the last tick (`Tick.mood`), without feeding the
+    /// agent; None before the first tick or without a mood.
+    #[getter]
+    fn mood<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match self.last(py)? {
+            Some(t) => Ok(Some(t.bind(py).getattr("mood")?).filter(|m| !m.is_none())),
+            None => Ok(None),
+        }
+    }
+
+    /// Tick on one frame, a dict (`{"t": 0.1, "human_present": True}`),
+    /// any other mapping, or a JSON line, as `appraise run` ticks on one
+    /// line. Returns the tick, or None: for a blank line, and for a frame
+    /// the clock passes over (its `t` off the timeline: earlier than the
+    /// last, or past `max_gap`; the first of such a run also warns with a
+    /// `FrameWarning`, and 3 in a row on a new clock resynchronise). A
+    /// refused frame raises `FrameError` and changes nothing, the clock
+    /// included.
+    fn feed(&self, py: Python<'_>, frame: &Bound<'_, PyAny>) -> PyResult<Option<Py<Tick>>> {
+        if self.settings.tick_rate.is_some() {
+            return Err(PyValueError::new_err(
+                "this agent ticks at a fixed rate (tick_rate): give it frames with `update(frame)`",
+            ));
+        }
+        let given = Given::of(py, frame)?;
+        let done = {
+            let mut live = self.live(py);
+            let done = match self.settings.clock {
+                ClockKind::Frames => given.frame().feed(&mut live.session, self.settings.actions, None),
+                ClockKind::Wall => {
+                    let now = live::since(live.started);
+                    live::feed_at(&mut live.session, &given.frame(), now, self.settings.actions)
+                }
+            };
+            live.ticked |= matches!(done, Ok(Some(_)));
+            done.map(|r| r.map(|r| (r, None)))
+        };
+        fed(py, &self.model, done)
     }
 
     /// Tick on a whole recording: a path to a JSON Lines file (str or
@@ -391,25 +462,123 @@ impl Agent {
     /// loop runs in Rust with the GIL released. A bad line is skipped with
     /// a `FrameWarning` worded as `run` reports it; with `strict=True` it
     /// raises `FrameError` (`.line`, and the ticks before it in `.ticks`).
-    #[pyo3(signature = (source, *, strict=false))]
-    fn run(&self, py: Python<'_>, source: &Bound<'_, PyAny>, strict: bool) -> PyResult<Vec<Py<Tick>>> {
+    /// Ctrl-C stops it within a few milliseconds: the `KeyboardInterrupt`
+    /// carries the ticks made in `.ticks`, and the agent is at the last.
+    /// With `columns=True` it returns `to_columns` of the ticks, without
+    /// making a Tick of each.
+    #[pyo3(signature = (source, *, strict=false, columns=false))]
+    fn run(&self, py: Python<'_>, source: &Bound<'_, PyAny>, strict: bool, columns: bool) -> PyResult<Py<PyAny>> {
         let source = Source::of(source)?;
         let actions = self.settings.actions;
-        let outcome = py.detach(|| {
-            let mut session = self.session();
-            match &source {
-                Source::Path(path) if two_cores() => run_path_ahead(path, strict, &mut session, actions),
-                _ => run_source(&source, strict, |frame| {
-                    Ok(frame.feed(&mut session, actions, None)?.map(|r| (r, None)))
+        let (tick_rate, clock) = (self.settings.tick_rate, self.settings.clock);
+        if tick_rate.is_some() && clock == ClockKind::Wall {
+            return Err(PyValueError::new_err(
+                "clock=\"wall\" with tick_rate ticks in real time: feed it with `update` as frames come, not with `run`",
+            ));
+        }
+        let mut outcome = py.detach(|| {
+            let mut live = self.live.lock().unwrap_or_else(|e| e.into_inner());
+            let started = live.started;
+            let session = &mut live.session;
+            let out = match (&source, tick_rate, clock) {
+                (Source::Path(path), None, ClockKind::Frames) if two_cores() => {
+                    run_path_ahead(path, strict, session, actions)
+                }
+                (_, None, ClockKind::Frames) => run_source(&source, strict, |frame| {
+                    Ok(frame.feed(session, actions, None)?.map(|r| (r, None)))
                 }),
-            }
+                (_, None, ClockKind::Wall) => run_source(&source, strict, |frame| {
+                    Ok(live::feed_at(session, &frame, live::since(started), actions)?.map(|r| (r, None)))
+                }),
+                (_, Some(_), _) => {
+                    // Updates give any number of ticks: kept in order here.
+                    let mut held = Vec::new();
+                    let mut out = run_source(&source, strict, |frame| {
+                        held.extend(
+                            live::update(session, &frame, None, actions)?
+                                .into_iter()
+                                .map(|r| (r, None)),
+                        );
+                        Ok(None)
+                    });
+                    if out.stopped.is_none() && out.io.is_none() && out.interrupted.is_none() {
+                        held.extend(live::advance(session, None, actions).into_iter().map(|r| (r, None)));
+                    }
+                    out.ticks = held;
+                    out
+                }
+            };
+            live.ticked |= !out.ticks.is_empty();
+            out
         });
-        finish(py, &self.model, &source, outcome)
+        if columns {
+            let records = std::mem::take(&mut outcome.ticks);
+            finish(py, &self.model, &source, outcome)?;
+            return columns::of_records(py, &self.model, records.iter().map(|(r, a)| (r, a.as_deref())));
+        }
+        Ok(finish(py, &self.model, &source, outcome)?
+            .into_pyobject(py)?
+            .into_any()
+            .unbind())
     }
 
-    fn __repr__(&self) -> String {
-        let s = self.session();
-        let t = s.last();
+    /// Tick on a recording as `run` does, a chunk (16,384 frames) at a
+    /// time: an iterator of the ticks, for a recording whose ticks do not
+    /// fit in memory at once. Bad lines warn as each chunk is read; with
+    /// `strict=True` the bad line raises after the ticks before it.
+    #[pyo3(signature = (source, *, strict=false))]
+    fn iter_run(slf: &Bound<'_, Self>, source: &Bound<'_, PyAny>, strict: bool) -> PyResult<Run> {
+        Run::new(slf.py(), slf.clone().unbind(), source, strict)
+    }
+
+    /// Start the session over: the agent as it was made (same profile,
+    /// seed and settings), its clock included.
+    fn reset(&self, py: Python<'_>) {
+        let fresh = self.settings.session(&self.model, self.seed);
+        let mut live = self.live(py);
+        live.session = fresh;
+        live.ticked = false;
+        live.started = Instant::now();
+    }
+
+    /// A copy of the agent as it is now, going on apart from it (a what-if
+    /// branch): the same state, clock, seed and settings.
+    fn copy(&self, py: Python<'_>) -> Agent {
+        let live = self.live(py);
+        Agent {
+            profile: self.profile.clone_ref(py),
+            model: Arc::clone(&self.model),
+            settings: self.settings,
+            seed: self.seed,
+            live: Mutex::new(Live {
+                session: live.session.clone(),
+                ticked: live.ticked,
+                started: live.started,
+            }),
+        }
+    }
+
+    /// An agent does not pickle (its profile does not travel): say what
+    /// to do instead.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(PyTypeError::new_err(
+            "an Agent does not pickle: make one in each process (same profile and seed: the same ticks), \
+             or branch one here with `agent.copy()`",
+        ))
+    }
+
+    fn __copy__(&self, py: Python<'_>) -> Agent {
+        self.copy(py)
+    }
+
+    /// A deep copy is a copy: the profile is shared, as it is immutable.
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> Agent {
+        self.copy(py)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let live = self.live(py);
+        let t = live.session.last();
         format!(
             "<Agent at tick {} t={}: {}>",
             t.tick,
