@@ -3,16 +3,16 @@
 //! starts with its first frame (its seed mixed from the base seed and its
 //! id) and ends with `{"agent": "npc42", "end": true}`.
 
-use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use pyo3::prelude::*;
 
-use appraise_core::agents::{AgentKey, KeyError, agent_seed};
+use appraise_core::Ticked;
+use appraise_core::agents::{AgentKey, Agents as CoreAgents, Fed, KeyError};
+use appraise_core::config::SessionConfig;
 use appraise_core::input::FrameError;
-use appraise_core::input::route::{MAX_AGENT_ID, route};
 use appraise_core::model::Model;
-use appraise_core::replay::{DEFAULT_RATE_HZ, Session};
+use appraise_core::replay::DEFAULT_RATE_HZ;
 use pyo3::exceptions::PyValueError;
 
 use crate::agent::{self, Frame, Given, Settings, seed_of};
@@ -21,72 +21,72 @@ use crate::convert::{self, Source, Value};
 use crate::gil;
 use crate::profile::Profile;
 use crate::run::{self, Done};
-use crate::tick::Tick;
+use crate::tick::{Actions, Record, Tick};
 
-/// The agents of a stream, by id.
+/// The agents of a stream: the core's one agent map (its key, `end` rule,
+/// seeds and sessions), and how their ticks are kept for Python.
 struct Agents {
-    /// The agent key of a frame.
-    key: String,
-    /// `end`, unless a channel has that name.
-    end_key: Option<String>,
-    /// The keys each session passes over.
-    skip: Vec<String>,
-    seed: u64,
-    settings: Settings,
-    model: Arc<Model>,
-    live: HashMap<String, (Arc<str>, Session)>,
+    agents: CoreAgents,
+    actions: Actions,
 }
 
 impl Agents {
     /// Route a frame to its agent and tick it there; an `end` frame ends
-    /// the agent (no tick).
+    /// the agent (no tick). A frame the clock passes over is no tick, as
+    /// for `Agent.feed`.
     fn feed(&mut self, frame: Frame<'_>) -> Result<Done, FrameError> {
-        let (id, end) = match frame {
-            Frame::Line(line) if line.trim().is_empty() => return Ok(None),
-            Frame::Line(line) => {
-                let r = route(line, &self.key, self.end_key.as_deref())?;
-                (r.agent.into_owned(), r.end)
-            }
-            Frame::Pairs(pairs) => self.route_pairs(pairs)?,
+        let actions = self.actions;
+        let kept = |ticked: Ticked<'_>, id: &str| {
+            let name: Arc<str> = Arc::from(id);
+            Some((Record::of_ticked(ticked, actions, Some(&name)), Some(name)))
         };
-        if end {
-            self.live.remove(&id);
-            return Ok(None);
+        let fed = match frame {
+            Frame::Line(line) => match self.agents.feed_line(line) {
+                Ok(Some(Fed { agent, ticked: Some(t) })) => Ok(kept(t, &agent)),
+                Ok(_) => Ok(None),
+                Err(refused) => Err(refused.error),
+            },
+            Frame::Pairs(pairs) => {
+                let (id, end) = self.route_pairs(pairs)?;
+                if end {
+                    self.agents.end(&id);
+                    return Ok(None);
+                }
+                match self
+                    .agents
+                    .feed_pairs(&id, pairs.iter().map(|(k, v)| (k.as_str(), v.raw())))
+                {
+                    Ok(t) => Ok(kept(t, &id)),
+                    Err(refused) => Err(refused.error),
+                }
+            }
+        };
+        match fed {
+            Err(e) if e.quiet => Ok(None),
+            other => other,
         }
-        let (name, session) = match self.live.get_mut(&id) {
-            Some(live) => live,
-            None => {
-                let session = self
-                    .settings
-                    .session(&self.model, agent_seed(self.seed, &id))
-                    .skipping(&self.skip);
-                self.live.entry(id.clone()).or_insert((Arc::from(id.as_str()), session))
-            }
-        };
-        let record = frame.feed(session, self.settings.actions, Some(name))?;
-        Ok(record.map(|r| (r, Some(Arc::clone(name)))))
     }
 
-    /// The agent and `end` of a dict, as `route` reads a line's.
+    /// The agent and `end` of a dict, as the core's router reads a line's.
     fn route_pairs(&self, pairs: &[(String, Value)]) -> Result<(String, bool), FrameError> {
-        let field = |m: String| FrameError::new(Some(self.key.clone()), m);
-        let end = match self.end_key.as_deref().and_then(|k| convert::get(pairs, k)) {
+        let key = self.agents.roster().key();
+        let field = |m: String| FrameError::new(Some(key.name().to_string()), m);
+        let end = match key.end().and_then(|k| convert::get(pairs, k)) {
             None | Some(Value::Bool(false)) => false,
             Some(Value::Bool(true)) => true,
             Some(_) => {
                 return Err(FrameError::new(
-                    self.end_key.clone(),
+                    key.end().map(str::to_string),
                     "`end` is true or false".to_string(),
                 ));
             }
         };
-        match convert::get(pairs, &self.key) {
-            Some(Value::Str(id)) if !id.is_empty() && id.len() <= MAX_AGENT_ID => Ok((id.clone(), end)),
-            Some(Value::Str(_)) => Err(field(format!("an agent id is 1 to {MAX_AGENT_ID} bytes"))),
+        match convert::get(pairs, key.name()) {
+            Some(Value::Str(id)) => self.agents.roster().check(id).map(|()| (id.clone(), end)),
             Some(_) => Err(field("an agent id is a string".to_string())),
             None => Err(field(format!(
                 "no `{}`: in a stream of many agents every frame names its agent",
-                self.key
+                key.name()
             ))),
         }
     }
@@ -138,15 +138,15 @@ impl Crowd {
             KeyError::Channel(_) => PyValueError::new_err(e.to_string()),
             e => PyValueError::new_err(format!("key {e}")),
         })?;
+        let config = SessionConfig {
+            rate: settings.rate,
+            max_gap: settings.max_gap,
+            seed,
+        };
         Ok(Crowd {
             agents: Mutex::new(Agents {
-                key: key.name().to_string(),
-                end_key: key.end().map(str::to_string),
-                skip: key.skipped(),
-                seed,
-                settings,
-                model: Arc::clone(&model),
-                live: HashMap::new(),
+                agents: CoreAgents::new(&model, key, config),
+                actions: settings.actions,
             }),
             model,
         })
@@ -155,11 +155,11 @@ impl Crowd {
     /// The ids of the agents alive now, in no particular order.
     #[getter]
     fn agents_alive(&self, py: Python<'_>) -> Vec<String> {
-        self.agents(py).live.keys().cloned().collect()
+        self.agents(py).agents.ids().map(str::to_string).collect()
     }
 
     fn __len__(&self, py: Python<'_>) -> usize {
-        self.agents(py).live.len()
+        self.agents(py).agents.len()
     }
 
     /// Tick the agent a frame names (a dict or a JSON line); the frame
@@ -195,6 +195,6 @@ impl Crowd {
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
-        format!("<Crowd of {} agents>", self.agents(py).live.len())
+        format!("<Crowd of {} agents>", self.agents(py).agents.len())
     }
 }
