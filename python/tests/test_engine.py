@@ -102,6 +102,20 @@ def test_a_crowd_fed_dicts_equals_run_agents(run_cli, tmp_path):
     assert [x for t in ticks if t is not None for x in t.actions] == actions.splitlines()
 
 
+@pytest.mark.parametrize("key", ["t", "", "human_present"])
+def test_a_crowd_refuses_the_keys_run_agents_refuses(run_cli, key, tmp_path):
+    stream = tmp_path / "crowd.jsonl"
+    stream.write_text("\n".join(interleaved()) + "\n")
+    status, _, err = run_cli("run", stream, "--agents", "--agent-key", key)
+    assert status == 2, err
+    with pytest.raises(ValueError) as refused:
+        appraise.Crowd(key=key)
+    # The same words as the command line's, after the argument's name.
+    line = next(x for x in err.splitlines() if x.startswith("error: "))
+    words = line.removeprefix("error: ").replace("--agent-key ", "").replace(" (--agent-key)", "")
+    assert words in str(refused.value), (str(refused.value), err)
+
+
 def test_same_profile_frames_and_seed_give_the_same_ticks():
     recording = ROOT / "examples" / "two_partners.jsonl"
     a = [t.to_json() for t in appraise.Agent(seed=11).run(recording)]
