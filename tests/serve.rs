@@ -1004,3 +1004,49 @@ fn the_board_shows_which_partner() {
     };
     assert_eq!(shown, [hash("p1"), hash("p2")]);
 }
+
+/// The HTTP API's answers pinned whole, one snapshot: each route's body
+/// for a short session (the profile, creating an agent, feeding it, its
+/// board, the list, the many-agent stream, the errors a client meets,
+/// deleting), on the manual clock, so that every byte repeats.
+#[test]
+fn the_api_bodies_are_pinned_whole() {
+    let clock = appraise::host::Manual::new();
+    let registry = Registry::hosting(
+        &model(),
+        "the embedded profile",
+        Dialect::Bml,
+        appraise::config::Rate::default(),
+        4,
+    )
+    .on_clock(clock);
+    let app = routes::router(Arc::new(registry), None);
+    let frames: String = recording().iter().take(25).map(|l| format!("{l}\n")).collect();
+    let stream = "{\"agent\":\"a\",\"t\":0}\n{\"agent\":\"b\",\"t\":0,\"human_present\":true}\n{\"agent\":\"a\",\"end\":true}\n";
+    let asks: &[(&str, Method, &str, &str)] = &[
+        ("create", Method::POST, "/api/agents", r#"{"id": "kiosk", "seed": 7}"#),
+        ("create again", Method::POST, "/api/agents", r#"{"id": "kiosk"}"#),
+        ("create with an unknown field", Method::POST, "/api/agents", r#"{"name": "x"}"#),
+        ("feed", Method::POST, "/api/agents/kiosk/frames", &frames),
+        ("feed a bad frame", Method::POST, "/api/agents/kiosk/frames", "{\"t\": 9, \"distance\": \"far\"}\n"),
+        ("board", Method::GET, "/api/agents/kiosk", ""),
+        ("list", Method::GET, "/api/agents", ""),
+        ("stream of many agents", Method::POST, "/api/frames", stream),
+        ("no such agent", Method::GET, "/api/agents/nobody", ""),
+        ("no such route", Method::GET, "/api/nothing", ""),
+        ("delete", Method::DELETE, "/api/agents/kiosk", ""),
+    ];
+    let mut pinned = String::new();
+    for (name, method, path, body) in asks {
+        let (status, kind, text) = call(&app, method.clone(), path, body);
+        // Bodies are JSON: written pretty, so that a change shows as its field.
+        let shown = serde_json::from_str::<Value>(&text)
+            .map(|v| serde_json::to_string_pretty(&v).unwrap())
+            .unwrap_or(text);
+        pinned.push_str(&format!("## {name}: {method} {path} -> {} {kind}\n{shown}\n\n", status.as_u16()));
+    }
+    let (status, _, profile) = call(&app, Method::GET, "/api/profile", "");
+    assert_eq!(status, StatusCode::OK);
+    assert!(json(&profile)["motives"].is_array(), "{profile}");
+    insta::assert_snapshot!("api_bodies", pinned);
+}
