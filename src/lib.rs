@@ -1,8 +1,9 @@
 //! appraise: a data-driven emotion-appraisal engine for social robots: the
 //! tools and hosts around [`appraise_core`] (the command line, the language
 //! server, the HTTP server and dashboard, ROS 2, plots, fitting, scenarios).
-//! The core's modules are re-exported under their own names, so
-//! `appraise::engine` is `appraise_core::engine`.
+//! The core's façade (its root names: `load`, `Session`, `Tick`, ...) and,
+//! through its `internals` feature, its modules are re-exported under their
+//! own names, so `appraise::engine` is `appraise_core::engine`.
 //!
 //! The pipeline runs one way: [`syntax`] (the motive language) and [`tables`]
 //! (the TOML schema) are read, [`resolve`] turns them into a [`model::Model`]
@@ -12,21 +13,19 @@
 //! `ARCHITECTURE.md` for the codemap.
 //!
 //! ```
-//! use appraise::profile::{self, ProfileSource};
-//! use appraise::replay::Session;
+//! use appraise::{ProfileSource, Session, SessionConfig, load};
 //!
-//! // The default ROBIN profile, embedded in the crate.
-//! let loaded = profile::load(ProfileSource::embedded());
-//! let model = loaded.model.expect("the default profile is clean");
-//! let mut session = Session::new(&model, appraise::config::SessionConfig::seeded(0));
+//! // The default profile, embedded in the crate.
+//! let model = load(ProfileSource::embedded()).model.expect("the default profile is clean");
+//! let mut session = Session::new(&model, SessionConfig::seeded(0));
 //! // Nobody there: the robot keeps itself busy, calm and content.
 //! for i in 0..40 {
 //!     session.feed(&format!(r#"{{"t": {}}}"#, f64::from(i) / 10.0)).unwrap();
 //! }
 //! let tick = session.last();
-//! let winner = tick.winner.map(|m| model.motives[m.index()].name.as_str());
+//! let winner = tick.winner.and_then(|m| model.motive(m)).map(|m| m.name.as_str());
 //! assert_eq!(winner, Some("SelfEntertainment"));
-//! assert_eq!(model.space.name(tick.emotion.emotion), "calm");
+//! assert_eq!(model.space().name(tick.emotion.emotion), "calm");
 //! ```
 
 // The core's façade and (through its `internals` feature) its modules, by
