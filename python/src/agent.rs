@@ -10,7 +10,8 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 
-use appraise_core::clock::{DEFAULT_MAX_GAP, MAX_GAP_LIMIT};
+use appraise_core::clock::DEFAULT_MAX_GAP;
+use appraise_core::config::{ConfigError, MaxGap, Rate, SessionConfig, TickRate};
 use appraise_core::input::FrameError;
 use appraise_core::model::Model;
 use appraise_core::output::xml::Dialect;
@@ -30,40 +31,29 @@ use crate::tick::{Actions, Record, Tick};
 /// options.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Settings {
-    pub(crate) rate: f64,
-    pub(crate) max_gap: f64,
+    pub(crate) rate: Rate,
+    pub(crate) max_gap: MaxGap,
     pub(crate) actions: Actions,
     /// Whether each tick carries its explanation (`run --why`).
     pub(crate) why: bool,
     /// Ticks a second on held percepts (`run --tick-rate`), or one tick
     /// a frame.
-    pub(crate) tick_rate: Option<f64>,
+    pub(crate) tick_rate: Option<TickRate>,
     /// Where a frame's time comes from (`run --clock`).
     pub(crate) clock: ClockKind,
 }
 
+/// A setting refused by the core's check, said after the argument's name.
+fn refused(name: &str, e: ConfigError) -> PyErr {
+    PyValueError::new_err(format!("{name} {e}"))
+}
+
 impl Settings {
     pub(crate) fn new(rate: f64, max_gap: Option<f64>, dialect: &str, pretty: bool, why: bool) -> PyResult<Settings> {
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "rate must be a positive number of frames per second, not {rate}"
-            )));
-        }
-        let max_gap = max_gap.unwrap_or(DEFAULT_MAX_GAP);
-        if !(max_gap > 0.0 && max_gap <= MAX_GAP_LIMIT) {
-            return Err(PyValueError::new_err(format!(
-                "max_gap must be a number of seconds in (0, {MAX_GAP_LIMIT}], not {max_gap}"
-            )));
-        }
-        let dialect = match dialect {
-            "bml" => Dialect::Bml,
-            "robin" => Dialect::Robin,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "dialect is \"bml\" or \"robin\", not {other:?}"
-                )));
-            }
-        };
+        // The core's checks and words, after the argument's name.
+        let rate = Rate::new(rate).map_err(|e| refused("rate", e))?;
+        let max_gap = MaxGap::new(max_gap.unwrap_or(DEFAULT_MAX_GAP)).map_err(|e| refused("max_gap", e))?;
+        let dialect = dialect.parse::<Dialect>().map_err(|e| refused("dialect", e))?;
         Ok(Settings {
             rate,
             max_gap,
@@ -77,14 +67,10 @@ impl Settings {
     /// These settings in a live mode: `tick_rate` ticks a second (checked
     /// as `run --tick-rate`), time from `clock`.
     fn live(mut self, tick_rate: Option<f64>, clock: &str) -> PyResult<Settings> {
-        if let Some(hz) = tick_rate {
-            if !(hz.is_finite() && hz > 0.0) {
-                return Err(PyValueError::new_err(format!(
-                    "tick_rate must be a positive number of ticks per second, not {hz}"
-                )));
-            }
-        }
-        self.tick_rate = tick_rate;
+        self.tick_rate = tick_rate
+            .map(TickRate::new)
+            .transpose()
+            .map_err(|e| refused("tick_rate", e))?;
         self.clock = ClockKind::of(clock)?;
         Ok(self)
     }
@@ -92,8 +78,12 @@ impl Settings {
     /// A fresh session on `model` with these settings.
     pub(crate) fn session(&self, model: &Arc<Model>, seed: u64) -> Session {
         // At a tick rate, ticks come at that rate (as `run --tick-rate`).
-        let rate = self.tick_rate.unwrap_or(self.rate);
-        let session = Session::new(model, rate, seed).with_max_gap(self.max_gap);
+        let config = SessionConfig {
+            rate: self.tick_rate.map_or(self.rate, Rate::from),
+            max_gap: self.max_gap,
+            seed,
+        };
+        let session = Session::new(model, config);
         if self.why { session.explaining() } else { session }
     }
 
@@ -142,10 +132,7 @@ impl Frame<'_> {
                 .map(|_| true),
         };
         match ticked {
-            Ok(true) => {
-                let resync = session.take_resynced();
-                Ok(Some(Record::of(session, resync, actions, agent)))
-            }
+            Ok(true) => Ok(Some(Record::of(session, actions, agent))),
             Ok(false) => Ok(None),
             Err(e) if e.quiet => Ok(None),
             Err(e) => Err(e),
@@ -257,7 +244,7 @@ impl Agent {
     fn last_tick(&self, py: Python<'_>) -> Option<Record> {
         let live = self.live(py);
         live.ticked
-            .then(|| Record::of(&live.session, false, self.settings.actions, None))
+            .then(|| Record::of(&live.session, self.settings.actions, None))
     }
 }
 
@@ -323,13 +310,13 @@ impl Agent {
     /// The frame rate of frames without `t`, Hz.
     #[getter]
     fn rate(&self) -> f64 {
-        self.settings.rate
+        self.settings.rate.hz()
     }
 
     /// The largest accepted jump of `t`, seconds.
     #[getter]
     fn max_gap(&self) -> f64 {
-        self.settings.max_gap
+        self.settings.max_gap.seconds()
     }
 
     /// The actions' XML dialect, `"bml"` or `"robin"`.
@@ -353,7 +340,7 @@ impl Agent {
     /// Ticks a second on held percepts, or None (a tick a frame).
     #[getter]
     fn tick_rate(&self) -> Option<f64> {
-        self.settings.tick_rate
+        self.settings.tick_rate.map(TickRate::hz)
     }
 
     /// Where a frame's time comes from: `"frames"` or `"wall"`.
@@ -598,7 +585,7 @@ impl Agent {
             "<Agent at tick {} t={}: {}>",
             t.tick,
             t.t,
-            self.model.space.name(t.emotion.emotion)
+            self.model.space().name(t.emotion.emotion)
         )
     }
 }

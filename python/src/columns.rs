@@ -41,9 +41,9 @@ impl<'py> Words<'py> {
         let all = |names: &mut dyn Iterator<Item = &str>| names.map(|n| PyString::new(py, n).into_any()).collect();
         Words {
             py,
-            emotions: all(&mut model.space.names()),
-            motives: all(&mut model.motives.iter().map(|m| m.name.as_str())),
-            zones: all(&mut model.arousal.zones.iter().map(|z| z.name.as_str())),
+            emotions: all(&mut model.space().names()),
+            motives: all(&mut model.motives().iter().map(|m| m.name.as_str())),
+            zones: all(&mut model.arousal().zones.iter().map(|z| z.name.as_str())),
             events: all(&mut Event::ALL.iter().map(|e| e.as_str())),
             made: HashMap::new(),
         }
@@ -90,7 +90,7 @@ pub(crate) fn of_records<'a>(
     rows: impl ExactSizeIterator<Item = (&'a Record, Option<&'a str>)>,
 ) -> PyResult<Py<PyAny>> {
     let n = rows.len();
-    let motives = model.motives.len();
+    let motives = model.motives().len();
     let mut words = Words::new(py, model);
     let float = || Column::Float(Vec::with_capacity(n));
     let word = || Column::Word(Vec::with_capacity(n));
@@ -117,7 +117,7 @@ pub(crate) fn of_records<'a>(
         ("resync".into(), bool_()),
     ];
     const FIXED: usize = 19;
-    for m in &model.motives {
+    for m in model.motives() {
         for (part, col) in [
             ("state", word()),
             ("satisfaction", float()),
@@ -130,7 +130,7 @@ pub(crate) fn of_records<'a>(
     }
     // `blend.WORD`: the weight of each word in the ticks' blends (NaN
     // where a tick's blend has it not); only the words some blend has.
-    let mut blend: Vec<Vec<f64>> = vec![Vec::new(); model.space.len()];
+    let mut blend: Vec<Vec<f64>> = vec![Vec::new(); model.space().len()];
     let mut any_agent = false;
     let mut any_mood = false;
     for (row, (record, agent)) in rows.enumerate() {
@@ -139,7 +139,7 @@ pub(crate) fn of_records<'a>(
             gil::breathe(py)?;
         }
         let r = &record.report;
-        for (id, w) in model.space.blend(&r.emotion) {
+        for (id, w) in model.space().blend(&r.emotion) {
             // (A word twice in one blend keeps its first weight.)
             if let Some(col) = blend.get_mut(id.index()).filter(|c| c.len() <= row) {
                 col.resize(row, f64::NAN);
@@ -156,9 +156,9 @@ pub(crate) fn of_records<'a>(
         };
         let zone = words.at(|w| &w.zones, r.zone.index(), "");
         let emotion = r.emotion.emotion;
-        let emotion = words.at(|w| &w.emotions, emotion.index(), model.space.name(emotion));
+        let emotion = words.at(|w| &w.emotions, emotion.index(), model.space().name(emotion));
         let mood_word = match mood {
-            Some(m) => words.at(|w| &w.emotions, m.emotion.index(), model.space.name(m.emotion)),
+            Some(m) => words.at(|w| &w.emotions, m.emotion.index(), model.space().name(m.emotion)),
             None => words.none(),
         };
         let event = match r.arousal_event {
@@ -215,7 +215,7 @@ pub(crate) fn of_records<'a>(
         }
         out.set_item(name, col.into_python(py, numpy.as_ref())?)?;
     }
-    for (word, mut col) in model.space.names().zip(blend) {
+    for (word, mut col) in model.space().names().zip(blend) {
         if !col.is_empty() {
             col.resize(n, f64::NAN);
             out.set_item(

@@ -102,10 +102,7 @@ pub(crate) fn feed_at(
 ) -> Result<Option<Record>, FrameError> {
     let line = line_of(frame)?;
     match session.feed_at(&line, now)? {
-        Some(_) => {
-            let resync = session.take_resynced();
-            Ok(Some(Record::of(session, resync, actions, None)))
-        }
+        Some(_) => Ok(Some(Record::of(session, actions, None))),
         None => Ok(None),
     }
 }

@@ -166,7 +166,7 @@ pub(crate) fn run_path_ahead(path: &Path, strict: bool, session: &mut Session, a
         }
     };
     let lines = LineReader::new(BufReader::with_capacity(1 << 16, file));
-    let channels = session.model().channels.len();
+    let channels = session.model().channels().len();
     let ahead = ahead::spawn(lines, session.decoder(), channels);
     for msg in ahead.batches.iter() {
         let batch = match msg {
@@ -185,10 +185,7 @@ pub(crate) fn run_path_ahead(path: &Path, strict: bool, session: &mut Session, a
                 ahead::Decoded::BadFrame(e) => Err(Bad::Frame(*n, (**e).clone())),
                 ahead::Decoded::Frame { stamp, slots } => {
                     match session.feed_decoded(*stamp, batch.frame(*slots, channels)) {
-                        Ok(_) => {
-                            let resync = session.take_resynced();
-                            Ok(Some((Record::of(session, resync, actions, None), None)))
-                        }
+                        Ok(_) => Ok(Some((Record::of(session, actions, None), None))),
                         Err(e) if e.quiet => Ok(None),
                         Err(e) => Err(Bad::Frame(*n, e)),
                     }

@@ -40,8 +40,8 @@ pub(crate) struct Record {
 impl Record {
     /// Keep the tick `session` just ran: a copy of its report, its
     /// action's XML and, when the session explains, why.
-    pub(crate) fn of(session: &Session, resync: bool, actions: Actions, agent: Option<&str>) -> Record {
-        Record::of_ticked(session.last_ticked(resync), actions, agent)
+    pub(crate) fn of(session: &Session, actions: Actions, agent: Option<&str>) -> Record {
+        Record::of_ticked(session.last_ticked(), actions, agent)
     }
 
     /// Keep a tick as handed out by a session (`--tick-rate` mode).
@@ -160,7 +160,7 @@ impl Tick {
     /// The emotion word where (valence, arousal) falls.
     #[getter]
     fn emotion(&self) -> &str {
-        self.model.space.name(self.report().emotion.emotion)
+        self.model.space().name(self.report().emotion.emotion)
     }
 
     /// Valence V in [-1, 1].
@@ -206,8 +206,8 @@ impl Tick {
     #[getter]
     fn blend<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (id, w) in self.model.space.blend(&self.report().emotion) {
-            d.set_item(self.model.space.name(id), w)?;
+        for (id, w) in self.model.space().blend(&self.report().emotion) {
+            d.set_item(self.model.space().name(id), w)?;
         }
         Ok(d)
     }
@@ -216,14 +216,18 @@ impl Tick {
     #[getter]
     fn winner(&self) -> Option<&str> {
         let m = self.report().winner?;
-        self.model.motives.get(m.index()).map(|m| m.name.as_str())
+        self.model.motives().get(m.index()).map(|m| m.name.as_str())
     }
 
     /// The person's proxemic zone.
     #[getter]
     fn zone(&self) -> &str {
         let z = self.report().zone;
-        self.model.arousal.zones.get(z.index()).map_or("", |z| z.name.as_str())
+        self.model
+            .arousal()
+            .zones
+            .get(z.index())
+            .map_or("", |z| z.name.as_str())
     }
 
     /// The overall intensity I.
@@ -259,7 +263,7 @@ impl Tick {
         let d = PyDict::new(py);
         d.set_item("valence", m.valence)?;
         d.set_item("arousal", m.arousal)?;
-        d.set_item("word", self.model.space.name(m.emotion))?;
+        d.set_item("word", self.model.space().name(m.emotion))?;
         Ok(Some(d))
     }
 

@@ -1,7 +1,7 @@
 //! `appraise classify V A`: where a point of the circumplex falls.
 
 use super::{ProfileArg, Status, load_model};
-use crate::output::report;
+use crate::report::json as report;
 
 /// Arguments of `classify`.
 #[derive(Debug, clap::Args)]
@@ -34,7 +34,7 @@ pub(super) fn run(args: &Args) -> Status {
         Err(s) => return s,
     };
     let model = &model;
-    let space = &model.space;
+    let space = &model.space();
     let c = space.classify(args.valence, args.arousal);
     let [(a, wa), (b, wb)] = space.blend(&c);
     if args.json {

@@ -2,10 +2,10 @@
 
 pub mod admit;
 pub mod frames;
+mod keys;
 pub mod lines;
 mod pairs;
 mod plain;
-pub mod request;
 pub mod route;
 mod scan;
 

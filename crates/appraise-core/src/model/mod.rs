@@ -6,9 +6,11 @@
 //! hierarchy order so that a motive's index is its priority (0 = highest).
 //! Names are kept only for output.
 
+mod access;
 pub mod atoms;
 pub mod cond;
 pub mod mood;
+mod op;
 pub mod space;
 
 use crate::vocab::Unit;
@@ -51,30 +53,30 @@ id!(/// A facial expression of the behaviour vocabulary.
 #[derive(Debug)]
 pub struct Model {
     /// Percept channels, by [`ChannelId`].
-    pub channels: Vec<Channel>,
+    pub(crate) channels: Vec<Channel>,
     /// Motives in hierarchy order, by [`MotiveId`].
-    pub motives: Vec<Motive>,
+    pub(crate) motives: Vec<Motive>,
     /// Named hierarchy groups.
-    pub groups: Vec<Group>,
+    pub(crate) groups: Vec<Group>,
     /// All compiled conditions.
-    pub program: Program,
+    pub(crate) program: Program,
     /// Number of hold timers an agent needs.
-    pub holds: usize,
+    pub(crate) holds: usize,
     /// The emotion words and neutral.
-    pub space: EmotionSpace,
+    pub(crate) space: EmotionSpace,
     /// How arousal is computed.
-    pub arousal: Arousal,
+    pub(crate) arousal: Arousal,
     /// How valence follows the winner.
-    pub valence: Valence,
+    pub(crate) valence: Valence,
     /// The mood and the personality that sets its baseline, if the profile
     /// has `[mood]`.
-    pub mood: Option<mood::Mood>,
+    pub(crate) mood: Option<mood::Mood>,
     /// Behaviour vocabulary and candidates.
-    pub behaviours: Behaviours,
+    pub(crate) behaviours: Behaviours,
     /// A hash of the profile's files (paths and text), set by
     /// `profile::load`: a trace's `why` names it, so that `explain` can
     /// tell a trace written with another profile.
-    pub fingerprint: u64,
+    pub(crate) fingerprint: u64,
 }
 
 impl Model {

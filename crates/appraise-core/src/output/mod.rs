@@ -4,8 +4,7 @@
 
 pub mod diagnostics;
 pub mod fast_trace;
-pub mod junit;
-pub mod report;
+mod named;
 pub mod schema;
 pub mod tick;
 pub mod trace;
