@@ -50,10 +50,10 @@ fn place_of(py: Python<'_>, model: &Model) -> Option<Option<PathBuf>> {
 /// the tick would be misread.
 fn names(model: &Model) -> (Vec<String>, Vec<String>, Vec<String>, usize) {
     (
-        model.motives.iter().map(|m| m.name.clone()).collect(),
-        model.space.names().map(str::to_string).collect(),
-        model.arousal.zones.iter().map(|z| z.name.clone()).collect(),
-        model.channels.len(),
+        model.motives().iter().map(|m| m.name.clone()).collect(),
+        model.space().names().map(str::to_string).collect(),
+        model.arousal().zones.iter().map(|z| z.name.clone()).collect(),
+        model.channels().len(),
     )
 }
 
