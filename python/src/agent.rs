@@ -221,7 +221,6 @@ impl Agent {
         gil::lock(py, &self.live)
     }
 
-    /// The last tick, rebuilt from the session (None before the first).
     /// Refused unless the agent ticks at a fixed rate.
     fn at_tick_rate(&self) -> PyResult<()> {
         match self.settings.tick_rate {
@@ -232,6 +231,8 @@ impl Agent {
         }
     }
 
+    /// Tick objects of the records of a live call (at most the core's
+    /// `MAX_CATCH_UP` at once).
     fn ticks_of(&self, py: Python<'_>, records: Vec<Record>) -> PyResult<Vec<Py<Tick>>> {
         records
             .into_iter()
@@ -239,6 +240,7 @@ impl Agent {
             .collect()
     }
 
+    /// The last tick, rebuilt from the session (None before the first).
     fn last_tick(&self, py: Python<'_>) -> Option<Record> {
         let live = self.live(py);
         live.ticked
