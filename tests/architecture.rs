@@ -437,7 +437,7 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "cli/"), (Krate::App, "main.rs")],
     },
     Only {
-        what: "the file system is touched only by the core's `files` (bounded reads), `cli` and Python's `Agent.run` (the recording a path names)",
+        what: "the file system is touched only by the core's `files` (bounded reads), `cli` and Python's run loop (`run.rs`: the recording a path names)",
         names: &[
             "std::fs",
             ".exists()",
@@ -449,20 +449,25 @@ const RULES: &[Only] = &[
             ".canonicalize()",
             ".try_exists()",
         ],
-        allowed: &[(Krate::Core, "files.rs"), (Krate::App, "cli/"), (Krate::Py, "agent.rs")],
+        allowed: &[(Krate::Core, "files.rs"), (Krate::App, "cli/"), (Krate::Py, "run.rs")],
     },
     Only {
-        what: "the clock is read only by `host` (the replaceable clock), `cli` and `bench` (it measures)",
+        what: "the clock is read only by `host` (the replaceable clock), `cli`, `bench` (it measures) and Python's `Agent` (its wall-clock mode, `clock=\"wall\"`)",
         names: &[
             "std::time::Instant::now",
             "std::time::SystemTime",
             "std::time::UNIX_EPOCH",
             "tokio::time::Instant::now",
         ],
-        allowed: &[(Krate::App, "host.rs"), (Krate::App, "cli/"), (Krate::App, "bench/")],
+        allowed: &[
+            (Krate::App, "host.rs"),
+            (Krate::App, "cli/"),
+            (Krate::App, "bench/"),
+            (Krate::Py, "agent.rs"),
+        ],
     },
     Only {
-        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `crowd` (its agents' workers), `replay::ahead` (decoding a recording ahead), `fit` (its evaluators), `serve` (the HTTP runtime), the language server's transport (its reader and writer) and Python's `Agent.run` (whether a second core decodes ahead)",
+        what: "threads are started only by `cli` (the watcher, the reader), `bench` (its workers), `crowd` (its agents' workers), `replay::ahead` (decoding a recording ahead), `fit` (its evaluators), `serve` (the HTTP runtime), the language server's transport (its reader and writer) and Python's run loop (whether a second core decodes ahead)",
         names: &["std::thread", "tokio::runtime", "tokio::task::spawn_blocking"],
         allowed: &[
             (Krate::App, "cli/"),
@@ -472,7 +477,7 @@ const RULES: &[Only] = &[
             (Krate::App, "fit/"),
             (Krate::App, "serve/"),
             (Krate::App, "lsp/transport.rs"),
-            (Krate::Py, "agent.rs"),
+            (Krate::Py, "run.rs"),
         ],
     },
     Only {
@@ -744,6 +749,7 @@ const LONG_FNS: &[(&str, &str)] = &[
     ("src/ros/map.rs", "load"),
     ("src/scenario/expectations.rs", "expect"),
     ("src/scenario/resolve.rs", "timeline"),
+    ("python/src/columns.rs", "of_records"),
 ];
 
 /// Functions over the wiring limit in wiring files, over [`FN_LINES`]
@@ -782,15 +788,28 @@ fn violations_of_wiring(files: &[Source]) -> Vec<String> {
     out
 }
 
+/// Imports left out of the cycle checks, each a pair that cannot be
+/// parted: Python's `Agent` hands out the iterator `Run` (`iter_run`),
+/// which drives that agent (PyO3 keeps a class's methods in one block).
+const CYCLE_EDGES: &[(Krate, &str, &str)] = &[(Krate::Py, "stream", "agent")];
+
 /// Every violation of every rule in these files.
 fn all_violations(files: &[Source]) -> Vec<String> {
     let mut out = violations_of_rules(files);
     out.extend(violations_of_shape(files));
     out.extend(violations_of_wiring(files));
-    if let Some(c) = cycle(&module_graph(files)) {
+    let allowed = |mut graph: BTreeMap<(Krate, String), BTreeSet<String>>| {
+        for (krate, from, to) in CYCLE_EDGES {
+            if let Some(deps) = graph.get_mut(&(*krate, from.to_string())) {
+                deps.remove(*to);
+            }
+        }
+        graph
+    };
+    if let Some(c) = cycle(&allowed(module_graph(files))) {
         out.push(format!("import cycle between top-level modules: {}", c.join(" -> ")));
     }
-    if let Some(c) = cycle(&file_graph(files)) {
+    if let Some(c) = cycle(&allowed(file_graph(files))) {
         out.push(format!("import cycle between files: {}", c.join(" -> ")));
     }
     out

@@ -1022,13 +1022,24 @@ fn the_api_bodies_are_pinned_whole() {
     .on_clock(clock);
     let app = routes::router(Arc::new(registry), None);
     let frames: String = recording().iter().take(25).map(|l| format!("{l}\n")).collect();
-    let stream = "{\"agent\":\"a\",\"t\":0}\n{\"agent\":\"b\",\"t\":0,\"human_present\":true}\n{\"agent\":\"a\",\"end\":true}\n";
+    let stream =
+        "{\"agent\":\"a\",\"t\":0}\n{\"agent\":\"b\",\"t\":0,\"human_present\":true}\n{\"agent\":\"a\",\"end\":true}\n";
     let asks: &[(&str, Method, &str, &str)] = &[
         ("create", Method::POST, "/api/agents", r#"{"id": "kiosk", "seed": 7}"#),
         ("create again", Method::POST, "/api/agents", r#"{"id": "kiosk"}"#),
-        ("create with an unknown field", Method::POST, "/api/agents", r#"{"name": "x"}"#),
+        (
+            "create with an unknown field",
+            Method::POST,
+            "/api/agents",
+            r#"{"name": "x"}"#,
+        ),
         ("feed", Method::POST, "/api/agents/kiosk/frames", &frames),
-        ("feed a bad frame", Method::POST, "/api/agents/kiosk/frames", "{\"t\": 9, \"distance\": \"far\"}\n"),
+        (
+            "feed a bad frame",
+            Method::POST,
+            "/api/agents/kiosk/frames",
+            "{\"t\": 9, \"distance\": \"far\"}\n",
+        ),
         ("board", Method::GET, "/api/agents/kiosk", ""),
         ("list", Method::GET, "/api/agents", ""),
         ("stream of many agents", Method::POST, "/api/frames", stream),
@@ -1043,7 +1054,10 @@ fn the_api_bodies_are_pinned_whole() {
         let shown = serde_json::from_str::<Value>(&text)
             .map(|v| serde_json::to_string_pretty(&v).unwrap())
             .unwrap_or(text);
-        pinned.push_str(&format!("## {name}: {method} {path} -> {} {kind}\n{shown}\n\n", status.as_u16()));
+        pinned.push_str(&format!(
+            "## {name}: {method} {path} -> {} {kind}\n{shown}\n\n",
+            status.as_u16()
+        ));
     }
     let (status, _, profile) = call(&app, Method::GET, "/api/profile", "");
     assert_eq!(status, StatusCode::OK);

@@ -1,6 +1,7 @@
 //! The JSON trace line is an interface (plot, explain, people's own
 //! scripts read it): one line with `why` and one without, pinned whole as
 //! snapshots, so that a renamed or moved field is a reviewed change.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 mod common;
 

@@ -17,9 +17,12 @@ mod errors;
 mod gil;
 mod live;
 mod pickle;
+mod places;
 mod profile;
 mod pyvalue;
+mod record;
 mod run;
+mod settings;
 mod stream;
 mod tick;
 
@@ -44,7 +47,7 @@ fn _appraise(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(profile::classify, m)?)?;
     m.add_function(wrap_pyfunction!(columns::to_columns, m)?)?;
     m.add_function(wrap_pyfunction!(columns::to_pandas, m)?)?;
-    m.add_function(wrap_pyfunction!(pickle::_tick, m)?)?;
+    m.add_function(wrap_pyfunction!(tick::_tick, m)?)?;
     // A `FrameError` made by hand has the attributes the engine's have.
     let frame_error = py.get_type::<errors::FrameError>();
     for (name, value) in [("field", py.None()), ("line", py.None()), ("column", py.None())] {

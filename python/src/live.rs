@@ -6,43 +6,12 @@
 
 use std::time::Instant;
 
-use pyo3::exceptions::PyValueError;
-use pyo3::prelude::*;
-
 use appraise_core::input::FrameError;
 use appraise_core::replay::Session;
 
-use crate::agent::Frame;
 use crate::convert::Value;
+use crate::settings::Frame;
 use crate::tick::{Actions, Record};
-
-/// Where a frame's time comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum ClockKind {
-    /// The frame's `t` (or its place in the stream).
-    Frames,
-    /// The wall clock, from when the agent started.
-    Wall,
-}
-
-impl ClockKind {
-    pub(crate) fn of(name: &str) -> PyResult<ClockKind> {
-        match name {
-            "frames" => Ok(ClockKind::Frames),
-            "wall" => Ok(ClockKind::Wall),
-            other => Err(PyValueError::new_err(format!(
-                "clock is \"frames\" (a frame's `t`) or \"wall\" (the wall clock), not {other:?}"
-            ))),
-        }
-    }
-
-    pub(crate) fn name(self) -> &'static str {
-        match self {
-            ClockKind::Frames => "frames",
-            ClockKind::Wall => "wall",
-        }
-    }
-}
 
 /// Seconds on the wall clock since `start`.
 pub(crate) fn since(start: Instant) -> f64 {

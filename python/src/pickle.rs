@@ -6,7 +6,7 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex, Weak};
+use std::sync::{Arc, Mutex};
 
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -17,34 +17,12 @@ use appraise_core::engine::{Action, ArousalEvent, Event, MoodReport, MotiveRepor
 use appraise_core::model::mood::MoodClass;
 use appraise_core::model::{ChannelId, Classification, EmotionId, Model, MotiveId, ZoneId};
 
+use crate::places::place_of;
 use crate::profile::Profile;
-use crate::tick::{Record, Tick};
+use crate::record::Record;
 
 /// Version of the pickled form.
 const FORM: u32 = 1;
-
-/// Where each live model was loaded from (None: the embedded default).
-type Places = Vec<(Weak<Model>, Option<PathBuf>)>;
-
-static PLACES: PyOnceLock<Mutex<Places>> = PyOnceLock::new();
-
-/// Remember where `model` was loaded from.
-pub(crate) fn register(py: Python<'_>, model: &Arc<Model>, place: Option<PathBuf>) {
-    let places = PLACES.get_or_init(py, || Mutex::new(Vec::new()));
-    if let Ok(mut places) = places.lock() {
-        places.retain(|(m, _)| m.strong_count() > 0);
-        places.push((Arc::downgrade(model), place));
-    }
-}
-
-/// Where `model` was loaded from, if this process loaded it.
-fn place_of(py: Python<'_>, model: &Model) -> Option<Option<PathBuf>> {
-    let places = PLACES.get(py)?.lock().ok()?;
-    places
-        .iter()
-        .find(|(m, _)| std::ptr::eq(m.as_ptr(), model))
-        .map(|(_, p)| p.clone())
-}
 
 /// The names a tick's numbers refer to: the same in both processes, or
 /// the tick would be misread.
@@ -61,15 +39,20 @@ fn event_index(e: Event) -> usize {
     Event::ALL.iter().position(|x| *x == e).unwrap_or(0)
 }
 
-/// `tick` as the arguments of [`unpickle`].
-pub(crate) fn reduce<'py>(py: Python<'py>, tick: &Tick) -> PyResult<Bound<'py, PyTuple>> {
-    let record = tick.record();
+/// A tick (its model, its record, its agent) as the arguments of the
+/// module's `_tick`, which [`unpickle`] reads.
+pub(crate) fn reduce<'py>(
+    py: Python<'py>,
+    model: &Model,
+    record: &Record,
+    agent: Option<&str>,
+) -> PyResult<Bound<'py, PyTuple>> {
     if record.why.is_some() {
         return Err(PyTypeError::new_err(
             "a Tick with its explanation (why=True) does not pickle: hand `tick.to_dict()` between processes",
         ));
     }
-    let Some(place) = place_of(py, tick.model()) else {
+    let Some(place) = place_of(py, model) else {
         return Err(PyTypeError::new_err(
             "this Tick's profile is gone: hand `tick.to_dict()` instead",
         ));
@@ -101,11 +84,11 @@ pub(crate) fn reduce<'py>(py: Python<'py>, tick: &Tick) -> PyResult<Bound<'py, P
     let args = (
         FORM,
         place,
-        names(tick.model()),
+        names(model),
         numbers,
         record.resync,
         record.action.clone(),
-        tick.agent_id().map(str::to_string),
+        agent.map(str::to_string),
     );
     let unpickle = py.import("appraise._appraise")?.getattr("_tick")?;
     PyTuple::new(py, [unpickle, args.into_pyobject(py)?.into_any()])
@@ -126,7 +109,7 @@ fn model_at(py: Python<'_>, place: Option<PathBuf>) -> PyResult<Arc<Model>> {
     Ok(model)
 }
 
-type Numbers = (
+pub(crate) type Numbers = (
     (u64, f64, f64, f64, f64, f64, f64),
     Vec<(bool, Option<f64>, bool, bool, usize)>,
     (Option<u16>, Option<u16>, u8),
@@ -136,21 +119,19 @@ type Numbers = (
     Option<(f64, f64, u16, Option<bool>)>,
 );
 
-type Names = (Vec<String>, Vec<String>, Vec<String>, usize);
+pub(crate) type Names = (Vec<String>, Vec<String>, Vec<String>, usize);
 
-/// A pickled tick, back (`Tick.__reduce__`'s other half).
-#[pyfunction]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn _tick(
+/// A pickled tick's model and record, back (`Tick.__reduce__`'s other
+/// half): `kept` is its resync and its action's XML.
+pub(crate) fn unpickle(
     py: Python<'_>,
     form: u32,
     place: Option<PathBuf>,
     names_then: Names,
     numbers: Numbers,
-    resync: bool,
-    action: Option<String>,
-    agent: Option<String>,
-) -> PyResult<Tick> {
+    kept: (bool, Option<String>),
+) -> PyResult<(Arc<Model>, Record)> {
+    let (resync, action) = kept;
     if form != FORM {
         return Err(PyValueError::new_err(format!(
             "a Tick pickled in form {form}; this package reads form {FORM}"
@@ -222,5 +203,5 @@ pub(crate) fn _tick(
         action,
         why: None,
     };
-    Ok(Tick::new(model, record, agent.map(Arc::from)))
+    Ok((model, record))
 }

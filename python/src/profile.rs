@@ -58,7 +58,7 @@ impl Profile {
                 let place = path
                     .as_ref()
                     .map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone()));
-                crate::pickle::register(py, &model, place);
+                crate::places::register(py, &model, place);
                 Ok(Profile {
                     model,
                     origin: loaded.origin.to_string(),

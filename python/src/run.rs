@@ -17,15 +17,13 @@ use appraise_core::input::{FrameError, LineReader};
 use appraise_core::model::Model;
 use appraise_core::replay::{Session, ahead};
 
-use crate::agent::Frame;
 use crate::convert::{Item, Source};
 use crate::errors;
 use crate::gil::{self, CHUNK};
+use crate::settings::Frame;
 use crate::tick::{Actions, Record, Tick};
 
-/// What a frame of a run gave: a tick (and its agent, in a crowd), or
-/// nothing (a blank line, a frame passed over, an agent's end).
-pub(crate) type Done = Option<(Record, Option<Arc<str>>)>;
+pub(crate) use crate::record::Done;
 
 /// A bad line of a run: its number and why.
 pub(crate) enum Bad {

@@ -10,59 +10,15 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 
-use appraise_core::engine::{ArousalEvent, Slot, Tick as Report, Why};
+use appraise_core::engine::{ArousalEvent, Tick as Report};
 use appraise_core::model::Model;
 use appraise_core::output::trace::{self, Written};
 use appraise_core::output::why::WhyView;
 use appraise_core::output::xml;
-use appraise_core::replay::{Session, Ticked};
 
 use crate::pyvalue;
 
-/// How a session's actions are written.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Actions {
-    pub(crate) dialect: xml::Dialect,
-    pub(crate) pretty: bool,
-}
-
-/// A tick as kept for Python: the report, and what the trace line and
-/// the action need besides it.
-pub(crate) struct Record {
-    pub(crate) report: Report,
-    pub(crate) resync: bool,
-    pub(crate) action: Option<String>,
-    /// The explanation and the percepts it speaks of, from a session
-    /// that explains (`why=True`).
-    pub(crate) why: Option<Box<(Why, Vec<Slot>)>>,
-}
-
-impl Record {
-    /// Keep the tick `session` just ran: a copy of its report, its
-    /// action's XML and, when the session explains, why.
-    pub(crate) fn of(session: &Session, actions: Actions, agent: Option<&str>) -> Record {
-        Record::of_ticked(session.last_ticked(), actions, agent)
-    }
-
-    /// Keep a tick as handed out by a session (`--tick-rate` mode).
-    pub(crate) fn of_ticked(ticked: Ticked<'_>, actions: Actions, agent: Option<&str>) -> Record {
-        let model = ticked.model;
-        let resync = ticked.resync;
-        let report = ticked.tick;
-        let action = report.action.as_ref().map(|a| {
-            let mut xml = Vec::new();
-            // Writing into memory fails only on a profile the loader refused.
-            let _ = xml::write_action_for(&mut xml, model, report, a, actions.dialect, actions.pretty, agent);
-            String::from_utf8(xml).unwrap_or_default().trim_end().to_string()
-        });
-        Record {
-            report: report.clone(),
-            resync,
-            action,
-            why: ticked.why.map(|w| Box::new((w.clone(), ticked.percepts.to_vec()))),
-        }
-    }
-}
+pub(crate) use crate::record::{Actions, Record};
 
 /// One tick: the emotion, (valence, arousal), the winning motive, every
 /// motive, the zone, and the action emitted (its XML in `actions`).
@@ -333,7 +289,7 @@ impl Tick {
     /// A tick pickles as its profile's place and its numbers (see
     /// `pickle.rs`): multiprocessing over recordings.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
-        crate::pickle::reduce(py, self)
+        crate::pickle::reduce(py, &self.model, self.record(), self.agent_id())
     }
 
     fn __hash__(&self) -> u64 {
@@ -356,4 +312,22 @@ impl Tick {
             self.winner().unwrap_or("none")
         )
     }
+}
+
+/// A pickled tick, back (`Tick.__reduce__`'s other half; the numbers are
+/// read by `pickle.rs`).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn _tick(
+    py: Python<'_>,
+    form: u32,
+    place: Option<std::path::PathBuf>,
+    names_then: crate::pickle::Names,
+    numbers: crate::pickle::Numbers,
+    resync: bool,
+    action: Option<String>,
+    agent: Option<String>,
+) -> PyResult<Tick> {
+    let (model, record) = crate::pickle::unpickle(py, form, place, names_then, numbers, (resync, action))?;
+    Ok(Tick::new(model, record, agent.map(Arc::from)))
 }
