@@ -65,6 +65,7 @@ pub struct DdsNode {
     expression: Publisher<Expression>,
     actions: Publisher<StringMsg>,
     trace: Publisher<StringMsg>,
+    partner: Publisher<StringMsg>,
 }
 
 fn err(e: impl std::fmt::Debug) -> String {
@@ -120,6 +121,13 @@ impl DdsNode {
         let actions = node.create_publisher(&t, None).map_err(err)?;
         let t = topic(&node, &map.trace_out, "std_msgs/msg/String")?;
         let trace = node.create_publisher(&t, None).map_err(err)?;
+        // Latched, depth 1: a gaze controller or dialog manager that starts
+        // later still learns whom the robot addresses.
+        let t = node
+            .create_topic(&name_of(&map.partner_out)?, type_of("std_msgs/msg/String"), &qos(true))
+            .map_err(err)?;
+        let latched = qos(true).history(History::KeepLast { depth: 1 });
+        let partner = node.create_publisher(&t, Some(latched)).map_err(err)?;
         Ok(DdsNode {
             node,
             localhost_only: cfg.localhost_only,
@@ -127,6 +135,7 @@ impl DdsNode {
             expression,
             actions,
             trace,
+            partner,
         })
     }
 
@@ -199,6 +208,7 @@ impl Transport for DdsNode {
         let p = match which {
             Text::Actions => &self.actions,
             Text::Trace => &self.trace,
+            Text::Partner => &self.partner,
         };
         publish(p, StringMsg { data: text.to_string() })
     }

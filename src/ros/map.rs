@@ -143,6 +143,36 @@ pub struct Map {
     pub trace_out: String,
     /// Emotion word -> Expression constant.
     pub expressions_out: BTreeMap<String, String>,
+    /// Topic of the partner's id (latched).
+    pub partner_out: String,
+    /// Engagement levels whose persons are never the partner.
+    pub not_partner: Vec<u8>,
+    /// Seconds without a tracked-list message before the list is empty.
+    pub forget_after_s: f64,
+    /// Seconds a transform's stamp may be old and still a distance.
+    pub tf_max_age_s: f64,
+    /// Seconds a published expression holds.
+    pub expression_hold_s: f64,
+    /// Intensity below which the published expression is `neutral`.
+    pub neutral_below: f64,
+}
+
+/// Defaults of the mapping's optional settings.
+pub mod defaults {
+    /// `[persons] not_partner`.
+    pub const NOT_PARTNER: [&str; 1] = ["DISENGAGED"];
+    /// `[persons] forget_after`, seconds: a tracker repeats its lists at
+    /// 10 to 30 Hz, so two seconds of silence is a tracker gone.
+    pub const FORGET_AFTER_S: f64 = 2.0;
+    /// `[tf] max_age`, seconds.
+    pub const TF_MAX_AGE_S: f64 = 1.0;
+    /// `[output] hold`, seconds: about as long as a person's expression
+    /// is seen to last.
+    pub const HOLD_S: f64 = 1.0;
+    /// `[output] neutral_below`.
+    pub const NEUTRAL_BELOW: f64 = 0.25;
+    /// `[output] partner`.
+    pub const PARTNER_TOPIC: &str = "/appraise/partner";
 }
 
 /// Read and check a mapping against a profile. `path` names it in
@@ -234,6 +264,37 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
     let face_id = or(&f.persons.face_id, "/humans/persons/{id}/face_id");
     let body_id = or(&f.persons.body_id, "/humans/persons/{id}/body_id");
     let face_frame = or(&f.tf.face_frame, "face_{id}");
+    let partner_out = or(&f.output.partner, defaults::PARTNER_TOPIC);
+    let mut not_partner = Vec::new();
+    match &f.persons.not_partner {
+        None => not_partner.extend(defaults::NOT_PARTNER.iter().filter_map(|n| level_of(n))),
+        Some(levels) => {
+            for l in levels {
+                match level_of(l.get_ref()) {
+                    Some(v) => not_partner.push(v),
+                    None => {
+                        let span = tables::span_of(file, l);
+                        cx.report(
+                            Diagnostic::new(
+                                Code::UnknownName,
+                                format!("`{}` is not an hri_msgs/EngagementLevel constant", l.get_ref()),
+                            )
+                            .at(span)
+                            .did_you_mean(
+                                span,
+                                l.get_ref(),
+                                LEVELS.iter().map(|(n, _)| *n),
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    let forget_after_s = cx.seconds(f.persons.forget_after.as_ref(), defaults::FORGET_AFTER_S, f64::MAX);
+    let tf_max_age_s = cx.seconds(f.tf.max_age.as_ref(), defaults::TF_MAX_AGE_S, f64::MAX);
+    let expression_hold_s = cx.seconds(f.output.hold.as_ref(), defaults::HOLD_S, f64::MAX);
+    let neutral_below = cx.seconds(f.output.neutral_below.as_ref(), defaults::NEUTRAL_BELOW, 1.0);
     let body_frame = or(&f.tf.body_frame, "body_{id}");
     // Topics: absolute ROS names; per-id ones hold `{id}`.
     for (topic, per_id) in [
@@ -250,6 +311,7 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         (&f.output.expression, false),
         (&f.output.actions, false),
         (&f.output.trace, false),
+        (&partner_out, false),
     ]
     .into_iter()
     .chain(f.tf.topics.iter().map(|t| (t, false)))
@@ -293,9 +355,20 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         actions_out: s(&f.output.actions),
         trace_out: s(&f.output.trace),
         expressions_out,
+        partner_out: s(&partner_out),
+        not_partner,
+        forget_after_s,
+        tf_max_age_s,
+        expression_hold_s,
+        neutral_below,
     };
     let clean = !diags.iter().any(Diagnostic::is_error);
     (clean.then_some(map), diags)
+}
+
+/// An engagement level's value by its constant's name.
+fn level_of(name: &str) -> Option<u8> {
+    LEVELS.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
 }
 
 /// Checking names against the profile.
@@ -330,6 +403,25 @@ impl Check<'_> {
                 Diagnostic::new(Code::UnknownName, format!("topic `{name}` {p}")).at(tables::span_of(self.file, topic)),
             );
         }
+    }
+
+    /// A setting of at least 0 and at most `max` (seconds, or an
+    /// intensity), or its default when absent.
+    fn seconds(&mut self, value: Option<&tables::Spanned<f64>>, default: f64, max: f64) -> f64 {
+        let Some(v) = value else { return default };
+        let x = *v.get_ref();
+        if x.is_finite() && (0.0..=max).contains(&x) {
+            return x;
+        }
+        let range = if max < f64::MAX {
+            format!("from 0 to {max}")
+        } else {
+            "0 or more".to_string()
+        };
+        self.report(
+            Diagnostic::new(Code::OutOfRange, format!("`{x}` is not {range}")).at(tables::span_of(self.file, v)),
+        );
+        default
     }
 
     /// A channel of the profile of the wanted kind.
@@ -435,6 +527,38 @@ mod tests {
             "unknown symbol `wave_one_hnd`",
             "`asleeep` is not an hri_msgs/Expression constant",
             "map.toml:",
+        ] {
+            assert!(all.contains(want), "{want} missing in:\n{all}");
+        }
+    }
+
+    /// The settings of the partner, the lists' and frames' ages and the
+    /// face: defaults when absent, checked when given.
+    #[test]
+    fn the_node_settings_have_defaults_and_are_checked() {
+        let mut sources = SourceMap::default();
+        let bare = DEFAULT
+            .replace("not_partner = [\"DISENGAGED\"]\n", "")
+            .replace("hold = 1.0\n", "");
+        let (map, diags) = load("map.toml", &bare, &model(), &mut sources);
+        assert!(diags.is_empty(), "{diags:?}");
+        let map = map.unwrap_or_default();
+        assert_eq!(map.not_partner, [1]);
+        assert_eq!(map.expression_hold_s, defaults::HOLD_S);
+        assert_eq!(map.partner_out, "/appraise/partner");
+        let bad = DEFAULT
+            .replace("not_partner = [\"DISENGAGED\"]", "not_partner = [\"DISENGAGE\"]")
+            .replace("neutral_below = 0.25", "neutral_below = 1.5")
+            .replace("forget_after = 2.0", "forget_after = -1.0");
+        let (map, diags) = load("map.toml", &bad, &model(), &mut sources);
+        assert!(map.is_none());
+        let all: Vec<String> = diags.iter().map(|d| crate::diag::render::human(d, &sources)).collect();
+        let all = all.join("\n");
+        for want in [
+            "`DISENGAGE` is not an hri_msgs/EngagementLevel constant",
+            "did you mean `DISENGAGED`?",
+            "`1.5` is not from 0 to 1",
+            "`-1` is not 0 or more",
         ] {
             assert!(all.contains(want), "{want} missing in:\n{all}");
         }

@@ -50,6 +50,14 @@ pub struct Persons {
     /// Per-person topic naming the person's body (REP-155, latched).
     #[serde(default)]
     pub body_id: Option<Text>,
+    /// Engagement levels (`DISENGAGED`, ...) whose persons are never the
+    /// partner (default: `["DISENGAGED"]`).
+    #[serde(default)]
+    pub not_partner: Option<Vec<Text>>,
+    /// Seconds after which a tracked list (persons, faces, bodies) not
+    /// repeated counts as empty (default 2).
+    #[serde(default)]
+    pub forget_after: Option<Spanned<f64>>,
 }
 
 /// Who the partner is among the tracked persons.
@@ -132,6 +140,10 @@ pub struct Tf {
     pub body_frame: Option<Text>,
     /// Number channel of the distance in metres.
     pub channel: Text,
+    /// Seconds: a transform older than this by its stamp (against the
+    /// node's clock) is no distance; static ones never age (default 1).
+    #[serde(default)]
+    pub max_age: Option<Spanned<f64>>,
 }
 
 /// `[intents]`.
@@ -156,6 +168,17 @@ pub struct Output {
     pub actions: Text,
     /// Trace lines (std_msgs/String).
     pub trace: Text,
+    /// The partner's person id (std_msgs/String, latched; empty: nobody).
+    #[serde(default)]
+    pub partner: Option<Text>,
+    /// Seconds a published expression holds before another may replace it
+    /// (default 1).
+    #[serde(default)]
+    pub hold: Option<Spanned<f64>>,
+    /// Below this intensity (the emotion's radius, 0 to 1) the published
+    /// expression is `neutral` (default 0.25).
+    #[serde(default)]
+    pub neutral_below: Option<Spanned<f64>>,
     /// Emotion word -> Expression constant.
     pub expressions: Symbols,
 }

@@ -10,12 +10,16 @@
 //! - [`map`]: the mapping from REP-155 topics to the profile's channels
 //!   (data, checked like the rest of a profile);
 //! - [`tf`]: the TF tree, composed with nalgebra;
+//! - [`face`]: the published expression, held and neutral when weak;
+//! - [`address`]: the partner as the BML actions' gaze target;
 //! - [`people`]: who is tracked (the partner, its face and body), where,
 //!   and the percepts that follow, as updates for the live time model.
 //!
 //! The node is a port of the host's driver (`cli::ros`).
 
+pub mod address;
 pub mod dds;
+pub mod face;
 pub mod keys;
 pub mod map;
 pub mod mapfile;

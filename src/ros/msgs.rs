@@ -50,8 +50,41 @@ pub struct StringMsg {
 pub struct IdsList {
     /// Header.
     pub header: Header,
-    /// The ids tracked now.
+    /// The ids tracked now (one that is not UTF-8 is read lossily: one bad
+    /// entry never drops the list).
+    #[serde(deserialize_with = "lossy_strings")]
     pub ids: Vec<String>,
+}
+
+/// A CDR string read as its bytes, so that one not in UTF-8 (a C++ node's
+/// Latin-1 name) becomes text with U+FFFD rather than an error that drops
+/// the whole message. CDR lays a string out as a byte sequence: a `u32`
+/// length that counts the terminating NUL, then the bytes.
+struct LossyString(String);
+
+impl<'de> Deserialize<'de> for LossyString {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Bytes;
+        impl serde::de::Visitor<'_> for Bytes {
+            type Value = LossyString;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a string")
+            }
+            fn visit_bytes<E: serde::de::Error>(self, b: &[u8]) -> Result<LossyString, E> {
+                let text = b.strip_suffix(&[0]).unwrap_or(b);
+                Ok(LossyString(String::from_utf8_lossy(text).into_owned()))
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<LossyString, E> {
+                Ok(LossyString(s.to_string()))
+            }
+        }
+        d.deserialize_bytes(Bytes)
+    }
+}
+
+fn lossy_strings<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<String>, D::Error> {
+    let v: Vec<LossyString> = Deserialize::deserialize(d)?;
+    Ok(v.into_iter().map(|s| s.0).collect())
 }
 
 /// hri_msgs/msg/Expression.
@@ -310,6 +343,22 @@ mod tests {
         }
         assert_eq!(encode(&tf), golden);
         assert_eq!(decode::<TfMessage>(&golden), Ok(tf));
+    }
+
+    /// An id that is not UTF-8 is read lossily; the list keeps the others.
+    #[test]
+    #[allow(clippy::unwrap_used, clippy::indexing_slicing)] // tests may panic
+    fn one_bad_id_keeps_the_list() {
+        let mut payload = encode(&IdsList {
+            header: header(1, 2, "x"),
+            ids: vec!["pA".into(), "p\u{e9}".into(), "pB".into()],
+        });
+        // "pé" in UTF-8 is 70 c3 a9: make it Latin-1's 70 e9 and a pad.
+        let at = payload.windows(3).position(|w| w == [0x70, 0xc3, 0xa9]).unwrap();
+        payload[at + 1] = 0xe9;
+        payload[at + 2] = b'x';
+        let list: IdsList = decode(&payload).unwrap();
+        assert_eq!(list.ids, ["pA", "p\u{fffd}x", "pB"]);
     }
 
     #[test]

@@ -85,6 +85,7 @@ pub struct Node {
     expression: Pub,
     actions: Pub,
     trace: Pub,
+    partner: Pub,
     _node_token: LivelinessToken,
 }
 
@@ -157,6 +158,8 @@ impl Node {
         let expression = publisher(&map.expression_out, "hri_msgs/msg/Expression")?;
         let actions = publisher(&map.actions_out, "std_msgs/msg/String")?;
         let trace = publisher(&map.trace_out, "std_msgs/msg/String")?;
+        // Volatile on zenoh (DDS latches it): sent on each change.
+        let partner = publisher(&map.partner_out, "std_msgs/msg/String")?;
         Ok(Node {
             session,
             name,
@@ -166,6 +169,7 @@ impl Node {
             expression,
             actions,
             trace,
+            partner,
             _node_token: node_token,
         })
     }
@@ -259,6 +263,7 @@ impl Transport for Node {
         let p = match which {
             Text::Actions => &mut self.actions,
             Text::Trace => &mut self.trace,
+            Text::Partner => &mut self.partner,
         };
         Self::put_text(self.scheme, p, text, now_ns)
     }

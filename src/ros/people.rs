@@ -7,7 +7,13 @@
 //! Every message becomes an *update* (channel values) for the live time
 //! model; percepts that messages do not repeat (a gesture) expire by the
 //! channel's `hold`. The partner is a person, chosen by the mapping's
-//! policy: the engaged person, else the nearest, else the first tracked.
+//! policy: the engaged person, else the nearest, else the first tracked;
+//! never one whose engagement is a level the mapping excludes
+//! (`not_partner`, `DISENGAGED` by default). The empty id is nobody.
+//!
+//! Nothing stays for good: a tracked list not repeated for the mapping's
+//! `forget_after` is empty (a tracker that died leaves no phantom), and a
+//! transform older than `[tf] max_age` by its stamp is no distance.
 //! The partner's face and body are the ones its `face_id` and `body_id`
 //! topics name; only a pipeline that matches no one at all (no person
 //! manager) has a lone tracked face or body stand for the partner's, so a
@@ -40,8 +46,8 @@ pub enum Event {
     Posture(String, u8),
     /// A person's engagement level.
     Engagement(String, u8),
-    /// Transforms (`/tf`, `/tf_static`).
-    Tf(TfMessage),
+    /// Transforms, and whether latched (`/tf_static`: they never age).
+    Tf(TfMessage, bool),
     /// A person's face (`/humans/persons/<id>/face_id`; empty: none).
     FaceOf(String, String),
     /// A person's body (`/humans/persons/<id>/body_id`; empty: none).
@@ -86,6 +92,23 @@ pub struct People {
     partner_face: Option<String>,
     partner_body: Option<String>,
     distance: Option<f64>,
+    /// The node's clock (ROS time, ns; 0: not known, nothing ages).
+    now_ns: i64,
+    /// When each tracked list last arrived (ns of the node's clock).
+    heard: [i64; 3],
+}
+
+/// Which tracked list, for [`People::heard`].
+#[derive(Debug, Clone, Copy)]
+enum List {
+    Persons = 0,
+    Faces = 1,
+    Bodies = 2,
+}
+
+/// Nanoseconds in `s` seconds (saturating).
+fn ns(s: f64) -> i64 {
+    (s * 1e9).min(i64::MAX as f64) as i64
 }
 
 impl People {
@@ -121,6 +144,8 @@ impl People {
             partner_face: None,
             partner_body: None,
             distance: None,
+            now_ns: 0,
+            heard: [0; 3],
         }
     }
 
@@ -137,6 +162,52 @@ impl People {
         self.expression_of = state.expression_of;
         self.posture_of = state.posture_of;
         self.tf = state.tf;
+        self.now_ns = state.now_ns;
+        self.heard = state.heard;
+    }
+
+    /// The partner's person id, if someone is.
+    pub fn partner(&self) -> Option<&str> {
+        self.partner.as_deref()
+    }
+
+    /// The node's clock moved to `now_ns` (ROS time): lists not repeated
+    /// for `forget_after` are emptied, and the partner's values follow
+    /// (a stale frame is no distance). The channel values that changed.
+    pub fn at(&mut self, now_ns: i64) -> Vec<(ChannelId, Slot)> {
+        self.now_ns = now_ns;
+        let limit = ns(self.map.forget_after_s);
+        let mut out = Vec::new();
+        for list in [List::Persons, List::Faces, List::Bodies] {
+            let heard = self.heard.get(list as usize).copied().unwrap_or(0);
+            let tracked = match list {
+                List::Persons => &self.persons,
+                List::Faces => &self.faces,
+                List::Bodies => &self.bodies,
+            };
+            if !tracked.is_empty() && heard > 0 && now_ns.saturating_sub(heard) > limit {
+                let forget = match list {
+                    List::Persons => Event::Persons(Vec::new()),
+                    List::Faces => Event::Faces(Vec::new()),
+                    List::Bodies => Event::Bodies(Vec::new()),
+                };
+                out.extend(self.apply(forget));
+            }
+        }
+        // A frame that just went stale: the partner and its distance again
+        // (only then, so that a quiet tick sets no channel).
+        let distance = self.partner.as_ref().and_then(|p| self.distance_of(p));
+        if distance.is_some() != self.distance.is_some() {
+            out.extend(self.partner_values());
+        }
+        out
+    }
+
+    /// When a tracked list arrived, by the node's clock.
+    fn heard(&mut self, list: List) {
+        if let Some(h) = self.heard.get_mut(list as usize) {
+            *h = self.now_ns;
+        }
     }
 
     /// The mapping.
@@ -170,7 +241,9 @@ impl People {
             }
         };
         match event {
-            Event::Persons(ids) => {
+            Event::Persons(mut ids) => {
+                ids.retain(|id| !id.is_empty());
+                self.heard(List::Persons);
                 // The frames of people who left go too (memory stays bounded).
                 for gone in self.persons.iter().filter(|p| !ids.contains(p)) {
                     self.tf.remove(&self.map.person_frame.replace("{id}", gone));
@@ -182,7 +255,9 @@ impl People {
                 self.body_of.retain(|k, _| persons.contains(k));
                 push(self.channels.present, Slot::Bool(!self.persons.is_empty()));
             }
-            Event::Faces(ids) => {
+            Event::Faces(mut ids) => {
+                ids.retain(|id| !id.is_empty());
+                self.heard(List::Faces);
                 for gone in self.faces.iter().filter(|f| !ids.contains(f)) {
                     self.tf.remove(&self.map.face_frame.replace("{id}", gone));
                 }
@@ -191,7 +266,9 @@ impl People {
                 self.expression_of.retain(|k, _| faces.contains(k));
                 push(self.channels.face, Slot::Bool(!self.faces.is_empty()));
             }
-            Event::Bodies(ids) => {
+            Event::Bodies(mut ids) => {
+                ids.retain(|id| !id.is_empty());
+                self.heard(List::Bodies);
                 for gone in self.bodies.iter().filter(|b| !ids.contains(b)) {
                     self.tf.remove(&self.map.body_frame.replace("{id}", gone));
                 }
@@ -236,9 +313,9 @@ impl People {
                     self.engagement.insert(person, level);
                 }
             }
-            Event::Tf(msg) => {
+            Event::Tf(msg, latched) => {
                 for t in &msg.transforms {
-                    self.tf.insert(t);
+                    self.tf.insert(t, latched);
                 }
             }
             Event::Intent(intent) => {
@@ -300,9 +377,10 @@ impl People {
     fn distance_of(&self, person: &String) -> Option<f64> {
         let base = &self.map.base_frame;
         let own = self.map.person_frame.replace("{id}", person);
-        let of = |frame: &str, id: String| self.tf.distance(base, &frame.replace("{id}", &id));
-        self.tf
-            .distance(base, &own)
+        let fresh = (self.now_ns > 0).then(|| (self.now_ns, ns(self.map.tf_max_age_s)));
+        let at = |frame: &str| self.tf.distance_at(base, frame, fresh);
+        let of = |frame: &str, id: String| at(&frame.replace("{id}", &id));
+        at(&own)
             .or_else(|| Self::matched(person, &self.face_of, &self.faces).and_then(|f| of(&self.map.face_frame, f)))
             .or_else(|| Self::matched(person, &self.body_of, &self.bodies).and_then(|b| of(&self.map.body_frame, b)))
     }
@@ -310,9 +388,17 @@ impl People {
     /// The partner by the policy, its engagement, face, body and distance,
     /// when they changed.
     fn partner_values(&mut self) -> Vec<(ChannelId, Slot)> {
+        // Only persons whose engagement the mapping does not exclude can
+        // be the partner (a disengaged bystander is not addressed).
+        let can = |p: &&String| {
+            self.engagement
+                .get(*p)
+                .is_none_or(|l| !self.map.not_partner.contains(l))
+        };
         let nearest = || {
             self.persons
                 .iter()
+                .filter(can)
                 .filter_map(|p| self.distance_of(p).map(|d| (p, d)))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(p, _)| p.clone())
@@ -320,6 +406,7 @@ impl People {
         let engaged = || {
             self.persons
                 .iter()
+                .filter(can)
                 .find(|p| self.engagement.get(*p).is_some_and(|l| *l == 3 || *l == 2))
                 .cloned()
         };
@@ -328,7 +415,7 @@ impl People {
             Policy::Nearest => nearest(),
             Policy::First => None,
         }
-        .or_else(|| self.persons.first().cloned());
+        .or_else(|| self.persons.iter().find(can).cloned());
         let mut out = Vec::new();
         if partner != self.partner {
             if let Some(c) = self.channels.partner {
@@ -468,10 +555,79 @@ mod matching {
         p.apply(Event::Persons(vec!["p1".into()]));
         p.apply(Event::Faces(vec!["f1".into(), "f2".into()]));
         p.apply(Event::FaceOf("p1".into(), "f2".into()));
-        p.apply(Event::Tf(at("base_link", "face_f1", 3.0)));
-        p.apply(Event::Tf(at("base_link", "face_f2", 1.25)));
+        p.apply(Event::Tf(at("base_link", "face_f1", 3.0), false));
+        p.apply(Event::Tf(at("base_link", "face_f2", 1.25), false));
         assert_eq!(p.distance, Some(1.25));
-        p.apply(Event::Tf(at("base_link", "person_p1", 0.5)));
+        p.apply(Event::Tf(at("base_link", "person_p1", 0.5), false));
         assert_eq!(p.distance, Some(0.5));
+    }
+
+    /// The empty id is nobody: `[""]` is no one present, and `["", "p1"]`
+    /// has p1 as the partner.
+    #[test]
+    fn the_empty_id_is_nobody() {
+        let mut p = people();
+        p.apply(Event::Persons(vec![String::new()]));
+        assert_eq!(p.partner(), None);
+        assert!(p.tracked().0.is_empty());
+        p.apply(Event::Persons(vec![String::new(), "p1".into()]));
+        assert_eq!(p.partner(), Some("p1"));
+    }
+
+    /// A disengaged bystander is not the partner when the engaged person
+    /// leaves, even as the nearest; nobody is, until someone else is
+    /// there. With `not_partner = []` the mapping lets him be.
+    #[test]
+    fn a_disengaged_bystander_is_not_the_partner() {
+        let mut p = people();
+        p.apply(Event::Persons(vec!["ben".into(), "anna".into()]));
+        p.apply(Event::Engagement("ben".into(), 1));
+        p.apply(Event::Engagement("anna".into(), 3));
+        p.apply(Event::Tf(at("base_link", "person_ben", 4.0), false));
+        assert_eq!(p.partner(), Some("anna"));
+        p.apply(Event::Persons(vec!["ben".into()]));
+        assert_eq!(p.partner(), None, "the disengaged bystander was addressed");
+        p.apply(Event::Engagement("ben".into(), 2));
+        assert_eq!(p.partner(), Some("ben"), "an engaging person is a partner");
+        let mut map = p.map().clone();
+        map.not_partner.clear();
+        let model = std::sync::Arc::clone(&p.model);
+        let mut q = People::new(map, model);
+        q.apply(Event::Persons(vec!["ben".into()]));
+        q.apply(Event::Engagement("ben".into(), 1));
+        assert_eq!(q.partner(), Some("ben"));
+    }
+
+    /// A tracker that dies leaves no phantom: its last list is forgotten
+    /// after `forget_after`, while one that repeats stays.
+    #[test]
+    fn a_list_not_repeated_is_forgotten() {
+        let s = 1_000_000_000_i64;
+        let mut p = people();
+        let forget = ns(p.map().forget_after_s);
+        p.at(100 * s);
+        p.apply(Event::Persons(vec!["p1".into()]));
+        p.apply(Event::Faces(vec!["f1".into()]));
+        p.at(100 * s + forget / 2);
+        p.apply(Event::Faces(vec!["f1".into()]));
+        p.at(100 * s + forget + 1);
+        assert_eq!(p.partner(), None, "a phantom person stayed");
+        assert_eq!(p.tracked().1, ["f1".to_string()], "a repeated list was forgotten");
+    }
+
+    /// A person whose frame stopped is no longer where it was last seen.
+    #[test]
+    fn a_stale_frame_is_no_distance() {
+        let s = 1_000_000_000_i64;
+        let mut p = people();
+        let mut tf = at("base_link", "person_p1", 0.3);
+        tf.transforms[0].header.stamp.sec = 100;
+        p.at(100 * s);
+        p.apply(Event::Persons(vec!["p1".into()]));
+        p.apply(Event::Tf(tf, false));
+        assert_eq!(p.distance, Some(0.3));
+        p.apply(Event::Persons(vec!["p1".into()]));
+        p.at(100 * s + ns(p.map().tf_max_age_s) + 1);
+        assert_eq!(p.distance, None, "a stale frame still counted");
     }
 }

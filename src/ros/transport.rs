@@ -5,7 +5,7 @@
 //! zenoh backend (`node`) and the DDS backend (`dds`) implement it; the
 //! node loop in `cli::ros` sees only this.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::map::Map;
 use super::msgs::{
@@ -94,7 +94,7 @@ impl Kind {
             (Kind::Engagement(id), Message::Engagement(e)) => Event::Engagement(id.clone(), e.level),
             (Kind::FaceOf(id), Message::Text(t)) => Event::FaceOf(id.clone(), t.data),
             (Kind::BodyOf(id), Message::Text(t)) => Event::BodyOf(id.clone(), t.data),
-            (Kind::Tf { .. }, Message::Tf(t)) => Event::Tf(t),
+            (Kind::Tf { latched }, Message::Tf(t)) => Event::Tf(t, *latched),
             (Kind::Intent, Message::Intent(i)) => Event::Intent(i.intent),
             _ => return None,
         })
@@ -129,6 +129,9 @@ pub enum Text {
     Actions,
     /// The trace lines (`[output] trace`).
     Trace,
+    /// The partner's person id, on each change (`[output] partner`;
+    /// latched on DDS; empty: nobody).
+    Partner,
 }
 
 /// What a middleware backend does for the node.
@@ -155,17 +158,27 @@ pub trait Transport {
 }
 
 /// The subscriptions the node holds, kept equal to what the mapping and the
-/// people tracked now ask for.
+/// people tracked now ask for, and the ids already said to be unfollowable.
 #[derive(Debug, Default)]
 pub struct Follower {
     subscribed: BTreeMap<String, Kind>,
+    /// Ids whose per-id topics cannot be ROS names, each said once (a
+    /// tracker repeats its list many times a second).
+    refused: BTreeSet<String>,
+    /// Whether [`MAX_REFUSED`] was reached and said.
+    refused_full: bool,
 }
+
+/// Most refused ids remembered (each said once): past that, one line says
+/// that more are not said, so memory stays bounded under any churn.
+pub const MAX_REFUSED: usize = 1024;
 
 impl Follower {
     /// Subscribe to what is wanted now and drop what is not; problems are
-    /// joined (the rest is still done).
+    /// joined (the rest is still done). An id that cannot go into a ROS
+    /// name is a problem the first time it is seen only.
     pub fn follow(&mut self, transport: &mut dyn Transport, people: &People) -> Result<(), String> {
-        let wanted = wanted(people);
+        let (wanted, refused) = wanted(people);
         let gone: Vec<String> = self
             .subscribed
             .iter()
@@ -177,6 +190,22 @@ impl Follower {
             self.subscribed.remove(&topic);
         }
         let mut problems = Vec::new();
+        for id in refused {
+            if self.refused.contains(&id) || self.refused_full {
+                continue;
+            }
+            if self.refused.len() >= MAX_REFUSED {
+                self.refused_full = true;
+                problems.push(format!(
+                    "{MAX_REFUSED} ids were not ROS name tokens; further ones are not said"
+                ));
+                continue;
+            }
+            problems.push(format!(
+                "id {id:?} is not a ROS name token (a letter or `_` first, then letters, digits, single `_`): its topics are not followed"
+            ));
+            self.refused.insert(id);
+        }
         for (topic, kind) in wanted {
             if let std::collections::btree_map::Entry::Vacant(slot) = self.subscribed.entry(topic) {
                 match transport.subscribe(slot.key(), &kind) {
@@ -195,11 +224,30 @@ impl Follower {
     }
 }
 
+/// Longest topic name a DDS middleware takes (rmw's
+/// `RMW_TOPIC_MAX_NAME_LENGTH`: 255 less the `rt/` prefix and its margin).
+pub const MAX_TOPIC_LEN: usize = 247;
+
+/// Whether `name` is a valid absolute ROS 2 topic name: `/`-separated
+/// tokens, each a letter or `_` first, then letters, digits and `_`, never
+/// two `_` in a row, and not too long for DDS.
+pub fn is_topic_name(name: &str) -> bool {
+    let token = |t: &str| {
+        t.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && t.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    };
+    name.len() <= MAX_TOPIC_LEN
+        && !name.contains("__")
+        && name.strip_prefix('/').is_some_and(|rest| rest.split('/').all(token))
+}
+
 /// Every topic the node follows: the mapping's fixed ones, and the per-id
-/// ones of the persons, faces and bodies tracked now.
-pub fn wanted(people: &People) -> BTreeMap<String, Kind> {
+/// ones of the persons, faces and bodies tracked now; and the ids whose
+/// topics would not be ROS names (not followed).
+pub fn wanted(people: &People) -> (BTreeMap<String, Kind>, BTreeSet<String>) {
     let map: &Map = people.map();
     let mut out = BTreeMap::new();
+    let mut refused = BTreeSet::new();
     out.insert(map.persons_tracked.clone(), Kind::Persons);
     out.insert(map.faces_tracked.clone(), Kind::Faces);
     out.insert(map.bodies_tracked.clone(), Kind::Bodies);
@@ -213,20 +261,132 @@ pub fn wanted(people: &People) -> BTreeMap<String, Kind> {
         );
     }
     let (persons, faces, bodies) = people.tracked();
-    // Ids come from the network and go into topic names: only names a ROS
-    // topic may hold are followed, each on its own.
-    let ok = |id: &&String| !id.is_empty() && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    for f in faces.iter().filter(ok) {
-        out.insert(map.expression_topic.replace("{id}", f), Kind::Expression(f.clone()));
+    // Ids come from the network and go into topic names: an id is followed
+    // only if every topic it makes is a ROS name.
+    let mut per_id = |id: &String, topics: &[(&String, Kind)]| {
+        let names: Vec<String> = topics.iter().map(|(pattern, _)| pattern.replace("{id}", id)).collect();
+        if id.is_empty() || !names.iter().all(|n| is_topic_name(n)) {
+            refused.insert(id.clone());
+            return;
+        }
+        for (name, (_, kind)) in names.into_iter().zip(topics) {
+            out.insert(name, kind.clone());
+        }
+    };
+    for f in faces {
+        per_id(f, &[(&map.expression_topic, Kind::Expression(f.clone()))]);
     }
-    for b in bodies.iter().filter(ok) {
-        out.insert(map.gesture_topic.replace("{id}", b), Kind::Gesture(b.clone()));
-        out.insert(map.posture_topic.replace("{id}", b), Kind::Posture(b.clone()));
+    for b in bodies {
+        per_id(
+            b,
+            &[
+                (&map.gesture_topic, Kind::Gesture(b.clone())),
+                (&map.posture_topic, Kind::Posture(b.clone())),
+            ],
+        );
     }
-    for p in persons.iter().filter(ok) {
-        out.insert(map.engagement_topic.replace("{id}", p), Kind::Engagement(p.clone()));
-        out.insert(map.face_id_topic.replace("{id}", p), Kind::FaceOf(p.clone()));
-        out.insert(map.body_id_topic.replace("{id}", p), Kind::BodyOf(p.clone()));
+    for p in persons {
+        per_id(
+            p,
+            &[
+                (&map.engagement_topic, Kind::Engagement(p.clone())),
+                (&map.face_id_topic, Kind::FaceOf(p.clone())),
+                (&map.body_id_topic, Kind::BodyOf(p.clone())),
+            ],
+        );
     }
-    out
+    (out, refused)
+}
+
+#[cfg(test)]
+#[allow(clippy::expect_used, clippy::unwrap_used)] // tests may panic
+mod tests {
+    use super::*;
+    use crate::profile::{self, ProfileSource};
+    use crate::ros::map;
+    use crate::source::SourceMap;
+
+    fn people() -> People {
+        let model = profile::load(ProfileSource::embedded()).model.expect("clean");
+        let (map, _) = map::load("map.toml", map::DEFAULT, &model, &mut SourceMap::default());
+        People::new(map.expect("the shipped mapping fits"), model)
+    }
+
+    /// A transport that only counts.
+    #[derive(Default)]
+    struct Counting {
+        subscribed: BTreeSet<String>,
+        subscribes: usize,
+    }
+
+    impl Transport for Counting {
+        fn describe(&self) -> String {
+            String::new()
+        }
+        fn subscribe(&mut self, topic: &str, _: &Kind) -> Result<(), String> {
+            self.subscribes += 1;
+            self.subscribed.insert(topic.to_string());
+            Ok(())
+        }
+        fn unsubscribe(&mut self, topic: &str) {
+            self.subscribed.remove(topic);
+        }
+        fn poll(&mut self, _: &mut Vec<Event>, _: &mut Vec<String>) {}
+        fn publish_expression(&mut self, _: &Expression, _: i64) -> Result<(), String> {
+            Ok(())
+        }
+        fn publish_text(&mut self, _: Text, _: &str, _: i64) -> Result<(), String> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn topic_names_follow_ros_rules() {
+        for good in ["/humans/persons/p1/face_id", "/a/_b", "/tf", "/x/a_b_c"] {
+            assert!(is_topic_name(good), "{good}");
+        }
+        let long = format!("/{}", "a".repeat(MAX_TOPIC_LEN));
+        for bad in [
+            "/humans/persons/42/face_id",
+            "/a/__/b",
+            "/a/p__1",
+            "a/b",
+            "/a//b",
+            "/a/",
+            "/a/pé",
+            "/a/p-1",
+            &long,
+        ] {
+            assert!(!is_topic_name(bad), "{bad}");
+        }
+    }
+
+    /// Ids that cannot be in a ROS name (a digit first, `__`, empty) are
+    /// not followed and said once each, however often the list repeats;
+    /// the good ids of the same list are followed.
+    #[test]
+    fn a_bad_id_is_said_once_and_the_rest_followed() {
+        let mut p = people();
+        let mut t = Counting::default();
+        let mut f = Follower::default();
+        let mut said = Vec::new();
+        for _ in 0..30 {
+            p.apply(Event::Persons(vec!["42".into(), "pA".into(), "__".into()]));
+            p.apply(Event::Faces(vec!["7".into(), "fA".into()]));
+            if let Err(e) = f.follow(&mut t, &p) {
+                said.push(e);
+            }
+        }
+        assert_eq!(said.len(), 1, "{said:?}");
+        for id in ["\"42\"", "\"__\"", "\"7\""] {
+            assert!(said[0].contains(id), "{id} not said: {said:?}");
+        }
+        assert!(t.subscribed.contains("/humans/persons/pA/face_id"));
+        assert!(t.subscribed.contains("/humans/faces/fA/expression"));
+        assert!(!t.subscribed.iter().any(|s| s.contains("42") || s.contains("/7/")));
+        // Repeated lists never subscribe again.
+        let once = t.subscribes;
+        f.follow(&mut t, &p).unwrap();
+        assert_eq!(t.subscribes, once);
+    }
 }

@@ -16,7 +16,9 @@ use crate::model::{ChannelId, Model};
 use crate::output::tick::{TickWriter, TraceKind};
 use crate::output::xml;
 use crate::replay::Ticked;
+use crate::ros::address;
 use crate::ros::dds::{DdsConfig, DdsNode};
+use crate::ros::face::Steady;
 use crate::ros::map::Map;
 use crate::ros::msgs::{Expression, Header, Time};
 use crate::ros::node::Node;
@@ -51,6 +53,17 @@ pub(super) struct RosPort {
     /// Whether that was said, and whether someone was reached since.
     alone_said: bool,
     reached: bool,
+    /// The published expression, held and neutral when weak.
+    face: Steady,
+    /// The partner last published (`None`: not yet published).
+    partner_said: Option<Option<String>>,
+}
+
+/// The wall clock in nanoseconds since the epoch (ROS time).
+fn wall_ns() -> i64 {
+    SystemTime::now()
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
 }
 
 /// How long a node may reach nobody before it says so.
@@ -89,6 +102,7 @@ impl RosPort {
             Some(p) => Some(Saved::create(p)?),
             None => None,
         };
+        let map_hold = (map.expression_hold_s, map.neutral_below);
         let mut port = RosPort {
             node,
             follower: Follower::default(),
@@ -108,6 +122,8 @@ impl RosPort {
             opened: Instant::now(),
             alone_said: false,
             reached: false,
+            face: Steady::new(map_hold.0, map_hold.1),
+            partner_said: None,
         };
         port.follow();
         Ok(port)
@@ -151,9 +167,7 @@ impl RosPort {
     /// file), the expression.
     fn publish(&mut self, done: Ticked<'_>) -> Result<(), String> {
         let (model, t) = (done.model, done.tick);
-        let now_ns = SystemTime::now()
-            .duration_since(SystemTime::UNIX_EPOCH)
-            .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
+        let now_ns = wall_ns();
         self.action.clear();
         self.line.clear();
         // The node's session ticks on the wall clock: no resynchronisation
@@ -168,8 +182,19 @@ impl RosPort {
         self.writer
             .write(&done, None, &mut self.action, &mut self.line)
             .map_err(|e| e.to_string())?;
+        let partner = self.people.partner().map(str::to_string);
+        if self.partner_said.as_ref() != Some(&partner) {
+            self.node
+                .publish_text(Text::Partner, partner.as_deref().unwrap_or(""), now_ns)?;
+            self.partner_said = Some(partner.clone());
+        }
         if !self.action.is_empty() {
             let doc = String::from_utf8_lossy(&self.action).trim_end().to_string();
+            // Addressed to the partner's frame, for a gaze controller.
+            let doc = match &partner {
+                Some(p) => address::with_gaze(&doc, &self.map.person_frame.replace("{id}", p)),
+                None => doc,
+            };
             self.node.publish_text(Text::Actions, &doc, now_ns)?;
         }
         if let Some(w) = self.trace.as_mut() {
@@ -180,20 +205,18 @@ impl RosPort {
         let line = String::from_utf8_lossy(&self.line).trim_end().to_string();
         self.node.publish_text(Text::Trace, &line, now_ns)?;
         let word = model.space.name(t.emotion.emotion);
+        let intensity = t.emotion.radius();
+        let mapped = self.map.expressions_out.get(word).map_or("neutral", String::as_str);
+        let shown = self.face.show(mapped, intensity, t.t).to_string();
         let expression = Expression {
             header: Header {
                 stamp: Time::from_secs(now_ns as f64 / 1e9),
                 frame_id: String::new(),
             },
-            expression: self
-                .map
-                .expressions_out
-                .get(word)
-                .cloned()
-                .unwrap_or_else(|| "neutral".to_string()),
+            expression: shown,
             valence: t.valence as f32,
             arousal: t.arousal as f32,
-            confidence: t.emotion.radius().min(1.0) as f32,
+            confidence: intensity.min(1.0) as f32,
         };
         self.node.publish_expression(&expression, now_ns)
     }
@@ -207,7 +230,12 @@ impl Port for RosPort {
         for p in problems {
             eprintln!("ros: {p}");
         }
-        let mut values = Vec::new();
+        // Lists not repeated are forgotten, stale frames age out.
+        let before = tracked_counts(&self.people);
+        let mut values = self.people.at(wall_ns());
+        if tracked_counts(&self.people) != before {
+            self.follow();
+        }
         for event in events {
             let follows = matches!(event, Event::Persons(_) | Event::Faces(_) | Event::Bodies(_));
             values.extend(self.people.apply(event));
@@ -225,6 +253,7 @@ impl Port for RosPort {
             return Err("the edited profile is clean, but the ROS mapping does not fit it (its errors are on stderr): still running the last good one\n".into());
         };
         self.people.remap(map.clone(), Arc::clone(model));
+        self.face.set(map.expression_hold_s, map.neutral_below);
         self.map = map;
         // The edited mapping may name other topics.
         self.follow();
@@ -244,6 +273,12 @@ impl Drop for RosPort {
             let _ = t.flush();
         }
     }
+}
+
+/// How many persons, faces and bodies are tracked.
+fn tracked_counts(people: &People) -> (usize, usize, usize) {
+    let (p, f, b) = people.tracked();
+    (p.len(), f.len(), b.len())
 }
 
 /// Endpoints for a message: `tcp/127.0.0.1:7447, …`, or `nothing`.
