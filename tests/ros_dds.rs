@@ -65,13 +65,19 @@ fn netns_works() -> Result<(), String> {
 
 /// The pipeline's report.
 fn pipeline(venv: &std::path::Path, trace: &std::path::Path) -> Value {
+    // The paper's profile: the motives the pipeline checks (Greeting
+    // completes, SelfPreservation, ObeyHumans win) follow its dynamics.
+    let args = format!("profiles/paper '{}'", trace.display());
+    rclpy_script(venv, "pipeline.py", &args)
+}
+
+/// The JSON report of a script of `tests/rclpy/` run beside appraise in
+/// the loopback namespace.
+fn rclpy_script(venv: &std::path::Path, script: &str, args: &str) -> Value {
     let script = format!(
-        // The paper's profile: the motives the pipeline checks (Greeting
-        // completes, SelfPreservation, ObeyHumans win) follow its dynamics.
-        ". tests/rclpy/env.sh '{}' && exec python tests/rclpy/pipeline.py '{}' profiles/paper '{}'",
+        ". tests/rclpy/env.sh '{}' && exec python tests/rclpy/{script} '{}' {args}",
         venv.display(),
         env!("CARGO_BIN_EXE_appraise"),
-        trace.display()
     );
     let out = Command::new(common::root().join("tests/rclpy/netns"))
         .args(["bash", "-c", &script])
@@ -261,6 +267,73 @@ fn appraise_on_dds_beside_a_real_rclpy_rep155_pipeline() {
         "{written} lines written, {} received",
         all.len()
     );
+}
+
+/// As a node among others: a pipeline on sensor-data QoS (best effort)
+/// with a face_id that is not latched is read; a writer whose QoS cannot
+/// match is said once, with what to change; the partner is latched on
+/// `/appraise/partner` and every BML action gazes at its frame; and when
+/// the pipeline dies, the person is gone within `forget_after` (2 s) and
+/// the robot says it addresses nobody.
+#[test]
+fn a_node_that_meets_the_pipelines_qos_and_forgets_a_dead_one() {
+    let Some(venv) = or_skip(netns_works().and_then(|()| venv())) else {
+        return;
+    };
+    let r = rclpy_script(&venv, "node_checks.py", "profiles/paper");
+    let stderr = r["appraise_stderr"].as_str().unwrap();
+    assert_eq!(r["appraise_status"], 0, "{stderr}");
+    let said: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("ros: ") && !l.starts_with("ros: node"))
+        .collect();
+    assert_eq!(said.len(), 1, "{stderr}");
+    assert!(
+        said[0].starts_with("ros: /tf_static: a writer's QoS does not match")
+            && said[0].contains("reliability = \"best_effort\""),
+        "{stderr}"
+    );
+    let phase = |name: &str| r["phases"][name].as_f64().unwrap();
+    let (present, silent) = (phase("present"), phase("silent"));
+    // Best-effort lists, /tf and expression, a volatile face_id: all read.
+    let seen = between(&r, present + 3.0, silent);
+    assert!(seen.len() > 40, "{} trace lines", seen.len());
+    for line in &seen {
+        assert_eq!(percept(line, "human_present"), true, "{line}");
+        assert_eq!(percept(line, "facial_expression"), "smile", "{line}");
+        let d = percept(line, "distance").as_f64().unwrap_or(f64::NAN);
+        assert!((d - 1.5).abs() < 0.01, "{line}");
+    }
+    // Each action addressed to the partner's frame while it is there.
+    let actions: Vec<&str> = r["actions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|a| (present + 3.0..silent).contains(&a[0].as_f64().unwrap()))
+        .map(|a| a[1].as_str().unwrap())
+        .collect();
+    assert!(!actions.is_empty(), "no action while someone was there: {r:#}");
+    for a in &actions {
+        assert!(a.contains(r#"target="person_pA""#), "{a}");
+    }
+    // The late, latched subscriber got the partner, then nobody.
+    let partner: Vec<&str> = r["partner"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p[1].as_str().unwrap())
+        .collect();
+    assert_eq!(partner, ["pA", ""], "{r:#}");
+    // The pipeline died: no distance once the frame is older than 1 s,
+    // nobody once the lists are 2 s old.
+    for line in between(&r, silent + 1.5, phase("end")) {
+        assert!(percept(line, "distance").is_null(), "a stale frame counted: {line}");
+    }
+    let gone = between(&r, silent + 2.5, phase("end"));
+    assert!(!gone.is_empty());
+    for line in gone {
+        assert_eq!(percept(line, "human_present"), false, "a phantom person: {line}");
+    }
 }
 
 /// Every type hash appraise puts in zenoh keys equals the one rosidl

@@ -4,16 +4,23 @@
 //! announces itself and its endpoints on `ros_discovery_info`, so
 //! `ros2 node list` and rclpy's graph see it with its topics' types.
 //!
-//! QoS as REP-155 and tf2 publish: reliable everywhere, keep-last; the
-//! latched kinds (`/tf_static`, a person's `face_id` and `body_id`)
-//! transient-local, so what was published before appraise started is
-//! delivered. Publications never wait: a reader whose queue is full loses
-//! the oldest sample (keep-last) instead of stalling the tick.
+//! Readers take the QoS the transport seam gives (`Kind::default_qos`,
+//! then the mapping's `[qos]`): best effort for the streams a tracker
+//! repeats, which matches reliable and sensor-data writers alike; a
+//! `Durability::Any` topic gets two readers, a transient-local one for the
+//! history of latched writers and a best-effort volatile one for every
+//! other. A writer whose QoS no reader of a topic can match is said once
+//! per topic, with what to change. Publications never wait: a reader whose
+//! queue is full loses the oldest sample (keep-last) instead of stalling
+//! the tick.
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::net::{IpAddr, Ipv4Addr};
 
-use ros2_client::dds::rustdds::DomainParticipantBuilder;
+use ros2_client::dds::rustdds::{
+    DomainParticipantBuilder, DomainParticipantStatusEvent, DomainParticipantStatusListener, GUID, QosPolicies,
+    StatusEvented, policy,
+};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
     Context, Message as RosMessage, MessageTypeName, Name, Node as RosNode, NodeName, NodeOptions, Publisher,
@@ -25,7 +32,7 @@ use serde::de::DeserializeOwned;
 use super::map::Map;
 use super::msgs::{BodyPosture, EngagementLevel, Expression, Gesture, IdsList, Intent, StringMsg, TfMessage};
 use super::people::Event;
-use super::transport::{Kind, Message, Text, Transport};
+use super::transport::{self, Kind, Message, Qos, Reliability, Text, Transport};
 
 impl RosMessage for IdsList {}
 impl RosMessage for Expression {}
@@ -57,11 +64,20 @@ const MAX_TAKE: usize = 256;
 /// Samples taken from one subscription into events.
 type Drain = Box<dyn FnMut(&mut Vec<Event>, &mut Vec<String>) + Send>;
 
+/// Most topics whose incompatible writers are said (one line each).
+const MAX_SAID: usize = 256;
+
 /// The participant.
 pub struct DdsNode {
     node: RosNode,
     localhost_only: bool,
     subs: HashMap<String, Drain>,
+    /// Each reader's topic, for what the participant reports of it.
+    readers: HashMap<GUID, String>,
+    /// The participant's status events (incompatible writers).
+    status: DomainParticipantStatusListener,
+    /// Topics whose incompatible writer was said.
+    said: BTreeSet<String>,
     expression: Publisher<Expression>,
     actions: Publisher<StringMsg>,
     trace: Publisher<StringMsg>,
@@ -87,7 +103,52 @@ fn type_of(ty: &str) -> MessageTypeName {
     MessageTypeName::new(pkg, name)
 }
 
-/// Reliable keep-last, transient-local where latched.
+/// A reader's profile: `latched` picks transient-local (of a
+/// `Durability::Any` pair, the transient-local reader is reliable, the
+/// volatile one best effort).
+fn reader_qos(q: Qos, latched: bool) -> QosProfile {
+    let p = QosProfile::subscription_default().history(History::KeepLast {
+        depth: usize::from(q.depth.max(1)),
+    });
+    let best_effort = match q.durability {
+        transport::Durability::Any => !latched,
+        _ => q.reliability == Reliability::BestEffort,
+    };
+    let p = if best_effort {
+        p.reliability_best_effort()
+    } else {
+        p.reliability_reliable(WhenFull::Fail)
+    };
+    if latched {
+        p.durability(Durability::TransientLocal)
+    } else {
+        p.durability(Durability::Volatile)
+    }
+}
+
+/// What to change so that a reader matches a writer it could not.
+fn advice(requested: &QosPolicies, offered: &QosPolicies) -> String {
+    let reliable = |q: &QosPolicies| matches!(q.reliability(), Some(policy::Reliability::Reliable { .. }));
+    let latched = |q: &QosPolicies| {
+        matches!(
+            q.durability(),
+            Some(policy::Durability::TransientLocal | policy::Durability::Transient | policy::Durability::Persistent)
+        )
+    };
+    let mut fixes = Vec::new();
+    if reliable(requested) && !reliable(offered) {
+        fixes.push("the writer is best effort: `reliability = \"best_effort\"`");
+    }
+    if latched(requested) && !latched(offered) {
+        fixes.push("the writer is volatile: `durability = \"any\"` (or \"volatile\")");
+    }
+    if fixes.is_empty() {
+        fixes.push("its deadline, liveliness or ownership differ");
+    }
+    fixes.join(", ")
+}
+
+/// Reliable keep-last, transient-local where latched (the publishers).
 fn qos(latched: bool) -> QosProfile {
     let q = QosProfile::publisher_default()
         .reliability_reliable(WhenFull::Fail)
@@ -108,6 +169,7 @@ impl DdsNode {
         }
         let context = Context::from_domain_participant(participant.build().map_err(err)?).map_err(err)?;
         let name = NodeName::new(&cfg.namespace, &cfg.name).map_err(err)?;
+        let status = context.domain_participant().status_listener();
         let mut node = context
             .new_node(name, NodeOptions::new().enable_rosout(false))
             .map_err(err)?;
@@ -132,6 +194,9 @@ impl DdsNode {
             node,
             localhost_only: cfg.localhost_only,
             subs: HashMap::new(),
+            readers: HashMap::new(),
+            status,
+            said: BTreeSet::new(),
             expression,
             actions,
             trace,
@@ -139,29 +204,75 @@ impl DdsNode {
         })
     }
 
-    /// A typed subscription and how its samples become events.
-    fn reader<M>(&mut self, topic: &str, kind: &Kind, wrap: fn(M) -> Message) -> Result<Drain, String>
+    /// A typed subscription (two readers for `Durability::Any`) and how
+    /// its samples become events.
+    fn reader<M>(&mut self, topic: &str, kind: &Kind, q: Qos, wrap: fn(M) -> Message) -> Result<Drain, String>
     where
         M: RosMessage + DeserializeOwned + Send + 'static,
     {
-        let t = self
-            .node
-            .create_topic(&name_of(topic)?, type_of(kind.type_name()), &qos(kind.latched()))
-            .map_err(err)?;
-        let sub: Subscription<M> = self.node.create_subscription(&t, None).map_err(err)?;
+        let durabilities: &[bool] = match q.durability {
+            transport::Durability::Volatile => &[false],
+            transport::Durability::TransientLocal => &[true],
+            transport::Durability::Any => &[true, false],
+        };
+        let mut subs: Vec<Subscription<M>> = Vec::new();
+        for latched in durabilities {
+            let profile = reader_qos(q, *latched);
+            let t = self
+                .node
+                .create_topic(&name_of(topic)?, type_of(kind.type_name()), &profile)
+                .map_err(err)?;
+            let sub: Subscription<M> = self.node.create_subscription(&t, Some(profile)).map_err(err)?;
+            self.readers.insert(sub.guid(), topic.to_string());
+            subs.push(sub);
+        }
         let (kind, topic) = (kind.clone(), topic.to_string());
         Ok(Box::new(move |events: &mut Vec<Event>, problems: &mut Vec<String>| {
-            for _ in 0..MAX_TAKE {
-                match sub.take() {
-                    Ok(Some((m, _))) => events.extend(kind.event(wrap(m))),
-                    Ok(None) => break,
-                    Err(e) => {
-                        problems.push(format!("{topic}: {e:?}"));
-                        break;
+            for sub in &subs {
+                for _ in 0..MAX_TAKE {
+                    match sub.take() {
+                        Ok(Some((m, _))) => events.extend(kind.event(wrap(m))),
+                        Ok(None) => break,
+                        Err(e) => {
+                            problems.push(format!("{topic}: {e:?}"));
+                            break;
+                        }
                     }
                 }
             }
         }))
+    }
+
+    /// Writers no reader of a topic can match, once per topic (of a
+    /// `Durability::Any` pair, the best-effort volatile reader matches
+    /// every writer, so only a real mismatch is said).
+    fn incompatible(&mut self, problems: &mut Vec<String>) {
+        for _ in 0..MAX_TAKE {
+            let Some(event) = self.status.try_recv_status() else {
+                break;
+            };
+            let DomainParticipantStatusEvent::RemoteWriterQosIncompatible {
+                local_reader,
+                requested_qos,
+                offered_qos,
+                ..
+            } = event
+            else {
+                continue;
+            };
+            let Some(topic) = self.readers.get(&local_reader) else {
+                continue;
+            };
+            let pair = self.readers.values().filter(|t| *t == topic).count() > 1;
+            if pair || self.said.contains(topic) || self.said.len() >= MAX_SAID {
+                continue;
+            }
+            problems.push(format!(
+                "{topic}: a writer's QoS does not match appraise's reader ({}); set it in the mapping's [qos] for this topic (its pattern, for a per-id one)",
+                advice(&requested_qos, &offered_qos)
+            ));
+            self.said.insert(topic.clone());
+        }
     }
 }
 
@@ -175,16 +286,16 @@ impl Transport for DdsNode {
         format!("on DDS (RustDDS{reach})")
     }
 
-    fn subscribe(&mut self, topic: &str, kind: &Kind) -> Result<(), String> {
+    fn subscribe(&mut self, topic: &str, kind: &Kind, q: Qos) -> Result<(), String> {
         let drain = match kind {
-            Kind::Persons | Kind::Faces | Kind::Bodies => self.reader::<IdsList>(topic, kind, Message::Ids)?,
-            Kind::Expression(_) => self.reader::<Expression>(topic, kind, Message::Expression)?,
-            Kind::Gesture(_) => self.reader::<Gesture>(topic, kind, Message::Gesture)?,
-            Kind::Posture(_) => self.reader::<BodyPosture>(topic, kind, Message::Posture)?,
-            Kind::Engagement(_) => self.reader::<EngagementLevel>(topic, kind, Message::Engagement)?,
-            Kind::FaceOf(_) | Kind::BodyOf(_) => self.reader::<StringMsg>(topic, kind, Message::Text)?,
-            Kind::Tf { .. } => self.reader::<TfMessage>(topic, kind, Message::Tf)?,
-            Kind::Intent => self.reader::<Intent>(topic, kind, Message::Intent)?,
+            Kind::Persons | Kind::Faces | Kind::Bodies => self.reader::<IdsList>(topic, kind, q, Message::Ids)?,
+            Kind::Expression(_) => self.reader::<Expression>(topic, kind, q, Message::Expression)?,
+            Kind::Gesture(_) => self.reader::<Gesture>(topic, kind, q, Message::Gesture)?,
+            Kind::Posture(_) => self.reader::<BodyPosture>(topic, kind, q, Message::Posture)?,
+            Kind::Engagement(_) => self.reader::<EngagementLevel>(topic, kind, q, Message::Engagement)?,
+            Kind::FaceOf(_) | Kind::BodyOf(_) => self.reader::<StringMsg>(topic, kind, q, Message::Text)?,
+            Kind::Tf { .. } => self.reader::<TfMessage>(topic, kind, q, Message::Tf)?,
+            Kind::Intent => self.reader::<Intent>(topic, kind, q, Message::Intent)?,
         };
         self.subs.insert(topic.to_string(), drain);
         Ok(())
@@ -192,9 +303,11 @@ impl Transport for DdsNode {
 
     fn unsubscribe(&mut self, topic: &str) {
         self.subs.remove(topic);
+        self.readers.retain(|_, t| t != topic);
     }
 
     fn poll(&mut self, events: &mut Vec<Event>, problems: &mut Vec<String>) {
+        self.incompatible(problems);
         for drain in self.subs.values_mut() {
             drain(events, problems);
         }

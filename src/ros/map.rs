@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 
-use super::mapfile::{MapFile, Policy, Symbols, Text};
+use super::mapfile::{Durability, MapFile, Policy, Reliability, Symbols, Text};
 use crate::diag::{Code, Diagnostic};
 use crate::model::{ChannelKind, Model};
 use crate::source::{FileId, SourceFile, SourceMap};
@@ -155,6 +155,20 @@ pub struct Map {
     pub expression_hold_s: f64,
     /// Intensity below which the published expression is `neutral`.
     pub neutral_below: f64,
+    /// `[qos]`: per-topic overrides of the readers' QoS, by the topic as
+    /// written (a pattern for per-id topics).
+    pub qos: BTreeMap<String, QosOverride>,
+}
+
+/// One topic's QoS as the mapping overrides it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct QosOverride {
+    /// Reliable or best effort.
+    pub reliability: Option<Reliability>,
+    /// Volatile, transient-local or both.
+    pub durability: Option<Durability>,
+    /// Keep-last depth.
+    pub depth: Option<u16>,
 }
 
 /// Defaults of the mapping's optional settings.
@@ -318,6 +332,48 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
     {
         cx.topic(topic, per_id);
     }
+    // `[qos]` names topics of this mapping, as written.
+    let subscribed: Vec<&String> = [
+        &f.persons.tracked,
+        &f.faces.tracked,
+        &f.bodies.tracked,
+        &f.faces.expression,
+        &f.bodies.gesture,
+        &f.bodies.posture,
+        &f.engagement.topic,
+        &face_id,
+        &body_id,
+        &f.intents.topic,
+    ]
+    .into_iter()
+    .chain(&f.tf.topics)
+    .map(tables::Spanned::get_ref)
+    .collect();
+    let mut qos = BTreeMap::new();
+    for (topic, entry) in &f.qos {
+        if !subscribed.contains(&topic.get_ref()) {
+            let span = tables::span_of(file, topic);
+            cx.report(
+                Diagnostic::new(
+                    Code::UnknownName,
+                    format!("`{}` is not a topic this mapping subscribes to", topic.get_ref()),
+                )
+                .at(span)
+                .did_you_mean(span, topic.get_ref(), subscribed.iter().map(|t| t.as_str())),
+            );
+        }
+        if let Some(d) = entry.depth.as_ref().filter(|d| *d.get_ref() == 0) {
+            cx.report(
+                Diagnostic::new(Code::OutOfRange, "a depth of 0 keeps nothing: 1 or more").at(tables::span_of(file, d)),
+            );
+        }
+        let o = QosOverride {
+            reliability: entry.reliability,
+            durability: entry.durability,
+            depth: entry.depth.as_ref().map(|d| *d.get_ref()),
+        };
+        qos.insert(topic.get_ref().clone(), o);
+    }
     let s = |t: &Text| t.get_ref().clone();
     let map = Map {
         persons_tracked: s(&f.persons.tracked),
@@ -361,6 +417,7 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         tf_max_age_s,
         expression_hold_s,
         neutral_below,
+        qos,
     };
     let clean = !diags.iter().any(Diagnostic::is_error);
     (clean.then_some(map), diags)

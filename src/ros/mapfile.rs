@@ -30,6 +30,49 @@ pub struct MapFile {
     pub intents: Intents,
     /// `[output]`.
     pub output: Output,
+    /// `[qos]`: per-topic QoS of the subscriptions, by the topic as
+    /// written above (`{id}` included).
+    #[serde(default)]
+    pub qos: BTreeMap<Spanned<String>, QosEntry>,
+}
+
+/// One topic's QoS; what is not given keeps the topic's default.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QosEntry {
+    /// Reliable or best effort.
+    #[serde(default)]
+    pub reliability: Option<Reliability>,
+    /// Volatile, transient-local, or both.
+    #[serde(default)]
+    pub durability: Option<Durability>,
+    /// Keep-last depth.
+    #[serde(default)]
+    pub depth: Option<Spanned<u16>>,
+}
+
+/// A reader's reliability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reliability {
+    /// Matches reliable writers only; no sample lost.
+    Reliable,
+    /// Matches reliable and best-effort writers.
+    BestEffort,
+}
+
+/// A reader's durability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Durability {
+    /// Matches every writer; gets what is published from then on.
+    Volatile,
+    /// Matches transient-local (latched) writers only, and gets what they
+    /// published before.
+    TransientLocal,
+    /// Both: a transient-local reader for the history of latched writers,
+    /// and a best-effort volatile one for every other writer.
+    Any,
 }
 
 /// `[persons]`.

@@ -23,7 +23,7 @@ use super::keys::{self, Entity, NodeName, Scheme};
 use super::map::Map;
 use super::msgs::{self, Expression, StringMsg};
 use super::people::Event;
-use super::transport::{Kind, Text, Transport};
+use super::transport::{Kind, Qos, Text, Transport};
 use super::typehash;
 
 /// How to reach the ROS 2 graph.
@@ -209,20 +209,19 @@ impl Transport for Node {
         Some(routers > 0 || info.peers_zid().wait().count() > 0)
     }
 
-    fn subscribe(&mut self, topic: &str, kind: &Kind) -> Result<(), String> {
+    fn subscribe(&mut self, topic: &str, kind: &Kind, qos: Qos) -> Result<(), String> {
         let (dds, hash) = type_of(self.scheme, kind.type_name());
         let id = self.next_id;
         self.next_id += 1;
-        let qos = if kind.latched() {
-            keys::LATCHED_QOS
-        } else {
-            keys::DEFAULT_QOS
-        };
+        // zenoh matches no QoS: only durability matters (latched topics
+        // are read with history).
+        let latched = qos.latched();
+        let qos = if latched { keys::LATCHED_QOS } else { keys::DEFAULT_QOS };
         let token = keys::liveliness_with(&self.name, id, Entity::Subscription, Some((topic, &dds, &hash)), qos);
         let _token = self.session.liveliness().declare_token(token).wait().map_err(err)?;
         let key = keys::subscription_key(self.scheme, self.name.domain, topic, &dds);
         let subscriber = self.session.declare_subscriber(key);
-        let sub = if kind.latched() {
+        let sub = if latched {
             let history = HistoryConfig::default().detect_late_publishers();
             Receiver::Latched(subscriber.history(history).wait().map_err(err)?)
         } else {

@@ -8,6 +8,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use super::map::Map;
+pub use super::mapfile::{Durability, Reliability};
 use super::msgs::{
     self, BodyPosture, DecodeError, EngagementLevel, Expression, Gesture, IdsList, Intent, StringMsg, TfMessage,
 };
@@ -58,11 +59,31 @@ impl Kind {
         }
     }
 
-    /// Transient-local durability, as the publishers use it: what was sent
-    /// before appraise subscribed is delivered (tf2's `/tf_static`, the
-    /// person manager's `face_id` and `body_id`).
-    pub fn latched(&self) -> bool {
-        matches!(self, Kind::FaceOf(_) | Kind::BodyOf(_) | Kind::Tf { latched: true })
+    /// The reader's QoS where the mapping's `[qos]` says nothing. Streams a
+    /// tracker repeats (lists, expressions, postures, engagement, `/tf`)
+    /// are read best effort, which matches reliable and best-effort
+    /// (sensor-data) writers alike; one-off events (intents, gestures)
+    /// reliable; `/tf_static` transient-local as tf2 publishes it; a
+    /// person's `face_id` and `body_id` both ways (latched by
+    /// hri_person_manager, volatile by others).
+    pub fn default_qos(&self) -> Qos {
+        let (reliability, durability) = match self {
+            Kind::Persons
+            | Kind::Faces
+            | Kind::Bodies
+            | Kind::Expression(_)
+            | Kind::Posture(_)
+            | Kind::Engagement(_)
+            | Kind::Tf { latched: false } => (Reliability::BestEffort, Durability::Volatile),
+            Kind::Gesture(_) | Kind::Intent => (Reliability::Reliable, Durability::Volatile),
+            Kind::Tf { latched: true } => (Reliability::Reliable, Durability::TransientLocal),
+            Kind::FaceOf(_) | Kind::BodyOf(_) => (Reliability::Reliable, Durability::Any),
+        };
+        Qos {
+            reliability,
+            durability,
+            depth: 10,
+        }
     }
 
     /// The event of a message of this kind, from its CDR payload.
@@ -99,6 +120,34 @@ impl Kind {
             _ => return None,
         })
     }
+}
+
+/// A subscription's QoS.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Qos {
+    /// Reliable or best effort.
+    pub reliability: Reliability,
+    /// Volatile, transient-local, or both.
+    pub durability: Durability,
+    /// Keep-last depth.
+    pub depth: u16,
+}
+
+impl Qos {
+    /// Whether the reader asks for what was published before it (a
+    /// transient-local reader, alone or beside a volatile one).
+    pub fn latched(&self) -> bool {
+        self.durability != Durability::Volatile
+    }
+}
+
+/// What a topic is followed for, and how.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Want {
+    /// What it carries.
+    pub kind: Kind,
+    /// Its reader's QoS.
+    pub qos: Qos,
 }
 
 /// A message of one of the types appraise reads.
@@ -138,9 +187,9 @@ pub enum Text {
 pub trait Transport {
     /// How the node is reached, for the start-up line.
     fn describe(&self) -> String;
-    /// Subscribe to a topic (reliable; transient-local where the kind is
-    /// latched).
-    fn subscribe(&mut self, topic: &str, kind: &Kind) -> Result<(), String>;
+    /// Subscribe to a topic with the QoS given (middlewares without QoS
+    /// matching read only its durability).
+    fn subscribe(&mut self, topic: &str, kind: &Kind, qos: Qos) -> Result<(), String>;
     /// Drop a subscription.
     fn unsubscribe(&mut self, topic: &str);
     /// Every message waiting, as events; messages that do not decode as
@@ -161,7 +210,7 @@ pub trait Transport {
 /// people tracked now ask for, and the ids already said to be unfollowable.
 #[derive(Debug, Default)]
 pub struct Follower {
-    subscribed: BTreeMap<String, Kind>,
+    subscribed: BTreeMap<String, Want>,
     /// Ids whose per-id topics cannot be ROS names, each said once (a
     /// tracker repeats its list many times a second).
     refused: BTreeSet<String>,
@@ -206,11 +255,11 @@ impl Follower {
             ));
             self.refused.insert(id);
         }
-        for (topic, kind) in wanted {
+        for (topic, want) in wanted {
             if let std::collections::btree_map::Entry::Vacant(slot) = self.subscribed.entry(topic) {
-                match transport.subscribe(slot.key(), &kind) {
+                match transport.subscribe(slot.key(), &want.kind, want.qos) {
                     Ok(()) => {
-                        slot.insert(kind);
+                        slot.insert(want);
                     }
                     Err(e) => problems.push(format!("{}: {e}", slot.key())),
                 }
@@ -244,21 +293,30 @@ pub fn is_topic_name(name: &str) -> bool {
 /// Every topic the node follows: the mapping's fixed ones, and the per-id
 /// ones of the persons, faces and bodies tracked now; and the ids whose
 /// topics would not be ROS names (not followed).
-pub fn wanted(people: &People) -> (BTreeMap<String, Kind>, BTreeSet<String>) {
+pub fn wanted(people: &People) -> (BTreeMap<String, Want>, BTreeSet<String>) {
     let map: &Map = people.map();
     let mut out = BTreeMap::new();
     let mut refused = BTreeSet::new();
-    out.insert(map.persons_tracked.clone(), Kind::Persons);
-    out.insert(map.faces_tracked.clone(), Kind::Faces);
-    out.insert(map.bodies_tracked.clone(), Kind::Bodies);
-    out.insert(map.intents_topic.clone(), Kind::Intent);
+    // The kind's QoS, with the mapping's `[qos]` entry for the topic as
+    // written (a pattern for per-id topics).
+    let want = |written: &String, kind: Kind| {
+        let mut qos = kind.default_qos();
+        if let Some(o) = map.qos.get(written) {
+            qos.reliability = o.reliability.unwrap_or(qos.reliability);
+            qos.durability = o.durability.unwrap_or(qos.durability);
+            qos.depth = o.depth.unwrap_or(qos.depth);
+        }
+        Want { kind, qos }
+    };
+    out.insert(map.persons_tracked.clone(), want(&map.persons_tracked, Kind::Persons));
+    out.insert(map.faces_tracked.clone(), want(&map.faces_tracked, Kind::Faces));
+    out.insert(map.bodies_tracked.clone(), want(&map.bodies_tracked, Kind::Bodies));
+    out.insert(map.intents_topic.clone(), want(&map.intents_topic, Kind::Intent));
     for t in &map.tf_topics {
-        out.insert(
-            t.clone(),
-            Kind::Tf {
-                latched: t.ends_with("/tf_static"),
-            },
-        );
+        let kind = Kind::Tf {
+            latched: t.ends_with("/tf_static"),
+        };
+        out.insert(t.clone(), want(t, kind));
     }
     let (persons, faces, bodies) = people.tracked();
     // Ids come from the network and go into topic names: an id is followed
@@ -269,8 +327,8 @@ pub fn wanted(people: &People) -> (BTreeMap<String, Kind>, BTreeSet<String>) {
             refused.insert(id.clone());
             return;
         }
-        for (name, (_, kind)) in names.into_iter().zip(topics) {
-            out.insert(name, kind.clone());
+        for (name, (pattern, kind)) in names.into_iter().zip(topics) {
+            out.insert(name, want(pattern, kind.clone()));
         }
     };
     for f in faces {
@@ -323,7 +381,7 @@ mod tests {
         fn describe(&self) -> String {
             String::new()
         }
-        fn subscribe(&mut self, topic: &str, _: &Kind) -> Result<(), String> {
+        fn subscribe(&mut self, topic: &str, _: &Kind, _: Qos) -> Result<(), String> {
             self.subscribes += 1;
             self.subscribed.insert(topic.to_string());
             Ok(())
@@ -388,5 +446,61 @@ mod tests {
         let once = t.subscribes;
         f.follow(&mut t, &p).unwrap();
         assert_eq!(t.subscribes, once);
+    }
+
+    /// Streams are read best effort (a best-effort reader matches both
+    /// kinds of writer), events reliably, face_id both ways; the mapping's
+    /// `[qos]` overrides a topic by its pattern.
+    #[test]
+    fn qos_by_kind_and_by_the_mapping() {
+        let text = format!(
+            "{}\n[qos]\n\"/humans/bodies/{{id}}/gesture\" = {{ reliability = \"best_effort\", depth = 3 }}\n\"/tf_static\" = {{ durability = \"any\" }}\n",
+            map::DEFAULT
+        );
+        let model = profile::load(ProfileSource::embedded()).model.expect("clean");
+        let (m, diags) = map::load("map.toml", &text, &model, &mut SourceMap::default());
+        assert!(diags.is_empty(), "{diags:?}");
+        let mut p = People::new(m.expect("fits"), model);
+        p.apply(Event::Persons(vec!["pA".into()]));
+        p.apply(Event::Bodies(vec!["bA".into()]));
+        let (w, _) = wanted(&p);
+        let q = |t: &str| w.get(t).map(|w| w.qos).expect(t);
+        assert_eq!(q("/humans/persons/tracked").reliability, Reliability::BestEffort);
+        assert_eq!(q("/tf").reliability, Reliability::BestEffort);
+        assert_eq!(q("/intents").reliability, Reliability::Reliable);
+        assert_eq!(q("/humans/persons/pA/face_id").durability, Durability::Any);
+        let g = q("/humans/bodies/bA/gesture");
+        assert_eq!((g.reliability, g.depth), (Reliability::BestEffort, 3));
+        assert_eq!(q("/tf_static").durability, Durability::Any);
+        // Without the override, gestures are reliable.
+        let (w, _) = wanted(&people_with(&p));
+        assert_eq!(
+            w.get("/humans/bodies/bA/gesture").map(|w| w.qos.reliability),
+            Some(Reliability::Reliable)
+        );
+    }
+
+    /// The shipped mapping's people, tracking what `p` tracks.
+    fn people_with(p: &People) -> People {
+        let mut q = people();
+        let (persons, faces, bodies) = p.tracked();
+        q.apply(Event::Persons(persons.to_vec()));
+        q.apply(Event::Faces(faces.to_vec()));
+        q.apply(Event::Bodies(bodies.to_vec()));
+        q
+    }
+
+    #[test]
+    fn a_qos_entry_names_a_topic_of_the_mapping() {
+        let text = format!("{}\n[qos]\n\"/humans/faces/trackd\" = {{ depth = 0 }}\n", map::DEFAULT);
+        let model = profile::load(ProfileSource::embedded()).model.expect("clean");
+        let mut sources = SourceMap::default();
+        let (m, diags) = map::load("map.toml", &text, &model, &mut sources);
+        assert!(m.is_none());
+        let all: Vec<String> = diags.iter().map(|d| crate::diag::render::human(d, &sources)).collect();
+        let all = all.join("\n");
+        assert!(all.contains("is not a topic this mapping subscribes to"), "{all}");
+        assert!(all.contains("did you mean `/humans/faces/tracked`?"), "{all}");
+        assert!(all.contains("a depth of 0 keeps nothing"), "{all}");
     }
 }
