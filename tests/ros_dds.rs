@@ -336,6 +336,82 @@ fn a_node_that_meets_the_pipelines_qos_and_forgets_a_dead_one() {
     }
 }
 
+/// Started as launch_ros's `Node(name=, namespace=, parameters=,
+/// remappings=)` starts a node: named and namespaced, its private topics
+/// in its namespace, remapped; parameters from the file; on `/clock`'s
+/// time; `ros2 param` answered (a live parameter set, a read-only one
+/// refused with why); its log on `/rosout`.
+#[test]
+fn a_node_started_as_launch_starts_it_with_parameters_sim_time_and_rosout() {
+    let Some(venv) = or_skip(netns_works().and_then(|()| venv())) else {
+        return;
+    };
+    let dir = common::tempdir();
+    let params = dir.path().join("params.yaml");
+    // As launch_ros writes `parameters=[{...}]`.
+    std::fs::write(
+        &params,
+        "/**:\n  ros__parameters:\n    use_sim_time: true\n    tick_rate: 10.0\n",
+    )
+    .unwrap();
+    let r = rclpy_script(&venv, "node_interfaces.py", &format!("'{}'", params.display()));
+    let stderr = r["appraise_stderr"].as_str().unwrap();
+    assert_eq!(r["appraise_status"], 0, "{stderr}");
+    let graph = &r["graph"];
+    assert!(graph.is_object(), "no /robot1/emotion in the graph: {r:#}");
+    for topic in [
+        "/robot1/emotion/trace",
+        "/robot1/emotion/actions",
+        "/robot1/emotion/partner",
+        "/rosout",
+    ] {
+        assert!(graph["publishers"][topic].is_array(), "{topic}: {graph:#}");
+    }
+    for topic in ["/robot1/intents", "/clock"] {
+        assert!(graph["subscriptions"][topic].is_array(), "{topic}: {graph:#}");
+    }
+    assert_eq!(r["trace_elsewhere"], 0, "a trace on /appraise/trace");
+    // Simulated time: no tick before the first /clock; then the trace's
+    // time moves as /clock does (half the wall clock's pace).
+    assert_eq!(r["lines_before_clock"], 0, "ticks before any /clock");
+    let sim = r["sim_end"].as_f64().unwrap() - r["clock_start"].as_f64().unwrap();
+    let t: Vec<f64> = r["trace"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l[1].as_f64().unwrap())
+        .collect();
+    let moved = t.last().unwrap() - t.first().unwrap();
+    assert!(
+        (moved - sim).abs() < 0.6,
+        "the trace moved {moved} s while /clock moved {sim} s"
+    );
+    let stamp = r["stamps"][0].as_f64().unwrap();
+    assert!(
+        (1000.0..1010.0).contains(&stamp),
+        "expression stamped {stamp}, not in sim time"
+    );
+    // ros2 param list / get / set.
+    let list = common::strings(&r["list"]);
+    for p in ["tick_rate", "use_sim_time", "dialect", "trace", "seed"] {
+        assert!(list.iter().any(|n| n == p), "{p} not listed: {list:?}");
+    }
+    assert_eq!(r["get"][0]["double"], 10.0);
+    assert_eq!(r["get"][1]["bool"], true);
+    assert_eq!(r["get"][2]["type"], 0, "an unknown parameter is NOT_SET");
+    assert_eq!(r["set"][0]["ok"], true, "{r:#}");
+    assert_eq!(r["set"][1]["ok"], false);
+    assert!(r["set"][1]["reason"].as_str().unwrap().contains("read-only"));
+    // The log line of the set, on /rosout under the node's name.
+    let rosout = r["rosout"].as_array().unwrap();
+    assert!(
+        rosout
+            .iter()
+            .any(|l| l["name"] == "emotion" && l["msg"] == "parameter `dialect` set"),
+        "{rosout:?}"
+    );
+}
+
 /// Every type hash appraise puts in zenoh keys equals the one rosidl
 /// generated for the same message in the venv.
 #[test]

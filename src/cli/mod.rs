@@ -265,7 +265,7 @@ pub fn main() -> ExitCode {
         Command::Completions(args) => shell::completions(&args),
         Command::Man => shell::man(),
         #[cfg(feature = "ros2")]
-        Command::Ros(args) => ros::run(&args),
+        Command::Ros(args) => ros::run(args),
         #[cfg(not(feature = "ros2"))]
         Command::Ros(_) => missing("ros", "ros2"),
         #[cfg(feature = "serve")]

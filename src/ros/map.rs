@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 
 use super::mapfile::{Durability, MapFile, Policy, Reliability, Symbols, Text};
+use super::names::Names;
 use crate::diag::{Code, Diagnostic};
 use crate::model::{ChannelKind, Model};
 use crate::source::{FileId, SourceFile, SourceMap};
@@ -186,7 +187,39 @@ pub mod defaults {
     /// `[output] neutral_below`.
     pub const NEUTRAL_BELOW: f64 = 0.25;
     /// `[output] partner`.
-    pub const PARTNER_TOPIC: &str = "/appraise/partner";
+    pub const PARTNER_TOPIC: &str = "~/partner";
+}
+
+impl Map {
+    /// Every topic resolved in the node's namespace and remapped (`[qos]`
+    /// keys with them, so that they still name their topics).
+    pub fn resolved(mut self, names: &Names) -> Map {
+        let r = |t: &mut String| *t = names.resolve(t);
+        for t in [
+            &mut self.persons_tracked,
+            &mut self.faces_tracked,
+            &mut self.bodies_tracked,
+            &mut self.expression_topic,
+            &mut self.gesture_topic,
+            &mut self.posture_topic,
+            &mut self.engagement_topic,
+            &mut self.face_id_topic,
+            &mut self.body_id_topic,
+            &mut self.intents_topic,
+            &mut self.expression_out,
+            &mut self.actions_out,
+            &mut self.trace_out,
+            &mut self.partner_out,
+        ] {
+            r(t);
+        }
+        self.tf_topics.iter_mut().for_each(r);
+        self.qos = std::mem::take(&mut self.qos)
+            .into_iter()
+            .map(|(t, q)| (names.resolve(&t), q))
+            .collect();
+        self
+    }
 }
 
 /// Read and check a mapping against a profile. `path` names it in
@@ -440,14 +473,22 @@ impl Check<'_> {
         self.diags.push(d);
     }
 
-    /// An absolute ROS topic name (`/a/b`, each part a word; `{id}` in
-    /// per-id ones, for the tracked id).
+    /// A ROS topic name: absolute (`/a/b`), relative to the node's
+    /// namespace (`a/b`) or private (`~/a`), each part a word; `{id}` in
+    /// per-id ones, for the tracked id.
     fn topic(&mut self, topic: &Text, per_id: bool) {
         let name = topic.get_ref();
         let bare = name.replace("{id}", "x");
-        let word = |w: &str| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-        let problem = if !bare.starts_with('/') || bare.ends_with('/') || !bare[1..].split('/').all(word) {
-            Some("is not an absolute ROS topic name (`/humans/persons/tracked`)")
+        let word = |w: &str| {
+            w.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+                && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        };
+        let rest = bare
+            .strip_prefix("~/")
+            .or_else(|| bare.strip_prefix('/'))
+            .unwrap_or(&bare);
+        let problem = if rest.is_empty() || !rest.split('/').all(word) || bare.contains("__") {
+            Some("is not a ROS topic name (`/humans/persons/tracked`, `humans/persons/tracked` or `~/trace`)")
         } else if per_id && !name.contains("{id}") {
             Some("needs `{id}` where the tracked id goes (`/humans/faces/{id}/expression`)")
         } else if !per_id && name.contains("{id}") {
@@ -589,6 +630,27 @@ mod tests {
         }
     }
 
+    /// Relative and private names are topics too, resolved in the node's
+    /// namespace when the node starts.
+    #[test]
+    fn relative_topics_resolve_in_the_namespace() {
+        // The shipped trace is `~/trace` already.
+        let text = DEFAULT.replace(
+            "tracked = \"/humans/persons/tracked\"",
+            "tracked = \"humans/persons/tracked\"",
+        );
+        let mut sources = SourceMap::default();
+        let (map, diags) = load("map.toml", &text, &model(), &mut sources);
+        assert!(diags.is_empty(), "{diags:?}");
+        let map = map.unwrap_or_default().resolved(&Names::new("/robot1", "emotion"));
+        assert_eq!(map.persons_tracked, "/robot1/humans/persons/tracked");
+        assert_eq!(map.trace_out, "/robot1/emotion/trace");
+        assert_eq!(map.faces_tracked, "/humans/faces/tracked");
+        let bad = DEFAULT.replace("trace = \"~/trace\"", "trace = \"~trace\"");
+        let (map, diags) = load("map.toml", &bad, &model(), &mut sources);
+        assert!(map.is_none() && !diags.is_empty());
+    }
+
     /// The settings of the partner, the lists' and frames' ages and the
     /// face: defaults when absent, checked when given.
     #[test]
@@ -602,7 +664,7 @@ mod tests {
         let map = map.unwrap_or_default();
         assert_eq!(map.not_partner, [1]);
         assert_eq!(map.expression_hold_s, defaults::HOLD_S);
-        assert_eq!(map.partner_out, "/appraise/partner");
+        assert_eq!(map.partner_out, "~/partner");
         let bad = DEFAULT
             .replace("not_partner = [\"DISENGAGED\"]", "not_partner = [\"DISENGAGE\"]")
             .replace("neutral_below = 0.25", "neutral_below = 1.5")

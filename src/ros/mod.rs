@@ -9,6 +9,9 @@
 //! - [`keys`]: key expressions, liveliness tokens and attachments;
 //! - [`map`]: the mapping from REP-155 topics to the profile's channels
 //!   (data, checked like the rest of a profile);
+//! - [`names`]: private and relative names resolved, `-r` remappings;
+//! - [`params`]: the node's parameters (`ros2 param`);
+//! - [`simclock`]: ROS time from `/clock` (`use_sim_time`);
 //! - [`tf`]: the TF tree, composed with nalgebra;
 //! - [`face`]: the published expression, held and neutral when weak;
 //! - [`address`]: the partner as the BML actions' gaze target;
@@ -24,8 +27,11 @@ pub mod keys;
 pub mod map;
 pub mod mapfile;
 pub mod msgs;
+pub mod names;
 pub mod node;
+pub mod params;
 pub mod people;
+pub mod simclock;
 pub mod tf;
 pub mod transport;
 pub mod typehash;

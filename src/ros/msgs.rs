@@ -29,6 +29,29 @@ impl Time {
     }
 }
 
+impl Time {
+    /// Nanoseconds since the epoch.
+    pub fn nanos(&self) -> i64 {
+        i64::from(self.sec) * 1_000_000_000 + i64::from(self.nanosec)
+    }
+
+    /// A time from nanoseconds (clamped to what the message holds).
+    pub fn from_nanos(ns: i64) -> Time {
+        let ns = ns.max(0);
+        Time {
+            sec: i32::try_from(ns / 1_000_000_000).unwrap_or(i32::MAX),
+            nanosec: u32::try_from(ns % 1_000_000_000).unwrap_or(0),
+        }
+    }
+}
+
+/// rosgraph_msgs/msg/Clock.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Clock {
+    /// ROS time.
+    pub clock: Time,
+}
+
 /// std_msgs/msg/Header.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Header {

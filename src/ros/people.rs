@@ -54,6 +54,8 @@ pub enum Event {
     BodyOf(String, String),
     /// An intent.
     Intent(String),
+    /// ROS time from `/clock` (ns); the node's clock, not a percept.
+    Clock(i64),
 }
 
 /// The channels the mapping names, resolved once.
@@ -323,8 +325,8 @@ impl People {
                 out.extend(symbol.and_then(|s| self.symbol(self.channels.intent, &s)));
             }
             // A face or body that is not tracked (any more), or a bystander's
-            // gesture.
-            Event::Expression(..) | Event::Gesture(..) | Event::Posture(..) => {}
+            // gesture; the clock is the node's.
+            Event::Expression(..) | Event::Gesture(..) | Event::Posture(..) | Event::Clock(_) => {}
         }
         out.extend(self.partner_values());
         out

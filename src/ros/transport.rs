@@ -10,8 +10,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use super::map::Map;
 pub use super::mapfile::{Durability, Reliability};
 use super::msgs::{
-    self, BodyPosture, DecodeError, EngagementLevel, Expression, Gesture, IdsList, Intent, StringMsg, TfMessage,
+    self, BodyPosture, Clock, DecodeError, EngagementLevel, Expression, Gesture, IdsList, Intent, StringMsg, TfMessage,
 };
+use super::params::Params;
 use super::people::{Event, People};
 
 /// What a subscribed topic delivers, and for whom.
@@ -42,6 +43,8 @@ pub enum Kind {
     },
     /// Intents.
     Intent,
+    /// ROS time (`/clock`, with `use_sim_time`).
+    Clock,
 }
 
 impl Kind {
@@ -56,6 +59,7 @@ impl Kind {
             Kind::FaceOf(_) | Kind::BodyOf(_) => "std_msgs/msg/String",
             Kind::Tf { .. } => "tf2_msgs/msg/TFMessage",
             Kind::Intent => "hri_actions_msgs/msg/Intent",
+            Kind::Clock => "rosgraph_msgs/msg/Clock",
         }
     }
 
@@ -74,7 +78,8 @@ impl Kind {
             | Kind::Expression(_)
             | Kind::Posture(_)
             | Kind::Engagement(_)
-            | Kind::Tf { latched: false } => (Reliability::BestEffort, Durability::Volatile),
+            | Kind::Tf { latched: false }
+            | Kind::Clock => (Reliability::BestEffort, Durability::Volatile),
             Kind::Gesture(_) | Kind::Intent => (Reliability::Reliable, Durability::Volatile),
             Kind::Tf { latched: true } => (Reliability::Reliable, Durability::TransientLocal),
             Kind::FaceOf(_) | Kind::BodyOf(_) => (Reliability::Reliable, Durability::Any),
@@ -97,6 +102,7 @@ impl Kind {
             Kind::FaceOf(_) | Kind::BodyOf(_) => Message::Text(msgs::decode(payload)?),
             Kind::Tf { .. } => Message::Tf(msgs::decode(payload)?),
             Kind::Intent => Message::Intent(msgs::decode(payload)?),
+            Kind::Clock => Message::Clock(msgs::decode(payload)?),
         };
         self.event(m)
             .ok_or_else(|| DecodeError("the message is not of the topic's type".into()))
@@ -117,6 +123,7 @@ impl Kind {
             (Kind::BodyOf(id), Message::Text(t)) => Event::BodyOf(id.clone(), t.data),
             (Kind::Tf { latched }, Message::Tf(t)) => Event::Tf(t, *latched),
             (Kind::Intent, Message::Intent(i)) => Event::Intent(i.intent),
+            (Kind::Clock, Message::Clock(c)) => Event::Clock(c.clock.nanos()),
             _ => return None,
         })
     }
@@ -169,6 +176,8 @@ pub enum Message {
     Tf(TfMessage),
     /// hri_actions_msgs/Intent.
     Intent(Intent),
+    /// rosgraph_msgs/Clock.
+    Clock(Clock),
 }
 
 /// Which of the node's text publications.
@@ -199,6 +208,13 @@ pub trait Transport {
     fn publish_expression(&mut self, e: &Expression, now_ns: i64) -> Result<(), String>;
     /// Publish an action document or a trace line.
     fn publish_text(&mut self, which: Text, text: &str, now_ns: i64) -> Result<(), String>;
+    /// Answer the parameter services' requests waiting (list, get, set,
+    /// describe) from `params`; the names a `set` changed are pushed to
+    /// `changed`. Middlewares without them do nothing.
+    fn serve_parameters(&mut self, _params: &mut Params, _changed: &mut Vec<String>) {}
+    /// Log a line on `/rosout` too (`level`: rcl_interfaces/Log's, 20
+    /// info, 30 warn, 40 error), where the middleware has it.
+    fn log(&mut self, _level: u8, _text: &str, _now_ns: i64) {}
     /// Whether the node reaches another participant (a router or a peer),
     /// where the middleware can tell (zenoh can; DDS discovery is not asked).
     fn reaches_anyone(&self) -> Option<bool> {
@@ -216,6 +232,8 @@ pub struct Follower {
     refused: BTreeSet<String>,
     /// Whether [`MAX_REFUSED`] was reached and said.
     refused_full: bool,
+    /// `/clock`, followed with `use_sim_time`.
+    pub clock: Option<String>,
 }
 
 /// Most refused ids remembered (each said once): past that, one line says
@@ -227,7 +245,16 @@ impl Follower {
     /// joined (the rest is still done). An id that cannot go into a ROS
     /// name is a problem the first time it is seen only.
     pub fn follow(&mut self, transport: &mut dyn Transport, people: &People) -> Result<(), String> {
-        let (wanted, refused) = wanted(people);
+        let (mut wanted, refused) = wanted(people);
+        if let Some(c) = &self.clock {
+            wanted.insert(
+                c.clone(),
+                Want {
+                    kind: Kind::Clock,
+                    qos: Kind::Clock.default_qos(),
+                },
+            );
+        }
         let gone: Vec<String> = self
             .subscribed
             .iter()

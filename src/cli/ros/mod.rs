@@ -6,6 +6,7 @@
 
 mod flags;
 mod port;
+mod rosargs;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -19,6 +20,7 @@ use crate::model::Model;
 use crate::output::{report, xml};
 use crate::replay::Session;
 use crate::ros::map::{self, Map};
+use crate::ros::names::Names;
 use crate::source::SourceMap;
 pub(super) use flags::Rmw;
 use flags::check;
@@ -93,14 +95,84 @@ pub(super) struct Args {
     quiet: bool,
     #[command(flatten)]
     serve: super::live::ServeArgs,
+    /// ROS time: follow `/clock` (as the `use_sim_time` parameter).
+    #[arg(long)]
+    use_sim_time: bool,
+    /// ROS arguments, as `ros2 run` and launch pass them, to the end or
+    /// `--`: `-r from:=to` (`__node:=`, `__ns:=`, topics), `-p name:=value`
+    /// (the flags' names: `tick_rate`, `use_sim_time`, `seed`, `why`,
+    /// `trace`, `map`, `profile`, `duration`, `localhost_only`, `watch`,
+    /// `quiet`), `--params-file FILE`, `--log-level LEVEL`.
+    #[arg(long = "ros-args", num_args = 0.., allow_hyphen_values = true, value_name = "ARG")]
+    ros_args: Option<Vec<String>>,
+    /// Topic remappings of `--ros-args -r`.
+    #[arg(skip)]
+    remaps: Vec<(String, String)>,
+    /// `--ros-args --log-level`: at `warn` and above, no start-up line.
+    #[arg(skip)]
+    log_level: Option<String>,
+}
+
+/// The parameters `-p` and `--params-file` may set.
+const PARAMETERS: &str =
+    "tick_rate, use_sim_time, seed, why, trace, map, profile, duration, localhost_only, watch, quiet";
+
+/// `--ros-args` applied to the flags: name, namespace, remappings, log
+/// level, and each parameter to the flag of its name. Parameters not of
+/// appraise are said and ignored (as a node ignores undeclared ones).
+fn apply_ros_args(args: &mut Args) -> Result<(), String> {
+    let Some(list) = args.ros_args.take() else {
+        return Ok(());
+    };
+    let ros = rosargs::parse(&list, &args.name)?;
+    if let Some(n) = ros.node {
+        args.name = n;
+    }
+    if let Some(ns) = ros.namespace {
+        // rcl takes a namespace without its leading `/` as absolute.
+        args.namespace = if ns.starts_with('/') { ns } else { format!("/{ns}") };
+    }
+    args.remaps = ros.remaps;
+    args.log_level = ros.log_level;
+    for (name, value) in ros.params {
+        use rosargs::Value;
+        let wrong = |what: &str| format!("parameter `{name}` is {what}, not {value}");
+        match (name.as_str(), &value) {
+            ("tick_rate", v) => args.tick_rate = v.number().ok_or_else(|| wrong("a number"))?,
+            ("duration", v) => args.duration = Some(v.number().ok_or_else(|| wrong("a number"))?),
+            ("seed", Value::Int(i)) => args.seed = u64::try_from(*i).map_err(|_| wrong("a seed (0 or more)"))?,
+            ("use_sim_time", Value::Bool(b)) => args.use_sim_time = *b,
+            ("why", Value::Bool(b)) => args.why = *b,
+            ("localhost_only", Value::Bool(b)) => args.localhost_only = *b,
+            ("watch", Value::Bool(b)) => args.watch = *b,
+            ("quiet", Value::Bool(b)) => args.quiet = *b,
+            ("trace", Value::Text(t)) => args.trace = (!t.is_empty()).then(|| PathBuf::from(t)),
+            ("map", Value::Text(t)) => args.map = (!t.is_empty()).then(|| PathBuf::from(t)),
+            ("profile", Value::Text(t)) => args.profile.profile = (!t.is_empty()).then(|| PathBuf::from(t)),
+            ("seed", _) => return Err(wrong("an integer")),
+            ("use_sim_time" | "why" | "localhost_only" | "watch" | "quiet", _) => return Err(wrong("a bool")),
+            ("trace" | "map" | "profile", _) => return Err(wrong("a path")),
+            _ => eprintln!("ros: parameter `{name}` is not one of appraise's ({PARAMETERS}): ignored"),
+        }
+    }
+    Ok(())
+}
+
+/// The node's names: its namespace, name and remappings.
+fn names_of(args: &Args) -> Names {
+    let mut names = Names::new(&args.namespace, &args.name);
+    names.remaps = args.remaps.clone();
+    names
 }
 
 /// Run `ros`.
-pub(super) fn run(args: &Args) -> Status {
-    if let Err(e) = check(args) {
+pub(super) fn run(mut args: Args) -> Status {
+    if let Err(e) = apply_ros_args(&mut args).and_then(|()| check(&args)) {
         eprintln!("error: {e}");
         return Status::Usage;
     }
+    let args = &args;
+    let names = names_of(args);
     let (loaded, model) = match load_model_saying(args.profile.profile.as_deref(), !args.quiet) {
         Ok(l) => l,
         Err(s) => return s,
@@ -111,7 +183,7 @@ pub(super) fn run(args: &Args) -> Status {
         eprintln!("error: cannot read `{}`: no such file", p.display());
         return Status::Usage;
     }
-    let Some(map) = load_map(args.map.as_ref(), &model) else {
+    let Some(map) = load_map(args.map.as_ref(), &model, &names) else {
         return Status::Failure;
     };
     let watch = match super::watch::start_for(&loaded.origin, args.watch) {
@@ -120,7 +192,13 @@ pub(super) fn run(args: &Args) -> Status {
     };
     // The dashboard's face shows what the node publishes.
     let expressions = crate::expression::Expressions::from_table(map.expressions_out.clone());
-    let port = match RosPort::open(args, map, &model) {
+    // With `use_sim_time`, the tick loop runs on `/clock`'s time.
+    let sim = args.use_sim_time.then(crate::ros::simclock::SimClock::new);
+    let clock: Arc<dyn crate::host::Clock> = match &sim {
+        Some(s) => Arc::clone(s) as Arc<dyn crate::host::Clock>,
+        None => crate::host::wall(),
+    };
+    let port = match RosPort::open(args, map, &model, sim) {
         Ok(p) => p,
         Err(s) => return s,
     };
@@ -152,7 +230,7 @@ pub(super) fn run(args: &Args) -> Status {
         time: TimeSource::Wall,
         stop,
         source: "ros".to_string(),
-        clock: crate::host::wall(),
+        clock,
         duration: args.duration,
     };
     let status = driver.run(Input::Port(Box::new(port)));
@@ -169,8 +247,9 @@ pub(super) fn run(args: &Args) -> Status {
     status
 }
 
-/// Read and check the mapping; print its problems.
-fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
+/// Read and check the mapping, its topics resolved in the node's namespace
+/// and remapped; print its problems.
+fn load_map(path: Option<&PathBuf>, model: &Model, names: &Names) -> Option<Map> {
     let (name, text) = match path {
         Some(p) => match std::fs::read_to_string(p) {
             Ok(t) => (p.display().to_string(), t),
@@ -192,5 +271,5 @@ fn load_map(path: Option<&PathBuf>, model: &Model) -> Option<Map> {
         shown.push(d);
         eprintln!("{}", render::human(d, &sources));
     }
-    map
+    map.map(|m| m.resolved(names))
 }

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
 
 use super::flags::{Rmw, localhost_only, node_config, rmw};
-use super::{Args, load_map};
+use super::{Args, load_map, names_of};
 use crate::cli::Status;
 use crate::cli::drive::Port;
 use crate::cli::rescue::Saved;
@@ -21,8 +21,11 @@ use crate::ros::dds::{DdsConfig, DdsNode};
 use crate::ros::face::Steady;
 use crate::ros::map::Map;
 use crate::ros::msgs::{Expression, Header, Time};
+use crate::ros::names::Names;
 use crate::ros::node::Node;
+use crate::ros::params::{ParamValue, Params};
 use crate::ros::people::{Event, People};
+use crate::ros::simclock::SimClock;
 use crate::ros::transport::{Follower, Text, Transport};
 
 /// The node as the driver's port: REP-155 messages in as channel values,
@@ -35,6 +38,8 @@ pub(super) struct RosPort {
     /// The mapping file (`None`: the built-in one), read again on a reload.
     map_path: Option<PathBuf>,
     map: Map,
+    /// The node's names, which a reloaded mapping's topics resolve in.
+    names: Names,
     /// `--trace FILE`: each line flushed as it is written (a node is live).
     trace: Option<Saved>,
     /// How a tick is written: BML actions, the JSON trace line.
@@ -57,6 +62,73 @@ pub(super) struct RosPort {
     face: Steady,
     /// The partner last published (`None`: not yet published).
     partner_said: Option<Option<String>>,
+    /// The node's parameters (`ros2 param`).
+    params: Params,
+    /// ROS time from `/clock` (`use_sim_time`), shared with the tick loop.
+    sim: Option<Arc<SimClock>>,
+}
+
+/// rcl_interfaces/Log's levels.
+const INFO: u8 = 20;
+const WARN: u8 = 30;
+const ERROR: u8 = 40;
+
+/// The actions' dialects, by the `dialect` parameter's value.
+fn dialect_of(name: &str) -> Option<xml::Dialect> {
+    match name {
+        "bml" => Some(xml::Dialect::Bml),
+        "robin" => Some(xml::Dialect::Robin),
+        _ => None,
+    }
+}
+
+/// The parameters `ros2 param` shows: the live ones (`trace`, `dialect`)
+/// and the settings fixed at start, read-only.
+fn params_of(args: &Args) -> Params {
+    let mut p = Params::default();
+    let text = |v: &Option<PathBuf>| ParamValue::Text(v.as_ref().map(|p| p.display().to_string()).unwrap_or_default());
+    p.fixed("tick_rate", ParamValue::Double(args.tick_rate), "ticks per second");
+    p.fixed(
+        "use_sim_time",
+        ParamValue::Bool(args.use_sim_time),
+        "ROS time from /clock",
+    );
+    p.fixed(
+        "seed",
+        ParamValue::Int(i64::try_from(args.seed).unwrap_or(i64::MAX)),
+        "seed of the behaviour choice",
+    );
+    p.fixed("why", ParamValue::Bool(args.why), "trace lines carry their explanation");
+    p.fixed("map", text(&args.map), "the REP-155 mapping (empty: the shipped one)");
+    p.fixed(
+        "profile",
+        text(&args.profile.profile),
+        "the profile directory (empty: the default)",
+    );
+    p.fixed(
+        "watch",
+        ParamValue::Bool(args.watch),
+        "reload the profile when it changes",
+    );
+    p.live(
+        "trace",
+        text(&args.trace),
+        "also write the trace to this file (empty: none)",
+        |v| match v {
+            ParamValue::Text(_) => Ok(()),
+            _ => Err("a path".into()),
+        },
+    );
+    p.live(
+        "dialect",
+        ParamValue::Text("bml".into()),
+        "the actions' XML: bml or robin",
+        |v| match v {
+            ParamValue::Text(t) if dialect_of(t).is_some() => Ok(()),
+            _ => Err("`bml` or `robin`".into()),
+        },
+    );
+    p
 }
 
 /// The wall clock in nanoseconds since the epoch (ROS time).
@@ -72,7 +144,12 @@ const ALONE_AFTER: Duration = Duration::from_secs(2);
 impl RosPort {
     /// Join the graph on the chosen middleware, subscribe, open the trace
     /// file.
-    pub(super) fn open(args: &Args, map: Map, model: &Arc<Model>) -> Result<RosPort, Status> {
+    pub(super) fn open(
+        args: &Args,
+        map: Map,
+        model: &Arc<Model>,
+        sim: Option<Arc<SimClock>>,
+    ) -> Result<RosPort, Status> {
         let config = node_config(args);
         let node: Box<dyn Transport> = match rmw(args) {
             Rmw::Zenoh => Box::new(Node::open(&config, &map).map_err(|e| {
@@ -92,12 +169,16 @@ impl RosPort {
                 })?)
             }
         };
-        eprintln!(
-            "ros: node `{}` in domain {}, {}",
-            args.name,
-            config.domain,
-            node.describe()
-        );
+        // `--ros-args --log-level warn` (and above): no start-up line.
+        let info = !matches!(args.log_level.as_deref(), Some("warn" | "error" | "fatal" | "none"));
+        if info {
+            eprintln!(
+                "ros: node `{}` in domain {}, {}",
+                args.name,
+                config.domain,
+                node.describe()
+            );
+        }
         let trace = match &args.trace {
             Some(p) => Some(Saved::create(p)?),
             None => None,
@@ -109,6 +190,7 @@ impl RosPort {
             people: People::new(map.clone(), Arc::clone(model)),
             map_path: args.map.clone(),
             map,
+            names: names_of(args),
             trace,
             writer: TickWriter::new(Some((xml::Dialect::Bml, false)), Some(TraceKind::Json)),
             action: Vec::new(),
@@ -124,7 +206,12 @@ impl RosPort {
             reached: false,
             face: Steady::new(map_hold.0, map_hold.1),
             partner_said: None,
+            params: params_of(args),
+            sim,
         };
+        if port.sim.is_some() {
+            port.follower.clock = Some("/clock".to_string());
+        }
         port.follow();
         Ok(port)
     }
@@ -159,7 +246,47 @@ impl RosPort {
 
     fn follow(&mut self) {
         if let Err(e) = self.follower.follow(self.node.as_mut(), &self.people) {
-            eprintln!("ros: {e}");
+            self.say(WARN, &e);
+        }
+    }
+
+    /// A line on stderr and on `/rosout`.
+    fn say(&mut self, level: u8, text: &str) {
+        eprintln!("ros: {text}");
+        let now = self.ros_now();
+        self.node.log(level, text, now);
+    }
+
+    /// ROS time: `/clock`'s with `use_sim_time`, else the wall clock's.
+    fn ros_now(&self) -> i64 {
+        self.sim.as_ref().map_or_else(wall_ns, |s| s.ros_ns())
+    }
+
+    /// Apply what `ros2 param set` changed.
+    fn parameters(&mut self) {
+        let mut changed = Vec::new();
+        self.node.serve_parameters(&mut self.params, &mut changed);
+        for name in changed {
+            let value = self.params.get(&name).map(|p| p.value.clone());
+            match (name.as_str(), value) {
+                ("dialect", Some(ParamValue::Text(d))) => {
+                    if let Some(d) = dialect_of(&d) {
+                        self.writer = TickWriter::new(Some((d, false)), Some(TraceKind::Json));
+                    }
+                }
+                ("trace", Some(ParamValue::Text(path))) => {
+                    if let Some(w) = self.trace.as_mut() {
+                        let _ = w.flush();
+                    }
+                    self.trace = None;
+                    if !path.is_empty() {
+                        // Saved::create says why it cannot, on stderr.
+                        self.trace = Saved::create(std::path::Path::new(&path)).ok();
+                    }
+                }
+                _ => {}
+            }
+            self.say(INFO, &format!("parameter `{name}` set"));
         }
     }
 
@@ -167,7 +294,7 @@ impl RosPort {
     /// file), the expression.
     fn publish(&mut self, done: Ticked<'_>) -> Result<(), String> {
         let (model, t) = (done.model, done.tick);
-        let now_ns = wall_ns();
+        let now_ns = self.ros_now();
         self.action.clear();
         self.line.clear();
         // The node's session ticks on the wall clock: no resynchronisation
@@ -228,11 +355,18 @@ impl Port for RosPort {
         let (mut events, mut problems) = (Vec::new(), Vec::new());
         self.node.poll(&mut events, &mut problems);
         for p in problems {
-            eprintln!("ros: {p}");
+            self.say(WARN, &p);
+        }
+        self.parameters();
+        // ROS time first: what follows is aged by it.
+        for e in &events {
+            if let (Event::Clock(ns), Some(sim)) = (e, &self.sim) {
+                sim.set(*ns);
+            }
         }
         // Lists not repeated are forgotten, stale frames age out.
         let before = tracked_counts(&self.people);
-        let mut values = self.people.at(wall_ns());
+        let mut values = self.people.at(self.ros_now());
         if tracked_counts(&self.people) != before {
             self.follow();
         }
@@ -249,7 +383,7 @@ impl Port for RosPort {
     /// The mapping is read again and checked against the new profile; both
     /// are swapped in together, or neither.
     fn reload(&mut self, model: &Arc<Model>) -> Result<(), String> {
-        let Some(map) = load_map(self.map_path.as_ref(), model) else {
+        let Some(map) = load_map(self.map_path.as_ref(), model, &self.names) else {
             return Err("the edited profile is clean, but the ROS mapping does not fit it (its errors are on stderr): still running the last good one\n".into());
         };
         self.people.remap(map.clone(), Arc::clone(model));
@@ -263,6 +397,8 @@ impl Port for RosPort {
     fn tick(&mut self, done: Ticked<'_>) {
         if let Err(e) = self.publish(done) {
             eprintln!("error: {e}");
+            let now = self.ros_now();
+            self.node.log(ERROR, &e, now);
         }
     }
 }
