@@ -412,6 +412,45 @@ fn a_node_started_as_launch_starts_it_with_parameters_sim_time_and_rosout() {
     );
 }
 
+/// The graph stays clean: a reader dropped when its id leaves is no longer
+/// matched by FastDDS within a few seconds nor listed, one that comes back
+/// adds no reader, a churn of fresh ids keeps the subscriptions at what is
+/// needed, and after SIGINT appraise's publishers are gone within 2 s.
+#[test]
+fn dropped_readers_and_an_ended_node_leave_the_graph() {
+    let Some(venv) = or_skip(netns_works().and_then(|()| venv())) else {
+        return;
+    };
+    let r = rclpy_script(&venv, "graph_clean.py", "10");
+    let stderr = r["appraise_stderr"].as_str().unwrap();
+    assert_eq!(r["appraise_status"], 0, "{stderr}");
+    for (i, c) in r["cycles"].as_array().unwrap().iter().enumerate() {
+        assert!(c["matched_after_s"].is_number(), "cycle {i}: never matched: {r:#}");
+        assert_eq!(c["matched"]["expression"], 1, "cycle {i}: readers added: {r:#}");
+        let gone = c["unmatched_after_s"].as_f64();
+        assert!(
+            gone.is_some_and(|s| s < 3.0),
+            "cycle {i}: still matched after the id left: {r:#}"
+        );
+        assert_eq!(c["listed_after_leaving"], serde_json::json!([]), "cycle {i}: {r:#}");
+    }
+    let samples = r["churn"]["samples"].as_array().unwrap();
+    let subs: Vec<u64> = samples.iter().map(|s| s["subscriptions"].as_u64().unwrap()).collect();
+    assert!(r["churn"]["ids"].as_u64().unwrap() > 100, "{r:#}");
+    assert!(
+        subs.iter().all(|s| *s <= 12),
+        "subscriptions grew under churn: {subs:?}"
+    );
+    let left = r["publishers_gone_after_exit_s"].as_f64();
+    assert!(left.is_some_and(|s| s <= 2.0), "publishers stayed after SIGINT: {r:#}");
+    eprintln!(
+        "churn of {} ids in 10 s: RSS {} -> {} kB",
+        r["churn"]["ids"],
+        samples[0]["rss_kb"],
+        samples[samples.len() - 1]["rss_kb"]
+    );
+}
+
 /// Every type hash appraise puts in zenoh keys equals the one rosidl
 /// generated for the same message in the venv.
 #[test]

@@ -353,8 +353,19 @@ impl Transport for DdsNode {
     }
 
     fn unsubscribe(&mut self, topic: &str) {
+        // Dropping the subscription disposes its DDS reader (the SEDP
+        // dispose); the node's entity list forgets it too.
         self.subs.remove(topic);
-        self.readers.retain(|_, t| t != topic);
+        let gone: Vec<GUID> = self
+            .readers
+            .iter()
+            .filter(|(_, t)| *t == topic)
+            .map(|(g, _)| *g)
+            .collect();
+        for g in gone {
+            self.readers.remove(&g);
+            self.node.remove_reader(g.into());
+        }
     }
 
     fn poll(&mut self, events: &mut Vec<Event>, problems: &mut Vec<String>) {
