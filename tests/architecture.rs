@@ -426,9 +426,9 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "ros/node.rs")],
     },
     Only {
-        what: "DDS (ros2-client, RustDDS) is known only to the DDS backend of `ros` (behind the transport seam)",
+        what: "DDS (ros2-client, RustDDS) is known only to the DDS backend of `ros` (`ros/dds/`, behind the transport seam)",
         names: &["ros2_client", "rustdds"],
-        allowed: &[(Krate::App, "ros/dds.rs")],
+        allowed: &[(Krate::App, "ros/dds")],
     },
     Only {
         what: "the core names nothing of the tools and hosts around it (the crate boundary holds it; this says so where a path could)",

@@ -22,7 +22,7 @@ impl SimClock {
     /// A clock that stands until the first `/clock`.
     pub fn new() -> Arc<SimClock> {
         Arc::new(SimClock {
-            origin: Instant::now(),
+            origin: crate::host::Wall.now(),
             state: Mutex::new(None),
         })
     }
