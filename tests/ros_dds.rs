@@ -402,6 +402,20 @@ fn a_node_started_as_launch_starts_it_with_parameters_sim_time_and_rosout() {
     assert_eq!(r["set"][0]["ok"], true, "{r:#}");
     assert_eq!(r["set"][1]["ok"], false);
     assert!(r["set"][1]["reason"].as_str().unwrap().contains("read-only"));
+    // rclpy shows the type hash of each endpoint whose type appraise
+    // vendors, equal to rosidl's (the others, rcl_interfaces' and
+    // rosgraph_msgs', have none).
+    let hashes = r["type_hashes"].as_object().unwrap();
+    let mut checked = 0;
+    for (endpoint, th) in hashes {
+        let (ty, hash) = (th[0].as_str().unwrap(), th[1].as_str().unwrap());
+        if ty.starts_with("rcl_interfaces/") || ty.starts_with("rosgraph_msgs/") {
+            continue;
+        }
+        assert_eq!(hash, rosidl_hash(&venv, ty), "{endpoint}");
+        checked += 1;
+    }
+    assert!(checked >= 8, "{checked} endpoints' hashes checked: {hashes:#?}");
     // The log line of the set, on /rosout under the node's name.
     let rosout = r["rosout"].as_array().unwrap();
     assert!(
@@ -449,6 +463,21 @@ fn dropped_readers_and_an_ended_node_leave_the_graph() {
         samples[0]["rss_kb"],
         samples[samples.len() - 1]["rss_kb"]
     );
+}
+
+/// The type hash rosidl generated for `ty` in the venv.
+fn rosidl_hash(venv: &std::path::Path, ty: &str) -> String {
+    let file = venv.join("share").join(format!("{ty}.json"));
+    let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+    let json: Value = serde_json::from_str(&text).unwrap();
+    json["type_hashes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|h| h["type_name"] == ty)
+        .and_then(|h| h["hash_string"].as_str())
+        .unwrap()
+        .to_string()
 }
 
 /// Every type hash appraise puts in zenoh keys equals the one rosidl

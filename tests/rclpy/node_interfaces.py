@@ -96,6 +96,17 @@ def main():
                     break
             spin_for(0.3)
         out["graph"] = graph
+        # The type hashes rclpy reads from appraise's endpoints (USER_DATA).
+        hashes = {}
+        if graph:
+            for side, topics in (("pub", graph["publishers"]), ("sub", graph["subscriptions"])):
+                for topic in topics:
+                    infos = (node.get_publishers_info_by_topic(topic) if side == "pub"
+                             else node.get_subscriptions_info_by_topic(topic))
+                    for i in infos:
+                        if i.node_name == "emotion":
+                            hashes[f"{side} {topic}"] = [i.topic_type, str(i.topic_type_hash)]
+        out["type_hashes"] = hashes
         # Simulated time: nothing moves before the first /clock.
         before_clock = len(got["trace"])
         spin_for(1.0)

@@ -38,6 +38,7 @@ use super::msgs::{
 use super::params::Params;
 use super::people::Event;
 use super::transport::{self, Kind, Message, Qos, Reliability, Text, Transport};
+use super::typehash;
 use params::ParamServers;
 
 impl RosMessage for IdsList {}
@@ -90,6 +91,18 @@ const MAX_TAKE: usize = 256;
 
 /// Samples taken from one subscription into events.
 type Drain = Box<dyn FnMut(&mut Vec<Event>, &mut Vec<String>) + Send>;
+
+/// The ROS types of the node's endpoints.
+const TYPES: [&str; 8] = [
+    "hri_msgs/msg/IdsList",
+    "hri_msgs/msg/Expression",
+    "hri_msgs/msg/Gesture",
+    "hri_msgs/msg/BodyPosture",
+    "hri_msgs/msg/EngagementLevel",
+    "hri_actions_msgs/msg/Intent",
+    "tf2_msgs/msg/TFMessage",
+    "std_msgs/msg/String",
+];
 
 /// Most topics whose incompatible writers are said (one line each).
 const MAX_SAID: usize = 256;
@@ -197,6 +210,15 @@ impl DdsNode {
         let mut participant = DomainParticipantBuilder::new(cfg.domain);
         if cfg.localhost_only {
             participant = participant.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+        }
+        // Each endpoint's USER_DATA carries its type's hash, as
+        // rmw_fastrtps puts it (`typehash=RIHS01_…;`): rclpy and `ros2 topic
+        // info -v` show it. Types without a vendored definition carry none.
+        for ty in TYPES {
+            if let Ok(hash) = typehash::rihs01(ty) {
+                let user_data = format!("typehash={hash};").into_bytes();
+                ros2_client::dds::rustdds::set_type_user_data(&typehash::dds_name(ty), user_data);
+            }
         }
         let context = Context::from_domain_participant(participant.build().map_err(err)?).map_err(err)?;
         let name = NodeName::new(&cfg.namespace, &cfg.name).map_err(err)?;
