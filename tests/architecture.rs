@@ -528,9 +528,9 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::App, "ros/node.rs")],
     },
     Only {
-        what: "DDS (ros2-client, RustDDS) is known only to the DDS backend of `ros` (behind the transport seam)",
+        what: "DDS (ros2-client, RustDDS) is known only to the DDS backend of `ros` (`ros/dds/`, behind the transport seam)",
         names: &["ros2_client", "rustdds"],
-        allowed: &[(Krate::App, "ros/dds.rs")],
+        allowed: &[(Krate::App, "ros/dds")],
     },
     Only {
         what: "the core names nothing of the tools and hosts around it (the crate boundary holds it; this says so where a path could)",
@@ -750,6 +750,7 @@ const LONG_FNS: &[(&str, &str)] = &[
     ("src/scenario/expectations.rs", "expect"),
     ("src/scenario/resolve.rs", "timeline"),
     ("python/src/columns.rs", "of_records"),
+    ("src/ros/dds/params.rs", "serve"),
 ];
 
 /// Functions over the wiring limit in wiring files, over [`FN_LINES`]

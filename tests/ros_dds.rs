@@ -65,13 +65,19 @@ fn netns_works() -> Result<(), String> {
 
 /// The pipeline's report.
 fn pipeline(venv: &std::path::Path, trace: &std::path::Path) -> Value {
+    // The paper's profile: the motives the pipeline checks (Greeting
+    // completes, SelfPreservation, ObeyHumans win) follow its dynamics.
+    let args = format!("profiles/paper '{}'", trace.display());
+    rclpy_script(venv, "pipeline.py", &args)
+}
+
+/// The JSON report of a script of `tests/rclpy/` run beside appraise in
+/// the loopback namespace.
+fn rclpy_script(venv: &std::path::Path, script: &str, args: &str) -> Value {
     let script = format!(
-        // The paper's profile: the motives the pipeline checks (Greeting
-        // completes, SelfPreservation, ObeyHumans win) follow its dynamics.
-        ". tests/rclpy/env.sh '{}' && exec python tests/rclpy/pipeline.py '{}' profiles/paper '{}'",
+        ". tests/rclpy/env.sh '{}' && exec python tests/rclpy/{script} '{}' {args}",
         venv.display(),
         env!("CARGO_BIN_EXE_appraise"),
-        trace.display()
     );
     let out = Command::new(common::root().join("tests/rclpy/netns"))
         .args(["bash", "-c", &script])
@@ -261,6 +267,217 @@ fn appraise_on_dds_beside_a_real_rclpy_rep155_pipeline() {
         "{written} lines written, {} received",
         all.len()
     );
+}
+
+/// As a node among others: a pipeline on sensor-data QoS (best effort)
+/// with a face_id that is not latched is read; a writer whose QoS cannot
+/// match is said once, with what to change; the partner is latched on
+/// `/appraise/partner` and every BML action gazes at its frame; and when
+/// the pipeline dies, the person is gone within `forget_after` (2 s) and
+/// the robot says it addresses nobody.
+#[test]
+fn a_node_that_meets_the_pipelines_qos_and_forgets_a_dead_one() {
+    let Some(venv) = or_skip(netns_works().and_then(|()| venv())) else {
+        return;
+    };
+    let r = rclpy_script(&venv, "node_checks.py", "profiles/paper");
+    let stderr = r["appraise_stderr"].as_str().unwrap();
+    assert_eq!(r["appraise_status"], 0, "{stderr}");
+    let said: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("ros: ") && !l.starts_with("ros: node"))
+        .collect();
+    assert_eq!(said.len(), 1, "{stderr}");
+    assert!(
+        said[0].starts_with("ros: /tf_static: a writer's QoS does not match")
+            && said[0].contains("reliability = \"best_effort\""),
+        "{stderr}"
+    );
+    let phase = |name: &str| r["phases"][name].as_f64().unwrap();
+    let (present, silent) = (phase("present"), phase("silent"));
+    // Best-effort lists, /tf and expression, a volatile face_id: all read.
+    let seen = between(&r, present + 3.0, silent);
+    assert!(seen.len() > 40, "{} trace lines", seen.len());
+    for line in &seen {
+        assert_eq!(percept(line, "human_present"), true, "{line}");
+        assert_eq!(percept(line, "facial_expression"), "smile", "{line}");
+        let d = percept(line, "distance").as_f64().unwrap_or(f64::NAN);
+        assert!((d - 1.5).abs() < 0.01, "{line}");
+    }
+    // Each action addressed to the partner's frame while it is there.
+    let actions: Vec<&str> = r["actions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|a| (present + 3.0..silent).contains(&a[0].as_f64().unwrap()))
+        .map(|a| a[1].as_str().unwrap())
+        .collect();
+    assert!(!actions.is_empty(), "no action while someone was there: {r:#}");
+    for a in &actions {
+        assert!(a.contains(r#"target="person_pA""#), "{a}");
+    }
+    // The late, latched subscriber got the partner, then nobody.
+    let partner: Vec<&str> = r["partner"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p[1].as_str().unwrap())
+        .collect();
+    assert_eq!(partner, ["pA", ""], "{r:#}");
+    // The pipeline died: no distance once the frame is older than 1 s,
+    // nobody once the lists are 2 s old.
+    for line in between(&r, silent + 1.5, phase("end")) {
+        assert!(percept(line, "distance").is_null(), "a stale frame counted: {line}");
+    }
+    let gone = between(&r, silent + 2.5, phase("end"));
+    assert!(!gone.is_empty());
+    for line in gone {
+        assert_eq!(percept(line, "human_present"), false, "a phantom person: {line}");
+    }
+}
+
+/// Started as launch_ros's `Node(name=, namespace=, parameters=,
+/// remappings=)` starts a node: named and namespaced, its private topics
+/// in its namespace, remapped; parameters from the file; on `/clock`'s
+/// time; `ros2 param` answered (a live parameter set, a read-only one
+/// refused with why); its log on `/rosout`.
+#[test]
+fn a_node_started_as_launch_starts_it_with_parameters_sim_time_and_rosout() {
+    let Some(venv) = or_skip(netns_works().and_then(|()| venv())) else {
+        return;
+    };
+    let dir = common::tempdir();
+    let params = dir.path().join("params.yaml");
+    // As launch_ros writes `parameters=[{...}]`.
+    std::fs::write(
+        &params,
+        "/**:\n  ros__parameters:\n    use_sim_time: true\n    tick_rate: 10.0\n",
+    )
+    .unwrap();
+    let r = rclpy_script(&venv, "node_interfaces.py", &format!("'{}'", params.display()));
+    let stderr = r["appraise_stderr"].as_str().unwrap();
+    assert_eq!(r["appraise_status"], 0, "{stderr}");
+    let graph = &r["graph"];
+    assert!(graph.is_object(), "no /robot1/emotion in the graph: {r:#}");
+    for topic in [
+        "/robot1/emotion/trace",
+        "/robot1/emotion/actions",
+        "/robot1/emotion/partner",
+        "/rosout",
+    ] {
+        assert!(graph["publishers"][topic].is_array(), "{topic}: {graph:#}");
+    }
+    for topic in ["/robot1/intents", "/clock"] {
+        assert!(graph["subscriptions"][topic].is_array(), "{topic}: {graph:#}");
+    }
+    assert_eq!(r["trace_elsewhere"], 0, "a trace on /appraise/trace");
+    // Simulated time: no tick before the first /clock; then the trace's
+    // time moves as /clock does (half the wall clock's pace).
+    assert_eq!(r["lines_before_clock"], 0, "ticks before any /clock");
+    let sim = r["sim_end"].as_f64().unwrap() - r["clock_start"].as_f64().unwrap();
+    let t: Vec<f64> = r["trace"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l[1].as_f64().unwrap())
+        .collect();
+    let moved = t.last().unwrap() - t.first().unwrap();
+    assert!(
+        (moved - sim).abs() < 0.6,
+        "the trace moved {moved} s while /clock moved {sim} s"
+    );
+    let stamp = r["stamps"][0].as_f64().unwrap();
+    assert!(
+        (1000.0..1010.0).contains(&stamp),
+        "expression stamped {stamp}, not in sim time"
+    );
+    // ros2 param list / get / set.
+    let list = common::strings(&r["list"]);
+    for p in ["tick_rate", "use_sim_time", "dialect", "trace", "seed"] {
+        assert!(list.iter().any(|n| n == p), "{p} not listed: {list:?}");
+    }
+    assert_eq!(r["get"][0]["double"], 10.0);
+    assert_eq!(r["get"][1]["bool"], true);
+    assert_eq!(r["get"][2]["type"], 0, "an unknown parameter is NOT_SET");
+    assert_eq!(r["set"][0]["ok"], true, "{r:#}");
+    assert_eq!(r["set"][1]["ok"], false);
+    assert!(r["set"][1]["reason"].as_str().unwrap().contains("read-only"));
+    // rclpy shows the type hash of each endpoint whose type appraise
+    // vendors, equal to rosidl's (the others, rcl_interfaces' and
+    // rosgraph_msgs', have none).
+    let hashes = r["type_hashes"].as_object().unwrap();
+    let mut checked = 0;
+    for (endpoint, th) in hashes {
+        let (ty, hash) = (th[0].as_str().unwrap(), th[1].as_str().unwrap());
+        if ty.starts_with("rcl_interfaces/") || ty.starts_with("rosgraph_msgs/") {
+            continue;
+        }
+        assert_eq!(hash, rosidl_hash(&venv, ty), "{endpoint}");
+        checked += 1;
+    }
+    assert!(checked >= 8, "{checked} endpoints' hashes checked: {hashes:#?}");
+    // The log line of the set, on /rosout under the node's name.
+    let rosout = r["rosout"].as_array().unwrap();
+    assert!(
+        rosout
+            .iter()
+            .any(|l| l["name"] == "emotion" && l["msg"] == "parameter `dialect` set"),
+        "{rosout:?}"
+    );
+}
+
+/// The graph stays clean: a reader dropped when its id leaves is no longer
+/// matched by FastDDS within a few seconds nor listed, one that comes back
+/// adds no reader, a churn of fresh ids keeps the subscriptions at what is
+/// needed, and after SIGINT appraise's publishers are gone within 2 s.
+#[test]
+fn dropped_readers_and_an_ended_node_leave_the_graph() {
+    let Some(venv) = or_skip(netns_works().and_then(|()| venv())) else {
+        return;
+    };
+    let r = rclpy_script(&venv, "graph_clean.py", "10");
+    let stderr = r["appraise_stderr"].as_str().unwrap();
+    assert_eq!(r["appraise_status"], 0, "{stderr}");
+    for (i, c) in r["cycles"].as_array().unwrap().iter().enumerate() {
+        assert!(c["matched_after_s"].is_number(), "cycle {i}: never matched: {r:#}");
+        assert_eq!(c["matched"]["expression"], 1, "cycle {i}: readers added: {r:#}");
+        let gone = c["unmatched_after_s"].as_f64();
+        assert!(
+            gone.is_some_and(|s| s < 3.0),
+            "cycle {i}: still matched after the id left: {r:#}"
+        );
+        assert_eq!(c["listed_after_leaving"], serde_json::json!([]), "cycle {i}: {r:#}");
+    }
+    let samples = r["churn"]["samples"].as_array().unwrap();
+    let subs: Vec<u64> = samples.iter().map(|s| s["subscriptions"].as_u64().unwrap()).collect();
+    assert!(r["churn"]["ids"].as_u64().unwrap() > 100, "{r:#}");
+    assert!(
+        subs.iter().all(|s| *s <= 12),
+        "subscriptions grew under churn: {subs:?}"
+    );
+    let left = r["publishers_gone_after_exit_s"].as_f64();
+    assert!(left.is_some_and(|s| s <= 2.0), "publishers stayed after SIGINT: {r:#}");
+    eprintln!(
+        "churn of {} ids in 10 s: RSS {} -> {} kB",
+        r["churn"]["ids"],
+        samples[0]["rss_kb"],
+        samples[samples.len() - 1]["rss_kb"]
+    );
+}
+
+/// The type hash rosidl generated for `ty` in the venv.
+fn rosidl_hash(venv: &std::path::Path, ty: &str) -> String {
+    let file = venv.join("share").join(format!("{ty}.json"));
+    let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+    let json: Value = serde_json::from_str(&text).unwrap();
+    json["type_hashes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|h| h["type_name"] == ty)
+        .and_then(|h| h["hash_string"].as_str())
+        .unwrap()
+        .to_string()
 }
 
 /// Every type hash appraise puts in zenoh keys equals the one rosidl

@@ -6,11 +6,15 @@
 
 use std::collections::BTreeMap;
 
-use super::mapfile::{MapFile, Policy, Symbols, Text};
+use super::mapfile::{Durability, MapFile, Policy, Reliability, Symbols, Text};
+use super::names::Names;
+
+mod check;
 use crate::diag::{Code, Diagnostic};
 use crate::model::{ChannelKind, Model};
-use crate::source::{FileId, SourceFile, SourceMap};
+use crate::source::{SourceFile, SourceMap};
 use crate::tables;
+use check::Check;
 
 /// The shipped default mapping.
 pub const DEFAULT: &str = crate::expression::SHIPPED_MAP;
@@ -143,6 +147,82 @@ pub struct Map {
     pub trace_out: String,
     /// Emotion word -> Expression constant.
     pub expressions_out: BTreeMap<String, String>,
+    /// Topic of the partner's id (latched).
+    pub partner_out: String,
+    /// Engagement levels whose persons are never the partner.
+    pub not_partner: Vec<u8>,
+    /// Seconds without a tracked-list message before the list is empty.
+    pub forget_after_s: f64,
+    /// Seconds a transform's stamp may be old and still a distance.
+    pub tf_max_age_s: f64,
+    /// Seconds a published expression holds.
+    pub expression_hold_s: f64,
+    /// Intensity below which the published expression is `neutral`.
+    pub neutral_below: f64,
+    /// `[qos]`: per-topic overrides of the readers' QoS, by the topic as
+    /// written (a pattern for per-id topics).
+    pub qos: BTreeMap<String, QosOverride>,
+}
+
+/// One topic's QoS as the mapping overrides it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct QosOverride {
+    /// Reliable or best effort.
+    pub reliability: Option<Reliability>,
+    /// Volatile, transient-local or both.
+    pub durability: Option<Durability>,
+    /// Keep-last depth.
+    pub depth: Option<u16>,
+}
+
+/// Defaults of the mapping's optional settings.
+pub mod defaults {
+    /// `[persons] not_partner`.
+    pub const NOT_PARTNER: [&str; 1] = ["DISENGAGED"];
+    /// `[persons] forget_after`, seconds: a tracker repeats its lists at
+    /// 10 to 30 Hz, so two seconds of silence is a tracker gone.
+    pub const FORGET_AFTER_S: f64 = 2.0;
+    /// `[tf] max_age`, seconds.
+    pub const TF_MAX_AGE_S: f64 = 1.0;
+    /// `[output] hold`, seconds: about as long as a person's expression
+    /// is seen to last.
+    pub const HOLD_S: f64 = 1.0;
+    /// `[output] neutral_below`.
+    pub const NEUTRAL_BELOW: f64 = 0.25;
+    /// `[output] partner`.
+    pub const PARTNER_TOPIC: &str = "~/partner";
+}
+
+impl Map {
+    /// Every topic resolved in the node's namespace and remapped (`[qos]`
+    /// keys with them, so that they still name their topics).
+    pub fn resolved(mut self, names: &Names) -> Map {
+        let r = |t: &mut String| *t = names.resolve(t);
+        for t in [
+            &mut self.persons_tracked,
+            &mut self.faces_tracked,
+            &mut self.bodies_tracked,
+            &mut self.expression_topic,
+            &mut self.gesture_topic,
+            &mut self.posture_topic,
+            &mut self.engagement_topic,
+            &mut self.face_id_topic,
+            &mut self.body_id_topic,
+            &mut self.intents_topic,
+            &mut self.expression_out,
+            &mut self.actions_out,
+            &mut self.trace_out,
+            &mut self.partner_out,
+        ] {
+            r(t);
+        }
+        self.tf_topics.iter_mut().for_each(r);
+        self.qos = std::mem::take(&mut self.qos)
+            .into_iter()
+            .map(|(t, q)| (names.resolve(&t), q))
+            .collect();
+        self
+    }
 }
 
 /// Read and check a mapping against a profile. `path` names it in
@@ -234,6 +314,37 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
     let face_id = or(&f.persons.face_id, "/humans/persons/{id}/face_id");
     let body_id = or(&f.persons.body_id, "/humans/persons/{id}/body_id");
     let face_frame = or(&f.tf.face_frame, "face_{id}");
+    let partner_out = or(&f.output.partner, defaults::PARTNER_TOPIC);
+    let mut not_partner = Vec::new();
+    match &f.persons.not_partner {
+        None => not_partner.extend(defaults::NOT_PARTNER.iter().filter_map(|n| level_of(n))),
+        Some(levels) => {
+            for l in levels {
+                match level_of(l.get_ref()) {
+                    Some(v) => not_partner.push(v),
+                    None => {
+                        let span = tables::span_of(file, l);
+                        cx.report(
+                            Diagnostic::new(
+                                Code::UnknownName,
+                                format!("`{}` is not an hri_msgs/EngagementLevel constant", l.get_ref()),
+                            )
+                            .at(span)
+                            .did_you_mean(
+                                span,
+                                l.get_ref(),
+                                LEVELS.iter().map(|(n, _)| *n),
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    let forget_after_s = cx.seconds(f.persons.forget_after.as_ref(), defaults::FORGET_AFTER_S, f64::MAX);
+    let tf_max_age_s = cx.seconds(f.tf.max_age.as_ref(), defaults::TF_MAX_AGE_S, f64::MAX);
+    let expression_hold_s = cx.seconds(f.output.hold.as_ref(), defaults::HOLD_S, f64::MAX);
+    let neutral_below = cx.seconds(f.output.neutral_below.as_ref(), defaults::NEUTRAL_BELOW, 1.0);
     let body_frame = or(&f.tf.body_frame, "body_{id}");
     // Topics: absolute ROS names; per-id ones hold `{id}`.
     for (topic, per_id) in [
@@ -250,11 +361,54 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         (&f.output.expression, false),
         (&f.output.actions, false),
         (&f.output.trace, false),
+        (&partner_out, false),
     ]
     .into_iter()
     .chain(f.tf.topics.iter().map(|t| (t, false)))
     {
         cx.topic(topic, per_id);
+    }
+    // `[qos]` names topics of this mapping, as written.
+    let subscribed: Vec<&String> = [
+        &f.persons.tracked,
+        &f.faces.tracked,
+        &f.bodies.tracked,
+        &f.faces.expression,
+        &f.bodies.gesture,
+        &f.bodies.posture,
+        &f.engagement.topic,
+        &face_id,
+        &body_id,
+        &f.intents.topic,
+    ]
+    .into_iter()
+    .chain(&f.tf.topics)
+    .map(tables::Spanned::get_ref)
+    .collect();
+    let mut qos = BTreeMap::new();
+    for (topic, entry) in &f.qos {
+        if !subscribed.contains(&topic.get_ref()) {
+            let span = tables::span_of(file, topic);
+            cx.report(
+                Diagnostic::new(
+                    Code::UnknownName,
+                    format!("`{}` is not a topic this mapping subscribes to", topic.get_ref()),
+                )
+                .at(span)
+                .did_you_mean(span, topic.get_ref(), subscribed.iter().map(|t| t.as_str())),
+            );
+        }
+        if let Some(d) = entry.depth.as_ref().filter(|d| *d.get_ref() == 0) {
+            cx.report(
+                Diagnostic::new(Code::OutOfRange, "a depth of 0 keeps nothing: 1 or more").at(tables::span_of(file, d)),
+            );
+        }
+        let o = QosOverride {
+            reliability: entry.reliability,
+            durability: entry.durability,
+            depth: entry.depth.as_ref().map(|d| *d.get_ref()),
+        };
+        qos.insert(topic.get_ref().clone(), o);
     }
     let s = |t: &Text| t.get_ref().clone();
     let map = Map {
@@ -293,150 +447,22 @@ pub fn load(path: &str, text: &str, model: &Model, sources: &mut SourceMap) -> (
         actions_out: s(&f.output.actions),
         trace_out: s(&f.output.trace),
         expressions_out,
+        partner_out: s(&partner_out),
+        not_partner,
+        forget_after_s,
+        tf_max_age_s,
+        expression_hold_s,
+        neutral_below,
+        qos,
     };
     let clean = !diags.iter().any(Diagnostic::is_error);
     (clean.then_some(map), diags)
 }
 
-/// Checking names against the profile.
-struct Check<'a> {
-    file: FileId,
-    model: &'a Model,
-    diags: &'a mut Vec<Diagnostic>,
-}
-
-impl Check<'_> {
-    fn report(&mut self, d: Diagnostic) {
-        self.diags.push(d);
-    }
-
-    /// An absolute ROS topic name (`/a/b`, each part a word; `{id}` in
-    /// per-id ones, for the tracked id).
-    fn topic(&mut self, topic: &Text, per_id: bool) {
-        let name = topic.get_ref();
-        let bare = name.replace("{id}", "x");
-        let word = |w: &str| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-        let problem = if !bare.starts_with('/') || bare.ends_with('/') || !bare[1..].split('/').all(word) {
-            Some("is not an absolute ROS topic name (`/humans/persons/tracked`)")
-        } else if per_id && !name.contains("{id}") {
-            Some("needs `{id}` where the tracked id goes (`/humans/faces/{id}/expression`)")
-        } else if !per_id && name.contains("{id}") {
-            Some("is one topic, not one per id: it takes no `{id}`")
-        } else {
-            None
-        };
-        if let Some(p) = problem {
-            self.report(
-                Diagnostic::new(Code::UnknownName, format!("topic `{name}` {p}")).at(tables::span_of(self.file, topic)),
-            );
-        }
-    }
-
-    /// A channel of the profile of the wanted kind.
-    fn channel(&mut self, name: &Text, ok: impl Fn(&ChannelKind) -> bool, wanted: &str) {
-        let span = tables::span_of(self.file, name);
-        match self
-            .model
-            .channel_by_name(name.get_ref())
-            .and_then(|c| self.model.channel(c))
-        {
-            Some(c) if ok(&c.kind) => {}
-            Some(c) => self.report(
-                Diagnostic::new(
-                    Code::TypeMismatch,
-                    format!(
-                        "channel `{}` is {}, not {wanted} channel",
-                        name.get_ref(),
-                        c.kind.type_name()
-                    ),
-                )
-                .at(span),
-            ),
-            None => self.report(
-                Diagnostic::new(Code::UnknownName, format!("unknown channel `{}`", name.get_ref()))
-                    .at(span)
-                    .label("not a channel of the profile")
-                    .did_you_mean(
-                        span,
-                        name.get_ref(),
-                        self.model.channels().iter().map(|c| c.name.as_str()),
-                    ),
-            ),
-        }
-    }
-
-    /// A symbol of a symbol channel.
-    fn symbol(&mut self, channel: &Text, symbol: &Text) {
-        let Some(c) = self
-            .model
-            .channel_by_name(channel.get_ref())
-            .and_then(|c| self.model.channel(c))
-        else {
-            self.channel(channel, |_| true, "a symbol");
-            return;
-        };
-        let ChannelKind::Symbol(values) = &c.kind else {
-            self.channel(channel, |k| matches!(k, ChannelKind::Symbol(_)), "a symbol");
-            return;
-        };
-        if !values.iter().any(|v| v == symbol.get_ref()) {
-            let span = tables::span_of(self.file, symbol);
-            self.report(
-                Diagnostic::new(
-                    Code::UnknownName,
-                    format!("unknown symbol `{}` for channel `{}`", symbol.get_ref(), c.name),
-                )
-                .at(span)
-                .did_you_mean(span, symbol.get_ref(), values.iter().map(String::as_str))
-                .or_help(format!("`{}` takes {}", c.name, values.join(", "))),
-            );
-        }
-    }
+/// An engagement level's value by its constant's name.
+fn level_of(name: &str) -> Option<u8> {
+    LEVELS.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::profile::{self, ProfileSource};
-
-    #[allow(clippy::expect_used)] // tests may panic
-    fn model() -> std::sync::Arc<Model> {
-        profile::load(ProfileSource::embedded())
-            .model
-            .expect("the default profile is clean")
-    }
-
-    #[test]
-    fn the_shipped_mapping_fits_the_default_profile() {
-        let mut sources = SourceMap::default();
-        let (map, diags) = load("ros/map.toml", DEFAULT, &model(), &mut sources);
-        assert!(diags.is_empty(), "{diags:?}");
-        let map = map.unwrap_or_default();
-        assert_eq!(map.gesture_symbols.get(&6).map(String::as_str), Some("wave_one_hand"));
-        assert_eq!(map.engagement_symbols.get(&3).map(String::as_str), Some("forward"));
-        assert_eq!(map.expressions_out.len(), 29);
-    }
-
-    #[test]
-    fn a_bad_mapping_gets_positioned_diagnostics() {
-        let text = DEFAULT
-            .replace("channel = \"looking\"", "channel = \"lookin\"")
-            .replace("WAVING = \"wave_one_hand\"", "WAVING = \"wave_one_hnd\"")
-            .replace("sleepy = \"asleep\"", "sleepy = \"asleeep\"")
-            .replace("\"/humans/faces/{id}/expression\"", "\"/humans/faces/expression\"");
-        let mut sources = SourceMap::default();
-        let (map, diags) = load("map.toml", &text, &model(), &mut sources);
-        assert!(map.is_none());
-        let shown: Vec<String> = diags.iter().map(|d| crate::diag::render::human(d, &sources)).collect();
-        let all = shown.join("\n");
-        for want in [
-            "unknown channel `lookin`",
-            "did you mean `looking`?",
-            "unknown symbol `wave_one_hnd`",
-            "`asleeep` is not an hri_msgs/Expression constant",
-            "map.toml:",
-        ] {
-            assert!(all.contains(want), "{want} missing in:\n{all}");
-        }
-    }
-}
+mod tests;

@@ -23,7 +23,7 @@ use super::keys::{self, Entity, NodeName, Scheme};
 use super::map::Map;
 use super::msgs::{self, Expression, StringMsg};
 use super::people::Event;
-use super::transport::{Kind, Text, Transport};
+use super::transport::{Kind, Qos, Text, Transport};
 use super::typehash;
 
 /// How to reach the ROS 2 graph.
@@ -85,6 +85,7 @@ pub struct Node {
     expression: Pub,
     actions: Pub,
     trace: Pub,
+    partner: Pub,
     _node_token: LivelinessToken,
 }
 
@@ -157,6 +158,8 @@ impl Node {
         let expression = publisher(&map.expression_out, "hri_msgs/msg/Expression")?;
         let actions = publisher(&map.actions_out, "std_msgs/msg/String")?;
         let trace = publisher(&map.trace_out, "std_msgs/msg/String")?;
+        // Volatile on zenoh (DDS latches it): sent on each change.
+        let partner = publisher(&map.partner_out, "std_msgs/msg/String")?;
         Ok(Node {
             session,
             name,
@@ -166,6 +169,7 @@ impl Node {
             expression,
             actions,
             trace,
+            partner,
             _node_token: node_token,
         })
     }
@@ -205,20 +209,19 @@ impl Transport for Node {
         Some(routers > 0 || info.peers_zid().wait().count() > 0)
     }
 
-    fn subscribe(&mut self, topic: &str, kind: &Kind) -> Result<(), String> {
+    fn subscribe(&mut self, topic: &str, kind: &Kind, qos: Qos) -> Result<(), String> {
         let (dds, hash) = type_of(self.scheme, kind.type_name());
         let id = self.next_id;
         self.next_id += 1;
-        let qos = if kind.latched() {
-            keys::LATCHED_QOS
-        } else {
-            keys::DEFAULT_QOS
-        };
+        // zenoh matches no QoS: only durability matters (latched topics
+        // are read with history).
+        let latched = qos.latched();
+        let qos = if latched { keys::LATCHED_QOS } else { keys::DEFAULT_QOS };
         let token = keys::liveliness_with(&self.name, id, Entity::Subscription, Some((topic, &dds, &hash)), qos);
         let _token = self.session.liveliness().declare_token(token).wait().map_err(err)?;
         let key = keys::subscription_key(self.scheme, self.name.domain, topic, &dds);
         let subscriber = self.session.declare_subscriber(key);
-        let sub = if kind.latched() {
+        let sub = if latched {
             let history = HistoryConfig::default().detect_late_publishers();
             Receiver::Latched(subscriber.history(history).wait().map_err(err)?)
         } else {
@@ -259,6 +262,7 @@ impl Transport for Node {
         let p = match which {
             Text::Actions => &mut self.actions,
             Text::Trace => &mut self.trace,
+            Text::Partner => &mut self.partner,
         };
         Self::put_text(self.scheme, p, text, now_ns)
     }

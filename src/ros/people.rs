@@ -7,7 +7,13 @@
 //! Every message becomes an *update* (channel values) for the live time
 //! model; percepts that messages do not repeat (a gesture) expire by the
 //! channel's `hold`. The partner is a person, chosen by the mapping's
-//! policy: the engaged person, else the nearest, else the first tracked.
+//! policy: the engaged person, else the nearest, else the first tracked;
+//! never one whose engagement is a level the mapping excludes
+//! (`not_partner`, `DISENGAGED` by default). The empty id is nobody.
+//!
+//! Nothing stays for good: a tracked list not repeated for the mapping's
+//! `forget_after` is empty (a tracker that died leaves no phantom), and a
+//! transform older than `[tf] max_age` by its stamp is no distance.
 //! The partner's face and body are the ones its `face_id` and `body_id`
 //! topics name; only a pipeline that matches no one at all (no person
 //! manager) has a lone tracked face or body stand for the partner's, so a
@@ -40,14 +46,16 @@ pub enum Event {
     Posture(String, u8),
     /// A person's engagement level.
     Engagement(String, u8),
-    /// Transforms (`/tf`, `/tf_static`).
-    Tf(TfMessage),
+    /// Transforms, and whether latched (`/tf_static`: they never age).
+    Tf(TfMessage, bool),
     /// A person's face (`/humans/persons/<id>/face_id`; empty: none).
     FaceOf(String, String),
     /// A person's body (`/humans/persons/<id>/body_id`; empty: none).
     BodyOf(String, String),
     /// An intent.
     Intent(String),
+    /// ROS time from `/clock` (ns); the node's clock, not a percept.
+    Clock(i64),
 }
 
 /// The channels the mapping names, resolved once.
@@ -86,6 +94,23 @@ pub struct People {
     partner_face: Option<String>,
     partner_body: Option<String>,
     distance: Option<f64>,
+    /// The node's clock (ROS time, ns; 0: not known, nothing ages).
+    now_ns: i64,
+    /// When each tracked list last arrived (ns of the node's clock).
+    heard: [i64; 3],
+}
+
+/// Which tracked list, for [`People::heard`].
+#[derive(Debug, Clone, Copy)]
+enum List {
+    Persons = 0,
+    Faces = 1,
+    Bodies = 2,
+}
+
+/// Nanoseconds in `s` seconds (saturating).
+fn ns(s: f64) -> i64 {
+    (s * 1e9).min(i64::MAX as f64) as i64
 }
 
 impl People {
@@ -121,6 +146,8 @@ impl People {
             partner_face: None,
             partner_body: None,
             distance: None,
+            now_ns: 0,
+            heard: [0; 3],
         }
     }
 
@@ -137,6 +164,52 @@ impl People {
         self.expression_of = state.expression_of;
         self.posture_of = state.posture_of;
         self.tf = state.tf;
+        self.now_ns = state.now_ns;
+        self.heard = state.heard;
+    }
+
+    /// The partner's person id, if someone is.
+    pub fn partner(&self) -> Option<&str> {
+        self.partner.as_deref()
+    }
+
+    /// The node's clock moved to `now_ns` (ROS time): lists not repeated
+    /// for `forget_after` are emptied, and the partner's values follow
+    /// (a stale frame is no distance). The channel values that changed.
+    pub fn at(&mut self, now_ns: i64) -> Vec<(ChannelId, Slot)> {
+        self.now_ns = now_ns;
+        let limit = ns(self.map.forget_after_s);
+        let mut out = Vec::new();
+        for list in [List::Persons, List::Faces, List::Bodies] {
+            let heard = self.heard.get(list as usize).copied().unwrap_or(0);
+            let tracked = match list {
+                List::Persons => &self.persons,
+                List::Faces => &self.faces,
+                List::Bodies => &self.bodies,
+            };
+            if !tracked.is_empty() && heard > 0 && now_ns.saturating_sub(heard) > limit {
+                let forget = match list {
+                    List::Persons => Event::Persons(Vec::new()),
+                    List::Faces => Event::Faces(Vec::new()),
+                    List::Bodies => Event::Bodies(Vec::new()),
+                };
+                out.extend(self.apply(forget));
+            }
+        }
+        // A frame that just went stale: the partner and its distance again
+        // (only then, so that a quiet tick sets no channel).
+        let distance = self.partner.as_ref().and_then(|p| self.distance_of(p));
+        if distance.is_some() != self.distance.is_some() {
+            out.extend(self.partner_values());
+        }
+        out
+    }
+
+    /// When a tracked list arrived, by the node's clock.
+    fn heard(&mut self, list: List) {
+        if let Some(h) = self.heard.get_mut(list as usize) {
+            *h = self.now_ns;
+        }
     }
 
     /// The mapping.
@@ -170,7 +243,9 @@ impl People {
             }
         };
         match event {
-            Event::Persons(ids) => {
+            Event::Persons(mut ids) => {
+                ids.retain(|id| !id.is_empty());
+                self.heard(List::Persons);
                 // The frames of people who left go too (memory stays bounded).
                 for gone in self.persons.iter().filter(|p| !ids.contains(p)) {
                     self.tf.remove(&self.map.person_frame.replace("{id}", gone));
@@ -182,7 +257,9 @@ impl People {
                 self.body_of.retain(|k, _| persons.contains(k));
                 push(self.channels.present, Slot::Bool(!self.persons.is_empty()));
             }
-            Event::Faces(ids) => {
+            Event::Faces(mut ids) => {
+                ids.retain(|id| !id.is_empty());
+                self.heard(List::Faces);
                 for gone in self.faces.iter().filter(|f| !ids.contains(f)) {
                     self.tf.remove(&self.map.face_frame.replace("{id}", gone));
                 }
@@ -191,7 +268,9 @@ impl People {
                 self.expression_of.retain(|k, _| faces.contains(k));
                 push(self.channels.face, Slot::Bool(!self.faces.is_empty()));
             }
-            Event::Bodies(ids) => {
+            Event::Bodies(mut ids) => {
+                ids.retain(|id| !id.is_empty());
+                self.heard(List::Bodies);
                 for gone in self.bodies.iter().filter(|b| !ids.contains(b)) {
                     self.tf.remove(&self.map.body_frame.replace("{id}", gone));
                 }
@@ -236,9 +315,9 @@ impl People {
                     self.engagement.insert(person, level);
                 }
             }
-            Event::Tf(msg) => {
+            Event::Tf(msg, latched) => {
                 for t in &msg.transforms {
-                    self.tf.insert(t);
+                    self.tf.insert(t, latched);
                 }
             }
             Event::Intent(intent) => {
@@ -246,8 +325,8 @@ impl People {
                 out.extend(symbol.and_then(|s| self.symbol(self.channels.intent, &s)));
             }
             // A face or body that is not tracked (any more), or a bystander's
-            // gesture.
-            Event::Expression(..) | Event::Gesture(..) | Event::Posture(..) => {}
+            // gesture; the clock is the node's.
+            Event::Expression(..) | Event::Gesture(..) | Event::Posture(..) | Event::Clock(_) => {}
         }
         out.extend(self.partner_values());
         out
@@ -300,9 +379,10 @@ impl People {
     fn distance_of(&self, person: &String) -> Option<f64> {
         let base = &self.map.base_frame;
         let own = self.map.person_frame.replace("{id}", person);
-        let of = |frame: &str, id: String| self.tf.distance(base, &frame.replace("{id}", &id));
-        self.tf
-            .distance(base, &own)
+        let fresh = (self.now_ns > 0).then(|| (self.now_ns, ns(self.map.tf_max_age_s)));
+        let at = |frame: &str| self.tf.distance_at(base, frame, fresh);
+        let of = |frame: &str, id: String| at(&frame.replace("{id}", &id));
+        at(&own)
             .or_else(|| Self::matched(person, &self.face_of, &self.faces).and_then(|f| of(&self.map.face_frame, f)))
             .or_else(|| Self::matched(person, &self.body_of, &self.bodies).and_then(|b| of(&self.map.body_frame, b)))
     }
@@ -310,9 +390,17 @@ impl People {
     /// The partner by the policy, its engagement, face, body and distance,
     /// when they changed.
     fn partner_values(&mut self) -> Vec<(ChannelId, Slot)> {
+        // Only persons whose engagement the mapping does not exclude can
+        // be the partner (a disengaged bystander is not addressed).
+        let can = |p: &&String| {
+            self.engagement
+                .get(*p)
+                .is_none_or(|l| !self.map.not_partner.contains(l))
+        };
         let nearest = || {
             self.persons
                 .iter()
+                .filter(can)
                 .filter_map(|p| self.distance_of(p).map(|d| (p, d)))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(p, _)| p.clone())
@@ -320,6 +408,7 @@ impl People {
         let engaged = || {
             self.persons
                 .iter()
+                .filter(can)
                 .find(|p| self.engagement.get(*p).is_some_and(|l| *l == 3 || *l == 2))
                 .cloned()
         };
@@ -328,7 +417,7 @@ impl People {
             Policy::Nearest => nearest(),
             Policy::First => None,
         }
-        .or_else(|| self.persons.first().cloned());
+        .or_else(|| self.persons.iter().find(can).cloned());
         let mut out = Vec::new();
         if partner != self.partner {
             if let Some(c) = self.channels.partner {
@@ -377,101 +466,4 @@ impl People {
 
 #[cfg(test)]
 #[allow(clippy::expect_used, clippy::unwrap_used)] // tests may panic
-mod matching {
-    use super::*;
-    use crate::profile::{self, ProfileSource};
-    use crate::ros::map;
-    use crate::ros::msgs::{Header, Quaternion, Transform, TransformStamped, Vector3};
-    use crate::source::SourceMap;
-
-    fn people() -> People {
-        let model = profile::load(ProfileSource::embedded()).model.expect("clean");
-        let (map, _) = map::load("map.toml", map::DEFAULT, &model, &mut SourceMap::default());
-        People::new(map.expect("the shipped mapping fits"), model)
-    }
-
-    /// The symbol the expression channel was last given in `values`.
-    fn expression(p: &People, values: &[(ChannelId, Slot)]) -> Option<Option<String>> {
-        let c = p.channels.expression?;
-        let ChannelKind::Symbol(names) = &p.model.channel(c)?.kind else {
-            return None;
-        };
-        values.iter().rev().find(|(id, _)| *id == c).map(|(_, s)| match s {
-            Slot::Symbol(i) => names.get(usize::from(*i)).cloned(),
-            _ => None,
-        })
-    }
-
-    fn at(parent: &str, child: &str, x: f64) -> TfMessage {
-        TfMessage {
-            transforms: vec![TransformStamped {
-                header: Header {
-                    frame_id: parent.into(),
-                    ..Header::default()
-                },
-                child_frame_id: child.into(),
-                transform: Transform {
-                    translation: Vector3 { x, y: 0.0, z: 0.0 },
-                    rotation: Quaternion {
-                        x: 0.0,
-                        y: 0.0,
-                        z: 0.0,
-                        w: 1.0,
-                    },
-                },
-            }],
-        }
-    }
-
-    /// A bystander's face listed first never stands for the partner's: the
-    /// partner's is the one its face_id names.
-    #[test]
-    fn the_partners_face_is_the_one_its_face_id_names() {
-        let mut p = people();
-        p.apply(Event::Persons(vec!["p1".into(), "p2".into()]));
-        p.apply(Event::Faces(vec!["f1".into(), "f2".into()]));
-        p.apply(Event::Engagement("p2".into(), 3));
-        p.apply(Event::FaceOf("p1".into(), "f1".into()));
-        // Before p2's face is known, neither face is the partner's.
-        let v = p.apply(Event::Expression("f1".into(), "angry".into()));
-        assert_eq!(expression(&p, &v), None);
-        let v = p.apply(Event::FaceOf("p2".into(), "f2".into()));
-        // Matched: no expression known for f2 yet.
-        assert_eq!(expression(&p, &v), Some(None));
-        let v = p.apply(Event::Expression("f2".into(), "happy".into()));
-        assert_eq!(expression(&p, &v), Some(Some("smile".into())));
-        let v = p.apply(Event::Expression("f1".into(), "angry".into()));
-        assert_eq!(expression(&p, &v), None, "the bystander's expression reached the model");
-        // p2 disengages: p1 (the first tracked) is the partner, and its
-        // face's last expression counts.
-        let v = p.apply(Event::Engagement("p2".into(), 1));
-        assert_eq!(expression(&p, &v), Some(Some("angry".into())));
-    }
-
-    /// A pipeline that matches no one (no person manager): a lone tracked
-    /// face is the partner's; of two, neither is.
-    #[test]
-    fn without_matching_only_a_lone_face_counts() {
-        let mut p = people();
-        p.apply(Event::Persons(vec!["p1".into()]));
-        p.apply(Event::Faces(vec!["f1".into()]));
-        let v = p.apply(Event::Expression("f1".into(), "happy".into()));
-        assert_eq!(expression(&p, &v), Some(Some("smile".into())));
-        let v = p.apply(Event::Faces(vec!["f9".into(), "f1".into()]));
-        assert_eq!(expression(&p, &v), Some(None));
-    }
-
-    /// The distance of a person without a frame of its own is its face's.
-    #[test]
-    fn a_person_without_a_frame_is_where_its_face_is() {
-        let mut p = people();
-        p.apply(Event::Persons(vec!["p1".into()]));
-        p.apply(Event::Faces(vec!["f1".into(), "f2".into()]));
-        p.apply(Event::FaceOf("p1".into(), "f2".into()));
-        p.apply(Event::Tf(at("base_link", "face_f1", 3.0)));
-        p.apply(Event::Tf(at("base_link", "face_f2", 1.25)));
-        assert_eq!(p.distance, Some(1.25));
-        p.apply(Event::Tf(at("base_link", "person_p1", 0.5)));
-        assert_eq!(p.distance, Some(0.5));
-    }
-}
+mod tests;

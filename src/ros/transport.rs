@@ -5,12 +5,14 @@
 //! zenoh backend (`node`) and the DDS backend (`dds`) implement it; the
 //! node loop in `cli::ros` sees only this.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::map::Map;
+pub use super::mapfile::{Durability, Reliability};
 use super::msgs::{
-    self, BodyPosture, DecodeError, EngagementLevel, Expression, Gesture, IdsList, Intent, StringMsg, TfMessage,
+    self, BodyPosture, Clock, DecodeError, EngagementLevel, Expression, Gesture, IdsList, Intent, StringMsg, TfMessage,
 };
+use super::params::Params;
 use super::people::{Event, People};
 
 /// What a subscribed topic delivers, and for whom.
@@ -41,6 +43,8 @@ pub enum Kind {
     },
     /// Intents.
     Intent,
+    /// ROS time (`/clock`, with `use_sim_time`).
+    Clock,
 }
 
 impl Kind {
@@ -55,14 +59,36 @@ impl Kind {
             Kind::FaceOf(_) | Kind::BodyOf(_) => "std_msgs/msg/String",
             Kind::Tf { .. } => "tf2_msgs/msg/TFMessage",
             Kind::Intent => "hri_actions_msgs/msg/Intent",
+            Kind::Clock => "rosgraph_msgs/msg/Clock",
         }
     }
 
-    /// Transient-local durability, as the publishers use it: what was sent
-    /// before appraise subscribed is delivered (tf2's `/tf_static`, the
-    /// person manager's `face_id` and `body_id`).
-    pub fn latched(&self) -> bool {
-        matches!(self, Kind::FaceOf(_) | Kind::BodyOf(_) | Kind::Tf { latched: true })
+    /// The reader's QoS where the mapping's `[qos]` says nothing. Streams a
+    /// tracker repeats (lists, expressions, postures, engagement, `/tf`)
+    /// are read best effort, which matches reliable and best-effort
+    /// (sensor-data) writers alike; one-off events (intents, gestures)
+    /// reliable; `/tf_static` transient-local as tf2 publishes it; a
+    /// person's `face_id` and `body_id` both ways (latched by
+    /// hri_person_manager, volatile by others).
+    pub fn default_qos(&self) -> Qos {
+        let (reliability, durability) = match self {
+            Kind::Persons
+            | Kind::Faces
+            | Kind::Bodies
+            | Kind::Expression(_)
+            | Kind::Posture(_)
+            | Kind::Engagement(_)
+            | Kind::Tf { latched: false }
+            | Kind::Clock => (Reliability::BestEffort, Durability::Volatile),
+            Kind::Gesture(_) | Kind::Intent => (Reliability::Reliable, Durability::Volatile),
+            Kind::Tf { latched: true } => (Reliability::Reliable, Durability::TransientLocal),
+            Kind::FaceOf(_) | Kind::BodyOf(_) => (Reliability::Reliable, Durability::Any),
+        };
+        Qos {
+            reliability,
+            durability,
+            depth: 10,
+        }
     }
 
     /// The event of a message of this kind, from its CDR payload.
@@ -76,6 +102,7 @@ impl Kind {
             Kind::FaceOf(_) | Kind::BodyOf(_) => Message::Text(msgs::decode(payload)?),
             Kind::Tf { .. } => Message::Tf(msgs::decode(payload)?),
             Kind::Intent => Message::Intent(msgs::decode(payload)?),
+            Kind::Clock => Message::Clock(msgs::decode(payload)?),
         };
         self.event(m)
             .ok_or_else(|| DecodeError("the message is not of the topic's type".into()))
@@ -94,11 +121,40 @@ impl Kind {
             (Kind::Engagement(id), Message::Engagement(e)) => Event::Engagement(id.clone(), e.level),
             (Kind::FaceOf(id), Message::Text(t)) => Event::FaceOf(id.clone(), t.data),
             (Kind::BodyOf(id), Message::Text(t)) => Event::BodyOf(id.clone(), t.data),
-            (Kind::Tf { .. }, Message::Tf(t)) => Event::Tf(t),
+            (Kind::Tf { latched }, Message::Tf(t)) => Event::Tf(t, *latched),
             (Kind::Intent, Message::Intent(i)) => Event::Intent(i.intent),
+            (Kind::Clock, Message::Clock(c)) => Event::Clock(c.clock.nanos()),
             _ => return None,
         })
     }
+}
+
+/// A subscription's QoS.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Qos {
+    /// Reliable or best effort.
+    pub reliability: Reliability,
+    /// Volatile, transient-local, or both.
+    pub durability: Durability,
+    /// Keep-last depth.
+    pub depth: u16,
+}
+
+impl Qos {
+    /// Whether the reader asks for what was published before it (a
+    /// transient-local reader, alone or beside a volatile one).
+    pub fn latched(&self) -> bool {
+        self.durability != Durability::Volatile
+    }
+}
+
+/// What a topic is followed for, and how.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Want {
+    /// What it carries.
+    pub kind: Kind,
+    /// Its reader's QoS.
+    pub qos: Qos,
 }
 
 /// A message of one of the types appraise reads.
@@ -120,6 +176,8 @@ pub enum Message {
     Tf(TfMessage),
     /// hri_actions_msgs/Intent.
     Intent(Intent),
+    /// rosgraph_msgs/Clock.
+    Clock(Clock),
 }
 
 /// Which of the node's text publications.
@@ -129,15 +187,18 @@ pub enum Text {
     Actions,
     /// The trace lines (`[output] trace`).
     Trace,
+    /// The partner's person id, on each change (`[output] partner`;
+    /// latched on DDS; empty: nobody).
+    Partner,
 }
 
 /// What a middleware backend does for the node.
 pub trait Transport {
     /// How the node is reached, for the start-up line.
     fn describe(&self) -> String;
-    /// Subscribe to a topic (reliable; transient-local where the kind is
-    /// latched).
-    fn subscribe(&mut self, topic: &str, kind: &Kind) -> Result<(), String>;
+    /// Subscribe to a topic with the QoS given (middlewares without QoS
+    /// matching read only its durability).
+    fn subscribe(&mut self, topic: &str, kind: &Kind, qos: Qos) -> Result<(), String>;
     /// Drop a subscription.
     fn unsubscribe(&mut self, topic: &str);
     /// Every message waiting, as events; messages that do not decode as
@@ -147,6 +208,13 @@ pub trait Transport {
     fn publish_expression(&mut self, e: &Expression, now_ns: i64) -> Result<(), String>;
     /// Publish an action document or a trace line.
     fn publish_text(&mut self, which: Text, text: &str, now_ns: i64) -> Result<(), String>;
+    /// Answer the parameter services' requests waiting (list, get, set,
+    /// describe) from `params`; the names a `set` changed are pushed to
+    /// `changed`. Middlewares without them do nothing.
+    fn serve_parameters(&mut self, _params: &mut Params, _changed: &mut Vec<String>) {}
+    /// Log a line on `/rosout` too (`level`: rcl_interfaces/Log's, 20
+    /// info, 30 warn, 40 error), where the middleware has it.
+    fn log(&mut self, _level: u8, _text: &str, _now_ns: i64) {}
     /// Whether the node reaches another participant (a router or a peer),
     /// where the middleware can tell (zenoh can; DDS discovery is not asked).
     fn reaches_anyone(&self) -> Option<bool> {
@@ -155,17 +223,38 @@ pub trait Transport {
 }
 
 /// The subscriptions the node holds, kept equal to what the mapping and the
-/// people tracked now ask for.
+/// people tracked now ask for, and the ids already said to be unfollowable.
 #[derive(Debug, Default)]
 pub struct Follower {
-    subscribed: BTreeMap<String, Kind>,
+    subscribed: BTreeMap<String, Want>,
+    /// Ids whose per-id topics cannot be ROS names, each said once (a
+    /// tracker repeats its list many times a second).
+    refused: BTreeSet<String>,
+    /// Whether [`MAX_REFUSED`] was reached and said.
+    refused_full: bool,
+    /// `/clock`, followed with `use_sim_time`.
+    pub clock: Option<String>,
 }
+
+/// Most refused ids remembered (each said once): past that, one line says
+/// that more are not said, so memory stays bounded under any churn.
+pub const MAX_REFUSED: usize = 1024;
 
 impl Follower {
     /// Subscribe to what is wanted now and drop what is not; problems are
-    /// joined (the rest is still done).
+    /// joined (the rest is still done). An id that cannot go into a ROS
+    /// name is a problem the first time it is seen only.
     pub fn follow(&mut self, transport: &mut dyn Transport, people: &People) -> Result<(), String> {
-        let wanted = wanted(people);
+        let (mut wanted, refused) = wanted(people);
+        if let Some(c) = &self.clock {
+            wanted.insert(
+                c.clone(),
+                Want {
+                    kind: Kind::Clock,
+                    qos: Kind::Clock.default_qos(),
+                },
+            );
+        }
         let gone: Vec<String> = self
             .subscribed
             .iter()
@@ -177,11 +266,27 @@ impl Follower {
             self.subscribed.remove(&topic);
         }
         let mut problems = Vec::new();
-        for (topic, kind) in wanted {
+        for id in refused {
+            if self.refused.contains(&id) || self.refused_full {
+                continue;
+            }
+            if self.refused.len() >= MAX_REFUSED {
+                self.refused_full = true;
+                problems.push(format!(
+                    "{MAX_REFUSED} ids were not ROS name tokens; further ones are not said"
+                ));
+                continue;
+            }
+            problems.push(format!(
+                "id {id:?} is not a ROS name token (a letter or `_` first, then letters, digits, single `_`): its topics are not followed"
+            ));
+            self.refused.insert(id);
+        }
+        for (topic, want) in wanted {
             if let std::collections::btree_map::Entry::Vacant(slot) = self.subscribed.entry(topic) {
-                match transport.subscribe(slot.key(), &kind) {
+                match transport.subscribe(slot.key(), &want.kind, want.qos) {
                     Ok(()) => {
-                        slot.insert(kind);
+                        slot.insert(want);
                     }
                     Err(e) => problems.push(format!("{}: {e}", slot.key())),
                 }
@@ -195,38 +300,89 @@ impl Follower {
     }
 }
 
+/// Longest topic name a DDS middleware takes (rmw's
+/// `RMW_TOPIC_MAX_NAME_LENGTH`: 255 less the `rt/` prefix and its margin).
+pub const MAX_TOPIC_LEN: usize = 247;
+
+/// Whether `name` is a valid absolute ROS 2 topic name: `/`-separated
+/// tokens, each a letter or `_` first, then letters, digits and `_`, never
+/// two `_` in a row, and not too long for DDS.
+pub fn is_topic_name(name: &str) -> bool {
+    let token = |t: &str| {
+        t.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && t.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    };
+    name.len() <= MAX_TOPIC_LEN
+        && !name.contains("__")
+        && name.strip_prefix('/').is_some_and(|rest| rest.split('/').all(token))
+}
+
 /// Every topic the node follows: the mapping's fixed ones, and the per-id
-/// ones of the persons, faces and bodies tracked now.
-pub fn wanted(people: &People) -> BTreeMap<String, Kind> {
+/// ones of the persons, faces and bodies tracked now; and the ids whose
+/// topics would not be ROS names (not followed).
+pub fn wanted(people: &People) -> (BTreeMap<String, Want>, BTreeSet<String>) {
     let map: &Map = people.map();
     let mut out = BTreeMap::new();
-    out.insert(map.persons_tracked.clone(), Kind::Persons);
-    out.insert(map.faces_tracked.clone(), Kind::Faces);
-    out.insert(map.bodies_tracked.clone(), Kind::Bodies);
-    out.insert(map.intents_topic.clone(), Kind::Intent);
+    let mut refused = BTreeSet::new();
+    // The kind's QoS, with the mapping's `[qos]` entry for the topic as
+    // written (a pattern for per-id topics).
+    let want = |written: &String, kind: Kind| {
+        let mut qos = kind.default_qos();
+        if let Some(o) = map.qos.get(written) {
+            qos.reliability = o.reliability.unwrap_or(qos.reliability);
+            qos.durability = o.durability.unwrap_or(qos.durability);
+            qos.depth = o.depth.unwrap_or(qos.depth);
+        }
+        Want { kind, qos }
+    };
+    out.insert(map.persons_tracked.clone(), want(&map.persons_tracked, Kind::Persons));
+    out.insert(map.faces_tracked.clone(), want(&map.faces_tracked, Kind::Faces));
+    out.insert(map.bodies_tracked.clone(), want(&map.bodies_tracked, Kind::Bodies));
+    out.insert(map.intents_topic.clone(), want(&map.intents_topic, Kind::Intent));
     for t in &map.tf_topics {
-        out.insert(
-            t.clone(),
-            Kind::Tf {
-                latched: t.ends_with("/tf_static"),
-            },
-        );
+        let kind = Kind::Tf {
+            latched: t.ends_with("/tf_static"),
+        };
+        out.insert(t.clone(), want(t, kind));
     }
     let (persons, faces, bodies) = people.tracked();
-    // Ids come from the network and go into topic names: only names a ROS
-    // topic may hold are followed, each on its own.
-    let ok = |id: &&String| !id.is_empty() && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    for f in faces.iter().filter(ok) {
-        out.insert(map.expression_topic.replace("{id}", f), Kind::Expression(f.clone()));
+    // Ids come from the network and go into topic names: an id is followed
+    // only if every topic it makes is a ROS name.
+    let mut per_id = |id: &String, topics: &[(&String, Kind)]| {
+        let names: Vec<String> = topics.iter().map(|(pattern, _)| pattern.replace("{id}", id)).collect();
+        if id.is_empty() || !names.iter().all(|n| is_topic_name(n)) {
+            refused.insert(id.clone());
+            return;
+        }
+        for (name, (pattern, kind)) in names.into_iter().zip(topics) {
+            out.insert(name, want(pattern, kind.clone()));
+        }
+    };
+    for f in faces {
+        per_id(f, &[(&map.expression_topic, Kind::Expression(f.clone()))]);
     }
-    for b in bodies.iter().filter(ok) {
-        out.insert(map.gesture_topic.replace("{id}", b), Kind::Gesture(b.clone()));
-        out.insert(map.posture_topic.replace("{id}", b), Kind::Posture(b.clone()));
+    for b in bodies {
+        per_id(
+            b,
+            &[
+                (&map.gesture_topic, Kind::Gesture(b.clone())),
+                (&map.posture_topic, Kind::Posture(b.clone())),
+            ],
+        );
     }
-    for p in persons.iter().filter(ok) {
-        out.insert(map.engagement_topic.replace("{id}", p), Kind::Engagement(p.clone()));
-        out.insert(map.face_id_topic.replace("{id}", p), Kind::FaceOf(p.clone()));
-        out.insert(map.body_id_topic.replace("{id}", p), Kind::BodyOf(p.clone()));
+    for p in persons {
+        per_id(
+            p,
+            &[
+                (&map.engagement_topic, Kind::Engagement(p.clone())),
+                (&map.face_id_topic, Kind::FaceOf(p.clone())),
+                (&map.body_id_topic, Kind::BodyOf(p.clone())),
+            ],
+        );
     }
-    out
+    (out, refused)
 }
+
+#[cfg(test)]
+#[allow(clippy::expect_used, clippy::unwrap_used)] // tests may panic
+mod tests;
