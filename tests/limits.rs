@@ -546,6 +546,80 @@ fn a_flood_from_one_address_leaves_others_answered_within_a_second() {
     eprintln!("{sent} frames answered during a flood of {connects} connections; slowest {slowest:?}");
 }
 
+/// A flood from the healthy client's own address (the review's scripts
+/// run on one machine): slowloris heads and idle connections hold every
+/// connection 127.0.0.1 may open, yet a request that shows the token is
+/// served within a second, throughout (its head is read to look for the
+/// token, then it is served from a small reserve); one without the token
+/// is answered 503 meanwhile.
+#[test]
+fn a_flood_from_the_clients_own_address_leaves_the_token_answered() {
+    let token = "same-address-token-0123456789";
+    let s = Arc::new(server_with(
+        Limits {
+            header_timeout: Duration::from_secs(2),
+            body_timeout: Duration::from_secs(2),
+            write_timeout: Duration::from_secs(2),
+            max_connections: 32,
+            max_streams: 8,
+            max_per_client: 8,
+        },
+        Access {
+            token: Some(token.to_string()),
+            ..Access::default()
+        },
+    ));
+    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "h"}"#, Some(token)).0, 201);
+    let until = Instant::now() + Duration::from_secs(4);
+    let flood = {
+        let s = Arc::clone(&s);
+        std::thread::spawn(move || {
+            let mut open: Vec<TcpStream> = Vec::new();
+            let mut connects = 0u32;
+            while Instant::now() < until {
+                // Topped up to more than the address may hold: a slowloris
+                // head, a line every 100 ms, replaced when closed.
+                while open.len() < 24 {
+                    let Ok(mut c) = dial(&s, [127, 0, 0, 1], None) else {
+                        break;
+                    };
+                    connects += 1;
+                    c.set_write_timeout(Some(Duration::from_millis(50))).unwrap();
+                    let _ = c.write_all(b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n");
+                    open.push(c);
+                }
+                open.retain_mut(|c| c.write_all(b"X-Slow: 1\r\n").is_ok());
+                std::thread::sleep(Duration::from_millis(100));
+            }
+            connects
+        })
+    };
+    std::thread::sleep(Duration::from_millis(300));
+    let (refused, _) = ask(&s, "GET", "/api/agents", "", None);
+    assert_eq!(refused, 503, "the flood fills the address's connections");
+    let mut sent = 0;
+    while Instant::now() < until {
+        let asked = Instant::now();
+        let (status, body) = ask(
+            &s,
+            "POST",
+            "/api/agents/h/frames",
+            &format!(r#"{{"t": {sent}}}"#),
+            Some(token),
+        );
+        let took = asked.elapsed();
+        assert_eq!(status, 200, "frame {sent} during the flood: {body}");
+        assert!(took < Duration::from_secs(1), "frame {sent} took {took:?}");
+        sent += 1;
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let connects = flood.join().unwrap();
+    assert!(connects > 24, "the flood made only {connects} connections");
+    let (_, board) = ask(&s, "GET", "/api/agents/h", "", Some(token));
+    let board: serde_json::Value = serde_json::from_str(&board).unwrap();
+    assert_eq!(board["ticks"], sent, "{board}");
+}
+
 /// N11: a request needs exactly one `Host` that names the server: none, or
 /// two (in either order), is 400; a foreign name is 403, also as the
 /// authority of an absolute-form target; IP addresses, `localhost` and the

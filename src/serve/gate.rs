@@ -260,6 +260,6 @@ pub(super) fn closing(mut response: Response) -> Response {
 
 /// Whether two byte strings are equal, in a time that depends only on
 /// their lengths (a token is not guessed byte by byte from timing).
-fn same(a: &[u8], b: &[u8]) -> bool {
+pub(super) fn same(a: &[u8], b: &[u8]) -> bool {
     a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
 }

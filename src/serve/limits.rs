@@ -58,9 +58,18 @@ pub const MAX_PER_CLIENT: usize = 64;
 /// would otherwise hold a descriptor per attempt).
 const MAX_BUSY_ANSWERS: usize = 64;
 
-/// Files a server needs besides its connections: the `503`s under way and
-/// a margin (the runtime's own, a profile reloaded).
-pub const RESERVED_FILES: usize = MAX_BUSY_ANSWERS + 16;
+/// How long a connection over a cap has to show the token (when the
+/// server has one) before it is answered `503`.
+pub const VET_TIMEOUT: Duration = Duration::from_millis(200);
+
+/// Connections over the caps that showed the token, served at once: a
+/// client with the token gets through a server that floods hold full.
+const MAX_VETTED: usize = 16;
+
+/// Files a server needs besides its connections: the `503`s under way (or
+/// the token being looked for), the connections that showed it, and a
+/// margin (the runtime's own, a profile reloaded).
+pub const RESERVED_FILES: usize = MAX_BUSY_ANSWERS + MAX_VETTED + 16;
 
 /// What a server bounds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -174,9 +183,16 @@ impl Counted {
 
 /// Accept connections on `listener` and serve each with `app` until
 /// `stop` fires (or the listener fails).
-pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop: oneshot::Receiver<()>) {
+pub async fn serve(
+    listener: TcpListener,
+    app: Router,
+    limits: Limits,
+    token: Option<Arc<str>>,
+    mut stop: oneshot::Receiver<()>,
+) {
     let open = Arc::new(Semaphore::new(limits.max_connections.max(1)));
     let answering = Arc::new(Semaphore::new(MAX_BUSY_ANSWERS));
+    let vetted = Arc::new(Semaphore::new(MAX_VETTED));
     let clients = Arc::new(Clients::default());
     loop {
         let accepted = match select(std::pin::pin!(listener.accept()), &mut stop).await {
@@ -195,8 +211,46 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
         let slot = clients.take(peer.ip().to_canonical(), limits.max_per_client.max(1));
         let permit = slot.and_then(|slot| Some((slot, Arc::clone(&open).try_acquire_owned().ok()?)));
         let Some((slot, permit)) = permit else {
+            // Over a cap, a request that shows the token is served all the
+            // same (in a small reserve), so that floods from the client's
+            // own address cannot hold it out. A head already there is
+            // looked at at once: under a storm of connections the answers'
+            // slots are taken, and the client's head has arrived by the
+            // time its connection is accepted.
+            let mut head = Vec::new();
+            if let Some(token) = token.as_deref() {
+                let mut buf = [0u8; 4096];
+                if let Ok(n) = stream.try_read(&mut buf) {
+                    head.extend_from_slice(buf.get(..n).unwrap_or_default());
+                }
+                if ends_head(&head) && shows_token(&head, token) {
+                    if let Ok(reserve) = Arc::clone(&vetted).try_acquire_owned() {
+                        let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
+                        tokio::spawn(connection(io, hangup, None, app.clone(), limits, reserve));
+                    }
+                    continue;
+                }
+            }
             if let Ok(answer) = Arc::clone(&answering).try_acquire_owned() {
+                let (token, vetted, app) = (token.clone(), Arc::clone(&vetted), app.clone());
                 tokio::spawn(async move {
+                    let stream = match token {
+                        Some(token) => match vet(stream, head, &token).await {
+                            Vetted::Token(stream, head) => match vetted.try_acquire_owned() {
+                                Ok(reserve) => {
+                                    drop(answer);
+                                    let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
+                                    return connection(io, hangup, None, app, limits, reserve).await;
+                                }
+                                Err(_) => stream,
+                            },
+                            Vetted::Not(stream) => stream,
+                            // A head still unfinished (a slowloris) gets no
+                            // answer: its slot is wanted for the next one.
+                            Vetted::Gone | Vetted::Unfinished => return,
+                        },
+                        None => stream,
+                    };
                     busy(stream).await;
                     drop(answer);
                 });
@@ -205,27 +259,88 @@ pub async fn serve(listener: TcpListener, app: Router, limits: Limits, mut stop:
         };
         let _ = stream.set_nodelay(true);
         let (io, hangup) = Stalling::new(stream, limits.write_timeout);
-        let inner = TowerToHyperService::new(app.clone());
-        let counted = Counted(Arc::new(Mutex::new(Some(slot))));
-        let service = hyper::service::service_fn(move |mut request: hyper::Request<hyper::body::Incoming>| {
-            request.extensions_mut().insert(hangup.clone());
-            request.extensions_mut().insert(counted.clone());
-            inner.call(request)
-        });
-        tokio::spawn(async move {
-            let mut http = hyper::server::conn::http1::Builder::new();
-            http.timer(TokioTimer::new())
-                .header_read_timeout(limits.header_timeout)
-                // A client that shuts its side after the request (`nc -N`)
-                // waits for the answer: without this, hyper dropped the
-                // request at the EOF while its frames were being applied.
-                .half_close(true);
-            let io = TokioIo::new(io);
-            // A connection that ends badly (reset, timed out) ends alone.
-            let _ = http.serve_connection(io, service).await;
-            drop(permit);
-        });
+        tokio::spawn(connection(io, hangup, Some(slot), app.clone(), limits, permit));
     }
+}
+
+/// Serve one connection with hyper; `hold` (its place under a cap) is
+/// kept until it ends.
+async fn connection<H>(io: Stalling, hangup: Hangup, slot: Option<ClientSlot>, app: Router, limits: Limits, hold: H) {
+    let inner = TowerToHyperService::new(app);
+    let counted = Counted(Arc::new(Mutex::new(slot)));
+    let service = hyper::service::service_fn(move |mut request: hyper::Request<hyper::body::Incoming>| {
+        request.extensions_mut().insert(hangup.clone());
+        request.extensions_mut().insert(counted.clone());
+        inner.call(request)
+    });
+    let mut http = hyper::server::conn::http1::Builder::new();
+    http.timer(TokioTimer::new())
+        .header_read_timeout(limits.header_timeout)
+        // A client that shuts its side after the request (`nc -N`) waits for
+        // the answer: without this, hyper dropped the request at the EOF
+        // while its frames were being applied.
+        .half_close(true);
+    // A connection that ends badly (reset, timed out) ends alone.
+    let _ = http.serve_connection(TokioIo::new(io), service).await;
+    drop(hold);
+}
+
+/// What a connection over a cap showed within [`VET_TIMEOUT`].
+enum Vetted {
+    /// A request head with the token, and its bytes (read, to be replayed).
+    Token(TcpStream, Vec<u8>),
+    /// A whole head without the token.
+    Not(TcpStream),
+    /// No whole head in time.
+    Unfinished,
+    /// The client went away.
+    Gone,
+}
+
+/// Whether `head` holds a whole request head.
+fn ends_head(head: &[u8]) -> bool {
+    head.windows(4).any(|w| w == b"\r\n\r\n")
+}
+
+/// Read a connection's first request head (`head` holds what was read of
+/// it already; for at most [`VET_TIMEOUT`], at most 16 KiB) and look for
+/// `Authorization: Bearer <token>` in it.
+async fn vet(mut stream: TcpStream, mut head: Vec<u8>, token: &str) -> Vetted {
+    let read = tokio::time::timeout(VET_TIMEOUT, async {
+        let mut buf = [0u8; 2048];
+        while !ends_head(&head) && head.len() < 16 * 1024 {
+            match stream.read(&mut buf).await {
+                Ok(0) | Err(_) => return false,
+                Ok(n) => head.extend_from_slice(buf.get(..n).unwrap_or_default()),
+            }
+        }
+        true
+    })
+    .await;
+    match read {
+        Ok(true) if shows_token(&head, token) => Vetted::Token(stream, head),
+        Err(_) => Vetted::Unfinished,
+        Ok(false) => Vetted::Gone,
+        _ => Vetted::Not(stream),
+    }
+}
+
+/// Whether a request head carries `Authorization: Bearer <token>`
+/// (compared in a time that depends only on the lengths).
+fn shows_token(head: &[u8], token: &str) -> bool {
+    let text = String::from_utf8_lossy(head);
+    text.split("\r\n")
+        .skip(1)
+        .take_while(|line| !line.is_empty())
+        .any(|line| {
+            line.split_once(':').is_some_and(|(name, value)| {
+                name.trim().eq_ignore_ascii_case("authorization")
+                    && value
+                        .trim()
+                        .strip_prefix("Bearer ")
+                        .is_some_and(|shown| super::gate::same(shown.as_bytes(), token.as_bytes()))
+            })
+        })
 }
 
 /// Whether a connection's client has closed its side: a request's
@@ -256,6 +371,8 @@ impl Hangup {
 /// The socket is shared with the connection's [`Hangup`].
 pub struct Stalling {
     io: Arc<TcpStream>,
+    /// Bytes already read from the socket, to be read again first.
+    replay: Vec<u8>,
     stall: Duration,
     /// Running since the first write that could not proceed.
     since: Option<Pin<Box<Sleep>>>,
@@ -265,9 +382,21 @@ impl Stalling {
     /// `io`, whose writes may stall for at most `stall`, and the hangup
     /// that watches it.
     pub fn new(io: TcpStream, stall: Duration) -> (Self, Hangup) {
+        Stalling::replaying(io, stall, Vec::new())
+    }
+
+    /// [`Stalling::new`] whose reads give `replay` first (a request head
+    /// read to look for the token).
+    pub fn replaying(io: TcpStream, stall: Duration, replay: Vec<u8>) -> (Self, Hangup) {
         let io = Arc::new(io);
         let hangup = Hangup(Arc::clone(&io));
-        (Stalling { io, stall, since: None }, hangup)
+        let stalling = Stalling {
+            io,
+            replay,
+            stall,
+            since: None,
+        };
+        (stalling, hangup)
     }
 
     /// What a write that got `poll` answers: progress resets the clock,
@@ -311,7 +440,14 @@ impl Stalling {
 
 impl AsyncRead for Stalling {
     fn poll_read(self: Pin<&mut Self>, cx: &mut Context<'_>, buf: &mut ReadBuf<'_>) -> Poll<io::Result<()>> {
-        let io = &self.get_mut().io;
+        let this = self.get_mut();
+        if !this.replay.is_empty() {
+            let n = this.replay.len().min(buf.remaining());
+            buf.put_slice(this.replay.get(..n).unwrap_or_default());
+            this.replay.drain(..n);
+            return Poll::Ready(Ok(()));
+        }
+        let io = &this.io;
         loop {
             match io.poll_read_ready(cx) {
                 Poll::Pending => return Poll::Pending,

@@ -91,6 +91,7 @@ impl Server {
             .enable_time()
             .build()?;
         let (stop, stopped) = oneshot::channel::<()>();
+        let token = access.token.as_deref().map(Arc::from);
         let app = routes::router_with(Arc::clone(&registry), access, Some(addr))
             .layer(axum::Extension(gate::Bounds::new(&limits)));
         let listener = {
@@ -107,7 +108,7 @@ impl Server {
                 }
             });
         }
-        runtime.spawn(limits::serve(listener, app, limits, stopped));
+        runtime.spawn(limits::serve(listener, app, limits, token, stopped));
         Ok(Server {
             addr,
             runtime: Some(runtime),
