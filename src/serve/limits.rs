@@ -66,10 +66,18 @@ pub const VET_TIMEOUT: Duration = Duration::from_millis(200);
 /// client with the token gets through a server that floods hold full.
 const MAX_VETTED: usize = 16;
 
+/// Connections over a cap whose first bytes are being looked at, at once
+/// (for at most [`PEEK_TIMEOUT`] each).
+const MAX_PEEKING: usize = 128;
+
+/// How long a connection over a cap is first looked at for its request
+/// head: a client sends it with its connection.
+const PEEK_TIMEOUT: Duration = Duration::from_millis(10);
+
 /// Files a server needs besides its connections: the `503`s under way (or
 /// the token being looked for), the connections that showed it, and a
 /// margin (the runtime's own, a profile reloaded).
-pub const RESERVED_FILES: usize = MAX_BUSY_ANSWERS + MAX_VETTED + 16;
+pub const RESERVED_FILES: usize = MAX_BUSY_ANSWERS + MAX_VETTED + MAX_PEEKING + 16;
 
 /// What a server bounds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -193,6 +201,7 @@ pub async fn serve(
     let open = Arc::new(Semaphore::new(limits.max_connections.max(1)));
     let answering = Arc::new(Semaphore::new(MAX_BUSY_ANSWERS));
     let vetted = Arc::new(Semaphore::new(MAX_VETTED));
+    let peeking = Arc::new(Semaphore::new(MAX_PEEKING));
     let clients = Arc::new(Clients::default());
     loop {
         let accepted = match select(std::pin::pin!(listener.accept()), &mut stop).await {
@@ -212,45 +221,24 @@ pub async fn serve(
         let permit = slot.and_then(|slot| Some((slot, Arc::clone(&open).try_acquire_owned().ok()?)));
         let Some((slot, permit)) = permit else {
             // Over a cap, a request that shows the token is served all the
-            // same (in a small reserve), so that floods from the client's
-            // own address cannot hold it out. A head already there is
-            // looked at at once: under a storm of connections the answers'
-            // slots are taken, and the client's head has arrived by the
-            // time its connection is accepted.
-            let mut head = Vec::new();
-            if let Some(token) = token.as_deref() {
-                let mut buf = [0u8; 4096];
-                if let Ok(n) = stream.try_read(&mut buf) {
-                    head.extend_from_slice(buf.get(..n).unwrap_or_default());
+            // same (from a small reserve), so that floods from the client's
+            // own address cannot hold it out: its head is looked at for a
+            // moment, in a pool of its own, so that a storm of connections
+            // that send nothing cannot fill the answers' slots first.
+            let peek = token
+                .as_ref()
+                .and_then(|t| Some((t, Arc::clone(&peeking).try_acquire_owned().ok()?)));
+            if let Some((token, peek)) = peek {
+                let pools = (Arc::clone(&vetted), Arc::clone(&answering));
+                tokio::spawn(over_cap(stream, Arc::clone(token), pools, app.clone(), limits, peek));
+            } else if let Some(head) = token.as_deref().and_then(|t| shown_at_once(&stream, t)) {
+                // The pool full: a head already there, with the token.
+                if let Ok(reserve) = Arc::clone(&vetted).try_acquire_owned() {
+                    let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
+                    tokio::spawn(connection(io, hangup, None, app.clone(), limits, reserve));
                 }
-                if ends_head(&head) && shows_token(&head, token) {
-                    if let Ok(reserve) = Arc::clone(&vetted).try_acquire_owned() {
-                        let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
-                        tokio::spawn(connection(io, hangup, None, app.clone(), limits, reserve));
-                    }
-                    continue;
-                }
-            }
-            if let Ok(answer) = Arc::clone(&answering).try_acquire_owned() {
-                let (token, vetted, app) = (token.clone(), Arc::clone(&vetted), app.clone());
+            } else if let Ok(answer) = Arc::clone(&answering).try_acquire_owned() {
                 tokio::spawn(async move {
-                    let stream = match token {
-                        Some(token) => match vet(stream, head, &token).await {
-                            Vetted::Token(stream, head) => match vetted.try_acquire_owned() {
-                                Ok(reserve) => {
-                                    drop(answer);
-                                    let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
-                                    return connection(io, hangup, None, app, limits, reserve).await;
-                                }
-                                Err(_) => stream,
-                            },
-                            Vetted::Not(stream) => stream,
-                            // A head still unfinished (a slowloris) gets no
-                            // answer: its slot is wanted for the next one.
-                            Vetted::Gone | Vetted::Unfinished => return,
-                        },
-                        None => stream,
-                    };
                     busy(stream).await;
                     drop(answer);
                 });
@@ -283,6 +271,72 @@ async fn connection<H>(io: Stalling, hangup: Hangup, slot: Option<ClientSlot>, a
     // A connection that ends badly (reset, timed out) ends alone.
     let _ = http.serve_connection(TokioIo::new(io), service).await;
     drop(hold);
+}
+
+/// A connection over a cap on a server with a token: served from the
+/// reserve if its request head shows the token, answered `503` if it
+/// shows a head without it, closed if it shows none in time.
+async fn over_cap(
+    stream: TcpStream,
+    token: Arc<str>,
+    (vetted, answering): (Arc<Semaphore>, Arc<Semaphore>),
+    app: Router,
+    limits: Limits,
+    peek: tokio::sync::OwnedSemaphorePermit,
+) {
+    let mut head = Vec::new();
+    if tokio::time::timeout(PEEK_TIMEOUT, stream.readable()).await.is_ok() {
+        let mut buf = [0u8; 4096];
+        while head.len() < 16 * 1024 {
+            match stream.try_read(&mut buf) {
+                Ok(n) if n > 0 => head.extend_from_slice(buf.get(..n).unwrap_or_default()),
+                _ => break,
+            }
+        }
+    }
+    drop(peek);
+    let vetting = if ends_head(&head) {
+        match shows_token(&head, &token) {
+            true => Vetted::Token(stream, head),
+            false => Vetted::Not(stream),
+        }
+    } else {
+        // Unfinished: a longer look, in the answers' pool (a slowloris's
+        // head never ends, and it is closed without an answer).
+        let Ok(answer) = Arc::clone(&answering).try_acquire_owned() else {
+            return;
+        };
+        let vetting = vet(stream, head, &token).await;
+        drop(answer);
+        vetting
+    };
+    match vetting {
+        Vetted::Token(stream, head) => {
+            if let Ok(reserve) = vetted.try_acquire_owned() {
+                let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
+                connection(io, hangup, None, app, limits, reserve).await;
+            } else if let Ok(answer) = answering.try_acquire_owned() {
+                busy(stream).await;
+                drop(answer);
+            }
+        }
+        Vetted::Not(stream) => {
+            if let Ok(answer) = answering.try_acquire_owned() {
+                busy(stream).await;
+                drop(answer);
+            }
+        }
+        Vetted::Gone | Vetted::Unfinished => {}
+    }
+}
+
+/// The request head a connection has sent already, if it is whole and
+/// shows the token (read without waiting).
+fn shown_at_once(stream: &TcpStream, token: &str) -> Option<Vec<u8>> {
+    let mut buf = [0u8; 4096];
+    let n = stream.try_read(&mut buf).ok()?;
+    let head = buf.get(..n)?.to_vec();
+    (ends_head(&head) && shows_token(&head, token)).then_some(head)
 }
 
 /// What a connection over a cap showed within [`VET_TIMEOUT`].
