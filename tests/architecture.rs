@@ -307,6 +307,10 @@ impl<'ast> Visit<'ast> for Names {
         self.literal(&lit.value(), lit.span());
     }
 
+    fn visit_lit_byte_str(&mut self, lit: &'ast syn::LitByteStr) {
+        self.literal(&String::from_utf8_lossy(&lit.value()), lit.span());
+    }
+
     // Doc comments are prose (their examples show JSON lines).
     fn visit_attribute(&mut self, attr: &'ast syn::Attribute) {
         if !attr.path().is_ident("doc") {
@@ -376,11 +380,11 @@ impl Names {
                     i = j;
                     continue;
                 }
-                TokenTree::Literal(l) => {
-                    if let Ok(syn::Lit::Str(s)) = syn::parse_str::<syn::Lit>(&l.to_string()) {
-                        self.literal(&s.value(), l.span());
-                    }
-                }
+                TokenTree::Literal(l) => match syn::parse_str::<syn::Lit>(&l.to_string()) {
+                    Ok(syn::Lit::Str(s)) => self.literal(&s.value(), l.span()),
+                    Ok(syn::Lit::ByteStr(s)) => self.literal(&String::from_utf8_lossy(&s.value()), l.span()),
+                    _ => {}
+                },
                 TokenTree::Punct(_) => {}
             }
             i += 1;
@@ -503,9 +507,14 @@ const RULES: &[Only] = &[
         allowed: &[(Krate::Core, "output/"), (Krate::App, "report/")],
     },
     Only {
-        what: "JSON is written by serde_json, not as text (the RIHS01 type-hash text of `ros/typehash.rs` is rosidl's exact spacing, documented in ARCHITECTURE.md; the CLI's messages show people a frame)",
+        what: "JSON is written by serde_json, not as text (the RIHS01 type-hash text of `ros/typehash.rs` is rosidl's exact spacing, documented in ARCHITECTURE.md; the fast trace writer is held to serde's bytes by tests/fast_trace.rs; a full server's 503 is one constant, written before a request is read; the CLI's messages show people a frame)",
         names: &[JSON_TEXT],
-        allowed: &[(Krate::App, "ros/typehash.rs"), (Krate::App, "cli/")],
+        allowed: &[
+            (Krate::App, "ros/typehash.rs"),
+            (Krate::Core, "output/fast_trace.rs"),
+            (Krate::App, "serve/reserve.rs"),
+            (Krate::App, "cli/"),
+        ],
     },
     Only {
         what: "exit codes are known only to `cli`",
@@ -716,6 +725,12 @@ fn functions(text: &str) -> Vec<(String, usize, usize)> {
         }
     }
     impl<'ast> Visit<'ast> for Fns {
+        fn visit_trait_item_fn(&mut self, f: &'ast syn::TraitItemFn) {
+            if let Some(block) = &f.default {
+                self.add(&f.sig.ident, &f.sig, block);
+            }
+            visit::visit_trait_item_fn(self, f);
+        }
         fn visit_item_fn(&mut self, f: &'ast syn::ItemFn) {
             self.add(&f.sig.ident, &f.sig, &f.block);
             visit::visit_item_fn(self, f);
@@ -1020,6 +1035,20 @@ fn each_rule_catches_a_planted_violation() {
             "serve/reply.rs",
             "//! x\nfn f(id: &str) -> String { format!(\"{{\\\"agent\\\": \\\"{id}\\\"}}\") }\n",
             "serve/reply.rs:2: `JSON written as text`",
+        ),
+        (
+            "JSON written as a byte string",
+            Krate::Core,
+            "engine/bytes.rs",
+            "//! x\nconst BODY: &[u8] = b\"{\\\"error\\\": 1}\";\n",
+            "engine/bytes.rs:2: `JSON written as text`",
+        ),
+        (
+            "a listed long function that is long no more",
+            Krate::App,
+            "cli/fit.rs",
+            "//! x\nfn run() {}\n",
+            "src/cli/fit.rs: fn `run` is no longer over 100 lines",
         ),
         (
             "a file-level cycle inside one module",

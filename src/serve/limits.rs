@@ -31,9 +31,11 @@ use futures_util::future::{Either, select};
 use hyper::service::Service as _;
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
-use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt, ReadBuf};
+use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::{Semaphore, oneshot};
+
+use super::reserve;
 use tokio::time::Sleep;
 
 /// How long a request's head may take to arrive, and how long a
@@ -58,10 +60,6 @@ pub const MAX_PER_CLIENT: usize = 64;
 /// would otherwise hold a descriptor per attempt).
 const MAX_BUSY_ANSWERS: usize = 64;
 
-/// How long a connection over a cap has to show the token (when the
-/// server has one) before it is answered `503`.
-pub const VET_TIMEOUT: Duration = Duration::from_millis(200);
-
 /// Connections over the caps that showed the token, served at once: a
 /// client with the token gets through a server that floods hold full.
 const MAX_VETTED: usize = 16;
@@ -69,10 +67,6 @@ const MAX_VETTED: usize = 16;
 /// Connections over a cap whose first bytes are being looked at, at once
 /// (for at most [`PEEK_TIMEOUT`] each).
 const MAX_PEEKING: usize = 128;
-
-/// How long a connection over a cap is first looked at for its request
-/// head: a client sends it with its connection.
-const PEEK_TIMEOUT: Duration = Duration::from_millis(10);
 
 /// Files a server needs besides its connections: the `503`s under way (or
 /// the token being looked for), the connections that showed it, and a
@@ -117,23 +111,6 @@ impl Default for Limits {
     fn default() -> Self {
         Limits::with_connections(MAX_CONNECTIONS)
     }
-}
-
-/// The answer to a connection over a cap.
-const BUSY: &[u8] = b"HTTP/1.1 503 Service Unavailable\r\ncontent-type: application/json\r\nconnection: close\r\nretry-after: 1\r\ncontent-length: 58\r\n\r\n{\"error\":\"too many connections are open: try again later\"}";
-
-/// Answer a connection over the cap: the 503, then a clean close. What
-/// the client sent is read and dropped for a moment first, so that the
-/// close is not a reset that could cost the client the answer.
-async fn busy(mut stream: TcpStream) {
-    let answer = async {
-        stream.write_all(BUSY).await?;
-        stream.shutdown().await?;
-        let mut sink = [0u8; 1024];
-        while stream.read(&mut sink).await? > 0 {}
-        Ok::<_, io::Error>(())
-    };
-    let _ = tokio::time::timeout(Duration::from_secs(1), answer).await;
 }
 
 /// The connections open per client address.
@@ -230,8 +207,14 @@ pub async fn serve(
                 .and_then(|t| Some((t, Arc::clone(&peeking).try_acquire_owned().ok()?)));
             if let Some((token, peek)) = peek {
                 let pools = (Arc::clone(&vetted), Arc::clone(&answering));
-                tokio::spawn(over_cap(stream, Arc::clone(token), pools, app.clone(), limits, peek));
-            } else if let Some(head) = token.as_deref().and_then(|t| shown_at_once(&stream, t)) {
+                let (token, app) = (Arc::clone(token), app.clone());
+                tokio::spawn(async move {
+                    if let Some((stream, head, reserve)) = reserve::over_cap(stream, &token, pools, peek).await {
+                        let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
+                        connection(io, hangup, None, app, limits, reserve).await;
+                    }
+                });
+            } else if let Some(head) = token.as_deref().and_then(|t| reserve::shown_at_once(&stream, t)) {
                 // The pool full: a head already there, with the token.
                 if let Ok(reserve) = Arc::clone(&vetted).try_acquire_owned() {
                     let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
@@ -239,7 +222,7 @@ pub async fn serve(
                 }
             } else if let Ok(answer) = Arc::clone(&answering).try_acquire_owned() {
                 tokio::spawn(async move {
-                    busy(stream).await;
+                    reserve::busy(stream).await;
                     drop(answer);
                 });
             }
@@ -252,8 +235,11 @@ pub async fn serve(
 }
 
 /// Serve one connection with hyper; `hold` (its place under a cap) is
-/// kept until it ends.
+/// kept until it ends. A connection served from the token's reserve
+/// (`slot` None) is served one request only: the next, on a kept-alive
+/// connection (a proxy's), was not looked at for the token.
 async fn connection<H>(io: Stalling, hangup: Hangup, slot: Option<ClientSlot>, app: Router, limits: Limits, hold: H) {
+    let once = slot.is_none();
     let inner = TowerToHyperService::new(app);
     let counted = Counted(Arc::new(Mutex::new(slot)));
     let service = hyper::service::service_fn(move |mut request: hyper::Request<hyper::body::Incoming>| {
@@ -267,134 +253,11 @@ async fn connection<H>(io: Stalling, hangup: Hangup, slot: Option<ClientSlot>, a
         // A client that shuts its side after the request (`nc -N`) waits for
         // the answer: without this, hyper dropped the request at the EOF
         // while its frames were being applied.
-        .half_close(true);
+        .half_close(true)
+        .keep_alive(!once);
     // A connection that ends badly (reset, timed out) ends alone.
     let _ = http.serve_connection(TokioIo::new(io), service).await;
     drop(hold);
-}
-
-/// A connection over a cap on a server with a token: served from the
-/// reserve if its request head shows the token, answered `503` if it
-/// shows a head without it, closed if it shows none in time.
-async fn over_cap(
-    stream: TcpStream,
-    token: Arc<str>,
-    (vetted, answering): (Arc<Semaphore>, Arc<Semaphore>),
-    app: Router,
-    limits: Limits,
-    peek: tokio::sync::OwnedSemaphorePermit,
-) {
-    let mut head = Vec::new();
-    if tokio::time::timeout(PEEK_TIMEOUT, stream.readable()).await.is_ok() {
-        let mut buf = [0u8; 4096];
-        while head.len() < 16 * 1024 {
-            match stream.try_read(&mut buf) {
-                Ok(n) if n > 0 => head.extend_from_slice(buf.get(..n).unwrap_or_default()),
-                _ => break,
-            }
-        }
-    }
-    drop(peek);
-    let vetting = if ends_head(&head) {
-        match shows_token(&head, &token) {
-            true => Vetted::Token(stream, head),
-            false => Vetted::Not(stream),
-        }
-    } else {
-        // Unfinished: a longer look, in the answers' pool (a slowloris's
-        // head never ends, and it is closed without an answer).
-        let Ok(answer) = Arc::clone(&answering).try_acquire_owned() else {
-            return;
-        };
-        let vetting = vet(stream, head, &token).await;
-        drop(answer);
-        vetting
-    };
-    match vetting {
-        Vetted::Token(stream, head) => {
-            if let Ok(reserve) = vetted.try_acquire_owned() {
-                let (io, hangup) = Stalling::replaying(stream, limits.write_timeout, head);
-                connection(io, hangup, None, app, limits, reserve).await;
-            } else if let Ok(answer) = answering.try_acquire_owned() {
-                busy(stream).await;
-                drop(answer);
-            }
-        }
-        Vetted::Not(stream) => {
-            if let Ok(answer) = answering.try_acquire_owned() {
-                busy(stream).await;
-                drop(answer);
-            }
-        }
-        Vetted::Gone | Vetted::Unfinished => {}
-    }
-}
-
-/// The request head a connection has sent already, if it is whole and
-/// shows the token (read without waiting).
-fn shown_at_once(stream: &TcpStream, token: &str) -> Option<Vec<u8>> {
-    let mut buf = [0u8; 4096];
-    let n = stream.try_read(&mut buf).ok()?;
-    let head = buf.get(..n)?.to_vec();
-    (ends_head(&head) && shows_token(&head, token)).then_some(head)
-}
-
-/// What a connection over a cap showed within [`VET_TIMEOUT`].
-enum Vetted {
-    /// A request head with the token, and its bytes (read, to be replayed).
-    Token(TcpStream, Vec<u8>),
-    /// A whole head without the token.
-    Not(TcpStream),
-    /// No whole head in time.
-    Unfinished,
-    /// The client went away.
-    Gone,
-}
-
-/// Whether `head` holds a whole request head.
-fn ends_head(head: &[u8]) -> bool {
-    head.windows(4).any(|w| w == b"\r\n\r\n")
-}
-
-/// Read a connection's first request head (`head` holds what was read of
-/// it already; for at most [`VET_TIMEOUT`], at most 16 KiB) and look for
-/// `Authorization: Bearer <token>` in it.
-async fn vet(mut stream: TcpStream, mut head: Vec<u8>, token: &str) -> Vetted {
-    let read = tokio::time::timeout(VET_TIMEOUT, async {
-        let mut buf = [0u8; 2048];
-        while !ends_head(&head) && head.len() < 16 * 1024 {
-            match stream.read(&mut buf).await {
-                Ok(0) | Err(_) => return false,
-                Ok(n) => head.extend_from_slice(buf.get(..n).unwrap_or_default()),
-            }
-        }
-        true
-    })
-    .await;
-    match read {
-        Ok(true) if shows_token(&head, token) => Vetted::Token(stream, head),
-        Err(_) => Vetted::Unfinished,
-        Ok(false) => Vetted::Gone,
-        _ => Vetted::Not(stream),
-    }
-}
-
-/// Whether a request head carries `Authorization: Bearer <token>`
-/// (compared in a time that depends only on the lengths).
-fn shows_token(head: &[u8], token: &str) -> bool {
-    let text = String::from_utf8_lossy(head);
-    text.split("\r\n")
-        .skip(1)
-        .take_while(|line| !line.is_empty())
-        .any(|line| {
-            line.split_once(':').is_some_and(|(name, value)| {
-                name.trim().eq_ignore_ascii_case("authorization")
-                    && value
-                        .trim()
-                        .strip_prefix("Bearer ")
-                        .is_some_and(|shown| super::gate::same(shown.as_bytes(), token.as_bytes()))
-            })
-        })
 }
 
 /// Whether a connection's client has closed its side: a request's

@@ -18,6 +18,7 @@ pub mod json;
 pub mod limits;
 pub mod publish;
 mod request;
+mod reserve;
 pub mod routes;
 
 use std::io;

@@ -255,13 +255,25 @@ impl Agents {
             self.sessions.remove(agent.as_ref());
             return Ok(Some(Fed { agent, ticked: None }));
         }
-        let session = self.session_for(&agent);
-        match session.feed(line) {
-            Ok(ticked) => Ok(Some(Fed { agent, ticked })),
-            Err(error) => Err(Refused {
-                agent: Some(agent.into_owned()),
-                error,
-            }),
+        // A refused line changes nothing: an agent it would have started
+        // is not there after it.
+        let new = !self.sessions.contains_key(agent.as_ref());
+        match self.session_for(&agent).feed(line).map(|t| t.is_some()) {
+            Ok(ticked) => {
+                let ticked = ticked
+                    .then(|| self.sessions.get(agent.as_ref()).map(Session::last_ticked))
+                    .flatten();
+                Ok(Some(Fed { agent, ticked }))
+            }
+            Err(error) => {
+                if new {
+                    self.sessions.remove(agent.as_ref());
+                }
+                Err(Refused {
+                    agent: Some(agent.into_owned()),
+                    error,
+                })
+            }
         }
     }
 
@@ -277,7 +289,16 @@ impl Agents {
             error,
         };
         self.roster.check(id).map_err(refused)?;
-        self.session_for(id).feed_pairs(pairs).map_err(refused)
+        let new = !self.sessions.contains_key(id);
+        if let Err(error) = self.session_for(id).feed_pairs(pairs).map(|_| ()) {
+            if new {
+                self.sessions.remove(id);
+            }
+            return Err(refused(error));
+        }
+        self.sessions.get(id).map(Session::last_ticked).ok_or_else(|| {
+            refused(FrameError::new(None, "the agent's session is gone".to_string()))
+        })
     }
 
     /// End agent `id`; whether it was there.
@@ -374,6 +395,10 @@ mod tests {
             panic!("a bad value is refused")
         };
         assert_eq!(bad.agent.as_deref(), Some("b"));
+        // A refused first line starts no agent.
+        assert!(agents.feed_line(r#"{"agent":"c","t":0,"human_present":3}"#).is_err());
+        assert_eq!(agents.len(), 1);
+        assert!(agents.get("c").is_none());
         assert!(matches!(agents.feed_line(r#"{"t":1}"#), Err(Refused { agent: None, .. })));
     }
 }
