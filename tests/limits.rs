@@ -775,6 +775,21 @@ fn the_token_means_what_it_says_at_start_up() {
     assert!(said.contains("no token: any client"), "{said}");
 }
 
+/// A profile with a channel called `agent` cannot be served: the
+/// many-agent stream names its agents by that key (`run --agents`
+/// refuses the same key).
+#[test]
+fn a_profile_whose_channel_is_the_agent_key_is_refused() {
+    let dir = common::profile_copy();
+    let percepts = dir.path().join("emotions/percepts.toml");
+    let text = std::fs::read_to_string(&percepts).unwrap();
+    std::fs::write(&percepts, format!("{text}\n[channels.agent]\ntype = \"bool\"\n")).unwrap();
+    let profile = dir.path().to_str().unwrap();
+    let (said, code) = start(None, &["127.0.0.1:0", "--profile", profile], &[], "error");
+    assert_eq!(code, Some(1), "{said}");
+    assert!(said.contains("`agent` is a channel of the profile"), "{said}");
+}
+
 /// N6: serving an address other machines can reach without a token needs
 /// `--no-token-on-network`; refused before anything is bound.
 #[test]

@@ -101,6 +101,12 @@ pub(super) fn run(args: &Args) -> Status {
         Ok(l) => l,
         Err(s) => return s,
     };
+    // A many-agent stream names its agents by `agent`, checked as `run
+    // --agents` checks its key: a channel of that name cannot be both.
+    if let Err(e) = crate::agents::AgentKey::new(&model, crate::serve::agents::AGENT_KEY) {
+        eprintln!("error: {e}: `appraise serve` names a stream's agents by `agent`");
+        return Status::Failure;
+    }
     let registry = Arc::new(
         Registry::hosting(
             &model,
