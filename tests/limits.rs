@@ -440,6 +440,41 @@ fn a_half_closed_client_gets_every_answer() {
     assert_eq!(board["ticks"], rounds * 50, "{board}");
 }
 
+/// A server within `limits` whose changes need `token`, hosting agent `h`.
+fn with_agent_h(limits: Limits, token: &str) -> Arc<Server> {
+    let access = Access {
+        token: Some(token.to_string()),
+        ..Access::default()
+    };
+    let s = Arc::new(server_with(limits, access));
+    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "h"}"#, Some(token)).0, 201);
+    s
+}
+
+/// Feed agent `h` a frame every 100 ms until `until`, each answered 200
+/// within a second: the frames sent, and the slowest answer.
+fn feed_until(s: &Server, token: &str, until: Instant) -> (u64, Duration) {
+    let mut sent = 0;
+    let mut slowest = Duration::ZERO;
+    while Instant::now() < until {
+        let asked = Instant::now();
+        let (status, body) = ask(
+            s,
+            "POST",
+            "/api/agents/h/frames",
+            &format!(r#"{{"t": {sent}}}"#),
+            Some(token),
+        );
+        let took = asked.elapsed();
+        assert_eq!(status, 200, "frame {sent} during the flood: {body}");
+        assert!(took < Duration::from_secs(1), "frame {sent} took {took:?}");
+        slowest = slowest.max(took);
+        sent += 1;
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    (sent, slowest)
+}
+
 /// N1–N3 together: while one address floods the server with every kind of
 /// held connection the review found (a slowloris that reconnects, bodies
 /// that never come, clients that never read, event streams), a client with
@@ -448,7 +483,7 @@ fn a_half_closed_client_gets_every_answer() {
 #[test]
 fn a_flood_from_one_address_leaves_others_answered_within_a_second() {
     let token = "flood-test-token-0123456789";
-    let s = Arc::new(server_with(
+    let s = with_agent_h(
         Limits {
             header_timeout: Duration::from_secs(1),
             body_timeout: Duration::from_secs(1),
@@ -457,12 +492,8 @@ fn a_flood_from_one_address_leaves_others_answered_within_a_second() {
             max_streams: 12,
             max_per_client: 16,
         },
-        Access {
-            token: Some(token.to_string()),
-            ..Access::default()
-        },
-    ));
-    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "h"}"#, Some(token)).0, 201);
+        token,
+    );
     let until = Instant::now() + Duration::from_secs(4);
     let kinds: [(&str, Option<u32>); 4] = [
         ("GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n", None),
@@ -520,24 +551,7 @@ fn a_flood_from_one_address_leaves_others_answered_within_a_second() {
             })
         })
         .collect();
-    let mut sent = 0;
-    let mut slowest = Duration::ZERO;
-    while Instant::now() < until {
-        let asked = Instant::now();
-        let (status, body) = ask(
-            &s,
-            "POST",
-            "/api/agents/h/frames",
-            &format!(r#"{{"t": {sent}}}"#),
-            Some(token),
-        );
-        let took = asked.elapsed();
-        assert_eq!(status, 200, "frame {sent} during the flood: {body}");
-        assert!(took < Duration::from_secs(1), "frame {sent} took {took:?}");
-        slowest = slowest.max(took);
-        sent += 1;
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let (sent, slowest) = feed_until(&s, token, until);
     let connects: u32 = floods.into_iter().map(|f| f.join().unwrap()).sum();
     assert!(connects > 100, "the flood made only {connects} connections");
     let (_, board) = ask(&s, "GET", "/api/agents/h", "", None);
@@ -555,7 +569,7 @@ fn a_flood_from_one_address_leaves_others_answered_within_a_second() {
 #[test]
 fn a_flood_from_the_clients_own_address_leaves_the_token_answered() {
     let token = "same-address-token-0123456789";
-    let s = Arc::new(server_with(
+    let s = with_agent_h(
         Limits {
             header_timeout: Duration::from_secs(2),
             body_timeout: Duration::from_secs(2),
@@ -564,12 +578,8 @@ fn a_flood_from_the_clients_own_address_leaves_the_token_answered() {
             max_streams: 8,
             max_per_client: 8,
         },
-        Access {
-            token: Some(token.to_string()),
-            ..Access::default()
-        },
-    ));
-    assert_eq!(ask(&s, "POST", "/api/agents", r#"{"id": "h"}"#, Some(token)).0, 201);
+        token,
+    );
     let until = Instant::now() + Duration::from_secs(4);
     let flood = {
         let s = Arc::clone(&s);
@@ -597,22 +607,7 @@ fn a_flood_from_the_clients_own_address_leaves_the_token_answered() {
     std::thread::sleep(Duration::from_millis(300));
     let (refused, _) = ask(&s, "GET", "/api/agents", "", None);
     assert_eq!(refused, 503, "the flood fills the address's connections");
-    let mut sent = 0;
-    while Instant::now() < until {
-        let asked = Instant::now();
-        let (status, body) = ask(
-            &s,
-            "POST",
-            "/api/agents/h/frames",
-            &format!(r#"{{"t": {sent}}}"#),
-            Some(token),
-        );
-        let took = asked.elapsed();
-        assert_eq!(status, 200, "frame {sent} during the flood: {body}");
-        assert!(took < Duration::from_secs(1), "frame {sent} took {took:?}");
-        sent += 1;
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let (sent, _) = feed_until(&s, token, until);
     let connects = flood.join().unwrap();
     assert!(connects > 24, "the flood made only {connects} connections");
     let (_, board) = ask(&s, "GET", "/api/agents/h", "", Some(token));

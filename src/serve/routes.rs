@@ -41,7 +41,7 @@ pub use super::gate::MAX_BODY;
 pub use super::gate::{Access, Bounds, Gate};
 use super::gate::{admit, closing, reply};
 use super::limits::{Counted, Hangup};
-use super::publish::PUBLISH_EVERY;
+use super::publish::{PUBLISH_EVERY, Subscriptions};
 
 const INDEX: &str = include_str!("../../assets/dashboard/index.html");
 const SCRIPT: &str = include_str!("../../assets/dashboard/app.js");
@@ -203,10 +203,7 @@ async fn live(
     hangup: Option<Extension<Hangup>>,
     id: Id,
 ) -> Response {
-    let (subs, slot) = match agent_id(id)
-        .and_then(|id| r.subscribe(&id))
-        .and_then(|s| Ok((s, slot(bounds, counted)?)))
-    {
+    let (subs, slot) = match subscribed(&r, id, bounds, counted) {
         Ok(s) => s,
         Err(e) => return refused_stream(e),
     };
@@ -243,10 +240,7 @@ async fn events(
     hangup: Option<Extension<Hangup>>,
     id: Id,
 ) -> Response {
-    let (subs, slot) = match agent_id(id)
-        .and_then(|id| r.subscribe(&id))
-        .and_then(|s| Ok((s, slot(bounds, counted)?)))
-    {
+    let (subs, slot) = match subscribed(&r, id, bounds, counted) {
         Ok(s) => s,
         Err(e) => return refused_stream(e),
     };
@@ -286,6 +280,18 @@ fn slot(
             "too many event streams are open (see --max-streams): try again later",
         )),
     }
+}
+
+/// An event stream's subscription to agent `id` and its place under the
+/// streams' cap: what `/live` and `/events` both start with.
+fn subscribed(
+    r: &Registry,
+    id: Id,
+    bounds: Option<Extension<Bounds>>,
+    counted: Option<Extension<Counted>>,
+) -> Result<(Subscriptions, Option<OwnedSemaphorePermit>), ApiError> {
+    let subs = r.subscribe(&agent_id(id)?)?;
+    Ok((subs, slot(bounds, counted)?))
 }
 
 /// The answer to a stream refused; when every stream is taken, the

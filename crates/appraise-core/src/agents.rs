@@ -14,7 +14,7 @@ use crate::config::SessionConfig;
 use crate::engine::Ticked;
 use crate::hash::fnv1a;
 use crate::input::admit::Raw;
-use crate::input::route::{MAX_AGENT_ID, route};
+use crate::input::route::{check_id, route};
 use crate::input::FrameError;
 use crate::model::Model;
 use crate::replay::Session;
@@ -95,7 +95,7 @@ impl AgentKey {
 }
 
 /// Which ids name agents, narrower than the default (any id of 1 to
-/// [`MAX_AGENT_ID`] bytes): at most `max_bytes` long, every character one
+/// [`MAX_AGENT_ID`](crate::input::route::MAX_AGENT_ID) bytes): at most `max_bytes` long, every character one
 /// `allowed` takes (`serve` puts ids in URLs).
 #[derive(Debug, Clone, Copy)]
 pub struct IdRule {
@@ -168,13 +168,11 @@ impl Roster {
 
     /// Whether `id` names an agent here.
     pub fn check(&self, id: &str) -> Result<(), FrameError> {
-        let refused = |why| FrameError::new(Some(self.key.name().to_string()), why);
         match &self.ids {
-            Some(rule) => rule.check(id).map_err(refused),
-            None if id.is_empty() || id.len() > MAX_AGENT_ID => {
-                Err(refused(format!("an agent id is 1 to {MAX_AGENT_ID} bytes")))
-            }
-            None => Ok(()),
+            Some(rule) => rule
+                .check(id)
+                .map_err(|why| FrameError::new(Some(self.key.name().to_string()), why)),
+            None => check_id(id, self.key.name()),
         }
     }
 
@@ -255,25 +253,17 @@ impl Agents {
             self.sessions.remove(agent.as_ref());
             return Ok(Some(Fed { agent, ticked: None }));
         }
-        // A refused line changes nothing: an agent it would have started
-        // is not there after it.
-        let new = !self.sessions.contains_key(agent.as_ref());
-        match self.session_for(&agent).feed(line).map(|t| t.is_some()) {
+        match self.feed_with(&agent, |session| session.feed(line).map(|t| t.is_some())) {
             Ok(ticked) => {
                 let ticked = ticked
                     .then(|| self.sessions.get(agent.as_ref()).map(Session::last_ticked))
                     .flatten();
                 Ok(Some(Fed { agent, ticked }))
             }
-            Err(error) => {
-                if new {
-                    self.sessions.remove(agent.as_ref());
-                }
-                Err(Refused {
-                    agent: Some(agent.into_owned()),
-                    error,
-                })
-            }
+            Err(error) => Err(Refused {
+                agent: Some(agent.into_owned()),
+                error,
+            }),
         }
     }
 
@@ -289,16 +279,27 @@ impl Agents {
             error,
         };
         self.roster.check(id).map_err(refused)?;
-        let new = !self.sessions.contains_key(id);
-        if let Err(error) = self.session_for(id).feed_pairs(pairs).map(|_| ()) {
-            if new {
-                self.sessions.remove(id);
-            }
-            return Err(refused(error));
-        }
+        self.feed_with(id, |session| session.feed_pairs(pairs).map(|_| ()))
+            .map_err(refused)?;
         self.sessions.get(id).map(Session::last_ticked).ok_or_else(|| {
             refused(FrameError::new(None, "the agent's session is gone".to_string()))
         })
+    }
+
+    /// Feed agent `id`'s session (started if new) with `feed`. A refused
+    /// frame changes nothing: an agent it would have started is not there
+    /// after it.
+    fn feed_with<T>(
+        &mut self,
+        id: &str,
+        feed: impl FnOnce(&mut Session) -> Result<T, FrameError>,
+    ) -> Result<T, FrameError> {
+        let new = !self.sessions.contains_key(id);
+        let fed = feed(self.session_for(id));
+        if fed.is_err() && new {
+            self.sessions.remove(id);
+        }
+        fed
     }
 
     /// End agent `id`; whether it was there.

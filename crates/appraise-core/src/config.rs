@@ -21,9 +21,9 @@ pub const MAX_TICK_RATE_HZ: f64 = 1000.0;
 pub enum ConfigError {
     /// A frame rate that is not a positive number.
     Rate(f64),
-    /// A largest time jump outside (0, [`MAX_GAP_LIMIT`]].
+    /// A largest time jump outside (0, 3,600] seconds (`MAX_GAP_LIMIT`).
     MaxGap(f64),
-    /// A fixed tick rate outside (0, [`MAX_TICK_RATE_HZ`]].
+    /// A fixed tick rate outside (0, 1,000] a second (`MAX_TICK_RATE_HZ`).
     TickRate(f64),
     /// Text that is not a number, for a setting that is one.
     NotANumber(String),
@@ -75,12 +75,12 @@ impl Default for Rate {
 }
 
 /// The largest forward jump between two time stamps that is taken as
-/// time passing, in seconds: within (0, [`MAX_GAP_LIMIT`]].
+/// time passing, in seconds: within (0, 3,600] seconds (`MAX_GAP_LIMIT`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MaxGap(f64);
 
 impl MaxGap {
-    /// `seconds`, if it is within (0, [`MAX_GAP_LIMIT`]].
+    /// `seconds`, if it is within (0, 3,600] seconds (`MAX_GAP_LIMIT`).
     pub fn new(seconds: f64) -> Result<MaxGap, ConfigError> {
         if seconds > 0.0 && seconds <= MAX_GAP_LIMIT {
             Ok(MaxGap(seconds))
@@ -101,12 +101,12 @@ impl Default for MaxGap {
     }
 }
 
-/// A fixed tick rate (sample and hold): within (0, [`MAX_TICK_RATE_HZ`]].
+/// A fixed tick rate (sample and hold): within (0, 1,000] a second (`MAX_TICK_RATE_HZ`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TickRate(f64);
 
 impl TickRate {
-    /// `hz`, if it is within (0, [`MAX_TICK_RATE_HZ`]].
+    /// `hz`, if it is within (0, 1,000] a second (`MAX_TICK_RATE_HZ`).
     pub fn new(hz: f64) -> Result<TickRate, ConfigError> {
         if hz.is_finite() && hz > 0.0 && hz <= MAX_TICK_RATE_HZ {
             Ok(TickRate(hz))

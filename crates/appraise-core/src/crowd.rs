@@ -28,7 +28,7 @@ use crate::replay::Session;
 pub struct Options {
     /// The agent key of a line.
     pub key: AgentKey,
-    /// The sessions' settings; each agent's seed is [`agent_seed`] of its seed.
+    /// The sessions' settings; each agent's seed is `agent_seed` of its seed.
     pub session: SessionConfig,
     /// XML dialect of the actions.
     pub dialect: Dialect,

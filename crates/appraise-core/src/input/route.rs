@@ -102,13 +102,21 @@ fn plain<'a>(line: &'a str, key: &str, end_key: Option<&str>) -> Option<(Option<
 
 fn checked<'a>(found: (Option<Cow<'a, str>>, bool), key: &str) -> Result<Route<'a>, FrameError> {
     match found {
-        (Some(agent), end) if !agent.is_empty() && agent.len() <= MAX_AGENT_ID => Ok(Route { agent, end }),
-        (Some(_), _) => Err(FrameError::new(
-            Some(key.to_string()),
-            format!("an agent id is 1 to {MAX_AGENT_ID} bytes"),
-        )),
+        (Some(agent), end) => check_id(&agent, key).map(|()| Route { agent, end }),
         (None, _) => Err(FrameError::new(Some(key.to_string()), format!("no `{key}`: {UNNAMED}"))),
     }
+}
+
+/// Whether `id` (the value of agent key `key`) can name an agent: 1 to
+/// [`MAX_AGENT_ID`] bytes.
+pub fn check_id(id: &str, key: &str) -> Result<(), FrameError> {
+    if id.is_empty() || id.len() > MAX_AGENT_ID {
+        return Err(FrameError::new(
+            Some(key.to_string()),
+            format!("an agent id is 1 to {MAX_AGENT_ID} bytes"),
+        ));
+    }
+    Ok(())
 }
 
 /// Why a line without its agent key is refused.
